@@ -1,0 +1,38 @@
+# Helpers that give every engine module the same shape: one static library
+# `semap_<name>` with the alias `semap::<name>`, headers included as
+# "<name>/file.h" from engine/, and one test executable for its *_test.cc files.
+
+set(SEMAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers
+  # GCC 12 false positives inside nlohmann::json and Eigen.
+  -Wno-maybe-uninitialized)
+
+# semap_module(NAME SOURCES a.cc ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [TEST_DEPS ...])
+function(semap_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;TEST_DEPS" ${ARGN})
+  set(lib semap_${name})
+  add_library(${lib} STATIC ${ARG_SOURCES})
+  add_library(semap::${name} ALIAS ${lib})
+  target_include_directories(${lib} PUBLIC ${PROJECT_SOURCE_DIR}/engine)
+  target_link_libraries(${lib} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_options(${lib} PRIVATE ${SEMAP_WARNINGS})
+  set_property(GLOBAL APPEND PROPERTY SEMAP_MODULES ${lib})
+
+  if(SEMAP_BUILD_TESTS)
+    file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+    if(tests)
+      semap_test_executable(semap_${name}_tests SOURCES ${tests} DEPS ${lib} ${ARG_TEST_DEPS})
+    endif()
+  endif()
+endfunction()
+
+# semap_test_executable(NAME SOURCES ... DEPS ... [LABELS ...])
+function(semap_test_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} semap_testing GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${SEMAP_WARNINGS})
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 600)
+endfunction()

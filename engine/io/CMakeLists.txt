@@ -1,0 +1,5 @@
+semap_module(io
+  SOURCES atomic_file.cc dataset.cc image_io.cc kitti.cc label_image.cc middlebury.cc pfm.cc
+          ply.cc project.cc text_parse.cc
+  PUBLIC_DEPS semap::core nlohmann_json::nlohmann_json
+  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)

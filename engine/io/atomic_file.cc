@@ -1,0 +1,72 @@
+#include "io/atomic_file.h"
+
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <system_error>
+
+#include "core/error.h"
+
+namespace semap {
+
+AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
+  EnsureWritableDir(dir);
+  std::ostringstream name;
+  name << "." << target_.stem().string() << ".partial-" << std::hex << rng()
+       << target_.extension().string();
+  temp_ = dir / name.str();
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+  }
+}
+
+void AtomicFile::Commit() {
+  std::error_code ec;
+  std::filesystem::rename(temp_, target_, ec);
+  if (ec) throw Error(target_, "cannot write file: " + ec.message());
+  committed_ = true;
+}
+
+void WriteFileAtomically(const std::filesystem::path& target,
+                         const std::function<void(std::ostream&)>& write) {
+  AtomicFile file(target);
+  {
+    std::ofstream out(file.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(target, "cannot create file (is the folder writable?)");
+    write(out);
+    out.flush();
+    if (!out) throw Error(target, "write failed (disk full?)");
+  }
+  file.Commit();
+}
+
+void WriteTextFileAtomically(const std::filesystem::path& target, const std::string& text) {
+  WriteFileAtomically(target, [&](std::ostream& out) { out << text; });
+}
+
+void EnsureWritableDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir, "cannot create folder: " + ec.message());
+  if (!std::filesystem::is_directory(dir)) throw Error(dir, "exists but is not a folder");
+}
+
+std::string ReadFileBytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path, "file not found");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a folder, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open file for reading");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) throw Error(path, "read error");
+  return bytes.str();
+}
+
+}  // namespace semap

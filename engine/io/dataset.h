@@ -1,0 +1,86 @@
+#pragma once
+// A stereo sequence on disk, opened lazily: Open() reads calibration, poses and file lists but
+// no pixels; LoadFrame() reads one frame. Layouts (docs/file-formats.md):
+//  - KITTI odometry: a sequence folder with calib.txt and image_0/image_1 (grayscale) or
+//    image_2/image_3 (colour), optional times.txt, velodyne/, poses in <root>/poses/NN.txt,
+//    <seq>/poses.txt or a single <seq>/poses*.txt; or a root with sequences/NN (one sequence);
+//  - a Semap synthetic world (synth.json beside sequences/00, with ground truth folders);
+//  - a manifest JSON ("format": "semap-dataset") listing images, intrinsics and baseline.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/frame.h"
+#include "core/label_set.h"
+
+namespace semap {
+
+struct FramePaths {
+  std::filesystem::path left;
+  std::optional<std::filesystem::path> right;
+  std::optional<std::filesystem::path> gt_labels;     ///< index PNG
+  std::optional<std::filesystem::path> gt_depth;      ///< PFM, metres
+  std::optional<std::filesystem::path> gt_instances;  ///< 16-bit PNG
+  std::optional<std::filesystem::path> velodyne;      ///< KITTI .bin
+};
+
+/// Immutable after Open(); LoadFrame is safe to call from several threads.
+class Dataset {
+ public:
+  /// Detects the layout of `path` and opens it. Throws semap::Error naming the offending file
+  /// (missing calibration, malformed lines, pose count different from the frame count, NaN
+  /// poses, left/right size mismatch on the first frame, empty image folder...).
+  static Dataset Open(const std::filesystem::path& path);
+
+  const std::string& kind() const { return kind_; }  ///< "kitti", "synth" or "manifest"
+  const std::filesystem::path& root() const { return root_; }
+  int size() const { return static_cast<int>(frames_.size()); }
+  const StereoRig& rig() const { return rig_; }
+  bool is_color() const { return color_; }
+  cv::Size image_size() const { return {rig_.left.width, rig_.left.height}; }
+  const std::vector<FramePaths>& frames() const { return frames_; }
+  int num_right_images() const;
+  const std::vector<double>& timestamps() const { return times_; }
+  bool has_poses() const { return !poses_.empty(); }
+  const std::vector<Pose>& poses() const {
+    return poses_;
+  }  ///< world_from_cam of the reference camera
+  const std::optional<std::filesystem::path>& poses_path() const { return poses_path_; }
+  /// Name of the label set of the ground-truth labels, when the dataset has them.
+  const std::optional<std::string>& gt_label_set() const { return gt_label_set_; }
+  bool has_gt_labels() const;
+  bool has_gt_depth() const;
+  /// Velodyne-to-reference-camera transform (KITTI "Tr"), when calibrated.
+  const std::optional<Pose>& cam_from_velo() const { return cam_from_velo_; }
+  /// The synthetic world's labelled mesh (synth datasets only).
+  const std::optional<std::filesystem::path>& world_mesh() const { return world_mesh_; }
+
+  /// Reads frame `index`. Throws semap::Error naming the file when an image is missing,
+  /// truncated or of a size other than image_size().
+  Frame LoadFrame(int index, const FrameParts& parts = {}) const;
+
+ private:
+  static Dataset OpenKittiSequence(const std::filesystem::path& dir);
+  static Dataset OpenManifest(const std::filesystem::path& file);
+  void AttachPoses(const std::filesystem::path& file);
+  void CheckFirstFrame() const;
+  void LoadGtLabelSet();
+
+  std::string kind_;
+  std::filesystem::path root_;
+  StereoRig rig_;
+  bool color_ = false;
+  std::vector<FramePaths> frames_;
+  std::vector<double> times_;
+  std::vector<Pose> poses_;
+  std::optional<std::filesystem::path> poses_path_;
+  std::optional<std::string> gt_label_set_;
+  std::optional<LabelSet> gt_labels_;  ///< loaded once when the dataset has ground-truth labels
+  std::optional<Pose> cam_from_velo_;
+  std::optional<std::filesystem::path> world_mesh_;
+};
+
+}  // namespace semap

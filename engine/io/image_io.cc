@@ -1,0 +1,82 @@
+#include "io/image_io.h"
+
+#include <array>
+#include <cstring>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+namespace semap {
+namespace {
+
+constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P',  'N',  'G',
+                                                        '\r', '\n', 0x1a, '\n'};
+
+uint32_t ReadBigEndian32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+
+bool IsPng(const std::string& bytes) {
+  return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature.data(), 8) == 0;
+}
+
+// libpng (through OpenCV) decodes a PNG cut after its image data as a partly grey image
+// without failing, so check the chunk structure up to IEND ourselves.
+void CheckPngComplete(const std::filesystem::path& path, const std::string& bytes) {
+  size_t pos = 8;
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  while (pos + 12 <= bytes.size()) {
+    const uint32_t length = ReadBigEndian32(data + pos);
+    if (std::memcmp(data + pos + 4, "IEND", 4) == 0) return;
+    pos += 12 + static_cast<size_t>(length);
+  }
+  throw Error(path, "truncated PNG (file ends before its IEND chunk)");
+}
+
+}  // namespace
+
+cv::Mat ReadImage(const std::filesystem::path& path, ImageMode mode) {
+  const std::string bytes = ReadFileBytes(path);
+  if (bytes.empty()) throw Error(path, "empty file, expected an image");
+  if (IsPng(bytes)) CheckPngComplete(path, bytes);
+  int flags = cv::IMREAD_UNCHANGED;
+  if (mode == ImageMode::kGray) flags = cv::IMREAD_GRAYSCALE;
+  if (mode == ImageMode::kColor) flags = cv::IMREAD_COLOR;
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+  cv::Mat image = cv::imdecode(buffer, flags);
+  if (image.empty()) throw Error(path, "cannot decode image (truncated or not an image file)");
+  return image;
+}
+
+cv::Size ReadImageSize(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error(path, std::filesystem::exists(path) ? "cannot open image" : "file not found");
+  std::array<unsigned char, 24> header{};
+  in.read(reinterpret_cast<char*>(header.data()), header.size());
+  if (in.gcount() == 24 && std::memcmp(header.data(), kPngSignature.data(), 8) == 0 &&
+      std::memcmp(header.data() + 12, "IHDR", 4) == 0) {
+    return {static_cast<int>(ReadBigEndian32(header.data() + 16)),
+            static_cast<int>(ReadBigEndian32(header.data() + 20))};
+  }
+  return ReadImage(path).size();
+}
+
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image, int png_compression) {
+  if (image.empty()) throw Error(path, "refusing to write an empty image");
+  AtomicFile file(path);
+  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, png_compression};
+  bool ok = false;
+  try {
+    ok = cv::imwrite(file.temp_path().string(), image, params);
+  } catch (const cv::Exception& e) {
+    throw Error(path, std::string("cannot write image: ") + e.what());
+  }
+  if (!ok) throw Error(path, "cannot write image (unsupported format or folder not writable)");
+  file.Commit();
+}
+
+}  // namespace semap

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <filesystem>
+#include <opencv2/core/mat.hpp>
+
+namespace semap {
+
+enum class ImageMode {
+  kUnchanged,  ///< as stored (8/16-bit, 1/3/4 channels)
+  kGray,       ///< CV_8UC1
+  kColor,      ///< CV_8UC3, BGR
+};
+
+/// Reads a PNG/JPEG/PPM image. Throws semap::Error naming the file when it is missing, empty,
+/// truncated or not an image.
+cv::Mat ReadImage(const std::filesystem::path& path, ImageMode mode = ImageMode::kUnchanged);
+
+/// Image size without decoding the pixels (PNG header); throws semap::Error like ReadImage.
+cv::Size ReadImageSize(const std::filesystem::path& path);
+
+/// Writes an image atomically; the format follows the extension (PNG: lossless, 8 or 16 bit).
+/// `png_compression` 0..9 trades speed for size.
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image, int png_compression = 3);
+
+}  // namespace semap

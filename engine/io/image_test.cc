@@ -1,0 +1,174 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "io/image_io.h"
+#include "io/label_image.h"
+#include "io/middlebury.h"
+#include "io/pfm.h"
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+using testing::ScratchDir;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ImageIo, WritesAtomicallyAndRoundTrips16Bit) {
+  ScratchDir dir;
+  cv::Mat image(37, 53, CV_16UC1);
+  cv::randu(image, 0, 65535);
+  WriteImage(dir / "a.png", image);
+  const cv::Mat back = ReadImage(dir / "a.png");
+  ASSERT_EQ(back.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0);
+  EXPECT_EQ(ReadImageSize(dir / "a.png"), cv::Size(53, 37));
+  // Only the target is left in the folder: no temporary files.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+}
+
+TEST(ImageIo, MissingEmptyAndTruncatedFilesAreErrors) {
+  ScratchDir dir;
+  EXPECT_NE(ErrorOf([&] { ReadImage(dir / "none.png"); }).find("file not found"),
+            std::string::npos);
+  testing::WriteFile(dir / "empty.png", "");
+  EXPECT_NE(ErrorOf([&] { ReadImage(dir / "empty.png"); }).find("empty file"), std::string::npos);
+  cv::Mat image(100, 100, CV_8UC3);
+  cv::randu(image, 0, 255);
+  WriteImage(dir / "full.png", image);
+  const std::string bytes = testing::ReadFile(dir / "full.png");
+  for (size_t keep : {bytes.size() - 1, bytes.size() / 2, size_t{20}}) {
+    testing::WriteFile(dir / "cut.png", bytes.substr(0, keep));
+    const std::string e = ErrorOf([&] { ReadImage(dir / "cut.png"); });
+    EXPECT_NE(e.find("cut.png: "), std::string::npos) << keep;
+    EXPECT_NE(e.find("truncated"), std::string::npos) << e;
+  }
+  testing::WriteFile(dir / "text.png", "hello, not an image");
+  EXPECT_NE(ErrorOf([&] { ReadImage(dir / "text.png"); }).find("cannot decode"), std::string::npos);
+}
+
+TEST(Pfm, RoundTripKeepsRowOrderAndSpecialValues) {
+  ScratchDir dir;
+  cv::Mat depth(3, 4, CV_32FC1);
+  for (int i = 0; i < 12; ++i) depth.at<float>(i) = 0.25f * i;
+  depth.at<float>(0, 1) = INFINITY;
+  WritePfm(dir / "d.pfm", depth);
+  const cv::Mat back = ReadPfm(dir / "d.pfm");
+  ASSERT_EQ(back.size(), depth.size());
+  EXPECT_EQ(std::memcmp(back.data, depth.data, 12 * sizeof(float)), 0);
+  const std::string bytes = testing::ReadFile(dir / "d.pfm");
+  testing::WriteFile(dir / "t.pfm", bytes.substr(0, bytes.size() - 4));
+  EXPECT_NE(ErrorOf([&] { ReadPfm(dir / "t.pfm"); }).find("truncated PFM"), std::string::npos);
+  testing::WriteFile(dir / "t.pfm", "P6\n1 1\n255\n");
+  EXPECT_NE(ErrorOf([&] { ReadPfm(dir / "t.pfm"); }).find("not a PFM"), std::string::npos);
+}
+
+TEST(Middlebury, RealMotorcycle) {
+  SEMAP_REQUIRE_SHARED_DATA("middlebury/motorcycle/disp0.pfm");
+  const auto dir = testing::SharedDataDir() / "middlebury/motorcycle";
+  const MiddleburyCalib calib = ReadMiddleburyCalib(dir / "calib.txt");
+  EXPECT_EQ(calib.width, 741);
+  EXPECT_EQ(calib.height, 500);
+  EXPECT_DOUBLE_EQ(calib.cam0(0, 0), 994.978);
+  EXPECT_DOUBLE_EQ(calib.doffs, 31.086);
+  EXPECT_DOUBLE_EQ(calib.baseline_mm, 193.001);
+  const cv::Mat disparity = ReadPfm(dir / "disp0.pfm");
+  ASSERT_EQ(disparity.size(), cv::Size(741, 500));
+  int known = 0;
+  float max_disparity = 0;
+  for (int i = 0; i < disparity.rows * disparity.cols; ++i) {
+    const float d = disparity.at<float>(i);
+    if (std::isfinite(d)) {
+      ++known;
+      max_disparity = std::max(max_disparity, d);
+    }
+  }
+  // Most pixels are known and disparities stay within ndisp.
+  EXPECT_GT(known, disparity.rows * disparity.cols * 0.8);
+  EXPECT_LE(max_disparity, calib.ndisp);
+  // Upright storage: the top rows of the motorcycle scene are far (small disparity) compared
+  // with the bottom rows (the floor, close to the camera).
+  auto band_mean = [&](int row0, int row1) {
+    double sum = 0;
+    int n = 0;
+    for (int r = row0; r < row1; ++r) {
+      for (int c = 0; c < disparity.cols; ++c) {
+        const float d = disparity.at<float>(r, c);
+        if (std::isfinite(d)) sum += d, ++n;
+      }
+    }
+    return sum / std::max(n, 1);
+  };
+  EXPECT_LT(band_mean(0, 100), band_mean(400, 500));
+}
+
+TEST(Middlebury, MalformedCalib) {
+  ScratchDir dir;
+  testing::WriteFile(dir / "calib.txt", "cam0=[1 0 2; 0 1 2]\ncam1=[1 0 2; 0 1 2; 0 0 1]\n");
+  EXPECT_NE(ErrorOf([&] { ReadMiddleburyCalib(dir / "calib.txt"); }).find("line 1 (cam0)"),
+            std::string::npos);
+  testing::WriteFile(dir / "calib.txt", "cam0=[1 0 2; 0 1 2; 0 0 1]\ncam1=[1 0 2; 0 1 2; 0 0 1]\n");
+  EXPECT_NE(ErrorOf([&] { ReadMiddleburyCalib(dir / "calib.txt"); }).find("missing 'doffs='"),
+            std::string::npos);
+}
+
+TEST(LabelImage, ColourAndIndexRoundTrip) {
+  ScratchDir dir;
+  const LabelSet set = LabelSet::Load("road13");
+  cv::Mat ids(20, 30, CV_8UC1);
+  for (int i = 0; i < ids.rows * ids.cols; ++i) ids.at<uint8_t>(i) = i % 14 == 13 ? 255 : i % 14;
+  WriteImage(dir / "c.png", ColorizeLabels(ids, set));
+  WriteImage(dir / "i.png", ids);
+  EXPECT_EQ(cv::norm(ReadLabelColorImage(dir / "c.png", set), ids, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(ReadLabelIndexImage(dir / "i.png", set), ids, cv::NORM_INF), 0);
+}
+
+TEST(LabelImage, UnknownColourNamesPixelAndColour) {
+  ScratchDir dir;
+  const LabelSet set = LabelSet::Load("road13");
+  cv::Mat colors(4, 5, CV_8UC3, cv::Scalar(128, 64, 128));  // road in BGR
+  colors.at<cv::Vec3b>(2, 3) = cv::Vec3b(1, 2, 3);
+  WriteImage(dir / "c.png", colors);
+  const std::string e = ErrorOf([&] { ReadLabelColorImage(dir / "c.png", set); });
+  EXPECT_NE(e.find("c.png: pixel (x=3, y=2) has colour RGB(3,2,1)"), std::string::npos) << e;
+  const cv::Mat ids = ReadLabelColorImage(dir / "c.png", set, UnknownColor::kVoid);
+  EXPECT_EQ(ids.at<uint8_t>(2, 3), 255);
+  EXPECT_EQ(ids.at<uint8_t>(0, 0), set.IdOfOrThrow("road"));
+  cv::Mat bad_ids(2, 2, CV_8UC1, cv::Scalar(40));
+  WriteImage(dir / "i.png", bad_ids);
+  EXPECT_NE(ErrorOf([&] { ReadLabelIndexImage(dir / "i.png", set); }).find("label id 40"),
+            std::string::npos);
+}
+
+TEST(LabelImage, RealCamVidAnnotationsAndPalette) {
+  SEMAP_REQUIRE_SHARED_DATA("camvid/trainannot");
+  const LabelSet set = LabelSet::Load("camvid11");
+  const auto dir = testing::SharedDataDir() / "camvid";
+  int checked = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "trainannot")) {
+    const cv::Mat ids = ReadLabelIndexImage(entry.path(), set);
+    EXPECT_EQ(ids.size(), cv::Size(480, 360));
+    if (++checked == 5) break;
+  }
+  EXPECT_EQ(checked, 5);
+  // The palette strip holds the class colours at their indices.
+  const cv::Mat palette = cv::imread((dir / "palette11.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(palette.empty());
+  for (const Label& l : set.classes()) {
+    const cv::Vec3b bgr = palette.at<cv::Vec3b>(0, l.id);
+    EXPECT_EQ((Rgb{bgr[2], bgr[1], bgr[0]}), l.color) << l.name;
+  }
+}
+
+}  // namespace
+}  // namespace semap

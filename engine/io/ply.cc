@@ -1,0 +1,344 @@
+#include "io/ply.h"
+
+#include <bit>
+#include <cstring>
+#include <sstream>
+#include <string_view>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+namespace semap {
+namespace {
+
+enum class Format { kAscii, kBinaryLittle, kBinaryBig };
+
+enum class Type { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+struct Property {
+  std::string name;
+  Type type = Type::kFloat32;
+  bool is_list = false;
+  Type count_type = Type::kUint8;
+};
+
+struct Element {
+  std::string name;
+  size_t count = 0;
+  std::vector<Property> properties;
+  int IndexOf(std::string_view property) const {
+    for (size_t i = 0; i < properties.size(); ++i) {
+      if (properties[i].name == property) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
+
+size_t SizeOf(Type t) {
+  switch (t) {
+    case Type::kInt8:
+    case Type::kUint8:
+      return 1;
+    case Type::kInt16:
+    case Type::kUint16:
+      return 2;
+    case Type::kInt32:
+    case Type::kUint32:
+    case Type::kFloat32:
+      return 4;
+    case Type::kFloat64:
+      return 8;
+  }
+  return 0;
+}
+
+bool ParseType(const std::string& s, Type* t) {
+  static const std::pair<const char*, Type> kNames[] = {
+      {"char", Type::kInt8},      {"int8", Type::kInt8},       {"uchar", Type::kUint8},
+      {"uint8", Type::kUint8},    {"short", Type::kInt16},     {"int16", Type::kInt16},
+      {"ushort", Type::kUint16},  {"uint16", Type::kUint16},   {"int", Type::kInt32},
+      {"int32", Type::kInt32},    {"uint", Type::kUint32},     {"uint32", Type::kUint32},
+      {"float", Type::kFloat32},  {"float32", Type::kFloat32}, {"double", Type::kFloat64},
+      {"float64", Type::kFloat64}};
+  for (const auto& [name, type] : kNames) {
+    if (s == name) {
+      *t = type;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Reads values of the body one by one in the file's encoding.
+class BodyReader {
+ public:
+  BodyReader(const std::string& bytes, size_t offset, Format format,
+             const std::filesystem::path& path)
+      : bytes_(bytes), pos_(offset), format_(format), path_(path) {
+    if (format_ == Format::kAscii) ascii_.str(bytes_.substr(offset));
+  }
+
+  double Read(Type type) {
+    if (format_ == Format::kAscii) {
+      double v = 0;
+      if (!(ascii_ >> v)) throw Error(path_, "truncated or malformed ASCII PLY body");
+      return v;
+    }
+    const size_t n = SizeOf(type);
+    if (pos_ + n > bytes_.size()) throw Error(path_, "truncated PLY: data ends early");
+    unsigned char raw[8];
+    std::memcpy(raw, bytes_.data() + pos_, n);
+    pos_ += n;
+    const bool little = format_ == Format::kBinaryLittle;
+    if (little != (std::endian::native == std::endian::little)) {
+      for (size_t i = 0; i < n / 2; ++i) std::swap(raw[i], raw[n - 1 - i]);
+    }
+    switch (type) {
+      case Type::kInt8:
+        return static_cast<int8_t>(raw[0]);
+      case Type::kUint8:
+        return raw[0];
+      case Type::kInt16:
+        return Cast<int16_t>(raw);
+      case Type::kUint16:
+        return Cast<uint16_t>(raw);
+      case Type::kInt32:
+        return Cast<int32_t>(raw);
+      case Type::kUint32:
+        return Cast<uint32_t>(raw);
+      case Type::kFloat32:
+        return Cast<float>(raw);
+      case Type::kFloat64:
+        return Cast<double>(raw);
+    }
+    return 0;
+  }
+
+ private:
+  template <typename T>
+  static double Cast(const unsigned char* raw) {
+    T v;
+    std::memcpy(&v, raw, sizeof(T));
+    return static_cast<double>(v);
+  }
+
+  const std::string& bytes_;
+  size_t pos_;
+  Format format_;
+  const std::filesystem::path& path_;
+  std::istringstream ascii_;
+};
+
+struct Header {
+  Format format = Format::kBinaryLittle;
+  std::vector<Element> elements;
+  size_t body_offset = 0;
+};
+
+Header ParseHeader(const std::string& bytes, const std::filesystem::path& path) {
+  if (bytes.compare(0, 3, "ply") != 0) throw Error(path, "not a PLY file (missing 'ply' magic)");
+  const size_t end = bytes.find("end_header");
+  if (end == std::string::npos) throw Error(path, "PLY header has no end_header line");
+  Header header;
+  header.body_offset = bytes.find('\n', end);
+  if (header.body_offset == std::string::npos) throw Error(path, "PLY header is not terminated");
+  ++header.body_offset;
+  std::istringstream in(bytes.substr(0, end));
+  std::string line;
+  bool have_format = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "format") {
+      std::string f;
+      words >> f;
+      if (f == "ascii")
+        header.format = Format::kAscii;
+      else if (f == "binary_little_endian")
+        header.format = Format::kBinaryLittle;
+      else if (f == "binary_big_endian")
+        header.format = Format::kBinaryBig;
+      else
+        throw Error(path, "unknown PLY format '" + f + "'");
+      have_format = true;
+    } else if (keyword == "element") {
+      Element e;
+      long long count = -1;
+      words >> e.name >> count;
+      if (count < 0) throw Error(path, "PLY element '" + e.name + "' has no valid count");
+      e.count = static_cast<size_t>(count);
+      header.elements.push_back(e);
+    } else if (keyword == "property") {
+      if (header.elements.empty()) throw Error(path, "PLY property before any element");
+      Property p;
+      std::string type;
+      words >> type;
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type >> p.name;
+        p.is_list = true;
+        if (!ParseType(count_type, &p.count_type) || !ParseType(item_type, &p.type)) {
+          throw Error(path, "unknown PLY list type in '" + line + "'");
+        }
+      } else {
+        words >> p.name;
+        if (!ParseType(type, &p.type)) throw Error(path, "unknown PLY type '" + type + "'");
+      }
+      header.elements.back().properties.push_back(p);
+    }
+  }
+  if (!have_format) throw Error(path, "PLY header has no format line");
+  return header;
+}
+
+void ReadPly(const std::filesystem::path& path, TriangleMesh* mesh, std::vector<uint8_t>* labels) {
+  const std::string bytes = ReadFileBytes(path);
+  const Header header = ParseHeader(bytes, path);
+  BodyReader body(bytes, header.body_offset, header.format, path);
+  for (const Element& e : header.elements) {
+    const int ix = e.IndexOf("x"), iy = e.IndexOf("y"), iz = e.IndexOf("z");
+    const int ir = e.IndexOf("red"), ig = e.IndexOf("green"), ib = e.IndexOf("blue");
+    const int ilabel = e.IndexOf("label");
+    int iface = e.IndexOf("vertex_indices");
+    if (iface < 0) iface = e.IndexOf("vertex_index");
+    const int iinstance = e.IndexOf("instance");
+    const bool is_vertex = e.name == "vertex";
+    const bool is_face = e.name == "face";
+    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) {
+      throw Error(path, "PLY vertex element lacks x, y or z");
+    }
+    if (is_face && iface < 0) throw Error(path, "PLY face element lacks vertex_indices");
+    const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
+    std::vector<double> values(e.properties.size());
+    std::vector<int> polygon;
+    for (size_t n = 0; n < e.count; ++n) {
+      polygon.clear();
+      for (size_t p = 0; p < e.properties.size(); ++p) {
+        const Property& prop = e.properties[p];
+        if (!prop.is_list) {
+          values[p] = body.Read(prop.type);
+          continue;
+        }
+        const double count = body.Read(prop.count_type);
+        if (count < 0 || count > 1 << 20) throw Error(path, "PLY list with invalid length");
+        for (int k = 0; k < static_cast<int>(count); ++k) {
+          const double v = body.Read(prop.type);
+          if (static_cast<int>(p) == iface) polygon.push_back(static_cast<int>(v));
+        }
+      }
+      if (is_vertex) {
+        mesh->vertices.emplace_back(values[ix], values[iy], values[iz]);
+        if (colors) {
+          mesh->vertex_colors.push_back({static_cast<uint8_t>(values[ir]),
+                                         static_cast<uint8_t>(values[ig]),
+                                         static_cast<uint8_t>(values[ib])});
+        }
+        if (labels != nullptr && ilabel >= 0)
+          labels->push_back(static_cast<uint8_t>(values[ilabel]));
+      } else if (is_face) {
+        if (polygon.size() < 3) throw Error(path, "PLY face with fewer than 3 vertices");
+        for (size_t k = 1; k + 1 < polygon.size(); ++k) {  // fan triangulation
+          mesh->faces.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
+          if (ilabel >= 0) mesh->face_labels.push_back(static_cast<uint8_t>(values[ilabel]));
+          if (iinstance >= 0) {
+            mesh->face_instances.push_back(static_cast<uint32_t>(values[iinstance]));
+          }
+        }
+      }
+    }
+  }
+  const int num_vertices = static_cast<int>(mesh->vertices.size());
+  for (size_t f = 0; f < mesh->faces.size(); ++f) {
+    const auto& face = mesh->faces[f];
+    if (face.minCoeff() < 0 || face.maxCoeff() >= num_vertices) {
+      throw Error(path,
+                  "PLY face " + std::to_string(f) + " refers to a vertex that does not exist");
+    }
+  }
+}
+
+template <typename T>
+void Put(std::ostream& out, T value) {
+  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+void CheckSizes(const std::filesystem::path& path, size_t expected, size_t actual,
+                const char* what) {
+  if (actual != 0 && actual != expected) {
+    throw Error(path, std::string("cannot write PLY: ") + what + " count " +
+                          std::to_string(actual) + " does not match " + std::to_string(expected));
+  }
+}
+
+}  // namespace
+
+void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh) {
+  static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
+  CheckSizes(path, mesh.vertices.size(), mesh.vertex_colors.size(), "vertex colour");
+  CheckSizes(path, mesh.faces.size(), mesh.face_labels.size(), "face label");
+  CheckSizes(path, mesh.faces.size(), mesh.face_instances.size(), "face instance");
+  const bool colors = !mesh.vertex_colors.empty();
+  const bool labels = !mesh.face_labels.empty();
+  const bool instances = !mesh.face_instances.empty();
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap\n"
+        << "element vertex " << mesh.vertices.size() << "\n"
+        << "property float x\nproperty float y\nproperty float z\n";
+    if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    out << "element face " << mesh.faces.size() << "\n"
+        << "property list uchar int vertex_indices\n";
+    if (labels) out << "property uchar label\n";
+    if (instances) out << "property uint instance\n";
+    out << "end_header\n";
+    std::string buffer;
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+      out.write(reinterpret_cast<const char*>(mesh.vertices[i].data()), 3 * sizeof(float));
+      if (colors) out.write(reinterpret_cast<const char*>(mesh.vertex_colors[i].data()), 3);
+    }
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+      Put<uint8_t>(out, 3);
+      out.write(reinterpret_cast<const char*>(mesh.faces[f].data()), 3 * sizeof(int));
+      if (labels) Put<uint8_t>(out, mesh.face_labels[f]);
+      if (instances) Put<uint32_t>(out, mesh.face_instances[f]);
+    }
+  });
+}
+
+void WritePly(const std::filesystem::path& path, const PointCloud& cloud) {
+  CheckSizes(path, cloud.points.size(), cloud.colors.size(), "point colour");
+  CheckSizes(path, cloud.points.size(), cloud.labels.size(), "point label");
+  const bool colors = !cloud.colors.empty();
+  const bool labels = !cloud.labels.empty();
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap\n"
+        << "element vertex " << cloud.points.size() << "\n"
+        << "property float x\nproperty float y\nproperty float z\n";
+    if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    if (labels) out << "property uchar label\n";
+    out << "end_header\n";
+    for (size_t i = 0; i < cloud.points.size(); ++i) {
+      out.write(reinterpret_cast<const char*>(cloud.points[i].data()), 3 * sizeof(float));
+      if (colors) out.write(reinterpret_cast<const char*>(cloud.colors[i].data()), 3);
+      if (labels) Put<uint8_t>(out, cloud.labels[i]);
+    }
+  });
+}
+
+TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+  TriangleMesh mesh;
+  ReadPly(path, &mesh, nullptr);
+  return mesh;
+}
+
+PointCloud ReadPlyPointCloud(const std::filesystem::path& path) {
+  TriangleMesh mesh;
+  PointCloud cloud;
+  ReadPly(path, &mesh, &cloud.labels);
+  cloud.points = std::move(mesh.vertices);
+  cloud.colors = std::move(mesh.vertex_colors);
+  return cloud;
+}
+
+}  // namespace semap

@@ -1,0 +1,1 @@
+# Cross-module integration tests. Unit tests live beside the code they test.

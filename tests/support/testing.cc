@@ -1,0 +1,45 @@
+#include "testing.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace semap::testing {
+
+std::filesystem::path SharedDataDir() {
+  if (const char* dir = std::getenv("SEMAP_SHARED_DATA"); dir != nullptr && *dir != '\0') {
+    return dir;
+  }
+  return SEMAP_SHARED_DATA_DIR;
+}
+
+ScratchDir::ScratchDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info != nullptr ? std::string(info->test_suite_name()) + "." + info->name()
+                                     : std::string("semap");
+  std::random_device rd;
+  path_ =
+      std::filesystem::temp_directory_path() / ("semap-test-" + name + "-" + std::to_string(rd()));
+  std::filesystem::create_directories(path_);
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+void WriteFile(const std::filesystem::path& path, const std::string& bytes) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace semap::testing
