@@ -2,6 +2,13 @@
 # modules listed before it.
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(eval)
+add_subdirectory(stereo)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synth/CMakeLists.txt)
   add_subdirectory(synth)
 endif()
+add_subdirectory(pipeline)
+
+add_library(semap_engine INTERFACE)
+add_library(semap::engine ALIAS semap_engine)
+target_link_libraries(semap_engine INTERFACE semap::pipeline)

@@ -130,7 +130,7 @@ TEST(Progress, CancelStopsTheNextAdvance) {
   progress.Advance();
   progress.Cancel();
   EXPECT_THROW(progress.Advance(), Cancelled);
-  EXPECT_EQ(events, 2);
+  EXPECT_EQ(events, 3);  // begin, two advances (the second reports, then throws)
 }
 
 TEST(Check, ThrowsInternalErrorWithContext) {

@@ -13,10 +13,14 @@ void Progress::BeginStage(const std::string& stage, int64_t total) {
 }
 
 void Progress::Advance(int64_t units) {
-  ThrowIfCancelled();
+  if (!TryAdvance(units)) throw Cancelled();
+}
+
+bool Progress::TryAdvance(int64_t units) {
   std::lock_guard lock(mutex_);
   event_.done += units;
   Emit(false);
+  return !cancelled_;
 }
 
 void Progress::EndStage() {

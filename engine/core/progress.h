@@ -31,6 +31,9 @@ class Progress {
   void BeginStage(const std::string& stage, int64_t total);
   /// Adds `units` to the current stage; throws semap::Cancelled when a cancel was requested.
   void Advance(int64_t units = 1);
+  /// Like Advance but never throws, for use inside parallel loops (an exception must not leave
+  /// an OpenMP region): returns false when a cancel was requested.
+  bool TryAdvance(int64_t units = 1);
   void EndStage();
 
   void Cancel() { cancelled_ = true; }

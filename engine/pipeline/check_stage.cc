@@ -1,0 +1,58 @@
+#include "pipeline/check_stage.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "io/atomic_file.h"
+
+namespace semap {
+
+StageRecord CheckStage::Run(StageContext& context) {
+  const Dataset& dataset = context.dataset;
+  const int n = dataset.size();
+  std::vector<std::string> problems(n);
+  context.progress.BeginStage("check", n);
+  const FrameParts parts{.left = true, .right = true, .ground_truth = true};
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int i = 0; i < n; ++i) {
+    if (context.progress.cancelled()) continue;
+    try {
+      dataset.LoadFrame(i, parts);
+    } catch (const Error& e) {
+      problems[i] = e.what();
+    }
+    context.progress.TryAdvance();
+  }
+  context.progress.ThrowIfCancelled();
+  context.progress.EndStage();
+
+  nlohmann::json bad = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    if (problems[i].empty()) continue;
+    LogWarning("frame " + std::to_string(i) + " skipped: " + problems[i]);
+    bad.push_back({{"frame", i}, {"problem", problems[i]}});
+  }
+  if (static_cast<int>(bad.size()) == n) {
+    throw Error(dataset.root(), "no frame could be read; first problem: " + problems[0]);
+  }
+  const auto dir = context.project.StageDir(name());
+  WriteTextFileAtomically(dir / "bad_frames.json", bad.dump(2) + "\n");
+  StageRecord record;
+  record.outputs = {"check/bad_frames.json"};
+  record.summary = {{"frames", n}, {"bad_frames", bad.size()}};
+  if (dataset.has_poses()) record.summary["path_m"] = std::round(PathLength(dataset.poses()));
+  return record;
+}
+
+std::vector<int> BadFrames(const Project& project) {
+  std::vector<int> frames;
+  if (project.FindStage("check") == nullptr) return frames;
+  const auto path = project.dir() / "check" / "bad_frames.json";
+  const auto j = nlohmann::json::parse(ReadFileBytes(path), nullptr, false);
+  if (j.is_discarded()) throw Error(path, "invalid JSON");
+  for (const auto& entry : j) frames.push_back(entry.at("frame").get<int>());
+  return frames;
+}
+
+}  // namespace semap

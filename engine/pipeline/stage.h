@@ -1,0 +1,39 @@
+#pragma once
+// A pipeline stage: a pure function of the dataset, the outputs of the stages it names as
+// inputs, and its options. The pipeline caches its record in the project manifest under a key
+// built from those, so `semap run` re-runs only what changed.
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "io/dataset.h"
+#include "io/project.h"
+
+namespace semap {
+
+struct StageContext {
+  const Dataset& dataset;
+  Project& project;
+  Progress& progress;
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  /// Folder and manifest name, e.g. "check", "depth".
+  virtual std::string name() const = 0;
+  /// One line for `semap run --help` and the log.
+  virtual std::string description() const = 0;
+  /// The options that change the outputs; part of the cache key.
+  virtual nlohmann::json options() const = 0;
+  /// Names of the stages whose outputs this one reads.
+  virtual std::vector<std::string> inputs() const { return {}; }
+  /// Writes outputs under context.project.StageDir(name()) and returns the summary (figures for
+  /// the report) and the outputs. Throws semap::Error for bad input, semap::Cancelled on cancel.
+  virtual StageRecord Run(StageContext& context) = 0;
+};
+
+}  // namespace semap

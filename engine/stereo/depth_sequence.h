@@ -1,0 +1,43 @@
+#pragma once
+// Depth maps for a range of frames of a dataset, written as PFM (metres, lossless), optionally
+// with PLY point clouds, and evaluated against ground-truth depth when the dataset has it.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "core/progress.h"
+#include "io/dataset.h"
+#include "stereo/disparity.h"
+
+namespace semap {
+
+struct DepthSequenceOptions {
+  StereoOptions stereo;
+  int first_frame = 0;
+  int end_frame = -1;         ///< one past the last frame; -1 = to the end
+  std::vector<int> skip;      ///< frames to leave out (e.g. found unreadable)
+  bool write_clouds = false;  ///< also write <out>/clouds/%06d.ply in the world frame
+  int cloud_stride = 2;       ///< every n-th pixel row and column in the clouds
+};
+
+struct DepthSequenceSummary {
+  int frames = 0;   ///< frames with a depth map
+  int skipped = 0;  ///< frames without a right image or listed in skip
+  double sgbm_ms_per_frame = 0;
+  double valid_pct = 0;              ///< pixels with a valid depth
+  nlohmann::json accuracy;           ///< per-band errors against ground truth (empty when none)
+  std::vector<std::string> outputs;  ///< written files, relative to the output folder
+  nlohmann::json ToJson() const;
+};
+
+/// Computes and writes <out>/%06d.pfm for each frame. Throws semap::Error for bad options or
+/// unreadable frames, semap::Cancelled on cancel (files written so far stay complete).
+DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
+                                          const DepthSequenceOptions& options,
+                                          const std::filesystem::path& out_dir, Progress& progress);
+
+/// <dir>/%06d.pfm
+std::filesystem::path DepthMapPath(const std::filesystem::path& dir, int frame);
+
+}  // namespace semap

@@ -1,0 +1,85 @@
+#include "stereo/disparity.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/error.h"
+
+namespace semap {
+
+void StereoOptions::Check() const {
+  auto fail = [](const std::string& m) { throw Error("stereo options: " + m); };
+  if (num_disparities <= 0 || num_disparities % 16 != 0) {
+    fail("num_disparities must be a positive multiple of 16, got " +
+         std::to_string(num_disparities));
+  }
+  if (block_size < 1 || block_size > 11 || block_size % 2 == 0) {
+    fail("block_size must be odd and in 1..11, got " + std::to_string(block_size));
+  }
+  if (p1 < 0 || p2 < 0 || (p2 != 0 && p2 <= p1)) fail("need 0 <= p1 < p2 (or both 0)");
+  if (uniqueness_ratio < 0 || uniqueness_ratio > 100) fail("uniqueness_ratio must be in 0..100");
+  if (speckle_window < 0 || speckle_range < 0) fail("speckle settings must be non-negative");
+  if (!(min_depth_m > 0) || !(max_depth_m > min_depth_m)) {
+    fail("need 0 < min_depth_m < max_depth_m");
+  }
+}
+
+nlohmann::json StereoOptions::ToJson() const {
+  const char* modes[] = {"sgbm", "sgbm3way", "hh"};
+  return {{"min_disparity", min_disparity},
+          {"num_disparities", num_disparities},
+          {"block_size", block_size},
+          {"p1", p1},
+          {"p2", p2},
+          {"uniqueness_ratio", uniqueness_ratio},
+          {"speckle_window", speckle_window},
+          {"speckle_range", speckle_range},
+          {"pre_filter_cap", pre_filter_cap},
+          {"left_right_max_diff", left_right_max_diff},
+          {"mode", modes[static_cast<int>(mode)]},
+          {"min_depth_m", min_depth_m},
+          {"max_depth_m", max_depth_m}};
+}
+
+cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options) {
+  SEMAP_CHECK(left.size() == right.size() && left.type() == right.type())
+      << "left " << left.cols << "x" << left.rows << " right " << right.cols << "x" << right.rows;
+  SEMAP_CHECK(left.type() == CV_8UC1 || left.type() == CV_8UC3);
+  const int channels = left.channels();
+  const int area = options.block_size * options.block_size;
+  const int p1 = options.p1 > 0 ? options.p1 : 8 * channels * area;
+  const int p2 = options.p2 > 0 ? options.p2 : 32 * channels * area;
+  int mode = cv::StereoSGBM::MODE_SGBM_3WAY;
+  if (options.mode == StereoOptions::Mode::kSgbm) mode = cv::StereoSGBM::MODE_SGBM;
+  if (options.mode == StereoOptions::Mode::kHh) mode = cv::StereoSGBM::MODE_HH;
+  const auto sgbm = cv::StereoSGBM::create(options.min_disparity, options.num_disparities,
+                                           options.block_size, p1, p2, options.left_right_max_diff,
+                                           options.pre_filter_cap, options.uniqueness_ratio,
+                                           options.speckle_window, options.speckle_range, mode);
+  cv::Mat fixed;  // CV_16S, 1/16 pixel; invalid = (min_disparity - 1) * 16
+  sgbm->compute(left, right, fixed);
+  cv::Mat disparity;
+  fixed.convertTo(disparity, CV_32F, 1.0 / 16.0);
+  const float invalid = static_cast<float>(options.min_disparity) - 1.0f;
+  disparity.setTo(-1.0f, disparity <= invalid);
+  return disparity;
+}
+
+cv::Mat DepthFromDisparity(const cv::Mat& disparity, const StereoRig& rig,
+                           const StereoOptions& options) {
+  SEMAP_CHECK(disparity.type() == CV_32FC1);
+  const float bf = static_cast<float>(rig.baseline_m * rig.left.fx);
+  const float min_depth = static_cast<float>(options.min_depth_m);
+  const float max_depth = static_cast<float>(options.max_depth_m);
+  cv::Mat depth(disparity.size(), CV_32FC1);
+  for (int r = 0; r < disparity.rows; ++r) {
+    const float* d = disparity.ptr<float>(r);
+    float* z = depth.ptr<float>(r);
+    for (int c = 0; c < disparity.cols; ++c) {
+      const float value = d[c] > 0 ? bf / d[c] : 0.0f;
+      z[c] = value >= min_depth && value <= max_depth ? value : 0.0f;
+    }
+  }
+  return depth;
+}
+
+}  // namespace semap

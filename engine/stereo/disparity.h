@@ -1,0 +1,51 @@
+#pragma once
+// Disparity by semi-global block matching (Hirschmueller 2008, OpenCV StereoSGBM) and metric
+// depth z = B f / d.
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+#include "core/camera.h"
+
+namespace semap {
+
+struct StereoOptions {
+  enum class Mode {
+    kSgbm,      ///< 5 scan-line directions, single-threaded in OpenCV
+    kSgbm3Way,  ///< 3 directions, parallel, fastest
+    kHh,        ///< full 8 directions, most accurate, much more memory
+  };
+  int min_disparity = 0;      ///< pixels
+  int num_disparities = 128;  ///< search range in pixels, a positive multiple of 16
+  int block_size = 5;         ///< matching window side, odd, 1..11 pixels
+  /// Smoothness penalties for disparity changes of 1 and of more than 1 pixel; 0 picks
+  /// 8*C*block^2 and 32*C*block^2 (C = image channels), OpenCV's recommendation.
+  int p1 = 0, p2 = 0;
+  int uniqueness_ratio = 10;  ///< percent margin of the best cost over the second best
+  int speckle_window = 100;   ///< largest blob (pixels) removed as a speckle; 0 disables
+  int speckle_range = 2;      ///< disparity variation within a connected blob, pixels
+  int pre_filter_cap = 63;
+  /// Left-right consistency: largest allowed difference (pixels) between the left disparity and
+  /// the right disparity it points to; negative disables the check.
+  int left_right_max_diff = 1;
+  Mode mode = Mode::kSgbm3Way;
+  double min_depth_m = 1.0;  ///< depths outside [min, max] are invalid
+  double max_depth_m = 80.0;
+
+  /// Throws semap::Error explaining the first invalid option.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+/// Sub-pixel (1/16 px) disparity of the left image, CV_32FC1 in pixels; invalid pixels are
+/// negative. `left` and `right` are rectified CV_8UC1 or CV_8UC3 images of the same size.
+/// Thread-safe.
+cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options);
+
+/// Metric depth (CV_32FC1, metres along the optical axis, 0 = invalid) from a disparity map:
+/// z = B f / d, with d <= 0 and depths outside the options' range invalid.
+cv::Mat DepthFromDisparity(const cv::Mat& disparity, const StereoRig& rig,
+                           const StereoOptions& options);
+
+}  // namespace semap
