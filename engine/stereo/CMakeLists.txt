@@ -1,4 +1,4 @@
 semap_module(stereo
-  SOURCES depth_sequence.cc disparity.cc point_cloud.cc
-  PUBLIC_DEPS semap::io
-  PRIVATE_DEPS semap::eval opencv_calib3d)
+  SOURCES depth_evaluation.cc depth_sequence.cc disparity.cc point_cloud.cc
+  PUBLIC_DEPS semap::eval
+  PRIVATE_DEPS opencv_calib3d)

@@ -1,10 +1,9 @@
 #include "stereo/depth_sequence.h"
 
-#include <opencv2/core.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <opencv2/core.hpp>
 
 #include "core/error.h"
 #include "eval/depth_metrics.h"

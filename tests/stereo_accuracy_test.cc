@@ -1,0 +1,40 @@
+// Stereo depth accuracy on the real data in ../shared/data. The bounds are the figures measured
+// with the default StereoOptions (docs/results.md) plus a margin; a regression of the matcher or
+// of the calibration handling breaks them.
+
+#include <gtest/gtest.h>
+
+#include "io/dataset.h"
+#include "stereo/depth_evaluation.h"
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+TEST(StereoAccuracy, MiddleburyMotorcycle) {
+  SEMAP_REQUIRE_SHARED_DATA("middlebury/motorcycle/disp0.pfm");
+  const DisparityMetrics m =
+      EvaluateMiddlebury(testing::SharedDataDir() / "middlebury/motorcycle", StereoOptions{});
+  // Measured: bad-2 26.0 % (of which 21 points are pixels left invalid by the left-right and
+  // uniqueness checks), bad-4 24.9 %, 6.2 % bad-2 among valid pixels, MAE 1.04 px.
+  EXPECT_LT(m.bad_2_pct, 29.0);
+  EXPECT_LT(m.bad_4_pct, 28.0);
+  EXPECT_LT(m.bad_2_valid_pct, 8.0);
+  EXPECT_LT(m.mae_px, 1.3);
+  EXPECT_GT(m.density_pct, 75.0);
+}
+
+TEST(StereoAccuracy, KittiFrame0AgainstLidar) {
+  SEMAP_REQUIRE_SHARED_DATA("kitti-mini/velodyne/000000.bin");
+  const Dataset dataset = Dataset::Open(testing::SharedDataDir() / "kitti-mini");
+  const LidarDepthMetrics m = EvaluateAgainstLidar(dataset, 0, StereoOptions{});
+  // Measured: median 1.5 %, 90th percentile 11.7 % over 19.3k LiDAR pixels, 82 % of them with
+  // a stereo depth. (The LiDAR sees from 0.27 m behind the camera, so occlusion edges differ.)
+  EXPECT_GT(m.lidar_pixels, 15000);
+  EXPECT_LT(m.median_rel_error_pct, 2.5);
+  EXPECT_LT(m.p90_rel_error_pct, 15.0);
+  EXPECT_GT(m.density_pct, 75.0);
+}
+
+}  // namespace
+}  // namespace semap
