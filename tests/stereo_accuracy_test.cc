@@ -15,25 +15,25 @@ TEST(StereoAccuracy, MiddleburyMotorcycle) {
   SEMAP_REQUIRE_SHARED_DATA("middlebury/motorcycle/disp0.pfm");
   const DisparityMetrics m =
       EvaluateMiddlebury(testing::SharedDataDir() / "middlebury/motorcycle", StereoOptions{});
-  // Measured: bad-2 26.0 % (of which 21 points are pixels left invalid by the left-right and
-  // uniqueness checks), bad-4 24.9 %, 6.2 % bad-2 among valid pixels, MAE 1.04 px.
-  EXPECT_LT(m.bad_2_pct, 29.0);
-  EXPECT_LT(m.bad_4_pct, 28.0);
-  EXPECT_LT(m.bad_2_valid_pct, 8.0);
-  EXPECT_LT(m.mae_px, 1.3);
-  EXPECT_GT(m.density_pct, 75.0);
+  // Measured: bad-2 12.5 % (invalid pixels counted as bad), bad-4 11.2 %, 6.1 % bad-2 among
+  // valid pixels, MAE 1.00 px, 93.2 % density. Without the left-border padding bad-2 was 26 %.
+  EXPECT_LT(m.bad_2_pct, 14.5);
+  EXPECT_LT(m.bad_4_pct, 13.0);
+  EXPECT_LT(m.bad_2_valid_pct, 7.5);
+  EXPECT_LT(m.mae_px, 1.2);
+  EXPECT_GT(m.density_pct, 90.0);
 }
 
 TEST(StereoAccuracy, KittiFrame0AgainstLidar) {
   SEMAP_REQUIRE_SHARED_DATA("kitti-mini/velodyne/000000.bin");
   const Dataset dataset = Dataset::Open(testing::SharedDataDir() / "kitti-mini");
   const LidarDepthMetrics m = EvaluateAgainstLidar(dataset, 0, StereoOptions{});
-  // Measured: median 1.5 %, 90th percentile 11.7 % over 19.3k LiDAR pixels, 82 % of them with
+  // Measured: median 1.55 %, 90th percentile 12.2 % over 19.3k LiDAR pixels, 87 % of them with
   // a stereo depth. (The LiDAR sees from 0.27 m behind the camera, so occlusion edges differ.)
   EXPECT_GT(m.lidar_pixels, 15000);
   EXPECT_LT(m.median_rel_error_pct, 2.5);
   EXPECT_LT(m.p90_rel_error_pct, 15.0);
-  EXPECT_GT(m.density_pct, 75.0);
+  EXPECT_GT(m.density_pct, 83.0);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "stereo/disparity.h"
 
+#include <algorithm>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 #include "core/error.h"
 
@@ -56,7 +58,16 @@ cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const Stereo
                                            options.pre_filter_cap, options.uniqueness_ratio,
                                            options.speckle_window, options.speckle_range, mode);
   cv::Mat fixed;  // CV_16S, 1/16 pixel; invalid = (min_disparity - 1) * 16
-  sgbm->compute(left, right, fixed);
+  if (options.pad_left_border) {
+    const int pad = std::max(0, options.min_disparity + options.num_disparities);
+    cv::Mat left_padded, right_padded;
+    cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(right, right_padded, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+    sgbm->compute(left_padded, right_padded, fixed);
+    fixed = fixed.colRange(pad, fixed.cols);
+  } else {
+    sgbm->compute(left, right, fixed);
+  }
   cv::Mat disparity;
   fixed.convertTo(disparity, CV_32F, 1.0 / 16.0);
   const float invalid = static_cast<float>(options.min_disparity) - 1.0f;

@@ -25,11 +25,15 @@ struct StereoOptions {
   int uniqueness_ratio = 10;  ///< percent margin of the best cost over the second best
   int speckle_window = 100;   ///< largest blob (pixels) removed as a speckle; 0 disables
   int speckle_range = 2;      ///< disparity variation within a connected blob, pixels
-  int pre_filter_cap = 63;
+  int pre_filter_cap = 63;    ///< clip of the x-derivative prefilter
   /// Left-right consistency: largest allowed difference (pixels) between the left disparity and
   /// the right disparity it points to; negative disables the check.
   int left_right_max_diff = 1;
   Mode mode = Mode::kSgbm3Way;
+  /// SGBM leaves the leftmost min_disparity + num_disparities columns unmatched; padding both
+  /// images on the left by that much (replicated border) lets those columns match whatever part
+  /// of their range lies inside the right image. The consistency checks reject the rest.
+  bool pad_left_border = true;
   double min_depth_m = 1.0;  ///< depths outside [min, max] are invalid
   double max_depth_m = 80.0;
 
