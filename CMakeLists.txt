@@ -39,7 +39,7 @@ if(SEMAP_BUILD_TESTS)
   enable_testing()
   add_library(semap_testing STATIC tests/support/testing.cc)
   target_include_directories(semap_testing PUBLIC tests/support)
-  target_link_libraries(semap_testing PUBLIC GTest::gtest)
+  target_link_libraries(semap_testing PUBLIC GTest::gtest semap_core)
   target_compile_definitions(semap_testing PRIVATE
     SEMAP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()

@@ -11,18 +11,12 @@
 namespace semap {
 namespace {
 
+using testing::ErrorOf;
+
 namespace fs = std::filesystem;
 using testing::ScratchDir;
 using testing::WriteFile;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 const char* kCalib =
     "P0: 718.856 0 607.1928 0 0 718.856 185.2157 0 0 0 1 0\n"

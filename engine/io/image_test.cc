@@ -13,16 +13,10 @@
 namespace semap {
 namespace {
 
+using testing::ErrorOf;
+
 using testing::ScratchDir;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(ImageIo, WritesAtomicallyAndRoundTrips16Bit) {
   ScratchDir dir;

@@ -8,17 +8,11 @@
 namespace semap {
 namespace {
 
+using testing::ErrorOf;
+
 using testing::ScratchDir;
 using testing::WriteFile;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(KittiCalib, RoundTripsExactly) {
   ScratchDir dir;

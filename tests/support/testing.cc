@@ -1,5 +1,7 @@
 #include "testing.h"
 
+#include "core/error.h"
+
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -27,6 +29,15 @@ ScratchDir::ScratchDir() {
 ScratchDir::~ScratchDir() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 void WriteFile(const std::filesystem::path& path, const std::string& bytes) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace semap::testing {
@@ -33,6 +34,9 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+/// The message of the semap::Error that `f` throws, or "no error" when it throws none.
+std::string ErrorOf(const std::function<void()>& f);
 
 /// Writes `bytes` to `path` (creating parent folders).
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);

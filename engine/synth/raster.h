@@ -1,0 +1,42 @@
+#pragma once
+// The z-buffer rasteriser of the renderer: near-plane and guard-band clipping in the camera
+// frame, then exact fixed-point edge functions with a top-left fill rule, so that triangles
+// sharing an edge leave neither cracks nor double-covered pixels. Internal to synth.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+
+namespace semap::synth {
+
+/// A projected triangle ready for scan conversion. Vertices are in 1/256 pixel units with
+/// pixel centres at integer pixel coordinates; the triangle is counter-clockwise in the
+/// image (positive edge functions inside).
+struct ScreenTriangle {
+  std::array<int64_t, 3> x{}, y{};
+  int x_min = 0, x_max = 0, y_min = 0, y_max = 0;  ///< pixel bounds, clamped to the image
+  float inv_z_u = 0, inv_z_v = 0, inv_z_0 = 0;     ///< 1/z = inv_z_u u + inv_z_v v + inv_z_0
+  int32_t primitive = 0;
+};
+
+/// The plane n . p = d of a face in the camera frame (d < 0 for faces seen from the front).
+struct CameraPlane {
+  Vec3 normal{0, 0, 0};
+  double d = 0;
+};
+
+/// Clips the camera-frame triangle against z >= near_m and a guard band around the image,
+/// projects it and appends the resulting triangles (none, one or a fan) to `out`.
+void ClipAndProject(const std::array<Vec3, 3>& triangle_in_cam, const CameraPlane& plane,
+                    const PinholeCamera& camera, double near_m, int32_t primitive,
+                    std::vector<ScreenTriangle>* out);
+
+/// Scan-converts `triangles[ids[k]]` in order into image rows [row_begin, row_end): a pixel
+/// takes the primitive of the nearest triangle (largest 1/z; the first drawn on ties).
+/// `inv_z` and `primitive` are width x height row-major buffers.
+void RasterizeRows(const std::vector<ScreenTriangle>& triangles, const std::vector<int>& ids,
+                   int row_begin, int row_end, int width, float* inv_z, int32_t* primitive);
+
+}  // namespace semap::synth

@@ -1,0 +1,69 @@
+#pragma once
+// Headless CPU renderer of the synthetic world: a perspective-correct z-buffer rasteriser with
+// near-plane clipping and frustum + distance culling over a grid of chunks, then a deferred
+// shading pass per pixel. Gives colour, class labels, instance ids and depth of one view.
+
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/pose.h"
+#include "synth/shading.h"
+#include "synth/world.h"
+
+namespace semap::synth {
+
+struct RenderOptions {
+  double max_distance_m = 300;  ///< chunks farther than this from the camera are not drawn
+  double near_m = 0.25;         ///< near clipping plane, metres along the optical axis
+  double chunk_m = 32;          ///< side of the square culling chunks of the static world
+  Lighting lighting;
+};
+
+/// What to render for one view.
+struct ViewSettings {
+  double time_s = 0;           ///< positions the moving vehicles
+  bool ground_truth = true;    ///< also labels, instances and depth (else colour only)
+  double noise_sigma = 0;      ///< sensor noise standard deviation in 8-bit grey levels
+  uint64_t noise_key = 0;      ///< seeds the noise; use a distinct key per frame and camera
+  double exposure_gain = 1.0;  ///< multiplies the colour before noise and quantisation
+};
+
+struct RenderedView {
+  cv::Mat color;      ///< CV_8UC3, BGR
+  cv::Mat labels;     ///< CV_8UC1 class ids; the sky label where nothing is hit
+  cv::Mat instances;  ///< CV_16UC1 instance ids; 0 for stuff and sky
+  cv::Mat depth;      ///< CV_32FC1 metres along the optical axis; 0 for sky
+};
+
+/// Renders views of a World. Keeps a reference to the world, which must outlive it. Render is
+/// const and may be called from several threads; it runs in parallel with OpenMP itself and
+/// its output does not depend on the number of threads.
+class Renderer {
+ public:
+  explicit Renderer(const World& world, RenderOptions options = {});
+
+  /// The view of `camera` placed at `world_from_cam` (camera frame x right, y down, z forward).
+  /// Throws semap::Error when the camera is unusable.
+  RenderedView Render(const PinholeCamera& camera, const Pose& world_from_cam,
+                      const ViewSettings& settings) const;
+
+  size_t num_chunks() const { return chunks_.size(); }
+
+ private:
+  struct Chunk {
+    int model = 0;           ///< 0: static world, k > 0: moving vehicle k - 1
+    Eigen::Vector3d lo, hi;  ///< bounding box in the model frame
+    std::vector<uint32_t> faces;
+  };
+  struct Primitive;
+  const Model& ModelAt(int model) const;
+
+  const World& world_;
+  RenderOptions options_;
+  std::vector<Chunk> chunks_;
+  std::vector<std::vector<Eigen::Vector3f>> face_normals_;  ///< per model, model frame
+};
+
+}  // namespace semap::synth
