@@ -1,4 +1,4 @@
 semap_module(pipeline
-  SOURCES check_stage.cc default_pipeline.cc depth_stage.cc pipeline.cc
-  PUBLIC_DEPS semap::stereo
+  SOURCES check_stage.cc default_pipeline.cc depth_stage.cc odometry_stage.cc pipeline.cc
+  PUBLIC_DEPS semap::stereo semap::odometry
   PRIVATE_DEPS OpenMP::OpenMP_CXX)

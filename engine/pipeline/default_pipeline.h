@@ -1,5 +1,6 @@
 #pragma once
 
+#include "odometry/visual_odometry.h"
 #include "pipeline/pipeline.h"
 #include "stereo/disparity.h"
 
@@ -8,6 +9,9 @@ namespace semap {
 /// Options of every stage of `semap run`, each with documented defaults.
 struct PipelineConfig {
   StereoOptions stereo;
+  OdometryOptions odometry;
+  /// Later stages use the dataset's own poses (ground truth, GPS/INS) instead of the odometry.
+  bool given_poses = false;
 };
 
 /// The stages of `semap run`, in dependency order.

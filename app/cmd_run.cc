@@ -1,0 +1,41 @@
+#include <cstdio>
+
+#include "cli_options.h"
+#include "commands.h"
+#include "io/dataset.h"
+#include "pipeline/default_pipeline.h"
+#include "terminal_progress.h"
+
+namespace semap::app {
+
+void AddRunCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "run",
+      "Run the pipeline on a dataset into a project folder; resumes and re-runs only the "
+      "stages whose inputs or options changed");
+  struct Args {
+    std::string dataset;
+    std::string out;
+    PipelineOptions options;
+    PipelineConfig config;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("DATASET", args->dataset, "dataset to process (see 'semap info')")->required();
+  cmd->add_option("--out", args->out, "project folder to write")->required();
+  cmd->add_option("--only", args->options.only, "run only these stages (others must be cached)");
+  cmd->add_flag("--force", args->options.force, "re-run stages even when their output is cached");
+  cmd->add_flag("--given-poses", args->config.given_poses,
+                "later stages use the dataset's poses instead of the odometry's");
+  AddStereoOptions(*cmd, args->config.stereo);
+  AddOdometryOptions(*cmd, args->config.odometry);
+  cmd->callback([args] {
+    const Dataset dataset = Dataset::Open(args->dataset);
+    TerminalProgress progress;
+    const Pipeline pipeline = MakeDefaultPipeline(args->config);
+    const PipelineSummary summary = pipeline.Run(dataset, args->out, args->options, progress);
+    std::printf("project %s (%.1f s)\n%s", args->out.c_str(), summary.seconds,
+                summary.BriefReport().c_str());
+  });
+}
+
+}  // namespace semap::app

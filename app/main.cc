@@ -1,0 +1,45 @@
+// semap: the command line of the Semap semantic mapper. Exit codes: 0 success, 1 bad input or
+// options (message on stderr), 2 usage error, 3 internal error (a bug), 130 cancelled.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "commands.h"
+#include "core/error.h"
+
+#ifndef SEMAP_VERSION
+#define SEMAP_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Semap: semantic mapping of road scenes from calibrated stereo sequences.\n"
+      "Run 'semap demo' to see every stage on a synthetic street.",
+      "semap"};
+  app.set_version_flag("--version", std::string("semap ") + SEMAP_VERSION);
+  app.require_subcommand(1);
+  semap::app::AddDemoCommand(app);
+  semap::app::AddRunCommand(app);
+  semap::app::AddInfoCommand(app);
+  semap::app::AddSynthCommand(app);
+  semap::app::AddDepthCommand(app);
+  semap::app::AddEvalDepthCommand(app);
+  semap::app::AddOdometryCommand(app);
+  semap::app::AddEvalOdometryCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help, the version or the usage error
+    return code == 0 ? 0 : 2;
+  } catch (const semap::Cancelled&) {
+    std::fprintf(stderr, "\nsemap: cancelled\n");
+    return 130;
+  } catch (const semap::Error& e) {
+    std::fprintf(stderr, "\nsemap: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nsemap: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
