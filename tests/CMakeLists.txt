@@ -2,3 +2,9 @@
 semap_test_executable(semap_integration_tests
   SOURCES odometry_synth_test.cc stereo_accuracy_test.cc
   DEPS semap::stereo semap::odometry semap::synth)
+
+semap_test_executable(semap_cli_tests
+  SOURCES cli_test.cc
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(semap_cli_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
+add_dependencies(semap_cli_tests semap)

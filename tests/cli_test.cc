@@ -1,0 +1,94 @@
+// The semap command line as a user meets it: exit codes, messages that name the file and the
+// problem, and a small demo run end to end.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr
+};
+
+Result Semap(const std::string& arguments) {
+  const std::string command = std::string(SEMAP_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  Result result;
+  std::array<char, 4096> buffer{};
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+    result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST(Cli, VersionHelpAndUsageErrors) {
+  EXPECT_EQ(Semap("--version").exit_code, 0);
+  const Result help = Semap("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* command :
+       {"demo", "run", "info", "synth", "depth", "eval-depth", "odometry", "eval-odometry"}) {
+    EXPECT_NE(help.output.find(command), std::string::npos) << command;
+    EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
+  }
+  EXPECT_EQ(Semap("no-such-command").exit_code, 2);
+  EXPECT_EQ(Semap("info").exit_code, 2);  // DATASET is required
+}
+
+TEST(Cli, BadInputGivesMessageAndExitCodeOne) {
+  testing::ScratchDir dir;
+  const Result missing = Semap((dir / "none").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  const Result no_dataset = Semap("info " + (dir / "none").string());
+  EXPECT_EQ(no_dataset.exit_code, 1);
+  EXPECT_NE(no_dataset.output.find("no such file or folder"), std::string::npos);
+  testing::WriteFile(dir / "seq/calib.txt",
+                     "P0: 1 0 0 0 0 1 0 0 0 0 1 0\nP1: 1 0 0 0 0 1 0 0 0 0 1\n");
+  const Result calib = Semap("info " + (dir / "seq").string());
+  EXPECT_EQ(calib.exit_code, 1);
+  EXPECT_NE(calib.output.find("calib.txt: line 2 (P1): expected 12 numbers"), std::string::npos)
+      << calib.output;
+  EXPECT_EQ(calib.output.find("internal error"), std::string::npos);
+}
+
+TEST(Cli, InfoOnRealKittiFrames) {
+  SEMAP_REQUIRE_SHARED_DATA("kitti-mini/calib.txt");
+  const Result r = Semap("info " + (testing::SharedDataDir() / "kitti-mini").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("frames      6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1241x376 grayscale"), std::string::npos);
+  EXPECT_NE(r.output.find("frame 0 only"), std::string::npos);
+  EXPECT_NE(r.output.find("baseline    0.5372 m"), std::string::npos);
+}
+
+TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
+  testing::ScratchDir dir;
+  const std::string out = (dir / "demo").string();
+  const Result first = Semap("demo --frames 12 --out " + out);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("odometry"), std::string::npos);
+  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir / "demo/manifest.json"));
+  for (const char* stage : {"check", "depth", "odometry"}) {
+    EXPECT_TRUE(manifest["stages"].contains(stage)) << stage;
+  }
+  EXPECT_EQ(manifest["dataset"]["frames"], 12);
+  EXPECT_TRUE(fs::exists(dir / "demo/dataset/world/world_mesh.ply"));
+  // A second run reuses the world and every stage.
+  const Result second = Semap("demo --frames 12 --out " + out);
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
+  EXPECT_NE(second.output.find("(cached)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace semap
