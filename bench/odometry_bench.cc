@@ -1,0 +1,82 @@
+// Per-frame cost of visual odometry (features, matching, PnP, windowed bundle adjustment) on one
+// core, beside the SGBM disparity of the same frames (the depth stage), on synthetic 1241x376
+// stereo pairs. Targets (issue: visual odometry): odometry <= 100 ms per frame on one core.
+
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "odometry/visual_odometry.h"
+#include "stereo/disparity.h"
+#include "synth/sequence.h"
+
+namespace semap {
+namespace {
+
+constexpr int kFrames = 40;
+
+struct Frames {
+  StereoRig rig;
+  std::vector<std::pair<cv::Mat, cv::Mat>> gray;
+  std::vector<std::pair<cv::Mat, cv::Mat>> color;
+};
+
+const Frames& SyntheticFrames() {
+  static const Frames frames = [] {
+    SynthOptions options;
+    options.frames = kFrames;
+    options.seed = 11;
+    const SynthSequence sequence(options);
+    Frames f;
+    f.rig = options.Rig();
+    for (int i = 0; i < kFrames; ++i) {
+      const auto views = sequence.Render(i);
+      cv::Mat l, r;
+      cv::cvtColor(views.left.color, l, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(views.right.color, r, cv::COLOR_BGR2GRAY);
+      f.gray.emplace_back(l, r);
+      f.color.emplace_back(views.left.color, views.right.color);
+    }
+    return f;
+  }();
+  return frames;
+}
+
+void Odometry(benchmark::State& state, bool bundle_adjustment) {
+  cv::setNumThreads(1);  // one core, as the target states
+  const Frames& frames = SyntheticFrames();
+  OdometryOptions options;
+  options.bundle_adjustment = bundle_adjustment;
+  for (auto _ : state) {
+    StereoOdometry odometry(frames.rig, options);
+    for (const auto& [left, right] : frames.gray)
+      benchmark::DoNotOptimize(odometry.Track(left, right));
+  }
+  // Inverted rate: wall time / (value * iterations) = milliseconds per frame.
+  state.counters["ms_per_frame"] =
+      benchmark::Counter(kFrames / 1000.0, benchmark::Counter::kIsIterationInvariantRate |
+                                               benchmark::Counter::kInvert);
+}
+
+void BM_OdometryWindowedBa(benchmark::State& state) { Odometry(state, true); }
+void BM_OdometryFrameToFrame(benchmark::State& state) { Odometry(state, false); }
+
+void BM_SgbmDisparity(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  const Frames& frames = SyntheticFrames();
+  const StereoOptions options;
+  int i = 0;
+  for (auto _ : state) {
+    const auto& [left, right] = frames.color[i++ % kFrames];
+    benchmark::DoNotOptimize(ComputeDisparity(left, right, options));
+  }
+  cv::setNumThreads(-1);
+}
+
+BENCHMARK(BM_OdometryWindowedBa)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_OdometryFrameToFrame)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_SgbmDisparity)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->ArgName("threads");
+
+}  // namespace
+}  // namespace semap
