@@ -6,7 +6,6 @@
 namespace semap::synth {
 namespace {
 
-constexpr int64_t kSubpixel = 256;
 constexpr double kGuardPx = 256;  ///< clipping margin around the image
 
 int64_t FloorDiv(int64_t a, int64_t b) {  // b > 0
@@ -32,7 +31,7 @@ int ClipPolygon(const Vec3* in, int n, const Vec3& w, double offset, Vec3* out) 
 
 void ClipAndProject(const std::array<Vec3, 3>& triangle_in_cam, const CameraPlane& plane,
                     const PinholeCamera& camera, double near_m, int32_t primitive,
-                    std::vector<ScreenTriangle>* out) {
+                    int32_t sample_radius, std::vector<ScreenTriangle>* out) {
   // Planes as (w, offset) with inside w . p >= offset; the side planes keep projected
   // coordinates within the guard band so that fixed-point products stay exact.
   const double u_lo = -kGuardPx, u_hi = camera.width - 1 + kGuardPx;
@@ -83,10 +82,10 @@ void ClipAndProject(const std::array<Vec3, 3>& triangle_in_cam, const CameraPlan
       std::swap(tri.x[1], tri.x[2]);
       std::swap(tri.y[1], tri.y[2]);
     }
-    const int64_t x0 = std::min({tri.x[0], tri.x[1], tri.x[2]});
-    const int64_t x1 = std::max({tri.x[0], tri.x[1], tri.x[2]});
-    const int64_t y0 = std::min({tri.y[0], tri.y[1], tri.y[2]});
-    const int64_t y1 = std::max({tri.y[0], tri.y[1], tri.y[2]});
+    const int64_t x0 = std::min({tri.x[0], tri.x[1], tri.x[2]}) - sample_radius;
+    const int64_t x1 = std::max({tri.x[0], tri.x[1], tri.x[2]}) + sample_radius;
+    const int64_t y0 = std::min({tri.y[0], tri.y[1], tri.y[2]}) - sample_radius;
+    const int64_t y1 = std::max({tri.y[0], tri.y[1], tri.y[2]}) + sample_radius;
     tri.x_min = static_cast<int>(std::max<int64_t>(0, CeilDiv(x0, kSubpixel)));
     tri.x_max = static_cast<int>(std::min<int64_t>(camera.width - 1, FloorDiv(x1, kSubpixel)));
     tri.y_min = static_cast<int>(std::max<int64_t>(0, CeilDiv(y0, kSubpixel)));
@@ -97,7 +96,9 @@ void ClipAndProject(const std::array<Vec3, 3>& triangle_in_cam, const CameraPlan
 }
 
 void RasterizeRows(const std::vector<ScreenTriangle>& triangles, const std::vector<int>& ids,
-                   int row_begin, int row_end, int width, float* inv_z, int32_t* primitive) {
+                   const std::vector<SampleOffset>& samples, int row_begin, int row_end, int width,
+                   float* inv_z, int32_t* primitive) {
+  const size_t stride = samples.size();
   for (const int id : ids) {
     const ScreenTriangle& t = triangles[id];
     // Edge k from vertex k to k+1: E(p) = a p.x + b p.y + c, >= 0 inside. Shared edges are
@@ -113,27 +114,34 @@ void RasterizeRows(const std::vector<ScreenTriangle>& triangles, const std::vect
     }
     const int y0 = std::max(t.y_min, row_begin), y1 = std::min(t.y_max, row_end - 1);
     for (int y = y0; y <= y1; ++y) {
-      int64_t lo = t.x_min, hi = t.x_max;
-      for (int k = 0; k < 3 && lo <= hi; ++k) {
-        const int64_t row = b[k] * (y * kSubpixel) + c[k];
-        const int64_t step = a[k] * kSubpixel;  // E at pixel x = step * x + row >= bias
-        if (step > 0) {
-          lo = std::max(lo, CeilDiv(bias[k] - row, step));
-        } else if (step < 0) {
-          hi = std::min(hi, FloorDiv(row - bias[k], -step));
-        } else if (row < bias[k]) {
-          hi = lo - 1;
+      for (size_t s = 0; s < stride; ++s) {
+        // Sample s of pixel x is at (x kSubpixel + ox, y kSubpixel + oy).
+        const int64_t ox = samples[s].x, oy = samples[s].y;
+        int64_t lo = t.x_min, hi = t.x_max;
+        for (int k = 0; k < 3 && lo <= hi; ++k) {
+          const int64_t row = a[k] * ox + b[k] * (y * kSubpixel + oy) + c[k];
+          const int64_t step = a[k] * kSubpixel;  // E at sample of pixel x = step x + row >= bias
+          if (step > 0) {
+            lo = std::max(lo, CeilDiv(bias[k] - row, step));
+          } else if (step < 0) {
+            hi = std::min(hi, FloorDiv(row - bias[k], -step));
+          } else if (row < bias[k]) {
+            hi = lo - 1;
+          }
         }
-      }
-      if (lo > hi) continue;
-      float* zrow = inv_z + static_cast<size_t>(y) * width;
-      int32_t* prow = primitive + static_cast<size_t>(y) * width;
-      const float base = t.inv_z_v * static_cast<float>(y) + t.inv_z_0;
-      for (int64_t x = lo; x <= hi; ++x) {
-        const float z = t.inv_z_u * static_cast<float>(x) + base;
-        if (z > zrow[x]) {
-          zrow[x] = z;
-          prow[x] = t.primitive;
+        if (lo > hi) continue;
+        const size_t row_index = static_cast<size_t>(y) * width;
+        float* zrow = inv_z + row_index * stride + s;
+        int32_t* prow = primitive + row_index * stride + s;
+        const float sx = static_cast<float>(ox) / kSubpixel;
+        const float sy = static_cast<float>(oy) / kSubpixel;
+        const float base = t.inv_z_v * (static_cast<float>(y) + sy) + t.inv_z_0;
+        for (int64_t x = lo; x <= hi; ++x) {
+          const float z = t.inv_z_u * (static_cast<float>(x) + sx) + base;
+          if (z > zrow[x * stride]) {
+            zrow[x * stride] = z;
+            prow[x * stride] = t.primitive;
+          }
         }
       }
     }

@@ -1,6 +1,7 @@
 #include "synth/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -52,6 +53,38 @@ std::vector<Eigen::Vector3f> FaceNormals(const TriangleMesh& mesh) {
   return normals;
 }
 
+/// The samples of a pixel: the centre (ground truth) first, then the colour samples.
+struct SamplePattern {
+  std::vector<SampleOffset> offsets;  ///< [0] is the pixel centre
+  std::vector<int> color;             ///< the s x s colour samples, indices into offsets
+  int32_t radius = 0;                 ///< largest |offset| per axis
+};
+
+/// s x s samples on a sheared (rotated) grid: sample (i, j) lies in cell (i, j) of the regular
+/// s x s grid of the pixel, and the s^2 samples take s^2 distinct columns and rows, so a near
+/// vertical or horizontal edge is resolved to 1/s^2 of a pixel, not 1/s. For s = 2 this is the
+/// rotated-grid pattern (offsets +-1/8, +-3/8 pixel). Odd s include the centre.
+SamplePattern MakeSamplePattern(int s) {
+  SamplePattern pattern;
+  pattern.offsets.push_back({0, 0});
+  for (int i = 0; i < s; ++i) {
+    for (int j = 0; j < s; ++j) {
+      const double x = (i + (j + 0.5) / s) / s - 0.5;
+      const double y = (j + (s - 1 - i + 0.5) / s) / s - 0.5;
+      const SampleOffset offset{static_cast<int32_t>(std::lround(x * kSubpixel)),
+                                static_cast<int32_t>(std::lround(y * kSubpixel))};
+      if (offset.x == 0 && offset.y == 0) {
+        pattern.color.push_back(0);
+        continue;
+      }
+      pattern.color.push_back(static_cast<int>(pattern.offsets.size()));
+      pattern.offsets.push_back(offset);
+      pattern.radius = std::max({pattern.radius, std::abs(offset.x), std::abs(offset.y)});
+    }
+  }
+  return pattern;
+}
+
 uint8_t Quantize(float value, double noise) {
   return static_cast<uint8_t>(std::clamp(std::lround(value * 255.0 + noise), 0L, 255L));
 }
@@ -65,7 +98,8 @@ struct Renderer::Primitive {
 };
 
 Renderer::Renderer(const World& world, RenderOptions options) : world_(world), options_(options) {
-  SEMAP_CHECK(options.chunk_m > 0 && options.near_m > 0 && options.max_distance_m > 0);
+  SEMAP_CHECK(options.chunk_m > 0 && options.near_m > 0 && options.max_distance_m > 0 &&
+              options.samples_per_axis >= 1 && options.samples_per_axis <= kMaxSamplesPerAxis);
   face_normals_.push_back(FaceNormals(world.static_model.mesh));
   for (const MovingVehicle& vehicle : world.moving_vehicles) {
     face_normals_.push_back(FaceNormals(vehicle.model.mesh));
@@ -120,6 +154,9 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
     cam_from_model.push_back(cam_from_world * vehicle.WorldFromVehicle(settings.time_s));
   }
 
+  const SamplePattern pattern = MakeSamplePattern(options_.samples_per_axis);
+  const size_t stride = pattern.offsets.size();
+
   // Culling, then triangle setup per visible chunk (in parallel, concatenated in chunk order).
   std::vector<const Chunk*> visible;
   for (const Chunk& chunk : chunks_) {
@@ -152,7 +189,7 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
       if (d >= 0) continue;  // seen from behind or edge-on: closed solids show their front
       const size_t before = triangles.size();
       ClipAndProject(tri, {normal, d}, camera, options_.near_m,
-                     static_cast<int32_t>(primitives.size()), &triangles);
+                     static_cast<int32_t>(primitives.size()), pattern.radius, &triangles);
       if (triangles.size() != before) primitives.push_back({chunk.model, f, {normal, d}});
     }
   }
@@ -175,12 +212,12 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
       bins[b].push_back(static_cast<int>(t));
     }
   }
-  std::vector<float> inv_z(static_cast<size_t>(width) * height, 0.0f);
-  std::vector<int32_t> hit(static_cast<size_t>(width) * height, -1);
+  std::vector<float> inv_z(static_cast<size_t>(width) * height * stride, 0.0f);
+  std::vector<int32_t> hit(static_cast<size_t>(width) * height * stride, -1);
 #pragma omp parallel for schedule(dynamic, 1)
   for (int b = 0; b < bands; ++b) {
-    RasterizeRows(triangles, bins[b], b * kBandRows, std::min(height, (b + 1) * kBandRows), width,
-                  inv_z.data(), hit.data());
+    RasterizeRows(triangles, bins[b], pattern.offsets, b * kBandRows,
+                  std::min(height, (b + 1) * kBandRows), width, inv_z.data(), hit.data());
   }
 
   // Deferred shading.
@@ -196,40 +233,93 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
   const Mat3 world_from_cam_rotation = world_from_cam.linear();
   std::vector<Pose> model_from_cam;
   for (const Pose& p : cam_from_model) model_from_cam.push_back(p.inverse());
+  // The linear colour of primitive `id` (-1: sky) at the ray through (u, v) pixels, its
+  // texture band-limited for a footprint of `scale` pixels; the ground truth if asked for.
+  struct Sample {
+    float depth = 0;
+    uint8_t label = 0;
+    uint16_t instance = 0;
+  };
+  const auto shade = [&](int32_t id, double u, double v, double scale, Sample* truth) {
+    const Vec3 ray((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+    const double ray_length = ray.norm();
+    if (id < 0) {
+      if (truth != nullptr) *truth = {0.0f, world_.sky_label, 0};
+      return SkyColor(world_from_cam_rotation * ray / ray_length, scale / camera.fx);
+    }
+    const Primitive& p = primitives[id];
+    const Model& model = ModelAt(p.model);
+    const double facing = p.plane.normal.dot(ray);
+    const double z = p.plane.d / facing;
+    const Vec3 point_in_model = model_from_cam[p.model] * (z * ray);
+    const double cosine = std::abs(facing) / ray_length;
+    const double footprint = scale * z * ray_length / camera.fx / std::sqrt(std::max(cosine, 0.05));
+    const Shade surface = ShadeSurface(model.surfaces[model.face_surfaces[p.face]], point_in_model,
+                                       face_normals_[p.model][p.face].cast<double>(), footprint);
+    const Vec3 normal_in_world =
+        world_from_cam_rotation * (facing > 0 ? Vec3(-p.plane.normal) : p.plane.normal);
+    const float light = surface.emissive ? 1.0f : Irradiance(lighting, normal_in_world);
+    const double haze_weight = 1.0 - std::exp(-z * ray_length / lighting.haze_distance_m);
+    if (truth != nullptr) {
+      *truth = {static_cast<float>(z), model.mesh.face_labels[p.face],
+                static_cast<uint16_t>(model.mesh.face_instances[p.face])};
+    }
+    return Eigen::Vector3f(surface.albedo * light * static_cast<float>(1 - haze_weight) +
+                           haze * static_cast<float>(haze_weight));
+  };
+  const int num_color = static_cast<int>(pattern.color.size());
+  const bool per_sample = options_.shade_every_sample;
+  const double sample_scale = 1.0 / options_.samples_per_axis;
 #pragma omp parallel for schedule(dynamic, 4)
   for (int v = 0; v < height; ++v) {
     auto* color = view.color.ptr<cv::Vec3b>(v);
     for (int u = 0; u < width; ++u) {
       const size_t index = static_cast<size_t>(v) * width + u;
-      const Vec3 ray((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
-      const double ray_length = ray.norm();
-      Eigen::Vector3f rgb;
-      float depth = 0;
-      uint8_t label = world_.sky_label;
-      uint16_t instance = 0;
-      const int32_t id = hit[index];
-      if (id < 0) {
-        rgb = SkyColor(world_from_cam_rotation * ray / ray_length, 1.0 / camera.fx);
+      const int32_t* ids = hit.data() + index * stride;
+      Sample truth;
+      Eigen::Vector3f rgb = Eigen::Vector3f::Zero();
+      if (num_color == 1) {
+        rgb = shade(ids[0], u, v, 1.0, &truth);
+      } else if (per_sample) {
+        if (settings.ground_truth) shade(ids[0], u, v, 1.0, &truth);
+        for (const int k : pattern.color) {
+          const SampleOffset& o = pattern.offsets[k];
+          rgb += shade(ids[k], u + static_cast<double>(o.x) / kSubpixel,
+                       v + static_cast<double>(o.y) / kSubpixel, sample_scale, nullptr);
+        }
+        rgb /= static_cast<float>(num_color);
       } else {
-        const Primitive& p = primitives[id];
-        const Model& model = ModelAt(p.model);
-        const double facing = p.plane.normal.dot(ray);
-        const double z = p.plane.d / facing;
-        const Vec3 point_in_model = model_from_cam[p.model] * (z * ray);
-        const double cosine = std::abs(facing) / ray_length;
-        const double footprint = z * ray_length / camera.fx / std::sqrt(std::max(cosine, 0.05));
-        const Shade shade =
-            ShadeSurface(model.surfaces[model.face_surfaces[p.face]], point_in_model,
-                         face_normals_[p.model][p.face].cast<double>(), footprint);
-        const Vec3 normal_in_world =
-            world_from_cam_rotation * (facing > 0 ? Vec3(-p.plane.normal) : p.plane.normal);
-        const float light = shade.emissive ? 1.0f : Irradiance(lighting, normal_in_world);
-        const double haze_weight = 1.0 - std::exp(-z * ray_length / lighting.haze_distance_m);
-        rgb = shade.albedo * light * static_cast<float>(1 - haze_weight) +
-              haze * static_cast<float>(haze_weight);
-        depth = static_cast<float>(z);
-        label = model.mesh.face_labels[p.face];
-        instance = static_cast<uint16_t>(model.mesh.face_instances[p.face]);
+        // Coverage per sample, shading once per primitive in the pixel.
+        std::array<int32_t, kMaxSamplesPerAxis * kMaxSamplesPerAxis> distinct;
+        std::array<int, kMaxSamplesPerAxis * kMaxSamplesPerAxis> count;
+        std::array<int64_t, kMaxSamplesPerAxis * kMaxSamplesPerAxis> sum_x, sum_y;
+        int m = 0;
+        for (const int k : pattern.color) {
+          int j = 0;
+          while (j < m && distinct[j] != ids[k]) ++j;
+          if (j == m) {
+            distinct[m] = ids[k];
+            count[m] = 0;
+            sum_x[m] = sum_y[m] = 0;
+            ++m;
+          }
+          ++count[j];
+          sum_x[j] += pattern.offsets[k].x;
+          sum_y[j] += pattern.offsets[k].y;
+        }
+        bool centre_shaded = false;
+        for (int j = 0; j < m; ++j) {
+          const float weight = static_cast<float>(count[j]) / num_color;
+          if (distinct[j] == ids[0]) {
+            rgb += weight * shade(ids[0], u, v, 1.0, &truth);
+            centre_shaded = true;
+          } else {
+            const double du = static_cast<double>(sum_x[j]) / (count[j] * kSubpixel);
+            const double dv = static_cast<double>(sum_y[j]) / (count[j] * kSubpixel);
+            rgb += weight * shade(distinct[j], u + du, v + dv, 1.0, nullptr);
+          }
+        }
+        if (!centre_shaded && settings.ground_truth) shade(ids[0], u, v, 1.0, &truth);
       }
       rgb *= static_cast<float>(settings.exposure_gain);
       cv::Vec3b& out = color[u];
@@ -241,9 +331,9 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
         out[2 - ch] = Quantize(rgb[ch], noise);  // RGB -> BGR
       }
       if (settings.ground_truth) {
-        view.labels.ptr<uint8_t>(v)[u] = label;
-        view.instances.ptr<uint16_t>(v)[u] = instance;
-        view.depth.ptr<float>(v)[u] = depth;
+        view.labels.ptr<uint8_t>(v)[u] = truth.label;
+        view.instances.ptr<uint16_t>(v)[u] = truth.instance;
+        view.depth.ptr<float>(v)[u] = truth.depth;
       }
     }
   }

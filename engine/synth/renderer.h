@@ -2,6 +2,14 @@
 // Headless CPU renderer of the synthetic world: a perspective-correct z-buffer rasteriser with
 // near-plane clipping and frustum + distance culling over a grid of chunks, then a deferred
 // shading pass per pixel. Gives colour, class labels, instance ids and depth of one view.
+//
+// Anti-aliasing: the colour approximates the integral of the light over the pixel area, as a
+// real sensor's does. The rasteriser resolves visibility at s x s samples per pixel (sheared
+// grid, see RenderOptions::samples_per_axis) plus the pixel centre. By default each surface
+// seen in a pixel is shaded once, with its texture band-limited to the pixel footprint (the
+// procedural textures are analytically box-filtered over it), and weighted by the fraction of
+// the samples it covers (box filter), so geometry edges are resolved to 1/s^2 pixel. The
+// ground truth (labels, instances, depth) is that of the pixel centre, exact per pixel.
 
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
@@ -14,10 +22,22 @@
 
 namespace semap::synth {
 
+/// Upper bound of RenderOptions::samples_per_axis.
+inline constexpr int kMaxSamplesPerAxis = 4;
+
 struct RenderOptions {
   double max_distance_m = 300;  ///< chunks farther than this from the camera are not drawn
   double near_m = 0.25;         ///< near clipping plane, metres along the optical axis
   double chunk_m = 32;          ///< side of the square culling chunks of the static world
+  /// Visibility samples per pixel along each axis, [1, kMaxSamplesPerAxis]: s x s samples
+  /// on a sheared grid (s^2 distinct rows and columns; the rotated grid for s = 2), box
+  /// filtered. 1: one sample at the pixel centre (aliased geometry edges). Cost at the KITTI
+  /// size: about 1.6x the render time of 1 for s = 2.
+  int samples_per_axis = 2;
+  /// Shade every sample (supersampling, textures band-limited to the sample spacing 1/s
+  /// pixel) instead of each surface once per pixel. Resolves texture the pixel footprint
+  /// filters only approximately (foreshortened road), at about 3.5x the cost for s = 2.
+  bool shade_every_sample = false;
   Lighting lighting;
 };
 

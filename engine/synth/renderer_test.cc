@@ -140,8 +140,10 @@ TEST(Renderer, GroundTruthDisparityMapsLeftOntoMatchingRightColours) {
     const double median = Percentile(differences, 0.5), p90 = Percentile(differences, 0.9);
     // Textures are functions of the surface point and band-limited by the footprint, so the
     // residual is the linear-interpolation error of texture between pixel centres (and
-    // quantisation). Measured at 620 x 188: median 0.07 / 0.00, 90th percentile 2.35 / 0.65
-    // grey levels (frames 0 / 30); the bounds leave a margin of about 2x.
+    // quantisation), plus anti-aliased edge pixels, whose blend of two surfaces differs
+    // between the views. Measured at 620 x 188 with the default 2 x 2 samples: median 0.10 /
+    // 0.02, 90th percentile 3.17 / 0.73 grey levels (frames 0 / 30; 0.07 / 0.00 and 2.35 /
+    // 0.65 with one sample per pixel); the bounds leave a margin of 1.5x or more.
     EXPECT_LT(median, 1.0) << "frame " << frame;
     EXPECT_LT(p90, 5.0) << "frame " << frame;
   }
@@ -149,22 +151,66 @@ TEST(Renderer, GroundTruthDisparityMapsLeftOntoMatchingRightColours) {
 
 TEST(Renderer, OutputDoesNotDependOnTheThreadCount) {
   const World& world = TestWorld();
-  const Renderer renderer(world);
+  RenderOptions options;
+  for (const bool every_sample : {false, true}) {
+    options.shade_every_sample = every_sample;
+    const Renderer renderer(world, options);
+    const PinholeCamera camera = ScaledKittiCamera(400);
+    ViewSettings settings;
+    settings.noise_sigma = 2;
+    settings.noise_key = 99;
+    settings.time_s = 2.0;
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const RenderedView one = renderer.Render(camera, world.world_from_cam[5], settings);
+    omp_set_num_threads(std::max(2, threads));
+    const RenderedView many = renderer.Render(camera, world.world_from_cam[5], settings);
+    omp_set_num_threads(threads);
+    EXPECT_EQ(cv::norm(one.color, many.color, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(one.labels, many.labels, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(one.instances, many.instances, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(one.depth, many.depth, cv::NORM_INF), 0);
+  }
+}
+
+TEST(Renderer, AntiAliasingBlendsEdgesAndKeepsTheGroundTruthOfThePixelCentre) {
+  const World& world = TestWorld();
   const PinholeCamera camera = ScaledKittiCamera(400);
   ViewSettings settings;
-  settings.noise_sigma = 2;
-  settings.noise_key = 99;
   settings.time_s = 2.0;
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const RenderedView one = renderer.Render(camera, world.world_from_cam[5], settings);
-  omp_set_num_threads(std::max(2, threads));
-  const RenderedView many = renderer.Render(camera, world.world_from_cam[5], settings);
-  omp_set_num_threads(threads);
-  EXPECT_EQ(cv::norm(one.color, many.color, cv::NORM_INF), 0);
-  EXPECT_EQ(cv::norm(one.labels, many.labels, cv::NORM_INF), 0);
-  EXPECT_EQ(cv::norm(one.instances, many.instances, cv::NORM_INF), 0);
-  EXPECT_EQ(cv::norm(one.depth, many.depth, cv::NORM_INF), 0);
+  RenderOptions point;
+  point.samples_per_axis = 1;
+  const RenderedView one = Renderer(world, point).Render(camera, world.world_from_cam[5], settings);
+  const RenderedView aa = Renderer(world).Render(camera, world.world_from_cam[5], settings);
+  EXPECT_EQ(cv::norm(one.labels, aa.labels, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(one.instances, aa.instances, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(one.depth, aa.depth, cv::NORM_INF), 0);
+  // Where the label changes between horizontal neighbours, anti-aliased pixels take colours
+  // between those of the point-sampled ones; inside regions of one label they hardly change.
+  int edges = 0, blended = 0;
+  std::vector<double> inside;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 1; u + 1 < camera.width; ++u) {
+      const uint8_t label = one.labels.at<uint8_t>(v, u);
+      const bool edge =
+          one.labels.at<uint8_t>(v, u - 1) != label || one.labels.at<uint8_t>(v, u + 1) != label;
+      const cv::Vec3b a = one.color.at<cv::Vec3b>(v, u), b = aa.color.at<cv::Vec3b>(v, u);
+      const double difference =
+          (std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2])) / 3.0;
+      if (edge) {
+        ++edges;
+        blended += difference > 2;
+      } else if (one.labels.at<uint8_t>(v, u - 1) == label) {
+        inside.push_back(difference);
+      }
+    }
+  }
+  ASSERT_GT(edges, 1000);
+  // Measured: 54 % of the edge pixels change by more than 2 grey levels, the median change
+  // inside regions is 0 and the 90th percentile 0.33.
+  EXPECT_GT(blended, 0.3 * edges) << blended << " of " << edges;
+  EXPECT_LT(Percentile(inside, 0.5), 0.5);
+  EXPECT_LT(Percentile(inside, 0.9), 2.0);
 }
 
 TEST(Renderer, MovingVehiclesMoveAndCarryTheirInstance) {

@@ -98,7 +98,9 @@ nlohmann::json SynthOptions::ToJson() const {
       {"render",
        {{"max_distance_m", o.render.max_distance_m},
         {"near_m", o.render.near_m},
-        {"chunk_m", o.render.chunk_m}}},
+        {"chunk_m", o.render.chunk_m},
+        {"samples_per_axis", o.render.samples_per_axis},
+        {"shade_every_sample", o.render.shade_every_sample}}},
   };
 }
 
@@ -143,6 +145,9 @@ void SynthOptions::Check() const {
   Require(
       render.max_distance_m > 10 && render.near_m > 0 && render.near_m < 2 && render.chunk_m >= 4,
       "render options need max_distance_m > 10, near_m in (0, 2) and chunk_m >= 4");
+  Require(render.samples_per_axis >= 1 && render.samples_per_axis <= synth::kMaxSamplesPerAxis,
+          "render.samples_per_axis must be in [1, " + std::to_string(synth::kMaxSamplesPerAxis) +
+              "], got " + std::to_string(render.samples_per_axis));
   if (trajectory) {
     Require(!trajectory->empty(), "trajectory is an empty path");
     if (!std::filesystem::exists(*trajectory)) {
