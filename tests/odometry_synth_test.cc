@@ -49,14 +49,9 @@ class OdometrySynth : public ::testing::Test {
       if (i == corrupt_frame) left = cv::Mat(left.size(), CV_8UC1, cv::Scalar(0));
       const auto r = odometry.Track(left, right);
       run.lost += r.status == TrackingStatus::kLost;
-      if (r.status == TrackingStatus::kLost) {
-        std::printf("frame %d lost: %s (features %d stereo %d matches %d inliers %d)\n", i,
-                    r.problem.c_str(), r.features, r.stereo, r.matches, r.inliers);
-      }
       ms += r.ms;
     }
     run.metrics = EvaluateOdometry(truth, odometry.trajectory());
-    std::printf("path length ratio %.5f\n", PathLength(odometry.trajectory()) / PathLength(truth));
     run.ms_per_frame = ms / kFrames;
     return run;
   }
@@ -81,18 +76,53 @@ TEST_F(OdometrySynth, BundleAdjustmentBeatsFrameToFrame) {
   std::printf("F2F: t %.3f %% r %.5f deg/m ate %.3f m, %.1f ms/frame\n",
               without.metrics.translation_error_pct, without.metrics.rotation_error_deg_per_m,
               without.metrics.ate_rmse_m, without.ms_per_frame);
+  // Measured over 100 frames (80 m) with 2x2 anti-aliased rendering: BA 0.23 % and 0.0034 deg/m,
+  // frame-to-frame 0.22 % and 0.0061 deg/m (0.0047-0.0061 over code revisions). On this short
+  // drive the translation error of both is a shared 0.15 % scale bias of the stereo matches;
+  // the windowed adjustment shows in the rotational drift. Bounds leave ~50 % margin.
   EXPECT_EQ(with_ba.lost, 0);
   EXPECT_EQ(without.lost, 0);
-  EXPECT_LT(with_ba.metrics.translation_error_pct, 100.0);
-  EXPECT_LT(with_ba.metrics.translation_error_pct, without.metrics.translation_error_pct);
+  EXPECT_LT(with_ba.metrics.translation_error_pct, 0.35);
+  EXPECT_LT(without.metrics.translation_error_pct, 0.4);
+  EXPECT_LT(with_ba.metrics.rotation_error_deg_per_m, 0.005);
+  EXPECT_LT(with_ba.metrics.rotation_error_deg_per_m, without.metrics.rotation_error_deg_per_m);
+  EXPECT_LT(with_ba.metrics.ate_rmse_m, 0.08);
+}
+
+TEST_F(OdometrySynth, Deterministic) {
+  auto trajectory = [] {
+    StereoOdometry odometry(sequence_->options().Rig(), OdometryOptions{}, Pose::Identity());
+    for (int i = 0; i < 30; ++i) odometry.Track(frames_[i].first, frames_[i].second);
+    return odometry.trajectory();
+  };
+  const auto a = trajectory(), b = trajectory();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ((a[i].matrix() - b[i].matrix()).cwiseAbs().maxCoeff(), 0.0) << "frame " << i;
+  }
 }
 
 TEST_F(OdometrySynth, CorruptedFrameInTheMiddleDoesNotStopTheRun) {
   const TrackRun run = Track(OdometryOptions{}, kFrames / 2);
-  std::printf("corrupt: t %.3f %% lost %d\n", run.metrics.translation_error_pct, run.lost);
-  EXPECT_GE(run.lost, 1);
-  EXPECT_LE(run.lost, 2);
-  EXPECT_LT(run.metrics.translation_error_pct, 100.0);
+  // The black frame is the only one lost (its pose is the constant-velocity prediction) and the
+  // drive's error stays that of a clean run (measured 0.23 %).
+  EXPECT_EQ(run.lost, 1);
+  EXPECT_LT(run.metrics.translation_error_pct, 0.35);
+}
+
+TEST_F(OdometrySynth, JumpInTheSequenceIsReportedAndTrackingResumes) {
+  // Frames 40..59 are missing: a 16 m jump the motion model cannot explain.
+  StereoOdometry odometry(sequence_->options().Rig(), OdometryOptions{},
+                          sequence_->WorldFromLeft(0));
+  int lost = 0, tracked_after = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    if (i >= 40 && i < 60) continue;
+    const auto r = odometry.Track(frames_[i].first, frames_[i].second);
+    lost += r.status == TrackingStatus::kLost;
+    if (i > 61) tracked_after += r.status == TrackingStatus::kTracked;
+  }
+  EXPECT_GE(lost, 1);
+  EXPECT_EQ(tracked_after, kFrames - 62);
 }
 
 }  // namespace
