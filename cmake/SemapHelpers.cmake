@@ -25,9 +25,11 @@ function(semap_module name)
   endif()
 endfunction()
 
-# semap_test_executable(NAME SOURCES ... DEPS ... [LABELS ...])
+# semap_test_executable(NAME SOURCES ... DEPS ... [LABELS ...] [ONE_PROCESS])
+# Each test case becomes one ctest test (one process each), unless ONE_PROCESS: then the whole
+# executable is one ctest test, for suites whose shared fixture is expensive to set up.
 function(semap_test_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} semap_testing GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${SEMAP_WARNINGS})
@@ -35,8 +37,13 @@ function(semap_test_executable name)
   if(ARG_LABELS)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()
-  gtest_discover_tests(${name}
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DISCOVERY_MODE PRE_TEST
-    PROPERTIES ${properties})
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${name} PROPERTIES ${properties})
+  else()
+    gtest_discover_tests(${name}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      DISCOVERY_MODE PRE_TEST
+      PROPERTIES ${properties})
+  endif()
 endfunction()
