@@ -53,6 +53,31 @@ void AddSynthOptions(CLI::App& cmd, SynthOptions& options) {
   cmd.add_option("--height", options.height, "image height, pixels")->capture_default_str();
 }
 
+void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {
+  static const std::map<std::string, MeshMethod> kMethods = {
+      {"tetrahedra", MeshMethod::kTetrahedra}, {"cubes", MeshMethod::kCubes}};
+  static const std::map<std::string, TsdfOptions::Weighting> kWeightings = {
+      {"constant", TsdfOptions::Weighting::kConstant},
+      {"inverse-square", TsdfOptions::Weighting::kInverseSquare}};
+  cmd.add_option("--voxel", options.tsdf.voxel_m, "TSDF voxel size, metres")->capture_default_str();
+  cmd.add_option("--truncation", options.tsdf.truncation_voxels, "truncation distance, voxels")
+      ->capture_default_str();
+  cmd.add_option("--fusion-max-depth", options.tsdf.max_depth_m,
+                 "depths beyond this are not fused, metres")
+      ->capture_default_str();
+  cmd.add_option("--weighting", options.tsdf.weighting, "constant | inverse-square")
+      ->transform(CLI::CheckedTransformer(kWeightings, CLI::ignore_case))
+      ->default_str("constant");
+  cmd.add_option("--tile", options.tile_m, "side of the rolling grid's tiles, metres")
+      ->capture_default_str();
+  cmd.add_option("--mesh", options.mesh, "tetrahedra | cubes")
+      ->transform(CLI::CheckedTransformer(kMethods, CLI::ignore_case))
+      ->default_str("tetrahedra");
+  cmd.add_option("--max-jump", options.max_jump_m,
+                 "skip frames whose camera jumps farther than this per frame, metres")
+      ->capture_default_str();
+}
+
 std::pair<int, int> ParseFrameRange(const std::string& text) {
   try {
     const size_t colon = text.find(':');

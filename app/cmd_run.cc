@@ -27,7 +27,10 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_flag("--given-poses", args->config.given_poses,
                 "later stages use the dataset's poses instead of the odometry's");
   AddStereoOptions(*cmd, args->config.stereo);
+  cmd->add_flag("--gt-depth", args->config.gt_depth,
+                "the fusion stage fuses the dataset's ground-truth depth");
   AddOdometryOptions(*cmd, args->config.odometry);
+  AddFusionOptions(*cmd, args->config.fusion);
   cmd->callback([args] {
     const Dataset dataset = Dataset::Open(args->dataset);
     TerminalProgress progress;

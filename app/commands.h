@@ -14,5 +14,6 @@ void AddDepthCommand(CLI::App& app);
 void AddEvalDepthCommand(CLI::App& app);
 void AddOdometryCommand(CLI::App& app);
 void AddEvalOdometryCommand(CLI::App& app);
+void AddFuseCommand(CLI::App& app);
 
 }  // namespace semap::app

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   semap::app::AddEvalDepthCommand(app);
   semap::app::AddOdometryCommand(app);
   semap::app::AddEvalOdometryCommand(app);
+  semap::app::AddFuseCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,13 @@
 # Cross-module integration tests. Unit tests live beside the code they test.
 semap_test_executable(semap_integration_tests
-  SOURCES odometry_synth_test.cc stereo_accuracy_test.cc
-  DEPS semap::stereo semap::odometry semap::synth)
+  SOURCES fusion_synth_test.cc stereo_accuracy_test.cc
+  DEPS semap::stereo semap::synth semap::fusion)
+
+# One process: the fixture renders its 100 synthetic frames once for all test cases.
+semap_test_executable(semap_odometry_synth_tests
+  SOURCES odometry_synth_test.cc
+  DEPS semap::odometry semap::synth
+  ONE_PROCESS)
 
 semap_test_executable(semap_cli_tests
   SOURCES cli_test.cc

@@ -36,8 +36,8 @@ TEST(Cli, VersionHelpAndUsageErrors) {
   EXPECT_EQ(Semap("--version").exit_code, 0);
   const Result help = Semap("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command :
-       {"demo", "run", "info", "synth", "depth", "eval-depth", "odometry", "eval-odometry"}) {
+  for (const char* command : {"demo", "run", "info", "synth", "depth", "eval-depth", "odometry",
+                              "eval-odometry", "fuse"}) {
     EXPECT_NE(help.output.find(command), std::string::npos) << command;
     EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
   }
@@ -78,7 +78,7 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_NE(first.output.find("odometry"), std::string::npos);
   const auto manifest = nlohmann::json::parse(testing::ReadFile(dir / "demo/manifest.json"));
-  for (const char* stage : {"check", "depth", "odometry"}) {
+  for (const char* stage : {"check", "depth", "odometry", "fusion"}) {
     EXPECT_TRUE(manifest["stages"].contains(stage)) << stage;
   }
   EXPECT_EQ(manifest["dataset"]["frames"], 12);
@@ -88,6 +88,26 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   ASSERT_EQ(second.exit_code, 0) << second.output;
   EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
   EXPECT_NE(second.output.find("(cached)"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "demo/fusion/mesh.ply"));
+}
+
+TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string();
+  ASSERT_EQ(Semap("synth --frames 3 --out " + world).exit_code, 0);
+  const Result no_depth = Semap("fuse " + world + " --out " + (dir / "p").string());
+  EXPECT_EQ(no_depth.exit_code, 1);
+  EXPECT_NE(no_depth.output.find("give --depth DIR or --gt-depth"), std::string::npos);
+  testing::WriteFile(dir / "file", "x");
+  const Result unwritable =
+      Semap("fuse " + world + " --gt-depth --out " + (dir / "file" / "p").string());
+  EXPECT_EQ(unwritable.exit_code, 1);
+  EXPECT_NE(unwritable.output.find("cannot create folder"), std::string::npos) << unwritable.output;
+  const Result ok =
+      Semap("fuse " + world + " --gt-depth --voxel 0.2 --out " + (dir / "p").string());
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(dir / "p/fusion/mesh.ply"));
+  EXPECT_NE(ok.output.find("completeness_pct"), std::string::npos);
 }
 
 }  // namespace

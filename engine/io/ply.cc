@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <string_view>
 
@@ -272,6 +273,29 @@ void CheckSizes(const std::filesystem::path& path, size_t expected, size_t actua
   }
 }
 
+void WriteMeshHeader(std::ostream& out, size_t vertices, size_t faces, bool colors, bool labels,
+                     bool instances) {
+  out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap\n"
+      << "element vertex " << vertices << "\n"
+      << "property float x\nproperty float y\nproperty float z\n";
+  if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out << "element face " << faces << "\n"
+      << "property list uchar int vertex_indices\n";
+  if (labels) out << "property uchar label\n";
+  if (instances) out << "property uint instance\n";
+  out << "end_header\n";
+}
+
+void PutVertex(std::ostream& out, const Eigen::Vector3f& position, const uint8_t* rgb) {
+  out.write(reinterpret_cast<const char*>(position.data()), 3 * sizeof(float));
+  if (rgb != nullptr) out.write(reinterpret_cast<const char*>(rgb), 3);
+}
+
+void PutFace(std::ostream& out, const Eigen::Vector3i& face) {
+  Put<uint8_t>(out, 3);
+  out.write(reinterpret_cast<const char*>(face.data()), 3 * sizeof(int));
+}
+
 }  // namespace
 
 void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh) {
@@ -283,25 +307,56 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh) {
   const bool labels = !mesh.face_labels.empty();
   const bool instances = !mesh.face_instances.empty();
   WriteFileAtomically(path, [&](std::ostream& out) {
-    out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap\n"
-        << "element vertex " << mesh.vertices.size() << "\n"
-        << "property float x\nproperty float y\nproperty float z\n";
-    if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-    out << "element face " << mesh.faces.size() << "\n"
-        << "property list uchar int vertex_indices\n";
-    if (labels) out << "property uchar label\n";
-    if (instances) out << "property uint instance\n";
-    out << "end_header\n";
-    std::string buffer;
+    WriteMeshHeader(out, mesh.vertices.size(), mesh.faces.size(), colors, labels, instances);
     for (size_t i = 0; i < mesh.vertices.size(); ++i) {
-      out.write(reinterpret_cast<const char*>(mesh.vertices[i].data()), 3 * sizeof(float));
-      if (colors) out.write(reinterpret_cast<const char*>(mesh.vertex_colors[i].data()), 3);
+      PutVertex(out, mesh.vertices[i], colors ? mesh.vertex_colors[i].data() : nullptr);
     }
     for (size_t f = 0; f < mesh.faces.size(); ++f) {
-      Put<uint8_t>(out, 3);
-      out.write(reinterpret_cast<const char*>(mesh.faces[f].data()), 3 * sizeof(int));
+      PutFace(out, mesh.faces[f]);
       if (labels) Put<uint8_t>(out, mesh.face_labels[f]);
       if (instances) Put<uint32_t>(out, mesh.face_instances[f]);
+    }
+  });
+}
+
+// A temporary body file that is never committed: AtomicFile removes it on destruction.
+struct PlyMeshStream::Body {
+  explicit Body(const std::filesystem::path& target)
+      : file(target), out(file.temp_path(), std::ios::binary | std::ios::trunc) {
+    if (!out) throw Error(target, "cannot create file (is the folder writable?)");
+  }
+  AtomicFile file;
+  std::ofstream out;
+};
+
+PlyMeshStream::PlyMeshStream(std::filesystem::path path)
+    : path_(std::move(path)),
+      vertices_(std::make_unique<Body>(path_.string() + ".vertices")),
+      faces_(std::make_unique<Body>(path_.string() + ".faces")) {}
+
+PlyMeshStream::~PlyMeshStream() = default;
+
+int PlyMeshStream::AddVertex(const Eigen::Vector3f& position, const std::array<uint8_t, 3>& rgb) {
+  PutVertex(vertices_->out, position, rgb.data());
+  return static_cast<int>(num_vertices_++);
+}
+
+void PlyMeshStream::AddFace(const Eigen::Vector3i& face) {
+  SEMAP_CHECK(face.minCoeff() >= 0 && static_cast<size_t>(face.maxCoeff()) < num_vertices_);
+  PutFace(faces_->out, face);
+  ++num_faces_;
+}
+
+void PlyMeshStream::Commit() {
+  for (Body* body : {vertices_.get(), faces_.get()}) {
+    body->out.close();
+    if (!body->out) throw Error(path_, "write failed (disk full?)");
+  }
+  WriteFileAtomically(path_, [&](std::ostream& out) {
+    WriteMeshHeader(out, num_vertices_, num_faces_, true, false, false);
+    for (Body* body : {vertices_.get(), faces_.get()}) {
+      std::ifstream in(body->file.temp_path(), std::ios::binary);
+      out << in.rdbuf();
     }
   });
 }
@@ -319,8 +374,7 @@ void WritePly(const std::filesystem::path& path, const PointCloud& cloud) {
     if (labels) out << "property uchar label\n";
     out << "end_header\n";
     for (size_t i = 0; i < cloud.points.size(); ++i) {
-      out.write(reinterpret_cast<const char*>(cloud.points[i].data()), 3 * sizeof(float));
-      if (colors) out.write(reinterpret_cast<const char*>(cloud.colors[i].data()), 3);
+      PutVertex(out, cloud.points[i], colors ? cloud.colors[i].data() : nullptr);
       if (labels) Put<uint8_t>(out, cloud.labels[i]);
     }
   });

@@ -33,6 +33,26 @@ TEST(Ply, MeshRoundTripsBitExactly) {
   EXPECT_EQ(testing::ReadFile(dir / "m.ply"), testing::ReadFile(dir / "m2.ply"));
 }
 
+TEST(Ply, StreamedMeshEqualsTheWrittenOne) {
+  testing::ScratchDir dir;
+  TriangleMesh mesh = TestMesh();
+  mesh.face_labels.clear();
+  mesh.face_instances.clear();
+  {
+    PlyMeshStream abandoned(dir / "a.ply");
+    abandoned.AddVertex({1, 2, 3}, {4, 5, 6});
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));  // nothing left without Commit()
+  PlyMeshStream stream(dir / "s.ply");
+  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+    stream.AddVertex(mesh.vertices[v], mesh.vertex_colors[v]);
+  }
+  for (const auto& f : mesh.faces) stream.AddFace(f);
+  stream.Commit();
+  WritePly(dir / "w.ply", mesh);
+  EXPECT_EQ(testing::ReadFile(dir / "s.ply"), testing::ReadFile(dir / "w.ply"));
+}
+
 TEST(Ply, PointCloudRoundTrip) {
   testing::ScratchDir dir;
   PointCloud cloud;

@@ -1,0 +1,150 @@
+#include "eval/mesh_metrics.h"
+
+#include <cmath>
+#include <limits>
+
+namespace semap {
+namespace {
+
+uint64_t PackCell(int64_t x, int64_t y, int64_t z) {
+  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+  return (static_cast<uint64_t>(x) & kMask) | ((static_cast<uint64_t>(y) & kMask) << 21) |
+         ((static_cast<uint64_t>(z) & kMask) << 42);
+}
+
+Eigen::AlignedBox3d BoxOf(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : points) box.extend(p.cast<double>());
+  return box;
+}
+
+// Share (percent) of `points` within `threshold_m` of `mesh`.
+double ShareWithin(const std::vector<Eigen::Vector3f>& points, const TriangleMesh& mesh,
+                   double threshold_m) {
+  if (points.empty()) return 0;
+  const MeshDistance distance(mesh, threshold_m, BoxOf(points));
+  const int64_t n = static_cast<int64_t>(points.size());
+  int64_t within = 0;
+#pragma omp parallel for reduction(+ : within) schedule(dynamic, 256)
+  for (int64_t i = 0; i < n; ++i) {
+    within += distance.Distance(points[i].cast<double>()) <= threshold_m;
+  }
+  return 100.0 * within / n;
+}
+
+}  // namespace
+
+double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  // Closest point on a triangle by Voronoi regions (Ericson, Real-Time Collision Detection).
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) return std::min({ap.norm(), bp.norm(), cp.norm()});  // degenerate
+  return (p - (a + ab * (vb / denom) + ac * (vc / denom))).norm();
+}
+
+MeshDistance::MeshDistance(const TriangleMesh& mesh, double max_distance_m,
+                           const Eigen::AlignedBox3d& region)
+    : mesh_(mesh), max_distance_m_(max_distance_m), cell_m_(4 * max_distance_m) {
+  if (region.isEmpty()) return;
+  Eigen::AlignedBox3d grown = region;
+  grown.min().array() -= max_distance_m;
+  grown.max().array() += max_distance_m;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    Eigen::AlignedBox3d box;
+    for (int i = 0; i < 3; ++i) box.extend(mesh.vertices[mesh.faces[f][i]].cast<double>());
+    box.min().array() -= max_distance_m;
+    box.max().array() += max_distance_m;
+    if (!box.intersects(grown)) continue;
+    box = box.intersection(grown);
+    const Eigen::Array3d lo = (box.min() / cell_m_).array().floor();
+    const Eigen::Array3d hi = (box.max() / cell_m_).array().floor();
+    for (double z = lo.z(); z <= hi.z(); ++z) {
+      for (double y = lo.y(); y <= hi.y(); ++y) {
+        for (double x = lo.x(); x <= hi.x(); ++x) {
+          cells_[PackCell(static_cast<int64_t>(x), static_cast<int64_t>(y),
+                          static_cast<int64_t>(z))]
+              .push_back(static_cast<uint32_t>(f));
+        }
+      }
+    }
+  }
+}
+
+uint64_t MeshDistance::CellOf(const Eigen::Vector3d& p) const {
+  const Eigen::Array3d c = (p / cell_m_).array().floor();
+  return PackCell(static_cast<int64_t>(c.x()), static_cast<int64_t>(c.y()),
+                  static_cast<int64_t>(c.z()));
+}
+
+double MeshDistance::Distance(const Eigen::Vector3d& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  const auto it = cells_.find(CellOf(p));
+  if (it == cells_.end()) return best;
+  for (uint32_t f : it->second) {
+    const Eigen::Vector3i& face = mesh_.faces[f];
+    best = std::min(best, PointTriangleDistance(p, mesh_.vertices[face[0]].cast<double>(),
+                                                mesh_.vertices[face[1]].cast<double>(),
+                                                mesh_.vertices[face[2]].cast<double>()));
+  }
+  return best <= max_distance_m_ ? best : std::numeric_limits<double>::infinity();
+}
+
+void SurfaceSampler::Add(const cv::Mat& depth_m, const PinholeCamera& camera,
+                         const Pose& world_from_cam, double max_depth_m, int stride) {
+  for (int v = 0; v < depth_m.rows; v += stride) {
+    for (int u = 0; u < depth_m.cols; u += stride) {
+      const float d = depth_m.at<float>(v, u);
+      if (!(d > 0 && d <= max_depth_m)) continue;
+      const Vec3 p = world_from_cam * camera.Unproject(u, v, d);
+      const Eigen::Array3d c = (p / cell_m_).array().floor();
+      points_.try_emplace(PackCell(static_cast<int64_t>(c.x()), static_cast<int64_t>(c.y()),
+                                   static_cast<int64_t>(c.z())),
+                          p.cast<float>());
+    }
+  }
+}
+
+std::vector<Eigen::Vector3f> SurfaceSampler::Points() const {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(points_.size());
+  for (const auto& entry : points_) points.push_back(entry.second);
+  return points;
+}
+
+nlohmann::json MeshAccuracy::ToJson() const {
+  return {{"threshold_m", threshold_m},
+          {"vertices", vertices},
+          {"accuracy_pct", accuracy_pct},
+          {"surface_samples", surface_samples},
+          {"completeness_pct", completeness_pct}};
+}
+
+MeshAccuracy EvaluateMesh(const TriangleMesh& estimate, const TriangleMesh& reference,
+                          const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m) {
+  MeshAccuracy m;
+  m.threshold_m = threshold_m;
+  m.vertices = static_cast<int64_t>(estimate.num_vertices());
+  m.accuracy_pct = ShareWithin(estimate.vertices, reference, threshold_m);
+  m.surface_samples = static_cast<int64_t>(visible_surface.size());
+  m.completeness_pct = ShareWithin(visible_surface, estimate, threshold_m);
+  return m;
+}
+
+}  // namespace semap
