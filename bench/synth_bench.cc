@@ -24,7 +24,10 @@ void BM_SynthRenderAndWriteStereoFrame(benchmark::State& state) {
       0.01 * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_SynthRenderAndWriteStereoFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SynthRenderAndWriteStereoFrame)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(30);
 
 void BM_SynthBuildWorld(benchmark::State& state) {
   const semap::SynthOptions options;
