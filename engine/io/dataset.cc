@@ -135,8 +135,9 @@ Dataset Dataset::OpenKittiSequence(const fs::path& dir) {
     throw Error(dir, "no image_0/ or image_2/ folder: not a KITTI odometry sequence");
   }
   for (const std::string& key : {p_left, p_right}) {
-    if (!calib.projections.count(key))
-      throw Error(calib_path, "missing " + key + " for " + left_dir);
+    if (calib.projections.count(key) == 0) {
+      throw Error(calib_path, "missing " + key + " (needed for " + left_dir + "/)");
+    }
   }
   const auto lefts = ListImages(dir / left_dir);
   if (lefts.empty()) throw Error(dir / left_dir, "empty folder: no images");

@@ -25,7 +25,10 @@ int Hamming(const cv::Mat& a, int row_a, const cv::Mat& b, int row_b) {
 class FeatureGrid {
  public:
   FeatureGrid(const std::vector<StereoFeature>& features, int width, int height, int cell)
-      : cell_(cell), cols_(width / cell + 1), rows_(height / cell + 1), cells_(cols_ * rows_) {
+      : cell_(cell),
+        cols_(width / cell + 1),
+        rows_(height / cell + 1),
+        cells_(static_cast<size_t>(cols_) * rows_) {
     for (size_t i = 0; i < features.size(); ++i) {
       cells_[Cell(features[i].u, features[i].v)].push_back(static_cast<int>(i));
     }
@@ -108,7 +111,7 @@ const char* ToString(TrackingStatus status) {
 
 StereoOdometry::StereoOdometry(const StereoRig& rig, OdometryOptions options,
                                const Pose& world_from_first)
-    : rig_(rig), options_(std::move(options)) {
+    : rig_(rig), options_(options) {
   options_.Check();
   world_from_cam_.reserve(1024);
   first_pose_ = world_from_first;
