@@ -1,1 +1,4 @@
-# Filled in by the module's first change.
+semap_module(crf
+  SOURCES alpha_expansion.cc energy.cc
+  PUBLIC_DEPS semap::core
+  PRIVATE_DEPS PkgConfig::MAXFLOW)

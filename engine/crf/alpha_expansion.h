@@ -1,0 +1,47 @@
+#pragma once
+// Alpha-expansion (Boykov, Veksler, Zabih 2001) for crf::Energy: each move lets every node keep
+// its label or switch to alpha, solved exactly by one Boykov-Kolmogorov max-flow; Robust P^N
+// cliques enter through two auxiliary nodes each (Kohli, Ladicky, Torr 2009). A move is kept
+// only if it lowers the energy, so the energy never increases.
+
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "crf/energy.h"
+
+namespace semap::crf {
+
+struct ExpansionOptions {
+  /// Sweeps over all labels; stops earlier when a whole sweep changes nothing. >= 1.
+  int max_sweeps = 3;
+  /// Fix nodes whose unary increase for alpha exceeds every possible pairwise/higher-order gain
+  /// (exact: such nodes keep their label in some optimal move), so the graph holds only the
+  /// nodes that could switch.
+  bool prune_dominated_nodes = true;
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+};
+
+struct ExpansionSummary {
+  double initial_energy = 0.0;
+  double final_energy = 0.0;
+  /// Energy after each expansion move, in order (one entry per label per sweep).
+  std::vector<double> energy_after_move;
+  int sweeps = 0;
+  int moves_accepted = 0;
+  /// Graph nodes built over all moves (after pruning), for reports.
+  long long graph_nodes = 0;
+  double seconds = 0.0;
+
+  std::string BriefReport() const;
+};
+
+/// Minimises `energy` starting from `labels` (one per node; empty means the unary argmin).
+/// Reports progress per move and can be cancelled through `progress`.
+ExpansionSummary AlphaExpansion(const Energy& energy, std::vector<Label>& labels,
+                                const ExpansionOptions& options = {},
+                                Progress& progress = NullProgress());
+
+}  // namespace semap::crf

@@ -1,0 +1,201 @@
+#include "crf/alpha_expansion.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <random>
+
+namespace semap::crf {
+namespace {
+
+struct RandomProblem {
+  int nodes = 8;
+  int labels = 2;
+  int edges = 14;
+  int cliques = 2;
+  bool nonnegative_unaries = false;
+  /// Large unary spreads let pruning fix nodes inside cliques, which exercises that path.
+  float unary_scale = 1.0F;
+};
+
+Energy MakeRandomEnergy(const RandomProblem& p, std::mt19937& rng) {
+  Energy energy(p.nodes, p.labels);
+  std::uniform_real_distribution<float> unary(p.nonnegative_unaries ? 0.0F : -p.unary_scale,
+                                              2.0F * p.unary_scale);
+  for (float& u : energy.unaries()) u = unary(rng);
+  std::uniform_int_distribution<int> node(0, p.nodes - 1);
+  std::uniform_real_distribution<float> weight(0.0F, 1.0F);
+  for (int e = 0; e < p.edges; ++e) {
+    const int i = node(rng);
+    const int j = node(rng);
+    if (i != j) energy.AddPottsEdge(i, j, weight(rng));
+  }
+  for (int c = 0; c < p.cliques; ++c) {
+    std::vector<int> members(p.nodes);
+    for (int i = 0; i < p.nodes; ++i) members[i] = i;
+    std::shuffle(members.begin(), members.end(), rng);
+    members.resize(std::uniform_int_distribution<int>(3, p.nodes)(rng));
+    std::vector<float> weights(members.size());
+    for (float& w : weights) w = 0.5F + weight(rng);
+    energy.AddRobustPn(members, 1.0F + 2.0F * weight(rng), 0.2F + 2.0F * weight(rng), weights);
+  }
+  return energy;
+}
+
+// Exhaustive minimum over all labellings (L^n of them).
+double BruteForceMinimum(const Energy& energy) {
+  const int n = energy.num_nodes();
+  const int l = energy.num_labels();
+  std::vector<Label> x(n, 0);
+  double best = std::numeric_limits<double>::infinity();
+  while (true) {
+    best = std::min(best, energy.Evaluate(x));
+    int k = 0;
+    while (k < n && ++x[k] == l) x[k++] = 0;
+    if (k == n) return best;
+  }
+}
+
+// The best expansion move to `alpha` from `x`, by enumerating every subset of nodes.
+double BestExpansionMove(const Energy& energy, const std::vector<Label>& x, Label alpha) {
+  std::vector<int> movable;
+  for (int i = 0; i < energy.num_nodes(); ++i) {
+    if (x[i] != alpha) movable.push_back(i);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (std::uint32_t mask = 0; mask < (1U << movable.size()); ++mask) {
+    std::vector<Label> y = x;
+    for (std::size_t k = 0; k < movable.size(); ++k) {
+      if (mask & (1U << k)) y[movable[k]] = alpha;
+    }
+    best = std::min(best, energy.Evaluate(y));
+  }
+  return best;
+}
+
+TEST(AlphaExpansionTest, TwoLabelsReachTheGlobalMinimumWithHigherOrderTerms) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const float scale = trial % 2 == 0 ? 1.0F : 8.0F;
+    const Energy energy =
+        MakeRandomEnergy({.nodes = 10, .labels = 2, .cliques = 3, .unary_scale = scale}, rng);
+    std::vector<Label> labels;
+    const ExpansionSummary summary = AlphaExpansion(energy, labels);
+    // Float capacities in the cut against double brute force: 1e-4 covers the rounding of
+    // energies of order 10.
+    ASSERT_NEAR(summary.final_energy, BruteForceMinimum(energy), 1e-4) << "trial " << trial;
+    ASSERT_NEAR(summary.final_energy, energy.Evaluate(labels), 1e-9);
+  }
+}
+
+TEST(AlphaExpansionTest, ResultAdmitsNoImprovingExpansionMove) {
+  // Checks the graph construction of every move, Robust P^N included: at convergence no move
+  // found by enumeration may beat the labelling the cuts reached.
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const float scale = trial % 2 == 0 ? 1.0F : 8.0F;
+    const Energy energy =
+        MakeRandomEnergy({.nodes = 9, .labels = 4, .cliques = 3, .unary_scale = scale}, rng);
+    std::vector<Label> labels(energy.num_nodes());
+    for (Label& l : labels) l = std::uniform_int_distribution<Label>(0, 3)(rng);
+    const ExpansionSummary summary = AlphaExpansion(energy, labels, {.max_sweeps = 50});
+    for (Label alpha = 0; alpha < 4; ++alpha) {
+      ASSERT_GE(BestExpansionMove(energy, labels, alpha), summary.final_energy - 1e-4)
+          << "trial " << trial << " alpha " << alpha;
+    }
+  }
+}
+
+TEST(AlphaExpansionTest, PottsResultIsWithinTwiceTheOptimum) {
+  // Boykov, Veksler, Zabih 2001: for Potts with non-negative terms, E(x) <= 2 E(x*).
+  std::mt19937 rng(3);
+  double worst_ratio = 1.0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Energy energy = MakeRandomEnergy(
+        {.nodes = 7, .labels = 3, .edges = 16, .cliques = 0, .nonnegative_unaries = true}, rng);
+    std::vector<Label> labels;
+    const ExpansionSummary summary = AlphaExpansion(energy, labels, {.max_sweeps = 20});
+    const double optimum = BruteForceMinimum(energy);
+    ASSERT_LE(summary.final_energy, 2.0 * optimum + 1e-6);
+    worst_ratio = std::max(worst_ratio, summary.final_energy / optimum);
+  }
+  // In practice expansion is far inside the bound on these problems.
+  EXPECT_LT(worst_ratio, 1.5);
+}
+
+TEST(AlphaExpansionTest, EnergyNeverIncreasesAndPruningIsExact) {
+  // A 60x40 grid with noisy unaries over 5 labels, 4-connected Potts and square cliques.
+  const int w = 60;
+  const int h = 40;
+  std::mt19937 rng(5);
+  Energy energy(w * h, 5);
+  std::normal_distribution<float> noise(0.0F, 1.0F);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int truth = (x / 15 + y / 20) % 5;
+      auto u = energy.unary(y * w + x);
+      for (int l = 0; l < 5; ++l) u[l] = (l == truth ? 0.0F : 1.0F) + noise(rng);
+      if (x + 1 < w) energy.AddPottsEdge(y * w + x, y * w + x + 1, 0.6F);
+      if (y + 1 < h) energy.AddPottsEdge(y * w + x, (y + 1) * w + x, 0.6F);
+    }
+  }
+  for (int y0 = 0; y0 < h; y0 += 10) {
+    for (int x0 = 0; x0 < w; x0 += 10) {
+      std::vector<int> block;
+      for (int y = y0; y < y0 + 10; ++y) {
+        for (int x = x0; x < x0 + 10; ++x) block.push_back(y * w + x);
+      }
+      energy.AddRobustPn(block, 20.0F, 30.0F);
+    }
+  }
+  std::vector<Label> pruned;
+  const ExpansionSummary a = AlphaExpansion(energy, pruned, {.max_sweeps = 5});
+  for (std::size_t k = 1; k < a.energy_after_move.size(); ++k) {
+    ASSERT_LE(a.energy_after_move[k], a.energy_after_move[k - 1]);
+  }
+  EXPECT_LT(a.final_energy, a.initial_energy);
+
+  std::vector<Label> full;
+  const ExpansionSummary b =
+      AlphaExpansion(energy, full, {.max_sweeps = 5, .prune_dominated_nodes = false});
+  // Both runs solve every move exactly; with continuous random costs ties are improbable, so
+  // the two sequences of moves agree up to float rounding of the cut.
+  EXPECT_NEAR(a.final_energy, b.final_energy, 1e-4 * std::abs(b.final_energy));
+  EXPECT_LT(a.graph_nodes, b.graph_nodes);
+}
+
+TEST(AlphaExpansionTest, RejectsBadInput) {
+  Energy energy(3, 2);
+  EXPECT_THROW(energy.AddPottsEdge(0, 3, 1.0F), std::invalid_argument);
+  EXPECT_THROW(energy.AddPottsEdge(1, 1, 1.0F), std::invalid_argument);
+  EXPECT_THROW(energy.AddPottsEdge(0, 1, -1.0F), std::invalid_argument);
+  EXPECT_THROW(energy.AddPottsEdge(0, 1, std::numeric_limits<float>::quiet_NaN()),
+               std::invalid_argument);
+  const std::vector<int> nodes = {0, 1};
+  const std::vector<float> one_weight = {1.0F};
+  EXPECT_THROW(energy.AddRobustPn(nodes, 1.0F, 1.0F, one_weight), std::invalid_argument);
+  EXPECT_THROW(energy.AddRobustPn(nodes, 1.0F, 0.0F), std::invalid_argument);
+  std::vector<Label> wrong_size(2, 0);
+  EXPECT_THROW(energy.Evaluate(wrong_size), std::invalid_argument);
+  EXPECT_THROW(AlphaExpansion(energy, wrong_size), std::exception);
+  std::vector<Label> labels;
+  EXPECT_THROW(AlphaExpansion(energy, labels, {.max_sweeps = 0}), std::exception);
+}
+
+TEST(EnergyTest, RobustPnCostIsLinearThenTruncated) {
+  Energy energy(6, 3);
+  const std::vector<int> all = {0, 1, 2, 3, 4, 5};
+  energy.AddRobustPn(all, 3.0F, 2.0F);  // slope 1.5 per disagreeing node, saturates at 2
+  std::vector<Label> x(6, 1);
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 0.0);
+  x[0] = 0;
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 1.5);
+  x[1] = 2;
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 3.0);
+  x[2] = 0;
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 3.0);
+}
+
+}  // namespace
+}  // namespace semap::crf
