@@ -8,7 +8,7 @@ packages=(
   clang-format clang-tidy
   libeigen3-dev libopencv-dev libopencv-contrib-dev
   libceres-dev libmaxflow-dev liboctomap-dev libcgal-dev
-  libcli11-dev nlohmann-json3-dev libnanoflann-dev
+  libcli11-dev nlohmann-json3-dev libnanoflann-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libvtk9-dev libvtk9-qt-dev
   xvfb xauth
