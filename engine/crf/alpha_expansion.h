@@ -16,9 +16,14 @@ struct ExpansionOptions {
   /// Sweeps over all labels; stops earlier when a whole sweep changes nothing. >= 1.
   int max_sweeps = 3;
   /// Fix nodes whose unary increase for alpha exceeds every possible pairwise/higher-order gain
-  /// (exact: such nodes keep their label in some optimal move), so the graph holds only the
-  /// nodes that could switch.
+  /// (exact: such nodes keep their label in every optimal move). Fixing cascades: a neighbour
+  /// that keeps its label can no longer offer the gain of its edge. The graph then holds only
+  /// the nodes that could switch.
   bool prune_dominated_nodes = true;
+  /// Members per auxiliary node of a Robust P^N term: larger cliques get chained copies of
+  /// their auxiliary node (same energy; Boykov-Kolmogorov slows down badly on nodes of
+  /// thousands of arcs). 0 = one auxiliary node per term.
+  int hub_degree = 24;
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -29,6 +34,8 @@ struct ExpansionSummary {
   double final_energy = 0.0;
   /// Energy after each expansion move, in order (one entry per label per sweep).
   std::vector<double> energy_after_move;
+  /// Seconds spent on each move (0 for a move skipped because nothing changed since).
+  std::vector<double> move_seconds;
   int sweeps = 0;
   int moves_accepted = 0;
   /// Graph nodes built over all moves (after pruning), for reports.

@@ -81,7 +81,9 @@ TEST(AlphaExpansionTest, TwoLabelsReachTheGlobalMinimumWithHigherOrderTerms) {
     const Energy energy =
         MakeRandomEnergy({.nodes = 10, .labels = 2, .cliques = 3, .unary_scale = scale}, rng);
     std::vector<Label> labels;
-    const ExpansionSummary summary = AlphaExpansion(energy, labels);
+    // Odd trials chain two-member copies of each auxiliary node (hub_degree 2).
+    const ExpansionSummary summary =
+        AlphaExpansion(energy, labels, {.hub_degree = trial % 4 < 2 ? 24 : 2});
     // Float capacities in the cut against double brute force: 1e-4 covers the rounding of
     // energies of order 10.
     ASSERT_NEAR(summary.final_energy, BruteForceMinimum(energy), 1e-4) << "trial " << trial;
@@ -99,7 +101,8 @@ TEST(AlphaExpansionTest, ResultAdmitsNoImprovingExpansionMove) {
         MakeRandomEnergy({.nodes = 9, .labels = 4, .cliques = 3, .unary_scale = scale}, rng);
     std::vector<Label> labels(energy.num_nodes());
     for (Label& l : labels) l = std::uniform_int_distribution<Label>(0, 3)(rng);
-    const ExpansionSummary summary = AlphaExpansion(energy, labels, {.max_sweeps = 50});
+    const ExpansionSummary summary =
+        AlphaExpansion(energy, labels, {.max_sweeps = 50, .hub_degree = trial % 4 < 2 ? 0 : 3});
     for (Label alpha = 0; alpha < 4; ++alpha) {
       ASSERT_GE(BestExpansionMove(energy, labels, alpha), summary.final_energy - 1e-4)
           << "trial " << trial << " alpha " << alpha;
@@ -163,6 +166,10 @@ TEST(AlphaExpansionTest, EnergyNeverIncreasesAndPruningIsExact) {
   // the two sequences of moves agree up to float rounding of the cut.
   EXPECT_NEAR(a.final_energy, b.final_energy, 1e-4 * std::abs(b.final_energy));
   EXPECT_LT(a.graph_nodes, b.graph_nodes);
+
+  std::vector<Label> single_hub;
+  const ExpansionSummary c = AlphaExpansion(energy, single_hub, {.max_sweeps = 5, .hub_degree = 0});
+  EXPECT_NEAR(a.final_energy, c.final_energy, 1e-4 * std::abs(c.final_energy));
 }
 
 TEST(AlphaExpansionTest, RejectsBadInput) {

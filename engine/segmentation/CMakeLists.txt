@@ -1,1 +1,5 @@
-# Filled in by the module's first change.
+semap_module(segmentation
+  SOURCES classify.cc features.cc forest.cc image_crf.cc label_sequence.cc model_file.cc segmentation_model.cc training_set.cc
+  PUBLIC_DEPS semap::io semap::crf
+  PRIVATE_DEPS opencv_imgproc OpenMP::OpenMP_CXX
+  TEST_DEPS semap::eval)

@@ -1,0 +1,162 @@
+#pragma once
+// The overhead semantic map of the ground (IROS 2012, METHODS section 5): a world-fixed grid of
+// square cells on the map plane (world x, z), filled online by the labelled pixels of every
+// frame and labelled by a Potts CRF.
+//
+// Votes. The registered pixel set T_i of cell i in a frame is the set of pixels whose centre's
+// ray meets the frame's ground plane inside the cell (and inside the frontal patch). Each pixel
+// is mapped to its cell through the plane (the inverse homography), so every ground pixel votes
+// exactly once per frame, at a cost independent of the cell size; cells smaller than a pixel's
+// footprint get no pixel from that frame (nearer frames fill them). Cell i keeps, per map label
+// l, V_il = sum_t c_t delta(x_t = l) over all frames and the total weight W_i = sum_t c_t, so the
+// unary of METHODS eq. (5) is psi_i(l) = -log((1 + V_il) / (|L| + W_i)). Sky and void pixels
+// never vote; the map's labels are the label set's classes minus sky.
+//
+// Tiles. Cells are grouped into square tiles of tile_cells x tile_cells held in a hash map; a
+// tile farther than keep_radius_m from the camera is written to the tile folder and dropped, and
+// read back when the camera returns, so memory stays bounded on maps of any length.
+//
+// CRF. Potts gamma on the 4- or 8-connected grid of observed cells, minimised per tile by
+// alpha-expansion over the tile plus a margin of crf_margin_cells taken from its neighbours; the
+// margin's labels are discarded, so a tile's border cells see the same neighbourhood as interior
+// ones and tile borders do not show.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/mat.hpp>
+#include <set>
+#include <unordered_map>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/label_set.h"
+#include "core/progress.h"
+#include "crf/alpha_expansion.h"
+#include "groundmap/ground_plane.h"
+
+namespace semap {
+
+struct GroundMapOptions {
+  double cell_m = 0.1;  ///< cell side, metres, > 0
+  /// The frontal patch of each frame, in its camera's frame: forward (camera z) from patch_near_m
+  /// to patch_far_m, lateral (camera x) within +-patch_half_width_m.
+  double patch_near_m = 0;
+  double patch_far_m = 25;
+  double patch_half_width_m = 12;
+  /// c_t: 1 for every pixel (uniform, as published) or 1 / (1 + (d / weight_distance_m)^2) with
+  /// d the distance of the pixel's ground point from the camera (distance).
+  enum class Weighting { kUniform, kDistance };
+  Weighting weighting = Weighting::kUniform;
+  double weight_distance_m = 10;
+  int tile_cells = 512;       ///< tile side in cells, >= 16 (512 x 10 cm = 51.2 m)
+  double keep_radius_m = 40;  ///< tiles farther than this from the camera leave memory, > 0
+  bool run_crf = true;
+  double gamma = 1.0;         ///< Potts weight between 4-neighbours (diagonals: gamma / sqrt 2)
+  int connectivity = 8;       ///< 4 or 8
+  int crf_margin_cells = 32;  ///< overlap taken from neighbouring tiles, >= 0, < tile_cells
+  crf::ExpansionOptions expansion;
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+struct TileKey {
+  int x = 0;
+  int z = 0;
+  auto operator<=>(const TileKey&) const = default;
+};
+
+struct FrameVotes {
+  std::int64_t pixels = 0;  ///< pixels that voted
+  double weight = 0;        ///< their total weight
+};
+
+/// The map's labels after Solve, per tile: label-set ids, 255 where no pixel was ever registered.
+struct TileLabels {
+  std::vector<std::uint8_t> crf;         ///< after the CRF (the unary argmin when it did not run)
+  std::vector<std::uint8_t> unary;       ///< the vote's argmin alone
+  std::vector<std::uint8_t> confidence;  ///< 255 (1 + V_il) / (|L| + W_i) of the CRF label
+};
+
+struct GroundMapSolution {
+  double cell_m = 0.1;
+  int tile_cells = 512;
+  std::map<TileKey, TileLabels> tiles;
+  double energy_before = 0;  ///< sum over tiles (tile + margin) of E at the unary argmin
+  double energy_after = 0;   ///< and after alpha-expansion
+  std::int64_t observed_cells = 0;
+  double crf_seconds = 0;
+
+  static constexpr std::uint8_t kUnobserved = 255;
+  /// Label of cell (cx, cz) (covering world x in [cx, cx + 1) * cell_m, z likewise).
+  std::uint8_t Label(std::int64_t cx, std::int64_t cz, bool after_crf = true) const;
+};
+
+struct GroundMapStats {
+  int tiles = 0;           ///< tiles ever touched
+  int resident_tiles = 0;  ///< in memory now
+  int peak_resident_tiles = 0;
+  int tiles_written = 0;
+  int tiles_read = 0;
+  double resident_mb = 0;
+  double peak_resident_mb = 0;
+};
+
+class GroundMap {
+ public:
+  /// `tile_dir` receives evicted tiles (created when needed). Throws semap::Error for bad options.
+  GroundMap(const LabelSet& labels, GroundMapOptions options, std::filesystem::path tile_dir);
+
+  const GroundMapOptions& options() const { return options_; }
+  /// Label-set id of each map label (the set's classes without sky).
+  const std::vector<int>& map_classes() const { return map_classes_; }
+
+  /// Adds the votes of one frame: `labels` (CV_8UC1 label-set ids, the camera's size) seen by
+  /// `camera` at `world_from_cam` with the ground `plane` in that camera's frame. Throws
+  /// semap::Error for a size or type mismatch, a non-finite pose or an unusable plane.
+  FrameVotes AddFrame(const cv::Mat& labels, const PinholeCamera& camera,
+                      const Pose& world_from_cam, const GroundPlane& plane);
+
+  /// V_i0..V_i(M-1) then W_i of cell (cx, cz); zeros when never observed.
+  std::vector<float> CellVotes(std::int64_t cx, std::int64_t cz);
+
+  /// Labels every observed cell (CRF per tile with overlap when run_crf). Reports stage
+  /// "groundmap crf" per tile; semap::Cancelled on cancel.
+  GroundMapSolution Solve(Progress& progress = NullProgress());
+
+  GroundMapStats stats() const;
+
+ private:
+  struct VoteTile {
+    std::vector<float> data;  ///< cells x (M + 1), cell index x + tile_cells z
+    bool dirty = false;
+    std::uint64_t last_use = 0;
+  };
+  int stride() const { return static_cast<int>(map_classes_.size()) + 1; }
+  std::filesystem::path TilePath(const TileKey& key) const;
+  /// The tile, read back or created when `create`; nullptr for a never-touched tile otherwise.
+  VoteTile* Fetch(const TileKey& key, bool create);
+  void Evict(const TileKey& key);
+  void WriteTile(const TileKey& key, const VoteTile& tile) const;
+  VoteTile ReadTile(const TileKey& key) const;
+  void NoteResidency();
+  TileLabels SolveTile(const TileKey& key, double& energy_before, double& energy_after,
+                       std::int64_t& observed);
+
+  GroundMapOptions options_;
+  std::filesystem::path tile_dir_;
+  std::vector<int> map_classes_;
+  std::vector<int> map_index_of_;  ///< label-set id (0..255) -> map label, -1 = never votes
+  std::unordered_map<std::int64_t, VoteTile> resident_;
+  std::set<TileKey> known_;    ///< every tile ever touched
+  std::set<TileKey> on_disk_;  ///< tiles whose current votes are in their file
+  std::uint64_t clock_ = 0;
+  int peak_resident_ = 0;
+  int tiles_written_ = 0;
+  int tiles_read_ = 0;
+};
+
+}  // namespace semap

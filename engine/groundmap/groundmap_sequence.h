@@ -1,0 +1,106 @@
+#pragma once
+// The ground map of a whole dataset: per frame a ground plane (given camera height, or a RANSAC
+// fit to the road points of stereo or ground-truth depth), the votes of its labelled pixels,
+// then the map CRF; written into <out>/ (docs/file-formats.md, "Ground map") and, when the
+// dataset has ground-truth labels, scored by back-projecting the map into the images.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/label_set.h"
+#include "core/progress.h"
+#include "groundmap/ground_map.h"
+#include "groundmap/ground_plane.h"
+#include "io/dataset.h"
+
+namespace semap {
+
+struct GroundMapSequenceOptions {
+  GroundMapOptions map;
+  /// Frame labels: <labels_dir>/index/%06d.png (uint8 ids, the layout of the labels stage);
+  /// nullopt = the dataset's ground-truth labels.
+  std::optional<std::filesystem::path> labels_dir;
+  /// Label set of the labels; empty = the dataset's ground-truth set, else road13.
+  std::string label_set;
+  /// kGiven: a level camera camera_height_m above the ground. kStereo: RANSAC plane through the
+  /// depth_dir maps' points of plane_classes pixels (labels of the label source). kGroundTruth:
+  /// the same through the dataset's ground-truth depth and labels. A rejected fit falls back to
+  /// the given height (counted in the summary).
+  enum class Height { kGiven, kStereo, kGroundTruth };
+  Height height = Height::kGiven;
+  double camera_height_m = 1.65;
+  std::optional<std::filesystem::path> depth_dir;  ///< <depth_dir>/%06d.pfm for kStereo
+  PlaneFitOptions plane_fit;
+  std::vector<std::string> plane_classes = {"road"};
+  std::vector<int> skip;  ///< frames to leave out
+  int first_frame = 0;
+  int end_frame = -1;  ///< one past the last; -1 = to the end
+  /// Back-projection scoring, every eval_stride-th mapped frame, over the scored pixels: those
+  /// whose ground truth is one of ground_classes and whose plane point lies in the frame's patch.
+  bool evaluate = true;
+  int eval_stride = 5;
+  std::vector<std::string> ground_classes = {"road", "pavement", "misc-vegetation"};
+  /// Full-resolution images only up to this many cells (the overview is always written).
+  std::int64_t max_image_cells = 100'000'000;
+  int overview_max_side = 1024;  ///< overview.png's longer side at most this, pixels
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+struct GroundMapSequenceSummary {
+  int frames = 0;
+  int skipped = 0;
+  int plane_fits = 0;       ///< frames whose plane came from a fit
+  int plane_fallbacks = 0;  ///< fits rejected: the given height was used
+  double mean_height_m = 0;
+  double vote_ms_per_frame = 0;   ///< GroundMap::AddFrame alone
+  double plane_ms_per_frame = 0;  ///< reading the depth and the RANSAC fit
+  double crf_seconds = 0;
+  double energy_before = 0;
+  double energy_after = 0;
+  std::int64_t observed_cells = 0;
+  double path_length_m = 0;
+  GroundMapStats stats;
+  nlohmann::json evaluation;  ///< {"before_crf", "after_crf"}: ConfusionMatrix JSON, when scored
+  std::vector<std::string> outputs;  ///< relative to the output folder
+  nlohmann::json ToJson() const;
+};
+
+/// The label image of `frame` from the option's source (index PNG of the labels folder or the
+/// dataset's ground truth). Throws semap::Error naming a missing or malformed file.
+cv::Mat LoadFrameLabels(const Dataset& dataset, const GroundMapSequenceOptions& options,
+                        const LabelSet& labels, int frame);
+
+/// The labels folder of a source spec: "gt" -> nullopt (the dataset's ground truth); "project"
+/// -> <project>/labels (the labels stage); "auto" -> the project's labels when
+/// <project>/labels/index exists, else the ground truth; anything else is a folder holding
+/// index/%06d.png. Throws semap::Error when the chosen source does not exist.
+std::optional<std::filesystem::path> ResolveGroundMapLabels(const std::string& spec,
+                                                            const std::filesystem::path& project,
+                                                            const Dataset& dataset);
+
+/// `world_from_ref`: one pose of the dataset's reference camera per frame. Throws semap::Error
+/// for bad options, a wrong pose count, non-finite poses, missing labels or depth, a label image
+/// of the wrong size, an unwritable `out_dir`; semap::Cancelled on cancel.
+GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
+                                                const std::vector<Pose>& world_from_ref,
+                                                const GroundMapSequenceOptions& options,
+                                                const std::filesystem::path& out_dir,
+                                                Progress& progress);
+
+/// Writes map.png (palette colours, black = never observed) with map.pgw (ESRI world file),
+/// map_labels.png (uint8 ids, 255 = never observed), map_unary.png (the vote alone, before the
+/// CRF), confidence.png (uint8, 255 x vote share of the chosen label), overview.png and
+/// map.json (georeference). Full-resolution images are skipped beyond `max_image_cells`.
+/// Returns the written file names.
+std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const LabelSet& labels,
+                                        const nlohmann::json& metadata,
+                                        std::int64_t max_image_cells, int overview_max_side,
+                                        const std::filesystem::path& out_dir);
+
+}  // namespace semap

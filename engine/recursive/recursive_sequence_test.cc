@@ -1,0 +1,115 @@
+// The labeller end to end on small synthetic sequences written to disk: training, single-frame
+// against recursive inference with perfect odometry, and the fallback on odometry failures.
+#include "recursive/recursive_sequence.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "io/dataset.h"
+#include "synth/sequence.h"
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+// 1/2.5 of the KITTI geometry keeps rendering and labelling fast; superpixels shrink alike.
+SynthOptions SmallSynth(std::uint64_t seed, int frames) {
+  SynthOptions o;
+  o.frames = frames;
+  o.seed = seed;
+  o.moving_vehicles = true;
+  o.width = 496;
+  o.height = 150;
+  o.fx = 718.856 / 2.5;
+  o.cx = 607.1928 / 2.5;
+  o.cy = 185.2157 / 2.5;
+  return o;
+}
+
+RecursiveOptions SmallLabeller() {
+  RecursiveOptions o;
+  o.superpixels.region_size_px = 12;
+  o.superpixels.downsample = 1;
+  o.features.stride = 1;
+  return o;
+}
+
+struct Fixture {
+  testing::ScratchDir dir;
+  Dataset train, test;
+  RecursiveModel model;
+  nlohmann::json report;
+  Fixture()
+      : train((WriteSynthSequence(SmallSynth(11, 12), dir / "train", NullProgress()),
+               Dataset::Open(dir / "train"))),
+        test((WriteSynthSequence(SmallSynth(23, 16), dir / "test", NullProgress()),
+              Dataset::Open(dir / "test"))) {
+    RecursiveTrainOptions t;
+    t.labeller = SmallLabeller();
+    model = TrainRecursiveModel(train, {}, t, report, NullProgress());
+  }
+};
+
+const Fixture& Shared() {
+  static const Fixture* fixture = new Fixture();
+  return *fixture;
+}
+
+double Global(const nlohmann::json& scores) { return scores["global_pct"].get<double>(); }
+
+TEST(RecursiveSequence, RecursionWithPerfectOdometryBeatsSingleFrame) {
+  const Fixture& f = Shared();
+  EXPECT_GT(f.model.samples.size(), 1000U);
+  RecursiveRunOptions run;
+  run.labeller = SmallLabeller();
+  testing::ScratchDir out;
+  const RecursiveRunSummary s = RunRecursiveLabelling(f.test, f.model, {}, f.test.poses(), {}, run,
+                                                      out.path(), NullProgress());
+  EXPECT_EQ(s.frames, 16);
+  EXPECT_EQ(s.fallbacks, 0);
+  const double single = Global(s.evaluation["single"]);
+  const double recursive = Global(s.evaluation["recursive"]);
+  std::printf("single %.1f %%, recursive %.1f %%, coverage %.1f %%\n", single, recursive,
+              s.evaluation["coverage_pct"].get<double>());
+  // Measured with seeds 11 / 23: single 88.9 %, recursive 89.8 % (coverage 64.4 %); the bounds
+  // leave room for small changes while requiring a real gain from the recursion.
+  EXPECT_GT(single, 60.0);
+  EXPECT_GE(recursive, single + 0.3);  // measured +0.9 points
+  EXPECT_TRUE(std::filesystem::exists(out / "labels" / "000015.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "marginals" / "000015.npz"));
+}
+
+TEST(RecursiveSequence, FallsBackToSingleFrameOnOdometryFailure) {
+  const Fixture& f = Shared();
+  RecursiveRunOptions run;
+  run.labeller = SmallLabeller();
+  run.end_frame = 8;
+  run.write_marginals = false;
+  testing::ScratchDir out;
+  // A lost frame, then a pose jump of 50 m at frame 6.
+  std::vector<Pose> poses = f.test.poses();
+  for (std::size_t i = 6; i < poses.size(); ++i) poses[i].translation().x() += 50;
+  const RecursiveRunSummary s =
+      RunRecursiveLabelling(f.test, f.model, {}, poses, {3}, run, out.path(), NullProgress());
+  // Frame 3 (lost), 4 (no previous pose) and 6 (jump) are labelled alone.
+  EXPECT_EQ(s.fallbacks, 3);
+  // Single-frame frames equal the single-frame reference exactly, so the two scores differ
+  // only through the recursive frames.
+  const RecursiveRunSummary none =
+      RunRecursiveLabelling(f.test, f.model, {}, {}, {}, run, out.path(), NullProgress());
+  EXPECT_EQ(none.fallbacks, 7);
+  EXPECT_EQ(Global(none.evaluation["single"]), Global(none.evaluation["recursive"]));
+}
+
+TEST(RecursiveSequence, RejectsAPoseCountOtherThanTheFrameCount) {
+  const Fixture& f = Shared();
+  RecursiveRunOptions run;
+  testing::ScratchDir out;
+  std::vector<Pose> too_few(3, Pose::Identity());
+  EXPECT_THROW(
+      RunRecursiveLabelling(f.test, f.model, {}, too_few, {}, run, out.path(), NullProgress()),
+      Error);
+}
+
+}  // namespace
+}  // namespace semap

@@ -1,0 +1,240 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <fstream>
+#include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/error.h"
+#include "core/label_set.h"
+#include "io/atomic_file.h"
+#include "recursive/features.h"
+#include "recursive/knn_model.h"
+#include "recursive/recursive_labeller.h"
+#include "recursive/spanning_tree.h"
+#include "recursive/superpixels.h"
+#include "synth/sequence.h"
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+PinholeCamera TestCamera(int width, int height) {
+  PinholeCamera c;
+  c.fx = c.fy = 100;
+  c.cx = width / 2.0;
+  c.cy = height / 2.0;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+TEST(Superpixels, CoverTheImageWithConnectedRegions) {
+  cv::Mat image(96, 160, CV_8UC3);
+  cv::randu(image, 100, 140);  // mild texture, as in a road image
+  cv::rectangle(image, {40, 20}, {100, 70}, cv::Scalar(0, 0, 255), cv::FILLED);
+  SuperpixelOptions options;
+  options.region_size_px = 16;
+  const Superpixels s = ComputeSuperpixels(image, options);
+  // 10 x 6 grid cells; connectivity merging removes fragments below S^2/4 pixels, so the count
+  // stays near the grid (measured 55-65 for this image).
+  EXPECT_GT(s.count, 45);
+  EXPECT_LT(s.count, 90);
+  // Every id is one 4-connected region.
+  for (int id = 0; id < s.count; ++id) {
+    cv::Mat mask = s.labels == id, components;
+    EXPECT_EQ(cv::connectedComponents(mask, components, 4), 2) << "superpixel " << id;
+  }
+  double min_id, max_id;
+  cv::minMaxLoc(s.labels, &min_id, &max_id);
+  EXPECT_EQ(min_id, 0);
+  EXPECT_EQ(max_id, s.count - 1);
+  std::printf("superpixels: %d\n", s.count);
+  EXPECT_THROW(ComputeSuperpixels(cv::Mat(8, 8, CV_8UC3), options), Error);
+}
+
+TEST(Features, LayoutAndMissingDepthDefaults) {
+  const int w = 64, h = 32;
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(10, 20, 30));  // B, G, R
+  image(cv::Rect(32, 0, 32, h)).setTo(cv::Scalar(200, 100, 50));
+  Superpixels sp;
+  sp.count = 3;
+  sp.labels = cv::Mat(h, w, CV_32SC1, cv::Scalar(0));
+  sp.labels(cv::Rect(32, 0, 16, h)).setTo(1);
+  sp.labels(cv::Rect(48, 0, 16, h)).setTo(2);
+  cv::Mat depth(h, w, CV_32FC1, cv::Scalar(0));
+  depth(cv::Rect(0, 0, 32, h)).setTo(5.0F);  // superpixel 0: a fronto-parallel plane at 5 m
+  depth.at<float>(0, 32) = 8.0F;             // superpixel 1: one point only
+  // Superpixel 2 has no depth at all: not a node.
+  NodeFeatureOptions options;
+  options.stride = 1;
+  const FrameNodes nodes = ComputeFrameNodes(image, depth, TestCamera(w, h), sp, options);
+  options.min_points = 1;
+  const FrameNodes with_single = ComputeFrameNodes(image, depth, TestCamera(w, h), sp, options);
+  ASSERT_EQ(nodes.size(), 1);
+  EXPECT_EQ(nodes.node_of_superpixel[2], -1);
+  ASSERT_EQ(with_single.size(), 2);
+  const FeatureVector& f = nodes.features[0];
+  EXPECT_EQ(f.size(), 21U);
+  EXPECT_NEAR(f[kFeatureRgbMean + 0], 30, 1e-3);  // R
+  EXPECT_NEAR(f[kFeatureRgbMean + 2], 10, 1e-3);  // B
+  EXPECT_NEAR(f[kFeatureRgbStd], 0, 1e-3);
+  EXPECT_NEAR(f[kFeatureRow], (h - 1) / 2.0 / h, 1e-4);
+  EXPECT_NEAR(f[kFeatureCentroid], 5.0, 1e-4);  // depth
+  // Camera centre row 16, mean row 15.5: height -y = 0.5 / 100 * 5 m.
+  EXPECT_NEAR(f[kFeatureCentroid + 1], 0.025, 1e-4);
+  EXPECT_NEAR(f[kFeaturePlanarity], 0, 1e-3);  // a perfect plane
+  EXPECT_NEAR(f[kFeatureVertical], 0, 1e-3);   // its normal is the optical axis
+  // Superpixel 0 lies in front of its only 3D neighbour (1 at 8 m): |5 - 8| = 3, std 0.
+  const FeatureVector& g = with_single.features[0];
+  EXPECT_NEAR(g[kFeatureInFront], 3.0, 1e-4);
+  EXPECT_NEAR(g[kFeatureInFront + 1], 0.0, 1e-4);
+  // The one-point superpixel gets the defaults: behind its neighbour, no plane, no normal.
+  const FeatureVector& d = with_single.features[1];
+  for (int k : {kFeatureInFront, kFeatureInFront + 1, kFeatureNeighbourPlanarity, kFeaturePlanarity,
+                kFeatureVertical}) {
+    EXPECT_EQ(d[k], 0.0F) << "feature " << k;
+  }
+  EXPECT_NEAR(d[kFeatureCentroid], 8.0, 1e-4);
+  EXPECT_NEAR(d[kFeatureLabMean], 100.0 * 0.5, 50.0);  // a Lab mean in true units
+}
+
+TEST(Knn, PosteriorFollowsEquationFour) {
+  // Toy counts: 10 neighbours, 6 of class 0, 4 of class 1; class 0 is 9x more frequent.
+  const std::vector<int> counts = {6, 4, 0};
+  const std::vector<std::int64_t> classes = {900, 100, 0};
+  std::vector<float> p(3);
+  NormalisedKnnPosterior(counts, classes, 10, p);
+  const double r0 = (6.5 / 4.5) * (100.0 / 900.0), r1 = (4.5 / 6.5) * (900.0 / 100.0);
+  EXPECT_NEAR(p[0], r0 / (r0 + r1), 1e-6);
+  EXPECT_NEAR(p[1], r1 / (r0 + r1), 1e-6);
+  EXPECT_EQ(p[2], 0.0F);  // never seen in training
+  EXPECT_NEAR(p[0] + p[1] + p[2], 1.0, 1e-6);
+  EXPECT_GT(p[1], p[0]);  // the rare class wins despite fewer votes: the point of eq. (4)
+  // Balanced classes: the posterior orders like the raw vote.
+  NormalisedKnnPosterior(std::vector<int>{7, 3, 0}, std::vector<std::int64_t>{50, 50, 50}, 10, p);
+  EXPECT_GT(p[0], p[1]);
+  EXPECT_GT(p[1], p[2]);
+}
+
+RecursiveModel ToyModel() {
+  // Two well-separated clusters in the Lab mean; everything else equal.
+  RecursiveModel m;
+  m.num_labels = 4;
+  m.class_counts.assign(4, 0);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0, 1);
+  for (int i = 0; i < 200; ++i) {
+    FeatureVector f{};
+    const int label = i % 2 == 0 ? 0 : 3;
+    for (float& v : f) v = noise(rng);
+    f[kFeatureLabMean] += label == 0 ? -10 : 10;
+    m.samples.push_back(f);
+    m.labels.push_back(static_cast<std::uint8_t>(label));
+    ++m.class_counts[label];
+  }
+  return m;
+}
+
+TEST(Knn, ClassifiesClustersAndRespectsFeatureSet) {
+  RecursiveModel m = ToyModel();
+  FeatureVector q{};
+  q[kFeatureLabMean] = 9;
+  std::vector<float> p(4);
+  KnnClassifier(m).Posterior(q, p);
+  EXPECT_GT(p[3], 0.9);
+  // 3D-only features cannot see the Lab cluster: the vote is near chance.
+  m.feature_set = FeatureSet::k3d;
+  KnnClassifier(m).Posterior(q, p);
+  EXPECT_LT(p[3], 0.9);
+  EXPECT_GT(p[3], 0.05);
+}
+
+TEST(Mst, MatchesBruteForcePrimOnRandomPoints) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-5, 5);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<Eigen::Vector3f> p(40 + trial * 10);
+    for (auto& x : p) x = {u(rng), u(rng), u(rng)};
+    const std::vector<TreeEdge> tree = EuclideanMst(p);
+    ASSERT_EQ(tree.size(), p.size() - 1);
+    // Spanning: union-find joins every point.
+    std::vector<int> root(p.size());
+    std::iota(root.begin(), root.end(), 0);
+    auto find = [&](int i) {
+      while (root[i] != i) i = root[i] = root[root[i]];
+      return i;
+    };
+    double weight = 0;
+    for (const TreeEdge& e : tree) {
+      ASSERT_NE(find(e.i), find(e.j)) << "cycle";
+      root[find(e.i)] = find(e.j);
+      EXPECT_NEAR(e.length, (p[e.i] - p[e.j]).norm(), 1e-5);
+      weight += e.length;
+    }
+    // Kruskal over all pairs as the reference minimum weight.
+    std::vector<TreeEdge> all;
+    for (int i = 0; i < static_cast<int>(p.size()); ++i) {
+      for (int j = i + 1; j < static_cast<int>(p.size()); ++j) {
+        all.push_back({i, j, (p[i] - p[j]).norm()});
+      }
+    }
+    std::sort(all.begin(), all.end(),
+              [](const TreeEdge& a, const TreeEdge& b) { return a.length < b.length; });
+    std::iota(root.begin(), root.end(), 0);
+    double reference = 0;
+    for (const TreeEdge& e : all) {
+      if (find(e.i) == find(e.j)) continue;
+      root[find(e.i)] = find(e.j);
+      reference += e.length;
+    }
+    EXPECT_NEAR(weight, reference, 1e-4 * reference);
+  }
+  EXPECT_TRUE(EuclideanMst(std::vector<Eigen::Vector3f>(1)).empty());
+}
+
+TEST(Model, FileRoundTripAndErrors) {
+  testing::ScratchDir dir;
+  RecursiveModel m = ToyModel();
+  m.pairwise.colour_weight = 0.5F;
+  m.feature_set = FeatureSet::kImage;
+  m.Save(dir / "m.srk");
+  const RecursiveModel r = RecursiveModel::Load(dir / "m.srk");
+  EXPECT_EQ(r.label_set, "object4");
+  EXPECT_EQ(r.feature_set, FeatureSet::kImage);
+  EXPECT_EQ(r.pairwise.colour_weight, 0.5F);
+  EXPECT_EQ(r.class_counts, m.class_counts);
+  EXPECT_EQ(r.labels, m.labels);
+  ASSERT_EQ(r.samples.size(), m.samples.size());
+  EXPECT_EQ(r.samples[17], m.samples[17]);
+  r.Save(dir / "again.srk");
+  EXPECT_EQ(ReadFileBytes(dir / "m.srk"), ReadFileBytes(dir / "again.srk"));
+
+  const std::string bytes = ReadFileBytes(dir / "m.srk");
+  auto write = [&](const std::string& name, const std::string& content) {
+    std::ofstream(dir / name, std::ios::binary) << content;
+    return dir / name;
+  };
+  auto message = [](const std::filesystem::path& path) {
+    try {
+      RecursiveModel::Load(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(write("cut.srk", bytes.substr(0, bytes.size() - 7))).find("truncated"),
+            std::string::npos);
+  std::string other = bytes;
+  other[8] = 2;  // version field right after the 8-byte magic
+  EXPECT_NE(message(write("v2.srk", other)).find("version 2"), std::string::npos);
+  EXPECT_NE(message(write("bad.srk", "hello world, not a model")).find("bad magic"),
+            std::string::npos);
+  EXPECT_NE(message(dir / "absent.srk"), "no error");
+}
+
+}  // namespace
+}  // namespace semap

@@ -1,0 +1,284 @@
+#include "segmentation/image_crf.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace semap {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int Find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void Join(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+int SquaredDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
+  const int d0 = a[0] - b[0];
+  const int d1 = a[1] - b[1];
+  const int d2 = a[2] - b[2];
+  return d0 * d0 + d1 * d1 + d2 * d2;
+}
+
+// Renumbers the roots of `sets` to 0..count-1 into `ids`; returns count.
+int CompactIds(DisjointSets& sets, cv::Mat& ids) {
+  std::vector<int> compact(sets.parent.size(), -1);
+  int count = 0;
+  auto* out = ids.ptr<int>();
+  for (std::size_t p = 0; p < sets.parent.size(); ++p) {
+    const int root = sets.Find(static_cast<int>(p));
+    if (compact[root] < 0) compact[root] = count++;
+    out[p] = compact[root];
+  }
+  return count;
+}
+
+}  // namespace
+
+cv::Mat MeanShiftSegments(const cv::Mat& bgr, const MeanShiftParams& params, int* count) {
+  SEMAP_CHECK(bgr.type() == CV_8UC3 && !bgr.empty()) << "mean-shift segmentation needs BGR8";
+  if (params.scale != 1.0) {
+    cv::Mat small;
+    cv::resize(bgr, small, cv::Size(), params.scale, params.scale, cv::INTER_AREA);
+    MeanShiftParams scaled = params;
+    scaled.scale = 1.0;
+    scaled.spatial_radius = std::max(1.0, params.spatial_radius * params.scale);
+    scaled.min_segment_pixels =
+        std::max(1, static_cast<int>(params.min_segment_pixels * params.scale * params.scale));
+    cv::Mat ids;
+    cv::resize(MeanShiftSegments(small, scaled, count), ids, bgr.size(), 0, 0, cv::INTER_NEAREST);
+    return ids;
+  }
+  cv::Mat filtered;
+  cv::pyrMeanShiftFiltering(bgr, filtered, params.spatial_radius, params.colour_radius, 1);
+  const int w = bgr.cols;
+  const int h = bgr.rows;
+  const int join = static_cast<int>(params.colour_radius * params.colour_radius * 0.25);
+  DisjointSets sets(w * h);
+  for (int y = 0; y < h; ++y) {
+    const auto* row = filtered.ptr<cv::Vec3b>(y);
+    const auto* below = y + 1 < h ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      if (x + 1 < w && SquaredDistance(row[x], row[x + 1]) <= join) {
+        sets.Join(y * w + x, y * w + x + 1);
+      }
+      if (below != nullptr && SquaredDistance(row[x], below[x]) <= join) {
+        sets.Join(y * w + x, (y + 1) * w + x);
+      }
+    }
+  }
+  cv::Mat ids(h, w, CV_32SC1);
+  int segments = CompactIds(sets, ids);
+
+  // Small regions join the neighbour of most similar mean colour; a few passes, since two small
+  // neighbours may merge into one that is still small.
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<int> size(segments, 0);
+    std::vector<cv::Vec3d> mean(segments, cv::Vec3d(0, 0, 0));
+    const auto* id = ids.ptr<int>();
+    for (int p = 0; p < w * h; ++p) {
+      ++size[id[p]];
+      const cv::Vec3b c = filtered.at<cv::Vec3b>(p / w, p % w);
+      mean[id[p]] += cv::Vec3d(c[0], c[1], c[2]);
+    }
+    bool any_small = false;
+    for (int s = 0; s < segments; ++s) {
+      mean[s] /= std::max(size[s], 1);
+      any_small = any_small || size[s] < params.min_segment_pixels;
+    }
+    if (!any_small) break;
+    std::vector<int> best(segments, -1);
+    std::vector<double> best_distance(segments, 1e30);
+    auto consider = [&](int a, int b) {
+      if (a == b) return;
+      const double d = cv::norm(mean[a] - mean[b], cv::NORM_L2SQR);
+      if (size[a] < params.min_segment_pixels && d < best_distance[a]) {
+        best_distance[a] = d;
+        best[a] = b;
+      }
+      if (size[b] < params.min_segment_pixels && d < best_distance[b]) {
+        best_distance[b] = d;
+        best[b] = a;
+      }
+    };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const int p = y * w + x;
+        if (x + 1 < w) consider(id[p], id[p + 1]);
+        if (y + 1 < h) consider(id[p], id[p + w]);
+      }
+    }
+    DisjointSets merge(segments);
+    for (int s = 0; s < segments; ++s) {
+      if (best[s] >= 0) merge.Join(s, best[s]);
+    }
+    std::vector<int> compact(segments, -1);
+    int merged = 0;
+    for (int s = 0; s < segments; ++s) {
+      const int root = merge.Find(s);
+      if (compact[root] < 0) compact[root] = merged++;
+    }
+    auto* out = ids.ptr<int>();
+    for (int p = 0; p < w * h; ++p) out[p] = compact[merge.Find(out[p])];
+    segments = merged;
+  }
+  if (count != nullptr) *count = segments;
+  return ids;
+}
+
+void ImageCrfOptions::Check() const {
+  auto fail = [](const std::string& m) { throw Error("image CRF options: " + m); };
+  if (neighbourhood != 4 && neighbourhood != 8) fail("neighbourhood must be 4 or 8");
+  if (!(unary_weight > 0)) fail("unary weight must be > 0");
+  if (!(min_probability > 0 && min_probability < 1)) fail("minimum probability must be in (0, 1)");
+  if (!(theta_p >= 0 && theta_v >= 0 && theta_beta >= 0)) fail("Potts weights must be >= 0");
+  if (!(pn_truncation > 0 && pn_truncation <= 0.5F)) fail("P^N truncation must be in (0, 0.5]");
+  if (!(pn_theta_p >= 0 && pn_theta_v >= 0 && pn_theta_beta >= 0 && pn_size_exponent >= 0)) {
+    fail("P^N weights must be >= 0");
+  }
+  for (const MeanShiftParams& s : segmentations) {
+    if (!(s.spatial_radius >= 1 && s.colour_radius >= 1)) fail("mean-shift radii must be >= 1");
+    if (!(s.scale > 0.05 && s.scale <= 1)) fail("mean-shift scale must be in (0.05, 1]");
+  }
+  expansion.Check();
+}
+
+crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
+                             const std::vector<cv::Mat>& segments, const ImageCrfOptions& options) {
+  const int w = scores.width;
+  const int h = scores.height;
+  const int labels = scores.num_labels;
+  SEMAP_CHECK(bgr.type() == CV_8UC3 && bgr.cols == w && bgr.rows == h)
+      << "image CRF: image " << bgr.cols << "x" << bgr.rows << " vs scores " << w << "x" << h;
+  crf::Energy energy(w * h, labels);
+
+  auto unaries = energy.unaries();
+  const float floor = options.min_probability;
+  for (std::size_t k = 0; k < unaries.size(); ++k) {
+    unaries[k] = -options.unary_weight * std::log(std::max(scores.p[k], floor));
+  }
+
+  // Neighbour offsets: right, down, then the two diagonals for 8-connectivity.
+  struct Offset {
+    int dx, dy;
+    float scale;
+  };
+  std::vector<Offset> offsets = {{1, 0, 1.0F}, {0, 1, 1.0F}};
+  if (options.neighbourhood == 8) {
+    offsets.push_back({1, 1, static_cast<float>(M_SQRT1_2)});
+    offsets.push_back({-1, 1, static_cast<float>(M_SQRT1_2)});
+  }
+  float beta = options.theta_beta;
+  if (beta == 0.0F) {
+    double sum = 0.0;
+    long long pairs = 0;
+    for (int y = 0; y + 1 < h; ++y) {
+      const auto* row = bgr.ptr<cv::Vec3b>(y);
+      const auto* below = bgr.ptr<cv::Vec3b>(y + 1);
+      for (int x = 0; x + 1 < w; ++x) {
+        sum += SquaredDistance(row[x], row[x + 1]) + SquaredDistance(row[x], below[x]);
+        pairs += 2;
+      }
+    }
+    beta = sum > 0 ? static_cast<float>(pairs / (2.0 * sum)) : 0.0F;
+  }
+  energy.ReserveEdges(static_cast<std::size_t>(w) * h * offsets.size());
+  for (int y = 0; y < h; ++y) {
+    const auto* row = bgr.ptr<cv::Vec3b>(y);
+    for (const Offset& o : offsets) {
+      const int ny = y + o.dy;
+      if (ny >= h) continue;
+      const auto* next = bgr.ptr<cv::Vec3b>(ny);
+      for (int x = std::max(0, -o.dx); x < w && x + o.dx < w; ++x) {
+        const float d2 = static_cast<float>(SquaredDistance(row[x], next[x + o.dx]));
+        const float g = o.scale * (options.theta_p + options.theta_v * std::exp(-beta * d2));
+        energy.AddPottsEdge(y * w + x, ny * w + x + o.dx, g);
+      }
+    }
+  }
+
+  std::vector<int> order;
+  std::vector<int> start;
+  for (const cv::Mat& ids : segments) {
+    SEMAP_CHECK(ids.type() == CV_32SC1 && ids.cols == w && ids.rows == h)
+        << "image CRF: segmentation of the wrong size or type";
+    const int* id = ids.ptr<int>();
+    const int count = *std::max_element(id, id + w * h) + 1;
+    // Counting sort of pixels by segment.
+    start.assign(count + 1, 0);
+    for (int p = 0; p < w * h; ++p) ++start[id[p] + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    order.resize(static_cast<std::size_t>(w) * h);
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int p = 0; p < w * h; ++p) order[fill[id[p]]++] = p;
+    for (int s = 0; s < count; ++s) {
+      const std::span<const int> nodes(order.data() + start[s], order.data() + start[s + 1]);
+      if (nodes.size() < 2) continue;
+      cv::Vec3d mean(0, 0, 0);
+      for (const int p : nodes) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(p / w, p % w);
+        mean += cv::Vec3d(c[0], c[1], c[2]);
+      }
+      mean /= static_cast<double>(nodes.size());
+      double spread = 0.0;
+      for (const int p : nodes) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(p / w, p % w);
+        spread += cv::norm(cv::Vec3d(c[0], c[1], c[2]) - mean, cv::NORM_L2SQR);
+      }
+      spread /= static_cast<double>(nodes.size());
+      const double size = static_cast<double>(nodes.size());
+      const double gamma =
+          std::pow(size, options.pn_size_exponent) *
+          (options.pn_theta_p + options.pn_theta_v * std::exp(-options.pn_theta_beta * spread));
+      energy.AddRobustPn(nodes, static_cast<float>(gamma),
+                         static_cast<float>(options.pn_truncation * size));
+    }
+  }
+  return energy;
+}
+
+ImageCrfResult LabelImageCrf(const ClassScores& scores, const cv::Mat& bgr,
+                             const ImageCrfOptions& options, Progress& progress) {
+  options.Check();
+  ImageCrfResult result;
+  auto start = Clock::now();
+  std::vector<cv::Mat> segments;
+  for (const MeanShiftParams& params : options.segmentations) {
+    segments.push_back(MeanShiftSegments(bgr, params));
+  }
+  result.segmentation_seconds = Seconds(start);
+
+  start = Clock::now();
+  const crf::Energy energy = BuildImageEnergy(scores, bgr, segments, options);
+  result.build_seconds = Seconds(start);
+  result.cliques = static_cast<int>(energy.cliques().size());
+
+  std::vector<crf::Label> labels;
+  result.expansion = crf::AlphaExpansion(energy, labels, options.expansion, progress);
+  result.final_parts = energy.EvaluateParts(labels);
+  result.labels.create(scores.height, scores.width, CV_8UC1);
+  std::transform(labels.begin(), labels.end(), result.labels.ptr<std::uint8_t>(),
+                 [](crf::Label l) { return static_cast<std::uint8_t>(l); });
+  return result;
+}
+
+}  // namespace semap

@@ -1,0 +1,77 @@
+#pragma once
+// The street-level image CRF (METHODS.md section 4): pixels of a 4- or 8-connected grid,
+// unaries -log p from a classifier's class scores, a contrast-sensitive Potts pairwise term
+//   g(i,j) = theta_p + theta_v exp(-theta_beta ||I_i - I_j||^2),
+// and Robust P^N potentials over the segments of several unsupervised mean-shift
+// segmentations, minimised by alpha-expansion (crf/alpha_expansion.h).
+
+#include <opencv2/core/mat.hpp>
+#include <vector>
+
+#include "core/progress.h"
+#include "crf/alpha_expansion.h"
+#include "io/class_scores.h"
+
+namespace semap {
+
+/// One unsupervised segmentation: mean-shift filtering, then regions of similar filtered colour.
+struct MeanShiftParams {
+  double spatial_radius = 8.0;  ///< pixels
+  double colour_radius = 12.0;  ///< in 8-bit colour units
+  int min_segment_pixels = 40;  ///< smaller regions join their most similar neighbour
+  /// Segments on the image resized by this factor (radii and sizes scaled with it), ids
+  /// upsampled by nearest neighbour: 0.5 is several times faster, boundaries within ~2 px.
+  double scale = 0.5;
+};
+
+/// Segment ids (CV_32SC1, 0..count-1) of a mean-shift segmentation of a BGR image.
+cv::Mat MeanShiftSegments(const cv::Mat& bgr, const MeanShiftParams& params, int* count = nullptr);
+
+struct ImageCrfOptions {
+  int neighbourhood = 8;          ///< 4 or 8; diagonal edges are weighted by 1/sqrt(2)
+  float unary_weight = 1.0F;      ///< multiplies -log p
+  float min_probability = 1e-3F;  ///< p is clamped here before the log (bounded unaries)
+  float theta_p = 0.5F;           ///< contrast-independent Potts cost
+  float theta_v = 4.0F;           ///< contrast-dependent Potts cost
+  /// 0 = from the image: 1 / (2 mean ||I_i - I_j||^2) over neighbouring pixels (colour in
+  /// 8-bit units).
+  float theta_beta = 0.0F;
+
+  /// Robust P^N over the segments of these segmentations (empty = pairwise CRF only).
+  std::vector<MeanShiftParams> segmentations = {
+      {6.0, 10.0, 40, 0.5}, {9.0, 14.0, 80, 0.5}, {12.0, 20.0, 160, 0.5}};
+  /// gamma_max = |c|^pn_size_exponent (pn_theta_p + pn_theta_v exp(-pn_theta_beta G(c))), G(c)
+  /// the mean squared deviation of the segment's colour: uniform segments are trusted more.
+  float pn_size_exponent = 0.8F;
+  float pn_theta_p = 0.2F;
+  float pn_theta_v = 0.5F;
+  float pn_theta_beta = 0.005F;
+  /// Q = pn_truncation * |c| (at most 0.5).
+  float pn_truncation = 0.1F;
+
+  crf::ExpansionOptions expansion;
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+};
+
+struct ImageCrfResult {
+  cv::Mat labels;  ///< CV_8UC1 label indices
+  crf::ExpansionSummary expansion;
+  crf::Energy::Parts final_parts;
+  double build_seconds = 0.0;         ///< energy construction (without segmentations)
+  double segmentation_seconds = 0.0;  ///< mean-shift segmentations
+  int cliques = 0;
+};
+
+/// Builds the image energy; `segments` are segment-id images (CV_32SC1) of the same size, one
+/// per segmentation, from which Robust P^N cliques are made (may be empty).
+crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
+                             const std::vector<cv::Mat>& segments, const ImageCrfOptions& options);
+
+/// Labels one image: segmentations (when options.segmentations is not empty), energy, and
+/// alpha-expansion from the unary argmin. `bgr` is CV_8UC3 of the scores' size.
+ImageCrfResult LabelImageCrf(const ClassScores& scores, const cv::Mat& bgr,
+                             const ImageCrfOptions& options, Progress& progress = NullProgress());
+
+}  // namespace semap

@@ -1,0 +1,127 @@
+#include "segmentation/image_crf.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace semap {
+namespace {
+
+// A 160x120 image of four flat-coloured regions (labels 0..3) with mild pixel noise, and class
+// scores that favour the right label but are corrupted in blobs.
+struct Scene {
+  cv::Mat bgr;
+  cv::Mat truth;
+  ClassScores scores;
+};
+
+Scene MakeScene() {
+  Scene s;
+  const int w = 160;
+  const int h = 120;
+  s.truth = cv::Mat(h, w, CV_8UC1);
+  s.bgr = cv::Mat(h, w, CV_8UC3);
+  const cv::Vec3b colours[4] = {{200, 60, 60}, {60, 200, 60}, {60, 60, 200}, {200, 200, 60}};
+  cv::RNG rng(3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int region = (x >= 70 ? 1 : 0) + (y >= 50 ? 2 : 0);
+      s.truth.at<uchar>(y, x) = static_cast<uchar>(region);
+      cv::Vec3b c = colours[region];
+      for (int k = 0; k < 3; ++k) c[k] = cv::saturate_cast<uchar>(c[k] + rng.gaussian(4.0));
+      s.bgr.at<cv::Vec3b>(y, x) = c;
+    }
+  }
+  s.scores = ClassScores(w, h, 4);
+  std::vector<cv::Mat> noise(4);
+  for (auto& n : noise) {
+    n.create(h, w, CV_32FC1);
+    rng.fill(n, cv::RNG::NORMAL, 0.0, 1.0);
+    cv::GaussianBlur(n, n, cv::Size(0, 0), 3.0);
+    n *= 12.0;
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      auto p = s.scores.pixel(x, y);
+      float sum = 0.0F;
+      for (int l = 0; l < 4; ++l) {
+        p[l] = std::exp((l == s.truth.at<uchar>(y, x) ? 1.0F : 0.0F) + noise[l].at<float>(y, x));
+        sum += p[l];
+      }
+      for (float& v : p) v /= sum;
+    }
+  }
+  return s;
+}
+
+double Accuracy(const cv::Mat& labels, const cv::Mat& truth) {
+  return static_cast<double>(cv::countNonZero(labels == truth)) /
+         static_cast<double>(truth.total());
+}
+
+TEST(MeanShiftSegmentsTest, FlatRegionsBecomePureSegments) {
+  const Scene scene = MakeScene();
+  int count = 0;
+  const cv::Mat ids = MeanShiftSegments(scene.bgr, {}, &count);
+  EXPECT_GE(count, 4);
+  EXPECT_LE(count, 12);  // noise may split a region a little, never shatter it
+  // Purity: every segment lies inside one region.
+  std::vector<std::array<int, 4>> votes(count, {0, 0, 0, 0});
+  for (int p = 0; p < scene.truth.rows * scene.truth.cols; ++p) {
+    ++votes[ids.ptr<int>()[p]][scene.truth.data[p]];
+  }
+  int impure = 0;
+  for (const auto& v : votes)
+    impure += v[0] + v[1] + v[2] + v[3] - *std::max_element(v.begin(), v.end());
+  EXPECT_LT(impure, static_cast<int>(scene.truth.total() / 100));
+}
+
+TEST(ImageCrfTest, PairwiseAndHigherOrderTermsRepairTheUnaryLabelling) {
+  const Scene scene = MakeScene();
+  ImageCrfOptions unary_only;
+  unary_only.theta_p = 0.0F;
+  unary_only.theta_v = 0.0F;
+  unary_only.segmentations.clear();
+  ImageCrfOptions pairwise = unary_only;
+  pairwise.theta_p = 0.5F;
+  pairwise.theta_v = 4.0F;
+  const ImageCrfOptions full;  // Potts + Robust P^N by default
+
+  const ImageCrfResult u = LabelImageCrf(scene.scores, scene.bgr, unary_only);
+  const ImageCrfResult p = LabelImageCrf(scene.scores, scene.bgr, pairwise);
+  const ImageCrfResult f = LabelImageCrf(scene.scores, scene.bgr, full);
+  const double acc_u = Accuracy(u.labels, scene.truth);
+  const double acc_p = Accuracy(p.labels, scene.truth);
+  const double acc_f = Accuracy(f.labels, scene.truth);
+  std::printf("accuracy unary %.3f, Potts %.3f, Potts + P^N %.3f; %s\n", acc_u, acc_p, acc_f,
+              f.expansion.BriefReport().c_str());
+  std::printf("segmentations %.3f s, build %.3f s\n", f.segmentation_seconds, f.build_seconds);
+  // Measured: unary 0.62, Potts 0.86, Potts + P^N 0.99 (seeded); the margins leave room.
+  EXPECT_LT(acc_u, 0.8);
+  EXPECT_GT(acc_p, acc_u + 0.1);
+  EXPECT_GT(acc_f, acc_p);
+  EXPECT_GT(acc_f, 0.95);
+  EXPECT_GT(f.cliques, 4);
+  for (const auto* r : {&p, &f}) {
+    EXPECT_LT(r->expansion.final_energy, r->expansion.initial_energy);
+    EXPECT_NEAR(r->final_parts.total(), r->expansion.final_energy,
+                1e-6 * std::abs(r->expansion.final_energy));
+  }
+}
+
+TEST(ImageCrfTest, RejectsBadOptions) {
+  const Scene scene = MakeScene();
+  ImageCrfOptions options;
+  options.neighbourhood = 6;
+  EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
+  options = {};
+  options.pn_truncation = 0.7F;
+  EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
+}
+
+}  // namespace
+}  // namespace semap

@@ -1,0 +1,185 @@
+// Segmentation model file (docs/file-formats.md): little-endian
+//   "SEMAPSEG" | uint32 version | uint64 n | n bytes of JSON header |
+//   textons: float mean[17], inv_std[17], centres[k * 17] |
+//   forest: uint32 roots, int32[roots], uint64 nodes, ForestNode[nodes], uint64 floats,
+//           float[floats] leaf distributions |
+//   uint64 FNV-1a hash of every byte before it.
+#include <bit>
+#include <cstring>
+#include <ostream>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "segmentation/segmentation_model.h"
+
+namespace semap {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "model files are little-endian");
+constexpr char kMagic[8] = {'S', 'E', 'M', 'A', 'P', 'S', 'E', 'G'};
+constexpr char kFormat[] = "semap-segmentation-model";
+
+uint64_t Fnv1a(const char* data, std::size_t n) {
+  uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<uint8_t>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+class Writer {
+ public:
+  template <typename T>
+  void Put(const T& v) {
+    Bytes(&v, sizeof(T));
+  }
+  template <typename T>
+  void PutArray(const std::vector<T>& v) {
+    Bytes(v.data(), v.size() * sizeof(T));
+  }
+  void Bytes(const void* p, std::size_t n) { out_.append(static_cast<const char*>(p), n); }
+  std::string& str() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& bytes, std::size_t end, const std::filesystem::path& path)
+      : bytes_(bytes), end_(end), path_(path) {}
+  template <typename T>
+  T Get(const char* what) {
+    T v;
+    Bytes(&v, sizeof(T), what);
+    return v;
+  }
+  template <typename T>
+  std::vector<T> GetArray(uint64_t count, const char* what) {
+    if (count > (end_ - pos_) / sizeof(T)) Truncated(what);
+    std::vector<T> v(count);
+    Bytes(v.data(), count * sizeof(T), what);
+    return v;
+  }
+  void Bytes(void* p, std::size_t n, const char* what) {
+    if (n > end_ - pos_) Truncated(what);
+    std::memcpy(p, bytes_.data() + pos_, n);
+    pos_ += n;
+  }
+  std::size_t pos() const { return pos_; }
+
+ private:
+  [[noreturn]] void Truncated(const char* what) const {
+    throw Error(path_, std::string("segmentation model is truncated (in the ") + what + ")");
+  }
+  const std::string& bytes_;
+  std::size_t end_;
+  std::size_t pos_ = 0;
+  const std::filesystem::path& path_;
+};
+
+}  // namespace
+
+void SegmentationModel::Save(const std::filesystem::path& path) const {
+  nlohmann::json header = info_;
+  header["format"] = kFormat;
+  header["version"] = kFileVersion;
+  header["label_set"] = label_set_;
+  header["classes"] = class_names_;
+  header["uses_depth"] = uses_depth_;
+  header["cell_px"] = cell_px_;
+  header["num_textons"] = textons_.size();
+  header["num_trees"] = forest_.num_trees();
+  header["num_nodes"] = forest_.nodes().size();
+  const std::string text = header.dump();
+
+  Writer w;
+  w.Bytes(kMagic, sizeof(kMagic));
+  w.Put<uint32_t>(kFileVersion);
+  w.Put<uint64_t>(text.size());
+  w.Bytes(text.data(), text.size());
+  w.PutArray(textons_.mean());
+  w.PutArray(textons_.inv_std());
+  w.PutArray(textons_.centres());
+  w.Put<uint32_t>(static_cast<uint32_t>(forest_.roots().size()));
+  w.PutArray(forest_.roots());
+  w.Put<uint64_t>(forest_.nodes().size());
+  w.PutArray(forest_.nodes());
+  w.Put<uint64_t>(forest_.leaves().size());
+  w.PutArray(forest_.leaves());
+  w.Put<uint64_t>(Fnv1a(w.str().data(), w.str().size()));
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write(w.str().data(), static_cast<std::streamsize>(w.str().size()));
+  });
+}
+
+SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
+  const std::string bytes = ReadFileBytes(path);
+  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    throw Error(path, "not a Semap segmentation model (no SEMAPSEG signature)");
+  }
+  // The trailing hash is checked last so that a truncated file reports "truncated" first.
+  const std::size_t body = bytes.size() >= sizeof(kMagic) + 8 ? bytes.size() - 8 : 0;
+  Reader r(bytes, bytes.size(), path);
+  char magic[8];
+  r.Bytes(magic, sizeof(magic), "signature");
+  const auto version = r.Get<uint32_t>("version");
+  if (version != kFileVersion) {
+    throw Error(path, "segmentation model file version " + std::to_string(version) +
+                          ", this Semap reads version " + std::to_string(kFileVersion) +
+                          "; retrain with 'semap train'");
+  }
+  const auto header_size = r.Get<uint64_t>("header");
+  std::string text(r.GetArray<char>(header_size, "header").data(), header_size);
+  SegmentationModel m;
+  nlohmann::json header;
+  int num_textons = 0;
+  try {
+    header = nlohmann::json::parse(text);
+    if (header.at("format").get<std::string>() != kFormat) {
+      throw Error(path, "header format is not " + std::string(kFormat));
+    }
+    m.label_set_ = header.at("label_set").get<std::string>();
+    m.class_names_ = header.at("classes").get<std::vector<std::string>>();
+    m.uses_depth_ = header.at("uses_depth").get<bool>();
+    m.cell_px_ = header.at("cell_px").get<int>();
+    num_textons = header.at("num_textons").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path, std::string("malformed segmentation model header: ") + e.what());
+  }
+  if (m.class_names_.empty() || m.class_names_.size() > 255 || num_textons < 1 ||
+      num_textons > 256 || m.cell_px_ < 1) {
+    throw Error(path, "segmentation model header has out-of-range sizes");
+  }
+  m.info_ = nlohmann::json::object();
+  if (header.contains("options")) m.info_["options"] = header["options"];
+  if (header.contains("training")) m.info_["training"] = header["training"];
+
+  auto mean = r.GetArray<float>(kNumFilters, "textons");
+  auto inv_std = r.GetArray<float>(kNumFilters, "textons");
+  auto centres = r.GetArray<float>(static_cast<uint64_t>(num_textons) * kNumFilters, "textons");
+  m.textons_ = TextonDictionary(std::move(mean), std::move(inv_std), std::move(centres));
+  const auto num_roots = r.Get<uint32_t>("forest");
+  auto roots = r.GetArray<int32_t>(num_roots, "forest roots");
+  auto nodes = r.GetArray<ForestNode>(r.Get<uint64_t>("forest"), "forest nodes");
+  auto leaves = r.GetArray<float>(r.Get<uint64_t>("forest"), "forest leaves");
+  const auto nc = static_cast<int>(m.class_names_.size());
+  if (num_roots == 0 || leaves.size() % nc != 0) {
+    throw Error(path, "segmentation model forest has inconsistent sizes");
+  }
+  const auto stored_hash = r.Get<uint64_t>("checksum");
+  if (r.pos() != bytes.size()) {
+    throw Error(path, "segmentation model has " + std::to_string(bytes.size() - r.pos()) +
+                          " unexpected trailing bytes");
+  }
+  if (stored_hash != Fnv1a(bytes.data(), body)) {
+    throw Error(path, "segmentation model is corrupt (checksum mismatch)");
+  }
+  m.forest_ = Forest(nc, std::move(roots), std::move(nodes), std::move(leaves));
+  m.forest_.Validate(kNumPointChannelsNoDepth + (m.uses_depth_ ? kNumDepthCues : 0),
+                     NumContextChannels(num_textons, m.uses_depth_), path.string());
+  return m;
+}
+
+}  // namespace semap

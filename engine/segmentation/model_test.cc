@@ -1,0 +1,218 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/error.h"
+#include "io/image_io.h"
+#include "segmentation/segmentation_model.h"
+#include "segmentation/training_set.h"
+#include "testing.h"
+
+namespace semap {
+namespace {
+
+using testing::ErrorOf;
+using testing::ScratchDir;
+
+// A toy street in camvid11 ids: sky (0) above, road (3) below, one car (8) on the road and a
+// void (11) border row; textures differ by colour and noise.
+TrainingImage ToyScene(uint32_t seed, int w = 96, int h = 64) {
+  std::mt19937 rng(seed);
+  TrainingImage t;
+  t.image.create(h, w, CV_8UC3);
+  t.labels.create(h, w, CV_8UC1);
+  const int horizon = h / 2 + std::uniform_int_distribution<int>(-6, 6)(rng);
+  const int cx = std::uniform_int_distribution<int>(10, w - 30)(rng);
+  const int cy = horizon + 2;
+  std::normal_distribution<double> noise(0, 12);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      cv::Vec3d c;
+      uint8_t l;
+      if (x >= cx && x < cx + 20 && y >= cy && y < cy + 12) {
+        c = {90, 20, 120};
+        l = 8;
+      } else if (y < horizon) {
+        c = {230, 180, 150};
+        l = 0;
+      } else {
+        c = {110, 110, 110};
+        l = 3;
+      }
+      if (y == h - 1) l = 11;
+      for (int k = 0; k < 3; ++k) {
+        t.image.at<cv::Vec3b>(y, x)[k] = cv::saturate_cast<uint8_t>(c[k] + noise(rng));
+      }
+      t.labels.at<uint8_t>(y, x) = l;
+    }
+  }
+  t.source = "toy" + std::to_string(seed);
+  return t;
+}
+
+SegmentationOptions SmallOptions() {
+  SegmentationOptions o;
+  o.num_textons = 16;
+  o.texton_samples = 4000;
+  o.pixels_per_image = 400;
+  o.forest.num_trees = 3;
+  o.forest.max_depth = 10;
+  o.forest.tests_per_node = 50;
+  o.forest.max_offset_cells = 8;
+  return o;
+}
+
+TrainingSet ToySet(int n) {
+  return {n, [](int i) { return ToyScene(100 + i); }};
+}
+
+const LabelSet& CamVid() {
+  static const LabelSet labels = LabelSet::Load("camvid11");
+  return labels;
+}
+
+TEST(SegmentationModel, LearnsToyScenes) {
+  const SegmentationModel m =
+      SegmentationModel::Train(ToySet(12), CamVid(), SmallOptions(), NullProgress());
+  EXPECT_EQ(m.label_set(), "camvid11");
+  EXPECT_EQ(m.num_classes(), 11);
+  EXPECT_FALSE(m.uses_depth());
+  int correct = 0, total = 0;
+  for (int i = 0; i < 3; ++i) {
+    const TrainingImage t = ToyScene(900 + i);
+    const ClassScores s = Classify(m, t.image);
+    ASSERT_EQ(s.width, t.image.cols);
+    float sum = 0;
+    for (float v : s.pixel(5, 5)) sum += v;
+    EXPECT_NEAR(sum, 1.0F, 1e-4);
+    const cv::Mat pred = ArgmaxLabels(s);
+    for (int y = 0; y < t.labels.rows; ++y) {
+      for (int x = 0; x < t.labels.cols; ++x) {
+        if (t.labels.at<uint8_t>(y, x) == 11) continue;
+        correct += pred.at<uint8_t>(y, x) == t.labels.at<uint8_t>(y, x);
+        ++total;
+      }
+    }
+  }
+  // Measured 99.5 %; the misses are the car's boundary pixels.
+  EXPECT_GT(correct, 0.97 * total);
+}
+
+TEST(SegmentationModel, SaveLoadRoundTripIsBitIdentical) {
+  ScratchDir dir;
+  const SegmentationModel m =
+      SegmentationModel::Train(ToySet(4), CamVid(), SmallOptions(), NullProgress());
+  m.Save(dir / "m.semapseg");
+  const SegmentationModel loaded = SegmentationModel::Load(dir / "m.semapseg");
+  EXPECT_EQ(loaded.class_names(), m.class_names());
+  EXPECT_EQ(loaded.info()["training"]["images"], 4);
+  const TrainingImage t = ToyScene(7);
+  const ClassScores a = Classify(m, t.image), b = Classify(loaded, t.image);
+  ASSERT_EQ(a.p.size(), b.p.size());
+  EXPECT_EQ(0, std::memcmp(a.p.data(), b.p.data(), a.p.size() * sizeof(float)));
+  // Saving the loaded model gives the same bytes.
+  loaded.Save(dir / "again.semapseg");
+  EXPECT_EQ(testing::ReadFile(dir / "m.semapseg"), testing::ReadFile(dir / "again.semapseg"));
+}
+
+TEST(SegmentationModel, BadModelFilesAreErrors) {
+  ScratchDir dir;
+  const SegmentationModel m =
+      SegmentationModel::Train(ToySet(2), CamVid(), SmallOptions(), NullProgress());
+  m.Save(dir / "m.semapseg");
+  const std::string bytes = testing::ReadFile(dir / "m.semapseg");
+  for (const std::size_t keep :
+       {std::size_t{4}, std::size_t{14}, std::size_t{200}, bytes.size() / 2, bytes.size() - 3}) {
+    testing::WriteFile(dir / "cut.semapseg", bytes.substr(0, keep));
+    const std::string e = ErrorOf([&] { SegmentationModel::Load(dir / "cut.semapseg"); });
+    EXPECT_NE(e.find("cut.semapseg"), std::string::npos) << e;
+    EXPECT_TRUE(e.find("truncated") != std::string::npos ||
+                e.find("not a Semap segmentation model") != std::string::npos)
+        << keep << ": " << e;
+  }
+  std::string other = bytes;
+  other[8] = 2;  // version field
+  testing::WriteFile(dir / "v2.semapseg", other);
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "v2.semapseg"); }).find("version 2"),
+            std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() - 20] ^= 0x40;
+  testing::WriteFile(dir / "flip.semapseg", flipped);
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "flip.semapseg"); }).find("corrupt"),
+            std::string::npos);
+  testing::WriteFile(dir / "text.semapseg", "hello");
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Load(dir / "text.semapseg");
+            }).find("not a Semap segmentation model"),
+            std::string::npos);
+}
+
+TEST(SegmentationModel, LabelSetMismatchIsAnError) {
+  const SegmentationModel m =
+      SegmentationModel::Train(ToySet(2), CamVid(), SmallOptions(), NullProgress());
+  EXPECT_NO_THROW(m.CheckLabelSet(CamVid(), "x"));
+  const std::string e = ErrorOf([&] { m.CheckLabelSet(LabelSet::Load("road13"), "data/set"); });
+  EXPECT_NE(e.find("data/set: label set 'road13'"), std::string::npos) << e;
+}
+
+TEST(SegmentationModel, DepthModelNeedsDepth) {
+  TrainingSet set{3, [](int i) {
+                    TrainingImage t = ToyScene(i);
+                    DepthCues d;
+                    d.camera = {100, 100, 48, 32, 96, 64};
+                    d.depth_m = cv::Mat(t.image.size(), CV_32F, cv::Scalar(5));
+                    t.depth = d;
+                    return t;
+                  }};
+  const SegmentationModel m =
+      SegmentationModel::Train(set, CamVid(), SmallOptions(), NullProgress());
+  EXPECT_TRUE(m.uses_depth());
+  EXPECT_NE(ErrorOf([&] { Classify(m, ToyScene(1).image); }).find("depth"), std::string::npos);
+  // Depth on some images only.
+  TrainingSet mixed{3, [&](int i) {
+                      TrainingImage t = set.load(i);
+                      if (i == 1) t.depth.reset();
+                      return t;
+                    }};
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Train(mixed, CamVid(), SmallOptions(), NullProgress());
+            }).find("2 of 3"),
+            std::string::npos);
+}
+
+TEST(TrainingSet, BadLabelImagesAreErrors) {
+  ScratchDir dir;
+  const TrainingImage t = ToyScene(1);
+  WriteImage(dir / "img" / "a.png", t.image);
+  // Colour labels with an unknown colour.
+  cv::Mat colors(t.image.size(), CV_8UC3, cv::Scalar(128, 128, 128));  // sky in BGR
+  colors.at<cv::Vec3b>(3, 4) = {1, 2, 3};
+  WriteImage(dir / "lab" / "a.png", colors);
+  const TrainingSet set = TrainingSetFromFolders(dir / "img", dir / "lab", CamVid());
+  const std::string e = ErrorOf([&] { set.load(0); });
+  EXPECT_NE(e.find("lab/a.png"), std::string::npos) << e;
+  // An index label image of another size.
+  WriteImage(dir / "lab" / "a.png", cv::Mat(10, 10, CV_8UC1, cv::Scalar(3)));
+  const std::string s = ErrorOf([&] { set.load(0); });
+  EXPECT_NE(s.find("10x10 does not match the 96x64"), std::string::npos) << s;
+  // An id outside the label set.
+  WriteImage(dir / "lab" / "a.png", cv::Mat(t.image.size(), CV_8UC1, cv::Scalar(40)));
+  EXPECT_NE(ErrorOf([&] { set.load(0); }).find("lab/a.png"), std::string::npos);
+  // A missing label image.
+  WriteImage(dir / "img" / "b.png", t.image);
+  EXPECT_NE(ErrorOf([&] {
+              TrainingSetFromFolders(dir / "img", dir / "lab", CamVid());
+            }).find("has no label image"),
+            std::string::npos);
+  // Through training: the error surfaces from the worker threads as a semap::Error.
+  std::filesystem::remove(dir / "img" / "b.png");
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Train(set, CamVid(), SmallOptions(), NullProgress());
+            }).find("lab/a.png"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace semap

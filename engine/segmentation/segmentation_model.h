@@ -1,0 +1,104 @@
+#pragma once
+// The unary pixel classifier: textons + a randomised forest over texton, colour, location and
+// optional depth features (features.h, forest.h), trained on labelled images, saved as a
+// versioned binary model file (docs/file-formats.md, "Segmentation model").
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/label_set.h"
+#include "core/progress.h"
+#include "io/class_scores.h"
+#include "segmentation/features.h"
+#include "segmentation/forest.h"
+
+namespace semap {
+
+struct SegmentationOptions {
+  int num_textons = 64;         ///< k-means clusters, 2..256
+  int cell_px = 4;              ///< side of the context grid's cells, pixels
+  int texton_images = 40;       ///< training images (evenly spread) sampled for k-means
+  int texton_samples = 60000;   ///< filter-response vectors clustered
+  int pixels_per_image = 2000;  ///< labelled training pixels drawn per image
+  /// Sample weights are frequency^-class_balance: 0 = none (best global accuracy), 1 = every
+  /// class weighs the same in training (best class-average recall).
+  double class_balance = 0.5;
+  uint32_t seed = 1;
+  ForestOptions forest;
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+  nlohmann::json ToJson() const;
+};
+
+/// One labelled training image. `labels` (CV_8UC1, same size) holds class ids of the label set
+/// or its void id (ignored).
+struct TrainingImage {
+  cv::Mat image;  ///< BGR CV_8UC3 or grey CV_8UC1
+  cv::Mat labels;
+  std::optional<DepthCues> depth;
+  std::string source;  ///< names the image in errors
+};
+
+/// Training images loaded on demand (possibly from several threads at once), so that a training
+/// set never has to fit in memory as images.
+struct TrainingSet {
+  int size = 0;
+  std::function<TrainingImage(int index)> load;
+};
+
+class SegmentationModel {
+ public:
+  static constexpr uint32_t kFileVersion = 1;
+
+  /// Learns textons, then the forest. Every image must have depth cues or none must (throws
+  /// semap::Error otherwise, or for a label image of another size or with ids outside
+  /// `labels`). Progress stages "textons", "features" (one unit per image) and "forest".
+  static SegmentationModel Train(const TrainingSet& images, const LabelSet& labels,
+                                 const SegmentationOptions& options, Progress& progress);
+
+  /// Reads a model file; throws semap::Error naming it when it is not a Semap segmentation
+  /// model, of another version, truncated or corrupt.
+  static SegmentationModel Load(const std::filesystem::path& path);
+  /// Writes the model atomically.
+  void Save(const std::filesystem::path& path) const;
+
+  const std::string& label_set() const { return label_set_; }
+  const std::vector<std::string>& class_names() const { return class_names_; }
+  int num_classes() const { return static_cast<int>(class_names_.size()); }
+  bool uses_depth() const { return uses_depth_; }
+  int cell_px() const { return cell_px_; }
+  const TextonDictionary& textons() const { return textons_; }
+  const Forest& forest() const { return forest_; }
+  /// Options and training statistics as recorded in the file.
+  const nlohmann::json& info() const { return info_; }
+
+  /// Throws semap::Error naming `source` when `labels` is not the label set the model was
+  /// trained on (by name and class names).
+  void CheckLabelSet(const LabelSet& labels, const std::string& source) const;
+
+ private:
+  std::string label_set_;
+  std::vector<std::string> class_names_;
+  bool uses_depth_ = false;
+  int cell_px_ = 4;
+  TextonDictionary textons_;
+  Forest forest_;
+  nlohmann::json info_;
+};
+
+/// Per-pixel class probabilities of `image` (same size). The forest is evaluated on every
+/// `stride`-th pixel of every `stride`-th row and the probabilities interpolated bilinearly in
+/// between (stride 1: every pixel). `depth` is required when the model uses depth cues and
+/// ignored otherwise. Rows run in parallel with OpenMP.
+ClassScores Classify(const SegmentationModel& model, const cv::Mat& image,
+                     const DepthCues* depth = nullptr, int stride = 2);
+
+/// The most probable class of every pixel (CV_8UC1): the unary-only labelling.
+cv::Mat ArgmaxLabels(const ClassScores& scores);
+
+}  // namespace semap

@@ -1,0 +1,44 @@
+#pragma once
+// Where labelled images come from: a folder of images with a folder of label PNGs of the same
+// names (CamVid's train/trainannot), or a Semap dataset with ground-truth labels (and depth for
+// the 3D cues).
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "core/label_set.h"
+#include "io/dataset.h"
+#include "segmentation/segmentation_model.h"
+
+namespace semap {
+
+/// Image files (.png, .jpg, .jpeg, .ppm, .bmp) directly in `dir`, sorted by name. Throws
+/// semap::Error naming `dir` when it is missing or holds no images.
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
+
+/// Reads a label PNG of `labels`: a single-channel index image (ids must be classes or the void
+/// id) or a colour image through the palette (an unknown colour is an error naming the file).
+cv::Mat ReadLabelPng(const std::filesystem::path& path, const LabelSet& labels);
+
+/// Images of `image_dir`, each paired with the label PNG of the same stem in `label_dir`.
+/// Throws semap::Error naming the image when its label file is missing; sizes are checked when
+/// an image is loaded.
+TrainingSet TrainingSetFromFolders(const std::filesystem::path& image_dir,
+                                   const std::filesystem::path& label_dir, const LabelSet& labels);
+
+struct DatasetTrainingOptions {
+  bool use_depth = false;  ///< 3D cues from the ground-truth depth
+  double camera_height_m = 1.65;
+  int first_frame = 0, end_frame = -1;  ///< half-open range; -1 = to the last frame
+  int frame_step = 1;
+};
+
+/// Frames of `dataset` with their ground-truth labels, mapped into `labels` through
+/// resources/labels/mappings when the dataset uses another label set. Throws semap::Error
+/// naming the dataset when it has no ground-truth labels (or no depth but use_depth), or when
+/// no mapping from its label set to `labels` exists. `dataset` must outlive the set.
+TrainingSet TrainingSetFromDataset(const Dataset& dataset, const LabelSet& labels,
+                                   const DatasetTrainingOptions& options);
+
+}  // namespace semap

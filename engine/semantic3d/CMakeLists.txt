@@ -1,0 +1,4 @@
+semap_module(semantic3d
+  SOURCES face_buffer.cc labelled_mesh_io.cc mesh_labelling.cc semantic3d_sequence.cc
+  PUBLIC_DEPS semap::io semap::crf semap::eval
+  PRIVATE_DEPS OpenMP::OpenMP_CXX)
