@@ -2,7 +2,17 @@ find_package(CLI11 REQUIRED)
 
 # One cmd_<topic>.cc per group of subcommands, each registered in main.cc.
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
+# cmd_view.cc holds the viewer's commands (view, render), built with ui/.
+if(NOT SEMAP_BUILD_UI)
+  list(FILTER command_sources EXCLUDE REGEX "cmd_view\\.cc$")
+endif()
 add_executable(semap main.cc terminal_progress.cc cli_options.cc ${command_sources})
 target_link_libraries(semap PRIVATE semap::engine CLI11::CLI11)
+# train/label (cmd_segmentation.cc) until the pipeline links the segmentation module.
+target_link_libraries(semap PRIVATE semap::segmentation OpenMP::OpenMP_CXX)
+if(SEMAP_BUILD_UI)
+  target_link_libraries(semap PRIVATE semap_ui)
+  target_compile_definitions(semap PRIVATE SEMAP_WITH_UI)
+endif()
 target_compile_options(semap PRIVATE ${SEMAP_WARNINGS})
 target_compile_definitions(semap PRIVATE SEMAP_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,8 @@
 #include "cli_options.h"
 
 #include "core/error.h"
+#include "io/kitti.h"
+#include "io/project.h"
 
 namespace semap::app {
 
@@ -78,6 +80,105 @@ void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {
       ->capture_default_str();
 }
 
+void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string& labels,
+                          const std::string& prefix) {
+  static const std::map<std::string, MeshLabelMethod> kMethods = {{"vote", MeshLabelMethod::kVote},
+                                                                  {"crf", MeshLabelMethod::kCrf}};
+  static const std::map<std::string, ScoreFusion> kFusions = {{"max", ScoreFusion::kMax},
+                                                              {"average", ScoreFusion::kAverage},
+                                                              {"weighted", ScoreFusion::kWeighted}};
+  const std::string p = "--" + prefix;
+  cmd.add_option(prefix.empty() ? "--labels" : "--mesh-labels", labels,
+                 "frame labels for the mesh: auto | gt | project | a folder with index/ and/or "
+                 "scores/")
+      ->capture_default_str();
+  cmd.add_option(p + "method", options.labelling.method, "vote | crf (CRF on the mesh vertices)")
+      ->transform(CLI::CheckedTransformer(kMethods, CLI::ignore_case))
+      ->default_str(ToString(options.labelling.method));
+  cmd.add_option(p + "fusion", options.labelling.fusion,
+                 "mesh CRF unary from the registered pixels' scores: max | average | weighted")
+      ->transform(CLI::CheckedTransformer(kFusions, CLI::ignore_case))
+      ->default_str(ToString(options.labelling.fusion));
+  cmd.add_option(p + "max-depth", options.labelling.max_depth_m,
+                 "pixels seeing the mesh deeper than this are not used, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "potts", options.labelling.potts_weight, "mesh CRF Potts weight")
+      ->capture_default_str();
+  cmd.add_option(p + "sigma", options.labelling.potts_sigma_m,
+                 "mesh CRF: Potts weight falls as exp(-d^2 / 2 sigma^2) with edge length d, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "frame-stride", options.frame_stride, "label the mesh from every N-th frame")
+      ->capture_default_str();
+  cmd.add_option(p + "eval-stride", options.eval_stride,
+                 "score against ground truth on every N-th frame")
+      ->capture_default_str();
+}
+
+void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::string& labels,
+                         const std::string& prefix) {
+  using Weighting = GroundMapOptions::Weighting;
+  using Height = GroundMapSequenceOptions::Height;
+  static const std::map<std::string, Weighting> kWeightings = {{"uniform", Weighting::kUniform},
+                                                               {"distance", Weighting::kDistance}};
+  static const std::map<std::string, Height> kHeights = {
+      {"given", Height::kGiven}, {"stereo", Height::kStereo}, {"gt", Height::kGroundTruth}};
+  const std::string p = "--" + prefix;
+  GroundMapOptions& map = options.map;
+  cmd.add_option(p + "labels", labels,
+                 "frame labels: auto | gt | project | a folder with index/%06d.png")
+      ->capture_default_str();
+  cmd.add_option(p + "cell", map.cell_m, "map cell side, metres")->capture_default_str();
+  cmd.add_option(p + "far", map.patch_far_m, "frontal patch: forward extent, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "half-width", map.patch_half_width_m, "frontal patch: half width, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "weighting", map.weighting,
+                 "vote weight c_t: uniform | distance (1 / (1 + (d / weight-distance)^2))")
+      ->transform(CLI::CheckedTransformer(kWeightings, CLI::ignore_case))
+      ->default_str("uniform");
+  cmd.add_option(p + "weight-distance", map.weight_distance_m,
+                 "distance at which a pixel's weight halves, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "gamma", map.gamma, "map CRF Potts weight")->capture_default_str();
+  cmd.add_option(p + "connectivity", map.connectivity, "map CRF grid: 4 or 8")
+      ->capture_default_str();
+  cmd.add_flag("!" + p + "no-crf", map.run_crf, "label cells by their vote alone");
+  cmd.add_option(p + "tile", map.tile_cells, "tile side, cells")->capture_default_str();
+  cmd.add_option(p + "margin", map.crf_margin_cells, "CRF overlap with neighbouring tiles, cells")
+      ->capture_default_str();
+  cmd.add_option(p + "keep-radius", map.keep_radius_m,
+                 "tiles farther than this from the camera are written out, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "height", options.height,
+                 "camera height: given | stereo (plane fit to the depth stage's road points) | gt")
+      ->transform(CLI::CheckedTransformer(kHeights, CLI::ignore_case))
+      ->default_str("given");
+  cmd.add_option(p + "camera-height", options.camera_height_m,
+                 "given camera height above the ground, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "eval-stride", options.eval_stride,
+                 "score the back-projected map on every N-th frame")
+      ->capture_default_str();
+}
+
+Dataset OpenCommandDataset(const std::filesystem::path& project, const std::string& dataset_arg) {
+  if (!dataset_arg.empty()) return Dataset::Open(dataset_arg);
+  const Project opened = Project::Open(project);
+  if (!opened.dataset().contains("path")) {
+    throw Error(opened.manifest_path(), "names no dataset; give --dataset");
+  }
+  return Dataset::Open(opened.dataset()["path"].get<std::string>());
+}
+
+std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& dataset,
+                               const std::filesystem::path& project) {
+  if (!poses_arg.empty()) return ReadKittiPoses(poses_arg);
+  if (dataset.has_poses()) return dataset.poses();
+  const std::filesystem::path odometry = project / "odometry" / "poses.txt";
+  if (std::filesystem::exists(odometry)) return ReadKittiPoses(odometry);
+  throw Error(dataset.root(), "has no poses; give --poses FILE or run the odometry stage");
+}
+
 std::pair<int, int> ParseFrameRange(const std::string& text) {
   try {
     const size_t colon = text.find(':');
@@ -91,6 +192,37 @@ std::pair<int, int> ParseFrameRange(const std::string& text) {
   } catch (const std::exception&) {
     throw Error("--frames '" + text + "': expected A:B, A: or N");
   }
+}
+
+void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::string& prefix) {
+  const std::string p = "--" + prefix;
+  cmd.add_option(p + "region-size", options.superpixels.region_size_px,
+                 "SLIC grid step at full resolution, pixels")
+      ->capture_default_str();
+  cmd.add_option(p + "slic-downsample", options.superpixels.downsample,
+                 "SLIC clusters an image this many times smaller")
+      ->capture_default_str();
+  cmd.add_option(p + "slic-iterations", options.superpixels.iterations, "SLIC iterations")
+      ->capture_default_str();
+  cmd.add_option(p + "compactness", options.superpixels.compactness, "SLIC compactness m")
+      ->capture_default_str();
+  cmd.add_option(p + "feature-stride", options.features.stride,
+                 "features sample every N-th pixel row and column")
+      ->capture_default_str();
+  cmd.add_option(p + "max-depth", options.features.max_depth_m,
+                 "depth beyond this is missing, metres")
+      ->capture_default_str();
+  cmd.add_flag("!" + p + "single-frame", options.recursive,
+               "infer every frame alone (no recursion over the previous frame)");
+  cmd.add_option(p + "max-jump", options.max_jump_m,
+                 "a larger motion between frames is an odometry failure, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "max-jump-deg", options.max_jump_deg,
+                 "a larger rotation between frames is an odometry failure, degrees")
+      ->capture_default_str();
+  cmd.add_option(p + "evidence-floor", options.evidence_floor,
+                 "floor of the previous frame's marginals used as evidence")
+      ->capture_default_str();
 }
 
 }  // namespace semap::app

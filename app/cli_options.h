@@ -1,9 +1,17 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
+#include <string>
+#include <vector>
 
+#include "core/pose.h"
 #include "fusion/rolling_tsdf.h"
+#include "groundmap/groundmap_sequence.h"
+#include "io/dataset.h"
 #include "odometry/visual_odometry.h"
+#include "recursive/recursive_labeller.h"
+#include "semantic3d/semantic3d_sequence.h"
 #include "stereo/disparity.h"
 #include "synth/sequence.h"
 
@@ -14,7 +22,27 @@ void AddStereoOptions(CLI::App& cmd, StereoOptions& options);
 void AddOdometryOptions(CLI::App& cmd, OdometryOptions& options);
 void AddSynthOptions(CLI::App& cmd, SynthOptions& options);
 void AddFusionOptions(CLI::App& cmd, FusionOptions& options);
+/// The labelled mesh's options and label source (ResolveLabelSource); flags are named
+/// "--<prefix>method" etc. ("" for label-mesh, "mesh-label-" for run; the source is "--labels"
+/// or "--mesh-labels").
+void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string& labels,
+                          const std::string& prefix);
 
+/// The ground map's options and label source (ResolveGroundMapLabels); flags are named
+/// "--<prefix>cell" etc. ("" for groundmap, "groundmap-" for run; the source is "--labels" or
+/// "--groundmap-labels").
+void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::string& labels,
+                         const std::string& prefix);
+/// The recursive labeller's options; flags "--<prefix>region-size" etc. ("" for recursive and
+/// train-recursive, "recursive-" for run).
+void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::string& prefix);
+/// The dataset a project command works on: `dataset_arg` when given, else the one the project's
+/// manifest names (throws semap::Error naming the manifest when it names none).
+Dataset OpenCommandDataset(const std::filesystem::path& project, const std::string& dataset_arg);
+/// The camera poses of a command: --poses FILE when given, else the dataset's own, else the
+/// project's odometry stage (throws semap::Error when there are none).
+std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& dataset,
+                               const std::filesystem::path& project);
 /// "A:B" (half-open), "A:" or "N" into [first, end); end = -1 means to the last frame.
 std::pair<int, int> ParseFrameRange(const std::string& text);
 

@@ -40,16 +40,7 @@ void AddFuseCommand(CLI::App& app) {
     const Dataset dataset = Dataset::Open(args->dataset);
     const fs::path project = args->out;
     std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
-    std::vector<Pose> poses;
-    if (!args->poses.empty()) {
-      poses = ReadKittiPoses(args->poses);
-    } else if (dataset.has_poses()) {
-      poses = dataset.poses();
-    } else if (fs::exists(project / "odometry" / "poses.txt")) {
-      poses = ReadKittiPoses(project / "odometry" / "poses.txt");
-    } else {
-      throw Error(dataset.root(), "has no poses; give --poses FILE or run the odometry stage");
-    }
+    const std::vector<Pose> poses = CommandPoses(args->poses, dataset, project);
     if (!args->depth.empty() && args->gt_depth) throw Error("give --depth or --gt-depth, not both");
     if (!args->depth.empty()) {
       args->options.depth_dir = args->depth;

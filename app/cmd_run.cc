@@ -31,6 +31,13 @@ void AddRunCommand(CLI::App& app) {
                 "the fusion stage fuses the dataset's ground-truth depth");
   AddOdometryOptions(*cmd, args->config.odometry);
   AddFusionOptions(*cmd, args->config.fusion);
+  AddOctreeOptions(*cmd, args->config.octree);
+  AddSemantic3dOptions(*cmd, args->config.semantic3d, args->config.mesh_labels, "mesh-label-");
+  AddGroundmapOptions(*cmd, args->config.groundmap, args->config.groundmap_labels, "groundmap-");
+  cmd->add_option("--recursive-model", args->config.recursive_model,
+                  "model of `semap train-recursive`: adds the recursive labeller stage")
+      ->check(CLI::ExistingFile);
+  AddRecursiveOptions(*cmd, args->config.recursive, "recursive-");
   cmd->callback([args] {
     const Dataset dataset = Dataset::Open(args->dataset);
     TerminalProgress progress;

@@ -4,6 +4,10 @@
 
 #include <CLI/CLI.hpp>
 
+namespace semap {
+struct OctreeSequenceOptions;
+}
+
 namespace semap::app {
 
 void AddInfoCommand(CLI::App& app);
@@ -12,8 +16,26 @@ void AddRunCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddDepthCommand(CLI::App& app);
 void AddEvalDepthCommand(CLI::App& app);
+void AddEvalLabelsCommand(CLI::App& app);
 void AddOdometryCommand(CLI::App& app);
 void AddEvalOdometryCommand(CLI::App& app);
 void AddFuseCommand(CLI::App& app);
+/// octree (app/cmd_octree.cc); its --octree-* flags are shared with `run`.
+void AddOctreeCommand(CLI::App& app);
+void AddOctreeOptions(CLI::App& cmd, OctreeSequenceOptions& options);
+/// groundmap (app/cmd_groundmap.cc): the overhead ground-plane map.
+void AddGroundmapCommand(CLI::App& app);
+/// label-mesh, project-labels: the labelled 3D model (app/cmd_semantic3d.cc).
+void AddLabelMeshCommand(CLI::App& app);
+void AddProjectLabelsCommand(CLI::App& app);
+/// train, label: the unary pixel classifier (app/cmd_segmentation.cc).
+void AddTrainCommand(CLI::App& app);
+void AddLabelCommand(CLI::App& app);
+void AddCrfCommand(CLI::App& app);
+/// train-recursive, recursive: the online recursive labeller (app/cmd_recursive.cc).
+void AddTrainRecursiveCommand(CLI::App& app);
+void AddRecursiveCommand(CLI::App& app);
+/// view, render (app/cmd_view.cc, built when the viewer is: SEMAP_WITH_UI).
+void AddViewCommands(CLI::App& app, int argc, char** argv);
 
 }  // namespace semap::app

@@ -24,9 +24,22 @@ int main(int argc, char** argv) {
   semap::app::AddSynthCommand(app);
   semap::app::AddDepthCommand(app);
   semap::app::AddEvalDepthCommand(app);
+  semap::app::AddEvalLabelsCommand(app);
   semap::app::AddOdometryCommand(app);
   semap::app::AddEvalOdometryCommand(app);
   semap::app::AddFuseCommand(app);
+  semap::app::AddOctreeCommand(app);
+  semap::app::AddGroundmapCommand(app);
+  semap::app::AddLabelMeshCommand(app);
+  semap::app::AddProjectLabelsCommand(app);
+  semap::app::AddTrainCommand(app);
+  semap::app::AddLabelCommand(app);
+  semap::app::AddCrfCommand(app);
+  semap::app::AddTrainRecursiveCommand(app);
+  semap::app::AddRecursiveCommand(app);
+#ifdef SEMAP_WITH_UI
+  semap::app::AddViewCommands(app, argc, argv);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

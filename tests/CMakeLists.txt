@@ -11,6 +11,11 @@ semap_test_executable(semap_odometry_synth_tests
 
 semap_test_executable(semap_cli_tests
   SOURCES cli_test.cc
-  DEPS nlohmann_json::nlohmann_json)
+  DEPS nlohmann_json::nlohmann_json opencv_imgcodecs)
 target_compile_definitions(semap_cli_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
 add_dependencies(semap_cli_tests semap)
+
+# Render tests of the viewer; they need an X server (xvfb-run, scripts/test.sh).
+if(SEMAP_BUILD_UI)
+  add_subdirectory(render)
+endif()

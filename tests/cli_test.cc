@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "testing.h"
 
@@ -36,8 +37,27 @@ TEST(Cli, VersionHelpAndUsageErrors) {
   EXPECT_EQ(Semap("--version").exit_code, 0);
   const Result help = Semap("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"demo", "run", "info", "synth", "depth", "eval-depth", "odometry",
-                              "eval-odometry", "fuse"}) {
+  for (const char* command : {"demo",
+                              "run",
+                              "info",
+                              "synth",
+                              "depth",
+                              "eval-depth",
+                              "odometry",
+                              "eval-odometry",
+                              "fuse",
+                              "eval-labels",
+                              "train",
+                              "label",
+                              "crf",
+                              "octree",
+                              "groundmap",
+                              "label-mesh",
+                              "project-labels",
+                              "train-recursive",
+                              "recursive",
+                              "view",
+                              "render"}) {
     EXPECT_NE(help.output.find(command), std::string::npos) << command;
     EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
   }
@@ -108,6 +128,65 @@ TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir / "p/fusion/mesh.ply"));
   EXPECT_NE(ok.output.find("completeness_pct"), std::string::npos);
+}
+
+TEST(Cli, EvalLabelsOnCamvidGroundTruth) {
+  SEMAP_REQUIRE_SHARED_DATA("camvid/valannot");
+  const fs::path camvid = testing::SharedDataDir() / "camvid";
+  testing::ScratchDir dir;
+  const Result self =
+      Semap("eval-labels --labelset camvid11 --gt " + (camvid / "valannot").string() + " --pred " +
+            (camvid / "valannot").string() + " --out " + (dir / "self.json").string());
+  ASSERT_EQ(self.exit_code, 0) << self.output;
+  EXPECT_NE(self.output.find("mean IoU 100.00 %"), std::string::npos) << self.output;
+  const auto j = nlohmann::json::parse(testing::ReadFile(dir / "self.json"));
+  EXPECT_EQ(j["summary"]["global_accuracy"], 1.0);
+  EXPECT_EQ(j["frames"].size(), 101u);
+
+  // Three frames predicted as their ground truth shifted 8 px right, as palette colour PNGs
+  // (index 11, void, is black), plus a fourth ground-truth frame without prediction.
+  const cv::Mat palette = cv::imread((camvid / "palette11.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(palette.cols, 256);
+  int copied = 0;
+  for (const auto& entry : fs::directory_iterator(camvid / "valannot")) {
+    fs::create_directories(dir / "gt");
+    fs::copy_file(entry.path(), dir / "gt" / entry.path().filename());
+    if (++copied == 4) break;
+    const cv::Mat gt = cv::imread(entry.path().string(), cv::IMREAD_UNCHANGED);
+    cv::Mat color(gt.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int r = 0; r < gt.rows; ++r) {
+      for (int c = 8; c < gt.cols; ++c) {
+        color.at<cv::Vec3b>(r, c) = palette.at<cv::Vec3b>(0, gt.at<uint8_t>(r, c - 8));
+      }
+    }
+    fs::create_directories(dir / "pred");
+    ASSERT_TRUE(cv::imwrite((dir / "pred" / entry.path().filename()).string(), color));
+  }
+  const std::string args = "eval-labels --labelset camvid11 --gt " + (dir / "gt").string() +
+                           " --pred " + (dir / "pred").string();
+  const Result missing = Semap(args);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("has no prediction for 1 of 4 ground-truth frames"),
+            std::string::npos)
+      << missing.output;
+  const Result shifted = Semap(args + " --allow-missing --out " + (dir / "shifted.json").string());
+  ASSERT_EQ(shifted.exit_code, 0) << shifted.output;
+  const auto s = nlohmann::json::parse(testing::ReadFile(dir / "shifted.json"))["summary"];
+  EXPECT_EQ(s["frames"], 3);
+  // An 8 px shift keeps most of the large regions (road, sky, building): measured global
+  // accuracy 0.895 and mean IoU 0.611 (thin poles and signs suffer most); both must drop.
+  EXPECT_LT(s["global_accuracy"].get<double>(), 0.99);
+  EXPECT_GT(s["global_accuracy"].get<double>(), 0.7);
+  EXPECT_LT(s["mean_iou"].get<double>(), s["global_accuracy"].get<double>());
+
+  const fs::path victim = fs::directory_iterator(dir / "pred")->path();
+  const cv::Mat full = cv::imread(victim.string(), cv::IMREAD_COLOR);
+  ASSERT_TRUE(cv::imwrite(victim.string(), full(cv::Rect(0, 0, full.cols - 1, full.rows))));
+  const Result size = Semap(args + " --allow-missing");
+  EXPECT_EQ(size.exit_code, 1);
+  EXPECT_NE(size.output.find(victim.string() + ": is 479x360 but its ground truth"),
+            std::string::npos)
+      << size.output;
 }
 
 }  // namespace

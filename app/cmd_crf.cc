@@ -1,0 +1,145 @@
+// `semap crf`: the image CRF (contrast-sensitive Potts + Robust P^N, alpha-expansion) over
+// per-pixel class scores from `semap label` or from any external model (.npy/.npz,
+// docs/file-formats.md), writing the labels beside the unary-only ones.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/label_set.h"
+#include "io/atomic_file.h"
+#include "io/class_scores.h"
+#include "io/image_io.h"
+#include "io/label_image.h"
+#include "segmentation/image_crf.h"
+#include "terminal_progress.h"
+
+namespace semap::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
+                                            std::initializer_list<const char*> extensions) {
+  if (!fs::is_directory(dir)) throw Error(dir, "is not a folder");
+  std::map<std::string, fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end()) {
+      files[entry.path().stem().string()] = entry.path();
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+static void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, std::string& mode) {
+  cmd.add_option("--crf", mode, "terms: potts (pairwise only) or pn (pairwise + Robust P^N)")
+      ->check(CLI::IsMember({"potts", "pn"}))
+      ->capture_default_str();
+  cmd.add_option("--neighbourhood", o.neighbourhood, "4 or 8")->capture_default_str();
+  cmd.add_option("--theta-p", o.theta_p, "contrast-independent Potts cost")->capture_default_str();
+  cmd.add_option("--theta-v", o.theta_v, "contrast-dependent Potts cost")->capture_default_str();
+  cmd.add_option("--theta-beta", o.theta_beta, "contrast scale (0 = from the image)")
+      ->capture_default_str();
+  cmd.add_option("--pn-theta-p", o.pn_theta_p, "Robust P^N: constant part of gamma_max / |c|^a")
+      ->capture_default_str();
+  cmd.add_option("--pn-theta-v", o.pn_theta_v, "Robust P^N: colour-consistency part")
+      ->capture_default_str();
+  cmd.add_option("--pn-truncation", o.pn_truncation, "Robust P^N: Q / |c| (<= 0.5)")
+      ->capture_default_str();
+  cmd.add_option("--sweeps", o.expansion.max_sweeps, "alpha-expansion sweeps at most")
+      ->capture_default_str();
+}
+
+void AddCrfCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "crf",
+      "Image CRF over class scores: IMAGES/<stem>.png + SCORES/<stem>.npz -> "
+      "OUT/labels/<stem>.png (ids), OUT/labels_color/<stem>.png, OUT/crf.json (energies, times)");
+  struct Args {
+    std::string images, scores, out, labelset, mode = "pn";
+    ImageCrfOptions crf;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("IMAGES", args->images, "folder of the colour images")->required();
+  cmd->add_option("--scores", args->scores, "folder of <stem>.npz/.npy class scores")->required();
+  cmd->add_option("--labelset", args->labelset, "label set of the scores (e.g. camvid11)")
+      ->required();
+  cmd->add_option("--out", args->out, "output folder")->required();
+  AddImageCrfOptions(*cmd, args->crf, args->mode);
+  cmd->callback([args] {
+    const LabelSet labels = LabelSet::Load(args->labelset);
+    if (args->mode == "potts") args->crf.segmentations.clear();
+    args->crf.Check();
+    const auto images = FilesByStem(args->images, {".png", ".jpg", ".jpeg", ".ppm", ".bmp"});
+    const auto scores = FilesByStem(args->scores, {".npz", ".npy"});
+    std::vector<std::pair<fs::path, fs::path>> pairs;
+    for (const auto& [stem, image] : images) {
+      const auto it = scores.find(stem);
+      if (it == scores.end()) throw Error(image, "has no class scores in " + args->scores);
+      pairs.emplace_back(image, it->second);
+    }
+    if (pairs.empty()) throw Error(args->images, "holds no images");
+    const fs::path out = args->out;
+    EnsureWritableDir(out / "labels");
+    EnsureWritableDir(out / "labels_color");
+
+    TerminalProgress progress;
+    progress.BeginStage("crf", static_cast<int64_t>(pairs.size()));
+    std::vector<nlohmann::json> frames(pairs.size());
+    // Frames in parallel, each CRF on one thread: the benchmarks quote the one-core time.
+    std::atomic<bool> failed = false;
+    std::string failure;
+#pragma omp parallel for schedule(dynamic)
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (failed) continue;
+      try {
+        const cv::Mat bgr = ReadImage(pairs[k].first, ImageMode::kColor);
+        const ClassScores s = ReadClassScores(pairs[k].second, labels.num_classes());
+        if (s.width != bgr.cols || s.height != bgr.rows) {
+          throw Error(pairs[k].second, "scores are " + std::to_string(s.width) + "x" +
+                                           std::to_string(s.height) + " but the image is " +
+                                           std::to_string(bgr.cols) + "x" +
+                                           std::to_string(bgr.rows));
+        }
+        const ImageCrfResult r = LabelImageCrf(s, bgr, args->crf);
+        const std::string name = pairs[k].first.stem().string() + ".png";
+        WriteImage(out / "labels" / name, r.labels);
+        WriteImage(out / "labels_color" / name, ColorizeLabels(r.labels, labels));
+        frames[k] = {{"image", pairs[k].first.filename().string()},
+                     {"energy_unary_argmin", r.expansion.initial_energy},
+                     {"energy", r.expansion.final_energy},
+                     {"sweeps", r.expansion.sweeps},
+                     {"cliques", r.cliques},
+                     {"segmentation_s", r.segmentation_seconds},
+                     {"build_s", r.build_seconds},
+                     {"expansion_s", r.expansion.seconds}};
+        if (!progress.TryAdvance()) failed = true;
+      } catch (const std::exception& e) {
+#pragma omp critical
+        if (!failed.exchange(true)) failure = e.what();
+      }
+    }
+    progress.EndStage();
+    progress.ThrowIfCancelled();
+    if (!failure.empty()) throw Error(failure);
+    double expansion_s = 0.0;
+    for (const auto& f : frames) expansion_s += f["expansion_s"].get<double>();
+    nlohmann::json summary = {{"images", pairs.size()},
+                              {"label_set", args->labelset},
+                              {"crf", args->mode},
+                              {"expansion_s_per_image", expansion_s / pairs.size()},
+                              {"frames", frames}};
+    WriteTextFileAtomically(out / "crf.json", summary.dump(2));
+    std::printf("%zu images, alpha-expansion %.3f s per image (one core each)\n", pairs.size(),
+                expansion_s / pairs.size());
+  });
+}
+
+}  // namespace semap::app

@@ -1,0 +1,62 @@
+#include <cstdio>
+#include <filesystem>
+
+#include "cli_options.h"
+#include "commands.h"
+#include "core/error.h"
+#include "groundmap/groundmap_sequence.h"
+#include "io/dataset.h"
+#include "io/kitti.h"
+#include "io/project.h"
+#include "terminal_progress.h"
+
+namespace semap::app {
+namespace fs = std::filesystem;
+
+void AddGroundmapCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "groundmap",
+      "Overhead semantic map of the ground plane from the frames' labels at known poses, with "
+      "the map CRF: PROJECT/groundmap/map.png + map.pgw + map.json, confidence.png, "
+      "overview.png; scored by back-projection when the dataset has ground-truth labels");
+  struct Args {
+    std::string project, dataset, poses, depth, labels = "auto", frames = "0:";
+    GroundMapSequenceOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("PROJECT", args->project, "project folder (writes PROJECT/groundmap)")
+      ->required();
+  cmd->add_option("--dataset", args->dataset,
+                  "dataset (default: the project's, from its manifest)");
+  cmd->add_option("--poses", args->poses,
+                  "KITTI poses of the reference camera (default: the dataset's, else the "
+                  "project's odometry)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--depth", args->depth,
+                  "depth maps %06d.pfm for --height stereo (default: the project's depth stage)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
+  AddGroundmapOptions(*cmd, args->options, args->labels, "");
+  cmd->callback([args] {
+    const fs::path project = args->project;
+    const Dataset dataset = OpenCommandDataset(project, args->dataset);
+    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
+    const std::vector<Pose> poses = CommandPoses(args->poses, dataset, project);
+    args->options.labels_dir = ResolveGroundMapLabels(args->labels, project, dataset);
+    if (args->options.height == GroundMapSequenceOptions::Height::kStereo) {
+      args->options.depth_dir = args->depth.empty() ? project / "depth" : fs::path(args->depth);
+    }
+    TerminalProgress progress;
+    const GroundMapSequenceSummary s =
+        BuildGroundMapSequence(dataset, poses, args->options, project / "groundmap", progress);
+    nlohmann::json brief = s.ToJson();
+    // The full confusion matrices are in evaluation.json; print the headline figures only.
+    if (s.evaluation.contains("after_crf")) {
+      brief["evaluation"] = {{"before_crf", s.evaluation["before_crf"]["summary"]},
+                             {"after_crf", s.evaluation["after_crf"]["summary"]}};
+    }
+    std::printf("%s\n", brief.dump(2).c_str());
+  });
+}
+
+}  // namespace semap::app

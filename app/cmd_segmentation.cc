@@ -1,0 +1,240 @@
+// `semap train` and `semap label`: the unary pixel classifier (engine/segmentation).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "cli_options.h"
+#include "commands.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/class_scores.h"
+#include "io/dataset.h"
+#include "io/image_io.h"
+#include "io/label_image.h"
+#include "io/pfm.h"
+#include "segmentation/segmentation_model.h"
+#include "segmentation/training_set.h"
+#include "terminal_progress.h"
+
+namespace semap::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A folder of images rather than a dataset: no KITTI calibration, synth.json or sequences.
+bool IsPlainImageFolder(const fs::path& path) {
+  if (!fs::is_directory(path) || fs::exists(path / "calib.txt") ||
+      fs::exists(path / "synth.json") || fs::exists(path / "sequences")) {
+    return false;
+  }
+  for (const auto& entry : fs::directory_iterator(path)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp") {
+      return true;
+    }
+  }
+  return false;
+}
+
+void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
+  cmd.add_option("--textons", o.num_textons, "k-means textons (2..256)")->capture_default_str();
+  cmd.add_option("--cell", o.cell_px, "context grid cell side, pixels")->capture_default_str();
+  cmd.add_option("--pixels-per-image", o.pixels_per_image, "training pixels drawn per image")
+      ->capture_default_str();
+  cmd.add_option("--class-balance", o.class_balance,
+                 "class weights frequency^-B: 0 favours global accuracy, 1 class-average recall")
+      ->capture_default_str();
+  cmd.add_option("--seed", o.seed, "random seed (same data and seed: same model)")
+      ->capture_default_str();
+  cmd.add_option("--trees", o.forest.num_trees, "forest trees")->capture_default_str();
+  cmd.add_option("--max-depth", o.forest.max_depth, "tree depth limit")->capture_default_str();
+  cmd.add_option("--tests-per-node", o.forest.tests_per_node, "candidate split tests per node")
+      ->capture_default_str();
+  cmd.add_option("--max-offset", o.forest.max_offset_cells,
+                 "context rectangles at most this many cells from the pixel")
+      ->capture_default_str();
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "train",
+      "Train the unary pixel classifier (textons + randomised forest) on labelled images "
+      "(--images/--labels) or on a Semap dataset with ground-truth labels (--dataset)");
+  struct Args {
+    std::string images, labels, dataset, labelset, out, frames = "0:";
+    int frame_step = 1;
+    bool gt_depth = false;
+    double camera_height_m = 1.65;
+    SegmentationOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--images", args->images, "folder of training images")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--labels", args->labels,
+                  "folder of label PNGs named like the images (index or palette colours)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--dataset", args->dataset, "Semap dataset with ground-truth labels");
+  cmd->add_option("--labelset", args->labelset,
+                  "label set (resources/labels); default for --dataset: its ground truth's");
+  cmd->add_option("--out", args->out, "model file to write")->required();
+  cmd->add_option("--frames", args->frames, "--dataset frame range A:B (B exclusive)")
+      ->capture_default_str();
+  cmd->add_option("--frame-step", args->frame_step, "--dataset: every N-th frame")
+      ->capture_default_str();
+  cmd->add_flag("--gt-depth", args->gt_depth,
+                "--dataset: add 3D cues (depth, height, normal) from the ground-truth depth");
+  cmd->add_option("--camera-height", args->camera_height_m,
+                  "camera above the road plane for the height cue, metres")
+      ->capture_default_str();
+  AddSegmentationOptions(*cmd, args->options);
+  cmd->callback([args] {
+    const bool folders = !args->images.empty() || !args->labels.empty();
+    if (folders == !args->dataset.empty()) {
+      throw Error("give either --images DIR --labels DIR or --dataset DIR");
+    }
+    if (folders && (args->images.empty() || args->labels.empty())) {
+      throw Error("--images and --labels go together");
+    }
+    std::optional<Dataset> dataset;
+    TrainingSet set;
+    std::optional<LabelSet> labels;
+    if (folders) {
+      if (args->labelset.empty()) throw Error("--labelset NAME is required with --images");
+      labels = LabelSet::Load(args->labelset);
+      set = TrainingSetFromFolders(args->images, args->labels, *labels);
+    } else {
+      dataset = Dataset::Open(args->dataset);
+      if (args->labelset.empty() && !dataset->gt_label_set()) {
+        throw Error(dataset->root(), "has no ground-truth labels to train on");
+      }
+      labels = LabelSet::Load(args->labelset.empty() ? *dataset->gt_label_set() : args->labelset);
+      DatasetTrainingOptions o;
+      o.use_depth = args->gt_depth;
+      o.camera_height_m = args->camera_height_m;
+      o.frame_step = args->frame_step;
+      std::tie(o.first_frame, o.end_frame) = ParseFrameRange(args->frames);
+      set = TrainingSetFromDataset(*dataset, *labels, o);
+    }
+    TerminalProgress progress;
+    const SegmentationModel model = SegmentationModel::Train(set, *labels, args->options, progress);
+    model.Save(args->out);
+    nlohmann::json summary = model.info();
+    summary["model"] = args->out;
+    summary["label_set"] = model.label_set();
+    summary["uses_depth"] = model.uses_depth();
+    summary["nodes"] = model.forest().nodes().size();
+    std::printf("%s\n", summary.dump(2).c_str());
+  });
+}
+
+void AddLabelCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "label",
+      "Label images with a trained unary classifier: OUT/labels/<stem>.png (ids), "
+      "OUT/labels_color/<stem>.png and OUT/scores/<stem>.npz (per-pixel class probabilities)");
+  struct Args {
+    std::string dataset, model, out, depth, frames = "0:";
+    bool gt_depth = false, float_scores = false;
+    int stride = 2;
+    double camera_height_m = 1.65;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("DATASET", args->dataset, "dataset (see 'semap info') or a folder of images")
+      ->required();
+  cmd->add_option("--model", args->model, "model from 'semap train'")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "output folder")->required();
+  cmd->add_option("--stride", args->stride,
+                  "classify every N-th pixel and interpolate the probabilities (1 = every pixel)")
+      ->capture_default_str();
+  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
+  cmd->add_flag("--gt-depth", args->gt_depth, "3D cues from the dataset's ground-truth depth");
+  cmd->add_option("--depth", args->depth, "3D cues from depth maps DIR/%06d.pfm (metres)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--camera-height", args->camera_height_m,
+                  "camera above the road plane for the height cue, metres")
+      ->capture_default_str();
+  cmd->add_flag("--float-scores", args->float_scores, "scores as float32 instead of uint8");
+  cmd->callback([args] {
+    const SegmentationModel model = SegmentationModel::Load(args->model);
+    const LabelSet labels = LabelSet::Load(model.label_set());
+    model.CheckLabelSet(labels, args->model);
+    if (!args->depth.empty() && args->gt_depth) throw Error("give --depth or --gt-depth, not both");
+    const fs::path out = args->out;
+    for (const char* sub : {"labels", "labels_color", "scores"}) EnsureWritableDir(out / sub);
+
+    std::optional<Dataset> dataset;
+    std::vector<fs::path> images;
+    if (IsPlainImageFolder(args->dataset)) {
+      if (args->gt_depth) throw Error(args->dataset, "a plain image folder has no ground truth");
+      images = ListImageFiles(args->dataset);
+    } else {
+      dataset = Dataset::Open(args->dataset);
+      if (dataset->gt_label_set() && *dataset->gt_label_set() != model.label_set()) {
+        throw Error(dataset->root(), "ground truth uses label set '" + *dataset->gt_label_set() +
+                                         "' but the model " + args->model + " labels '" +
+                                         model.label_set() + "'; train a model on '" +
+                                         *dataset->gt_label_set() + "'");
+      }
+      if (args->gt_depth && !dataset->has_gt_depth()) {
+        throw Error(dataset->root(), "has no ground-truth depth");
+      }
+      for (const FramePaths& f : dataset->frames()) images.push_back(f.left);
+    }
+    auto [first, end] = ParseFrameRange(args->frames);
+    end = end < 0 ? static_cast<int>(images.size()) : std::min<int>(end, images.size());
+    first = std::max(first, 0);
+    if (first >= end) throw Error("--frames " + args->frames + " selects no images");
+
+    TerminalProgress progress;
+    progress.BeginStage("label", end - first);
+    double classify_s = 0;
+    for (int i = first; i < end; ++i) {
+      cv::Mat image;
+      std::optional<DepthCues> depth;
+      if (dataset) {
+        FrameParts parts;
+        parts.right = false;
+        parts.ground_truth = args->gt_depth;
+        Frame frame = dataset->LoadFrame(i, parts);
+        image = frame.left;
+        if (args->gt_depth || !args->depth.empty()) {
+          depth.emplace();
+          depth->camera = dataset->rig().left;
+          depth->camera_height_m = args->camera_height_m;
+          char name[32];
+          std::snprintf(name, sizeof(name), "%06d.pfm", i);
+          depth->depth_m = args->gt_depth ? frame.gt_depth : ReadPfm(fs::path(args->depth) / name);
+        }
+      } else {
+        image = ReadImage(images[i], ImageMode::kColor);
+        if (!args->depth.empty()) {
+          throw Error(args->dataset, "--depth needs a dataset (for the camera intrinsics)");
+        }
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const ClassScores scores = Classify(model, image, depth ? &*depth : nullptr, args->stride);
+      classify_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const cv::Mat ids = ArgmaxLabels(scores);
+      const std::string stem = images[i].stem().string();
+      WriteImage(out / "labels" / (stem + ".png"), ids);
+      WriteImage(out / "labels_color" / (stem + ".png"), ColorizeLabels(ids, labels));
+      WriteClassScores(out / "scores" / (stem + ".npz"), scores,
+                       args->float_scores ? ScoresEncoding::kFloat32 : ScoresEncoding::kUint8);
+      progress.Advance();
+    }
+    progress.EndStage();
+    const nlohmann::json summary = {{"images", end - first},
+                                    {"label_set", model.label_set()},
+                                    {"stride", args->stride},
+                                    {"classify_ms_per_image", 1000.0 * classify_s / (end - first)},
+                                    {"out", out.string()}};
+    std::printf("%s\n", summary.dump(2).c_str());
+  });
+}
+
+}  // namespace semap::app

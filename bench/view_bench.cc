@@ -1,0 +1,42 @@
+// The viewer's performance: time to open a large mesh as `semap view` does (read the PLY, build
+// the VTK scene, draw the first frame) and the offscreen render time per frame of it, orbiting.
+// Needs an X server: xvfb-run -a -s "-screen 0 1920x1080x24" build/release/bench/semap_bench_view
+//
+//   semap_bench_view [--mesh FILE.ply | --faces N] [--frames N] [--size WxH]
+// Prints JSON (docs/viewer.md has the figures).
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "core/error.h"
+#include "ui/render_command.h"
+
+int main(int argc, char** argv) {
+  std::string mesh;
+  int faces = 1000000, frames = 50, width = 1280, height = 720;
+  try {
+    for (int i = 1; i + 1 < argc; i += 2) {
+      const std::string flag = argv[i], value = argv[i + 1];
+      if (flag == "--mesh") {
+        mesh = value;
+      } else if (flag == "--faces") {
+        faces = std::stoi(value);
+      } else if (flag == "--frames") {
+        frames = std::stoi(value);
+      } else if (flag == "--size" && std::sscanf(value.c_str(), "%dx%d", &width, &height) == 2) {
+      } else {
+        throw semap::Error("unknown option " + flag + " " + value +
+                           " (--mesh FILE | --faces N, --frames N, --size WxH)");
+      }
+    }
+    if (argc % 2 == 0)
+      throw semap::Error(std::string("option ") + argv[argc - 1] + " needs a value");
+    semap::ui::RunBenchView(mesh, faces, frames, width, height);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "semap_bench_view: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

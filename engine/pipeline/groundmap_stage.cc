@@ -1,0 +1,58 @@
+#include "pipeline/groundmap_stage.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "pipeline/check_stage.h"
+#include "pipeline/odometry_stage.h"
+
+namespace semap {
+
+nlohmann::json GroundmapStage::options() const {
+  nlohmann::json j = options_.ToJson();
+  j["labels"] = labels_;
+  j["given_poses"] = given_poses_;
+  return j;
+}
+
+StageRecord GroundmapStage::Run(StageContext& context) {
+  StageRecord record;
+  const bool project_labels =
+      std::filesystem::is_directory(context.project.dir() / "labels" / "index");
+  if (labels_ == "auto" && !project_labels && !context.dataset.has_gt_labels()) {
+    record.summary = {{"skipped", "no frame labels: no labels stage output, no ground truth"}};
+    return record;
+  }
+  GroundMapSequenceOptions options = options_;
+  options.labels_dir = ResolveGroundMapLabels(labels_, context.project.dir(), context.dataset);
+  const std::vector<int> bad = BadFrames(context.project);
+  options.skip.insert(options.skip.end(), bad.begin(), bad.end());
+  if (options.height == GroundMapSequenceOptions::Height::kStereo) {
+    options.depth_dir = context.project.dir() / "depth";
+  }
+  const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
+  const GroundMapSequenceSummary result = BuildGroundMapSequence(
+      context.dataset, poses, options, context.project.StageDir(name()), context.progress);
+  for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
+  auto round1 = [](double v) { return std::round(v * 10) / 10; };
+  record.summary = {{"labels", options.labels_dir ? options.labels_dir->string() : "gt"},
+                    {"frames", result.frames},
+                    {"observed_cells", result.observed_cells},
+                    {"mean_height_m", std::round(result.mean_height_m * 1000) / 1000},
+                    {"plane_fallbacks", result.plane_fallbacks},
+                    {"vote_ms_per_frame", round1(result.vote_ms_per_frame)},
+                    {"crf_s", round1(result.crf_seconds)},
+                    {"peak_tiles_mb", round1(result.stats.peak_resident_mb)}};
+  const nlohmann::json& e = result.evaluation;
+  if (e.contains("after_crf")) {
+    record.summary["global_before_crf_pct"] =
+        round1(100 * e["before_crf"]["summary"]["global_accuracy"].get<double>());
+    record.summary["global_pct"] =
+        round1(100 * e["after_crf"]["summary"]["global_accuracy"].get<double>());
+    record.summary["mean_iou_pct"] =
+        round1(100 * e["after_crf"]["summary"]["mean_iou"].get<double>());
+  }
+  return record;
+}
+
+}  // namespace semap

@@ -1,0 +1,53 @@
+#include "pipeline/octree_stage.h"
+
+#include <cmath>
+
+#include "pipeline/check_stage.h"
+#include "pipeline/odometry_stage.h"
+
+namespace semap {
+
+nlohmann::json OctreeStage::options() const {
+  nlohmann::json j = options_.ToJson();
+  j["given_poses"] = given_poses_;
+  j["gt_depth"] = gt_depth_;
+  return j;
+}
+
+StageRecord OctreeStage::Run(StageContext& context) {
+  OctreeSequenceOptions options = options_;
+  const std::vector<int> bad = BadFrames(context.project);
+  options.skip.insert(options.skip.end(), bad.begin(), bad.end());
+  if (!gt_depth_ && !options.lidar) options.depth_dir = context.project.dir() / "depth";
+  const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
+  const OctreeSequenceSummary result = BuildOctreeSequence(
+      context.dataset, poses, options, context.project.StageDir(name()), context.progress);
+  StageRecord record;
+  for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
+  auto round1 = [](double v) { return std::round(v * 10) / 10; };
+  record.summary = {{"frames", result.frames},
+                    {"skipped", result.skipped},
+                    {"insert_ms_per_frame", round1(result.insert_ms_per_frame)},
+                    {"leaves", result.tree["leaves"]},
+                    {"occupied_leaves", result.tree["occupied_leaves"]},
+                    {"labelled_leaves", result.tree["labelled_leaves"]},
+                    {"memory_mb", result.tree["memory_mb"]}};
+  if (!result.crf.is_null()) {
+    record.summary["labelled_before_crf_pct"] = round1(result.crf["labelled_before_pct"]);
+    record.summary["labelled_after_crf_pct"] = round1(result.crf["labelled_after_pct"]);
+  }
+  const nlohmann::json& e = result.evaluation;
+  if (e.contains("occupancy")) {
+    record.summary["occupied_near_surface_pct"] =
+        round1(e["occupancy"]["occupied_near_surface_pct"]);
+    record.summary["free_off_surface_pct"] = round1(e["occupancy"]["free_off_surface_pct"]);
+  }
+  for (const char* key : {"labels_before_crf", "labels_after_crf"}) {
+    if (e.contains(key)) {
+      record.summary[std::string(key) + "_accuracy_pct"] = round1(e[key]["accuracy_pct"]);
+    }
+  }
+  return record;
+}
+
+}  // namespace semap

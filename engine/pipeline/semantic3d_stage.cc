@@ -1,0 +1,49 @@
+#include "pipeline/semantic3d_stage.h"
+
+#include <cmath>
+
+#include "pipeline/check_stage.h"
+#include "pipeline/odometry_stage.h"
+
+namespace semap {
+
+nlohmann::json Semantic3dStage::options() const {
+  nlohmann::json j = options_.ToJson();
+  j["labels"] = labels_;
+  j["given_poses"] = given_poses_;
+  return j;
+}
+
+StageRecord Semantic3dStage::Run(StageContext& context) {
+  Semantic3dOptions options = options_;
+  const std::vector<int> bad = BadFrames(context.project);
+  options.skip.insert(options.skip.end(), bad.begin(), bad.end());
+  const FrameLabelSource source =
+      ResolveLabelSource(labels_, context.project.dir(), context.dataset);
+  const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
+  const Semantic3dSummary result =
+      LabelMeshSequence(context.dataset, poses, context.project.dir() / "fusion" / "mesh.ply",
+                        source, options, context.project.StageDir(name()), context.progress);
+  StageRecord record;
+  for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
+  auto round2 = [](double v) { return std::round(v * 100) / 100; };
+  record.summary = {{"labels", source.Describe()},
+                    {"frames", result.frames},
+                    {"faces", result.faces},
+                    {"unseen_faces", result.unseen_faces},
+                    {"accumulate_s", round2(result.accumulate_s)},
+                    {"label_s", round2(result.label_s)}};
+  const nlohmann::json& e = result.evaluation;
+  if (e.contains("reprojected_mesh")) {
+    record.summary["coverage_pct"] = e["coverage_pct"];
+    record.summary["image_labels_global_pct"] = e["image_labels"]["global_pct"];
+    record.summary["mesh_global_pct"] = e["reprojected_mesh"]["global_pct"];
+    record.summary["mesh_mean_iou_pct"] = e["reprojected_mesh"]["mean_iou_pct"];
+  }
+  if (e.contains("faces_vs_world")) {
+    record.summary["faces_vs_world_global_pct"] = e["faces_vs_world"]["global_pct"];
+  }
+  return record;
+}
+
+}  // namespace semap
