@@ -1,0 +1,91 @@
+// The viewer's commands: `semap view` (desktop viewer) and `semap render` (its views
+// offscreen, for batch use).
+
+#include <cstdio>
+
+#include "commands.h"
+#include "core/error.h"
+#include "ui/render_command.h"
+#include "ui/viewer.h"
+
+namespace semap::app {
+
+namespace {
+
+std::pair<int, int> ParseSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
+    throw Error("--size must be WIDTHxHEIGHT, e.g. 1280x720, got \"" + text + "\"");
+  }
+  return {w, h};
+}
+
+}  // namespace
+
+void AddViewCommands(CLI::App& app, int argc, char** argv) {
+  auto* view = app.add_subcommand(
+      "view", "Desktop viewer of a project folder or dataset: mesh, trajectory, images, overlays");
+  auto options = std::make_shared<ui::ViewerOptions>();
+  view->add_option("PATH", options->path, "project folder or dataset (optional)");
+  view->add_option("--frame", options->frame, "frame to show first");
+  view->add_option("--tab", options->tab, "2D view shown first: image | overhead")
+      ->check(CLI::IsMember({"image", "overhead"}));
+  view->add_option("--screenshot", options->screenshot,
+                   "save the window to this PNG once drawn and quit (docs, checks under Xvfb)");
+  view->callback([options, argc, argv] {
+    const int code = ui::RunViewer(argc, argv, *options);
+    if (code != 0) throw Error("the viewer exited with code " + std::to_string(code));
+  });
+
+  auto* render = app.add_subcommand(
+      "render",
+      "Render a view of a project offscreen into PNG (run under xvfb-run -a): one shot from a "
+      "frame's camera or a camera file, or a flythrough along the trajectory");
+  auto request = std::make_shared<ui::RenderRequest>();
+  auto size = std::make_shared<std::string>("1280x720");
+  auto frame = std::make_shared<int>(-1);
+  auto camera = std::make_shared<std::string>();
+  render->add_option("PROJECT", request->project, "project folder or dataset")->required();
+  render->add_option("--view", request->view, "mesh | octree | map | image")->capture_default_str();
+  render->add_option("--frame", *frame,
+                     "frame N: mesh view from behind and above frame N's camera (its frustum "
+                     "highlighted); image view of frame N");
+  render->add_option("--camera", *camera, "camera JSON file (docs/viewer.md)")
+      ->check(CLI::ExistingFile);
+  render->add_flag("--first-person", request->first_person,
+                   "with --frame or --camera-path: through the frame's own camera");
+  render->add_flag("--camera-path", request->camera_path,
+                   "flythrough: one PNG per --step frames, OUT is a folder of %06d.png");
+  render->add_option("--step", request->step, "frames between flythrough shots")
+      ->capture_default_str();
+  render->add_option("--size", *size, "WIDTHxHEIGHT")->capture_default_str();
+  render
+      ->add_option("--color", request->coloring,
+                   "mesh: label | rgb | height; octree: label | confidence")
+      ->capture_default_str();
+  render
+      ->add_option("--level", request->octree_level,
+                   "octree view: finest tree level drawn, 1..16 (16: the leaves)")
+      ->capture_default_str();
+  render->add_flag("--free", request->show_free, "octree view: draw free space too");
+  render->add_option("--mesh", request->mesh, "mesh to show: world or a stage name");
+  render->add_option("--overlay", request->overlay, "image view: none | labels | depth")
+      ->capture_default_str();
+  render->add_option("--source", request->source, "image view overlay: gt | pred")
+      ->capture_default_str();
+  render->add_option("--opacity", request->opacity, "image view overlay opacity 0..1")
+      ->capture_default_str();
+  render->add_flag("--side-by-side", request->side_by_side,
+                   "image view: ground truth above prediction");
+  render->add_option("--out", request->out, "PNG to write (a folder with --camera-path)")
+      ->required();
+  render->callback([request, size, frame, camera] {
+    std::tie(request->width, request->height) = ParseSize(*size);
+    if (*frame >= 0) request->frame = *frame;
+    if (!camera->empty()) request->camera_file = *camera;
+    ui::RunRender(*request);
+  });
+}
+
+}  // namespace semap::app

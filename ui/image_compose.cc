@@ -1,0 +1,124 @@
+#include "ui/image_compose.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "io/label_image.h"
+
+namespace semap::ui {
+
+namespace {
+
+cv::Mat ToBgr(const cv::Mat& image) {
+  if (image.channels() == 3) return image.clone();
+  cv::Mat bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+// `base` with `overlay` blended in where `mask` is set.
+cv::Mat Blend(const cv::Mat& base, const cv::Mat& overlay, const cv::Mat& mask, double opacity) {
+  cv::Mat blended;
+  cv::addWeighted(base, 1 - opacity, overlay, opacity, 0, blended);
+  cv::Mat out = base.clone();
+  blended.copyTo(out, mask);
+  return out;
+}
+
+cv::Mat Panel(const FrameImages& frame, const LabelSet& labels, const ImageViewOptions& options,
+              OverlaySource source) {
+  const bool right = options.side == ImageSide::kRight && !frame.right.empty();
+  cv::Mat base = ToBgr(right ? frame.right : frame.left);
+  if (right || options.overlay == ImageOverlay::kNone) return base;
+  if (options.overlay == ImageOverlay::kLabels) {
+    const cv::Mat& ids =
+        source == OverlaySource::kGroundTruth ? frame.gt_labels : frame.pred_labels;
+    if (ids.empty() || ids.size() != base.size()) return base;
+    cv::Mat mask = cv::Mat::ones(ids.size(), CV_8UC1);
+    if (labels.has_void()) mask = ids != labels.void_id();
+    return Blend(base, ColorizeLabels(ids, labels), mask, options.opacity);
+  }
+  const cv::Mat& depth = source == OverlaySource::kGroundTruth ? frame.gt_depth : frame.pred_depth;
+  if (depth.empty() || depth.size() != base.size()) return base;
+  const cv::Mat mask = depth > 0;  // NaN compares false
+  return Blend(base, DepthColorMap(depth, options.max_depth_m), mask, options.opacity);
+}
+
+void Caption(cv::Mat& image, const std::string& text) {
+  const double scale = std::max(0.5, image.rows / 500.0);
+  cv::putText(image, text, {10, static_cast<int>(30 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+              cv::Scalar(0, 0, 0), 4, cv::LINE_AA);
+  cv::putText(image, text, {10, static_cast<int>(30 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m) {
+  cv::Mat scaled;
+  depth.convertTo(scaled, CV_8UC1, 255.0 / max_depth_m);  // saturates beyond max_depth_m
+  cv::Mat colored;
+  cv::applyColorMap(scaled, colored, cv::COLORMAP_TURBO);
+  const cv::Mat valid = depth > 0;
+  cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);
+  colored.copyTo(out, valid);
+  return out;
+}
+
+cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
+                     const ImageViewOptions& options) {
+  if (frame.left.empty()) return {};
+  if (!options.side_by_side) return Panel(frame, labels, options, options.source);
+  cv::Mat top = Panel(frame, labels, options, OverlaySource::kGroundTruth);
+  cv::Mat bottom = Panel(frame, labels, options, OverlaySource::kPrediction);
+  const bool labels_overlay = options.overlay == ImageOverlay::kLabels;
+  const bool has_prediction = options.overlay != ImageOverlay::kNone &&
+                              !(labels_overlay ? frame.pred_labels : frame.pred_depth).empty();
+  Caption(top, "ground truth");
+  Caption(bottom, has_prediction ? "prediction" : "prediction (none for this frame)");
+  cv::Mat out;
+  cv::vconcat(top, bottom, out);
+  return out;
+}
+
+std::optional<cv::Point> FramePixel(const cv::Point& composite, const cv::Size& frame_size,
+                                    const ImageViewOptions& options) {
+  const int panels = options.side_by_side ? 2 : 1;
+  if (composite.x < 0 || composite.y < 0 || composite.x >= frame_size.width ||
+      composite.y >= panels * frame_size.height) {
+    return std::nullopt;
+  }
+  return cv::Point(composite.x, composite.y % frame_size.height);
+}
+
+std::string DescribePixel(const FrameImages& frame, const LabelSet& labels, const cv::Point& uv) {
+  std::ostringstream out;
+  out << "frame " << frame.index << ", pixel (" << uv.x << ", " << uv.y << ")";
+  const auto class_name = [&](const cv::Mat& ids) {
+    const int id = ids.at<uint8_t>(uv);
+    return labels.IsClass(id) || (labels.has_void() && id == labels.void_id())
+               ? labels.at(id).name
+               : "id " + std::to_string(id);
+  };
+  const cv::Rect bounds({0, 0}, frame.left.size());
+  if (!bounds.contains(uv)) return out.str();
+  if (!frame.gt_labels.empty()) out << ", ground truth: " << class_name(frame.gt_labels);
+  if (!frame.pred_labels.empty()) out << ", predicted: " << class_name(frame.pred_labels);
+  const auto depth = [&](const cv::Mat& d) {
+    const float z = d.at<float>(uv);
+    std::ostringstream text;
+    text.precision(3);
+    if (z > 0) {
+      text << z << " m";
+    } else {
+      text << "none";
+    }
+    return text.str();
+  };
+  if (!frame.gt_depth.empty()) out << ", depth (ground truth): " << depth(frame.gt_depth);
+  if (!frame.pred_depth.empty()) out << ", depth (stereo): " << depth(frame.pred_depth);
+  return out.str();
+}
+
+}  // namespace semap::ui

@@ -1,0 +1,47 @@
+#pragma once
+// The image view's pixels, composed without any GUI so that the viewer, `semap render --view
+// image` and the tests share them: the left or right image, a label overlay or a depth colour
+// map at an opacity, or ground truth and prediction stacked for comparison.
+
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+
+#include "core/label_set.h"
+#include "ui/scene_model.h"
+
+namespace semap::ui {
+
+enum class ImageSide { kLeft, kRight };
+enum class ImageOverlay { kNone, kLabels, kDepth };
+enum class OverlaySource { kGroundTruth, kPrediction };
+
+struct ImageViewOptions {
+  ImageSide side = ImageSide::kLeft;
+  ImageOverlay overlay = ImageOverlay::kLabels;
+  OverlaySource source = OverlaySource::kGroundTruth;
+  double opacity = 0.5;  ///< of the overlay over the image, 0..1
+  /// Depth mapped to the end of the colour map, metres.
+  double max_depth_m = 50;
+  /// Ground truth above, prediction below (of the chosen overlay), each over the image.
+  bool side_by_side = false;
+};
+
+/// CV_32FC1 metres to BGR through the turbo colour map (near = blue, far = red); pixels
+/// without depth (0, NaN) are black.
+cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m);
+
+/// Composes the view. Overlays exist for the left image only (labels and depth are of the left
+/// camera); a missing overlay leaves the image as it is.
+cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
+                     const ImageViewOptions& options);
+
+/// The frame pixel under composite pixel (x, y), or nullopt outside the image.
+std::optional<cv::Point> FramePixel(const cv::Point& composite, const cv::Size& frame_size,
+                                    const ImageViewOptions& options);
+
+/// What is known at pixel (u, v) of the frame: class (ground truth, prediction), depth,
+/// coordinates and frame, as one line of text.
+std::string DescribePixel(const FrameImages& frame, const LabelSet& labels, const cv::Point& uv);
+
+}  // namespace semap::ui

@@ -1,0 +1,91 @@
+#include "ui/image_compose.h"
+
+#include <gtest/gtest.h>
+
+#include "ui/mesh_coloring.h"
+
+namespace semap::ui {
+namespace {
+
+// A 4x2 grey frame; left half labelled road (0), right half void; depth 10 m on the top row.
+FrameImages MakeFrame() {
+  FrameImages frame;
+  frame.index = 7;
+  frame.left = cv::Mat(2, 4, CV_8UC1, cv::Scalar(100));
+  frame.right = cv::Mat(2, 4, CV_8UC1, cv::Scalar(200));
+  frame.gt_labels = cv::Mat(2, 4, CV_8UC1, cv::Scalar(255));
+  frame.gt_labels(cv::Rect(0, 0, 2, 2)).setTo(0);
+  frame.gt_depth = cv::Mat::zeros(2, 4, CV_32FC1);
+  frame.gt_depth.row(0).setTo(10.0f);
+  return frame;
+}
+
+TEST(ImageComposeTest, LabelOverlayBlendsTheClassColourAtTheOpacityAndSkipsVoid) {
+  const LabelSet labels = LabelSet::Load("road13");
+  ImageViewOptions options;
+  options.opacity = 0.25;
+  const cv::Mat out = ComposeImage(MakeFrame(), labels, options);
+  ASSERT_EQ(out.type(), CV_8UC3);
+  const Rgb road = labels.at(0).color;
+  const cv::Vec3b blended = out.at<cv::Vec3b>(0, 0);
+  // BGR: 0.75 * 100 + 0.25 * colour, rounded.
+  EXPECT_NEAR(blended[2], 75 + 0.25 * road[0], 1);
+  EXPECT_NEAR(blended[1], 75 + 0.25 * road[1], 1);
+  EXPECT_NEAR(blended[0], 75 + 0.25 * road[2], 1);
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 3), cv::Vec3b(100, 100, 100));  // void: untouched
+}
+
+TEST(ImageComposeTest, RightImageAndMissingOverlayShowThePlainImage) {
+  const LabelSet labels = LabelSet::Load("road13");
+  ImageViewOptions options;
+  options.side = ImageSide::kRight;
+  EXPECT_EQ(ComposeImage(MakeFrame(), labels, options).at<cv::Vec3b>(0, 0),
+            cv::Vec3b(200, 200, 200));
+  options.side = ImageSide::kLeft;
+  options.source = OverlaySource::kPrediction;  // the frame has no predicted labels
+  EXPECT_EQ(ComposeImage(MakeFrame(), labels, options).at<cv::Vec3b>(0, 0),
+            cv::Vec3b(100, 100, 100));
+}
+
+TEST(ImageComposeTest, DepthColourMapIsBlackWithoutDepthAndRampsWithDistance) {
+  cv::Mat depth = (cv::Mat_<float>(1, 4) << 0, 1, 25, 100);
+  depth.at<float>(0, 0) = 0;
+  const cv::Mat colored = DepthColorMap(depth, 50);
+  EXPECT_EQ(colored.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+  // Turbo: near is blue-ish (B > R), the far end (saturated beyond 50 m) red-ish (R > B).
+  EXPECT_GT(colored.at<cv::Vec3b>(0, 1)[0], colored.at<cv::Vec3b>(0, 1)[2]);
+  EXPECT_GT(colored.at<cv::Vec3b>(0, 3)[2], colored.at<cv::Vec3b>(0, 3)[0]);
+  const Rgb end = TurboColor(1.0);
+  EXPECT_EQ(colored.at<cv::Vec3b>(0, 3), cv::Vec3b(end[2], end[1], end[0]));
+}
+
+TEST(ImageComposeTest, SideBySideStacksGroundTruthOverPredictionAndMapsClicksBack) {
+  const LabelSet labels = LabelSet::Load("road13");
+  FrameImages frame = MakeFrame();
+  frame.left = cv::Mat(40, 60, CV_8UC1, cv::Scalar(100));
+  frame.gt_labels = cv::Mat(40, 60, CV_8UC1, cv::Scalar(0));
+  frame.gt_depth.release();
+  ImageViewOptions options;
+  options.side_by_side = true;
+  const cv::Mat out = ComposeImage(frame, labels, options);
+  EXPECT_EQ(out.size(), cv::Size(60, 80));
+  // Bottom panel has no prediction: plain image away from the caption.
+  EXPECT_EQ(out.at<cv::Vec3b>(75, 55), cv::Vec3b(100, 100, 100));
+  EXPECT_NE(out.at<cv::Vec3b>(35, 55), cv::Vec3b(100, 100, 100));
+  EXPECT_EQ(FramePixel({5, 45}, {60, 40}, options), cv::Point(5, 5));
+  EXPECT_FALSE(FramePixel({5, 80}, {60, 40}, options));
+  options.side_by_side = false;
+  EXPECT_FALSE(FramePixel({5, 45}, {60, 40}, options));
+}
+
+TEST(ImageComposeTest, DescribePixelNamesClassesAndDepth) {
+  const std::string text = DescribePixel(MakeFrame(), LabelSet::Load("road13"), {1, 0});
+  EXPECT_NE(text.find("frame 7, pixel (1, 0)"), std::string::npos);
+  EXPECT_NE(text.find("ground truth: road"), std::string::npos);
+  EXPECT_NE(text.find("depth (ground truth): 10 m"), std::string::npos);
+  EXPECT_NE(DescribePixel(MakeFrame(), LabelSet::Load("road13"), {3, 1}).find("void"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace semap::ui

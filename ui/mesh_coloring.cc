@@ -1,0 +1,106 @@
+#include "ui/mesh_coloring.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace semap::ui {
+
+MeshColoring ParseMeshColoring(const std::string& word) {
+  if (word == "label") return MeshColoring::kLabel;
+  if (word == "rgb") return MeshColoring::kRgb;
+  if (word == "height") return MeshColoring::kHeight;
+  throw Error("unknown mesh colouring \"" + word + "\" (expected label, rgb or height)");
+}
+
+const char* MeshColoringName(MeshColoring coloring) {
+  switch (coloring) {
+    case MeshColoring::kLabel:
+      return "label";
+    case MeshColoring::kRgb:
+      return "rgb";
+    case MeshColoring::kHeight:
+      return "height";
+  }
+  return "?";
+}
+
+bool CanColor(const TriangleMesh& mesh, MeshColoring coloring) {
+  switch (coloring) {
+    case MeshColoring::kLabel:
+      return !mesh.face_labels.empty() && mesh.face_labels.size() == mesh.num_faces();
+    case MeshColoring::kRgb:
+      return !mesh.vertex_colors.empty() && mesh.vertex_colors.size() == mesh.num_vertices();
+    case MeshColoring::kHeight:
+      return true;
+  }
+  return false;
+}
+
+MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested) {
+  if (CanColor(mesh, requested)) return requested;
+  for (MeshColoring c : {MeshColoring::kLabel, MeshColoring::kRgb}) {
+    if (CanColor(mesh, c)) return c;
+  }
+  return MeshColoring::kHeight;
+}
+
+Rgb TurboColor(double t) {
+  static const cv::Mat lut = [] {
+    cv::Mat ramp(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
+    cv::Mat colored;
+    cv::applyColorMap(ramp, colored, cv::COLORMAP_TURBO);
+    return colored;
+  }();
+  const int i = std::clamp(static_cast<int>(t * 255 + 0.5), 0, 255);
+  const cv::Vec3b bgr = lut.at<cv::Vec3b>(i);
+  return {bgr[2], bgr[1], bgr[0]};
+}
+
+std::vector<Rgb> LabelPalette(const LabelSet& labels) {
+  std::vector<Rgb> palette(
+      256, labels.has_void() ? labels.at(labels.void_id()).color : Rgb{128, 128, 128});
+  for (const Label& label : labels.classes()) palette[label.id] = label.color;
+  return palette;
+}
+
+MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const LabelSet& labels) {
+  SEMAP_CHECK(CanColor(mesh, coloring)) << MeshColoringName(coloring);
+  MeshColors out;
+  switch (coloring) {
+    case MeshColoring::kLabel: {
+      const std::vector<Rgb> palette = LabelPalette(labels);
+      out.per_face = true;
+      out.colors.reserve(mesh.num_faces());
+      for (uint8_t id : mesh.face_labels) out.colors.push_back(palette[id]);
+      break;
+    }
+    case MeshColoring::kRgb:
+      out.colors = mesh.vertex_colors;
+      break;
+    case MeshColoring::kHeight: {
+      // Height is -y (KITTI world: y points down), over the 1st..99th percentile so that a few
+      // stray vertices do not flatten the ramp.
+      std::vector<float> heights(mesh.num_vertices());
+      for (size_t i = 0; i < heights.size(); ++i) heights[i] = -mesh.vertices[i].y();
+      std::vector<float> sorted = heights;
+      float low = 0, high = 1;
+      if (!sorted.empty()) {
+        const size_t lo = sorted.size() / 100, hi = sorted.size() - 1 - sorted.size() / 100;
+        std::nth_element(sorted.begin(), sorted.begin() + lo, sorted.end());
+        low = sorted[lo];
+        std::nth_element(sorted.begin(), sorted.begin() + hi, sorted.end());
+        high = sorted[hi];
+      }
+      const float range = std::max(high - low, 1e-3f);
+      out.colors.reserve(heights.size());
+      for (float h : heights) out.colors.push_back(TurboColor((h - low) / range));
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace semap::ui

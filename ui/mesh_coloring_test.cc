@@ -1,0 +1,55 @@
+#include "ui/mesh_coloring.h"
+
+#include <gtest/gtest.h>
+
+#include "testing.h"
+
+namespace semap::ui {
+namespace {
+
+TriangleMesh TwoFaces() {
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, -2, 1}, {1, -4, 1}};  // heights 0, 0, 2, 4
+  mesh.faces = {{0, 1, 2}, {1, 3, 2}};
+  return mesh;
+}
+
+TEST(MeshColoringTest, LabelsColourFacesThroughThePalette) {
+  const LabelSet labels = LabelSet::Load("road13");
+  TriangleMesh mesh = TwoFaces();
+  EXPECT_FALSE(CanColor(mesh, MeshColoring::kLabel));
+  mesh.face_labels = {1, 200};  // 200: not a class
+  const MeshColors colors = ColorMesh(mesh, MeshColoring::kLabel, labels);
+  EXPECT_TRUE(colors.per_face);
+  ASSERT_EQ(colors.colors.size(), 2u);
+  EXPECT_EQ(colors.colors[0], labels.at(1).color);
+  EXPECT_EQ(colors.colors[1], labels.at(labels.void_id()).color);
+}
+
+TEST(MeshColoringTest, HeightRampsFromLowToHighVertices) {
+  const MeshColors colors = ColorMesh(TwoFaces(), MeshColoring::kHeight, LabelSet::Load("road13"));
+  EXPECT_FALSE(colors.per_face);
+  EXPECT_EQ(colors.colors[0], TurboColor(0));
+  EXPECT_EQ(colors.colors[3], TurboColor(1));
+  EXPECT_EQ(colors.colors[2], TurboColor(0.5));
+}
+
+TEST(MeshColoringTest, BestColoringFallsBackToWhatTheMeshHas) {
+  TriangleMesh mesh = TwoFaces();
+  EXPECT_EQ(BestColoring(mesh, MeshColoring::kLabel), MeshColoring::kHeight);
+  mesh.vertex_colors.assign(4, Rgb{1, 2, 3});
+  EXPECT_EQ(BestColoring(mesh, MeshColoring::kLabel), MeshColoring::kRgb);
+  EXPECT_EQ(ColorMesh(mesh, MeshColoring::kRgb, LabelSet::Load("road13")).colors[3],
+            (Rgb{1, 2, 3}));
+}
+
+TEST(MeshColoringTest, ParsesNamesAndRejectsOthers) {
+  for (MeshColoring c : {MeshColoring::kLabel, MeshColoring::kRgb, MeshColoring::kHeight}) {
+    EXPECT_EQ(ParseMeshColoring(MeshColoringName(c)), c);
+  }
+  EXPECT_NE(semap::testing::ErrorOf([] { ParseMeshColoring("confidence"); }).find("confidence"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace semap::ui

@@ -1,0 +1,85 @@
+#pragma once
+// What the viewer shows: a project folder (manifest.json and the stages' outputs) or a bare
+// dataset, opened without reading meshes or pixels. Every layer is present only when its file
+// exists, so the viewer gains views as stages land; nothing is made up for a missing layer.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/label_set.h"
+#include "core/pose.h"
+#include "io/dataset.h"
+
+namespace semap::ui {
+
+/// A mesh the 3D view can show.
+struct MeshSource {
+  std::string name;  ///< "world" (the synthetic world's ground truth) or the stage's name
+  std::filesystem::path path;
+};
+
+/// The pixels of one frame the image view composes. Empty Mats where the data is missing.
+struct FrameImages {
+  int index = 0;
+  cv::Mat left, right;             ///< BGR or grayscale
+  cv::Mat gt_labels, pred_labels;  ///< CV_8UC1 class ids
+  cv::Mat gt_depth, pred_depth;    ///< CV_32FC1 metres, 0 = none
+};
+
+class SceneModel {
+ public:
+  /// Opens a project folder (it has manifest.json; its dataset is opened from the manifest's
+  /// path when that still exists) or a dataset (anything Dataset::Open takes). Throws
+  /// semap::Error naming the path when it is neither.
+  static SceneModel Open(const std::filesystem::path& path);
+
+  /// Project folder, or nullopt when a bare dataset was opened.
+  const std::optional<std::filesystem::path>& project_dir() const { return project_dir_; }
+  const std::optional<Dataset>& dataset() const { return dataset_; }
+  /// Folder or file the model was opened from.
+  const std::filesystem::path& source() const { return source_; }
+  const LabelSet& labels() const { return labels_; }
+  int num_frames() const;
+
+  /// Camera trajectory (world_from_cam of the reference camera): the project's odometry when it
+  /// ran, else the dataset's poses; empty when neither exists.
+  const std::vector<Pose>& trajectory() const { return trajectory_; }
+  const std::string& trajectory_source() const { return trajectory_source_; }
+  /// Meshes in display priority order (stage outputs first, then the world's ground truth).
+  const std::vector<MeshSource>& meshes() const { return meshes_; }
+  /// The octree stage's semantic tree (PROJECT/octree/octree.sot) and the overhead-map stage's
+  /// first output, when the project has them.
+  const std::optional<std::filesystem::path>& octree_file() const { return octree_file_; }
+  const std::optional<std::filesystem::path>& map_file() const { return map_file_; }
+  /// Stage names recorded in the project's manifest.
+  const std::vector<std::string>& stages() const { return stages_; }
+
+  /// Reads what exists of frame `index`: dataset images and ground truth, predicted depth
+  /// (PROJECT/depth/%06d.pfm) and predicted labels (a stage output <stage>/labels/%06d.png).
+  /// Throws semap::Error naming a file that exists but cannot be read.
+  FrameImages LoadFrame(int index) const;
+
+  /// One line for the status bar: what was opened and which layers exist.
+  std::string Describe() const;
+
+ private:
+  void FindProjectOutputs();
+
+  std::filesystem::path source_;
+  std::optional<std::filesystem::path> project_dir_;
+  std::optional<Dataset> dataset_;
+  LabelSet labels_;
+  std::vector<Pose> trajectory_;
+  std::string trajectory_source_;
+  std::vector<MeshSource> meshes_;
+  std::optional<std::filesystem::path> octree_file_, map_file_;
+  std::optional<std::filesystem::path> depth_dir_, labels_dir_;
+  std::vector<std::string> stages_;
+};
+
+/// Mesh-like stage outputs: "<stage>/mesh.ply" or "<stage>/<name>_mesh.ply" (tiles excluded).
+bool IsMeshOutput(const std::string& relative_path);
+
+}  // namespace semap::ui

@@ -1,0 +1,427 @@
+#include "ui/scene_renderer.h"
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCellPicker.h>
+#include <vtkFloatArray.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <cstring>
+
+#include "core/error.h"
+
+namespace semap::ui {
+
+namespace {
+
+vtkSmartPointer<vtkUnsignedCharArray> ColorArray(const std::vector<Rgb>& colors) {
+  auto array = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  array->SetName("colors");
+  array->SetNumberOfComponents(3);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(colors.size()));
+  if (!colors.empty()) std::memcpy(array->GetPointer(0), colors.data(), colors.size() * 3);
+  return array;
+}
+
+// The 5 corners (apex, then the far rectangle) of a camera's viewing pyramid.
+std::array<Vec3, 5> FrustumCorners(const Pose& world_from_cam, const PinholeCamera& k,
+                                   double depth_m) {
+  const double w = k.width > 0 ? k.width : 1, h = k.height > 0 ? k.height : 1;
+  const double fx = k.fx > 0 ? k.fx : w, fy = k.fy > 0 ? k.fy : w;
+  const double cx = k.fx > 0 ? k.cx : w / 2, cy = k.fy > 0 ? k.cy : h / 2;
+  std::array<Vec3, 5> corners;
+  corners[0] = world_from_cam.translation();
+  const double us[4] = {0, w, w, 0}, vs[4] = {0, 0, h, h};
+  for (int i = 0; i < 4; ++i) {
+    corners[i + 1] =
+        world_from_cam * Vec3((us[i] - cx) / fx * depth_m, (vs[i] - cy) / fy * depth_m, depth_m);
+  }
+  return corners;
+}
+
+// Lines of frustums, each line carrying its frame in the cell array "frame".
+vtkSmartPointer<vtkPolyData> FrustumLines(const std::vector<Pose>& poses,
+                                          const std::vector<int>& frames, const PinholeCamera& k,
+                                          double depth_m) {
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> lines;
+  vtkNew<vtkIntArray> frame_ids;
+  frame_ids->SetName("frame");
+  static constexpr int kEdges[8][2] = {{0, 1}, {0, 2}, {0, 3}, {0, 4},
+                                       {1, 2}, {2, 3}, {3, 4}, {4, 1}};
+  for (int frame : frames) {
+    const auto corners = FrustumCorners(poses[frame], k, depth_m);
+    const vtkIdType base = points->GetNumberOfPoints();
+    for (const Vec3& c : corners) points->InsertNextPoint(c.x(), c.y(), c.z());
+    for (const auto& edge : kEdges) {
+      const vtkIdType ids[2] = {base + edge[0], base + edge[1]};
+      lines->InsertNextCell(2, ids);
+      frame_ids->InsertNextValue(frame);
+    }
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  poly->GetCellData()->AddArray(frame_ids);
+  return poly;
+}
+
+vtkSmartPointer<vtkActor> LineActor(vtkPolyData* poly, double r, double g, double b, double width) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(r, g, b);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+// A unit cube centred at the origin, the glyph of every voxel.
+vtkSmartPointer<vtkPolyData> UnitCube() {
+  vtkNew<vtkPoints> points;
+  for (int i = 0; i < 8; ++i)
+    points->InsertNextPoint(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+  vtkNew<vtkCellArray> quads;
+  static constexpr vtkIdType kQuads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                             {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : kQuads) quads->InsertNextCell(4, q);
+  auto cube = vtkSmartPointer<vtkPolyData>::New();
+  cube->SetPoints(points);
+  cube->SetPolys(quads);
+  return cube;
+}
+
+// Cubes for the voxels with free == `free`, or nullptr when there are none.
+vtkSmartPointer<vtkActor> VoxelActor(const VoxelSet& voxels, bool free,
+                                     const std::vector<Rgb>& palette, bool by_confidence) {
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkFloatArray> sizes;
+  sizes->SetName("size");
+  std::vector<Rgb> colors;
+  for (size_t i = 0; i < voxels.centres.size(); ++i) {
+    if ((voxels.free[i] != 0) != free) continue;
+    const Eigen::Vector3f& c = voxels.centres[i];
+    points->InsertNextPoint(c.x(), c.y(), c.z());
+    sizes->InsertNextValue(voxels.sizes[i]);
+    // Occupied but unlabelled (no class scores reached the leaf): light grey, not void black.
+    const bool unlabelled = voxels.labels[i] == 255;
+    colors.push_back(free || unlabelled ? Rgb{175, 182, 190}
+                     : by_confidence    ? TurboColor(voxels.confidence[i])
+                                        : palette[voxels.labels[i]]);
+  }
+  if (colors.empty()) return nullptr;
+  vtkNew<vtkPolyData> input;
+  input->SetPoints(points);
+  input->GetPointData()->AddArray(sizes);
+  input->GetPointData()->SetScalars(ColorArray(colors));
+  vtkNew<vtkGlyph3DMapper> mapper;
+  mapper->SetInputData(input);
+  mapper->SetSourceData(UnitCube());
+  mapper->SetScaleArray("size");
+  mapper->SetScaleModeToScaleByMagnitude();
+  mapper->OrientOff();
+  mapper->SetColorModeToDirectScalars();
+  mapper->ScalarVisibilityOn();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetAmbient(0.5);
+  actor->GetProperty()->SetDiffuse(0.6);
+  if (free) {
+    actor->GetProperty()->SetOpacity(0.12);
+    actor->PickableOff();  // pick what the free space lets one see
+  }
+  return actor;
+}
+
+}  // namespace
+
+struct SceneRenderer::Impl {
+  vtkNew<vtkRenderer> renderer;
+  vtkSmartPointer<vtkPolyData> mesh;
+  vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
+  vtkSmartPointer<vtkActor> voxel_actor, free_actor;
+  VoxelSet voxels;
+  std::vector<Pose> poses;
+  PinholeCamera intrinsics;
+  double frustum_m = 1;
+  bool visible[4] = {true, true, true, true};
+
+  void Replace(vtkSmartPointer<vtkActor>& slot, vtkSmartPointer<vtkActor> actor, SceneLayer layer) {
+    if (slot) renderer->RemoveActor(slot);
+    slot = std::move(actor);
+    if (slot) {
+      slot->SetVisibility(visible[static_cast<int>(layer)]);
+      renderer->AddActor(slot);
+    }
+  }
+};
+
+SceneRenderer::SceneRenderer() : impl_(std::make_unique<Impl>()) {
+  impl_->renderer->GradientBackgroundOn();
+  impl_->renderer->SetBackground(0.10, 0.11, 0.13);
+  impl_->renderer->SetBackground2(0.30, 0.33, 0.38);
+}
+
+SceneRenderer::~SceneRenderer() = default;
+
+vtkRenderer* SceneRenderer::renderer() { return impl_->renderer; }
+
+void SceneRenderer::SetMesh(const TriangleMesh& mesh, const MeshColors& colors) {
+  if (mesh.faces.empty()) {
+    impl_->Replace(impl_->mesh_actor, nullptr, SceneLayer::kMesh);
+    impl_->mesh = nullptr;
+    return;
+  }
+  // Bulk copies instead of per-element inserts: a 1M-face mesh must open in well under 3 s.
+  vtkNew<vtkFloatArray> coords;
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_vertices()));
+  std::memcpy(coords->GetPointer(0), mesh.vertices.data(), mesh.num_vertices() * 3 * sizeof(float));
+  vtkNew<vtkPoints> points;
+  points->SetData(coords);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() + 1));
+  connectivity->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() * 3));
+  vtkIdType* offset = offsets->GetPointer(0);
+  vtkIdType* conn = connectivity->GetPointer(0);
+  for (size_t f = 0; f < mesh.num_faces(); ++f) {
+    offset[f] = static_cast<vtkIdType>(3 * f);
+    for (int c = 0; c < 3; ++c) conn[3 * f + c] = mesh.faces[f][c];
+  }
+  offset[mesh.num_faces()] = static_cast<vtkIdType>(3 * mesh.num_faces());
+  vtkNew<vtkCellArray> polys;
+  polys->SetData(offsets, connectivity);
+  impl_->mesh = vtkSmartPointer<vtkPolyData>::New();
+  impl_->mesh->SetPoints(points);
+  impl_->mesh->SetPolys(polys);
+
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(impl_->mesh);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  // Mostly ambient so that label colours read true at grazing angles; enough diffuse to show
+  // the shape.
+  actor->GetProperty()->SetAmbient(0.55);
+  actor->GetProperty()->SetDiffuse(0.55);
+  actor->GetProperty()->BackfaceCullingOff();
+  impl_->Replace(impl_->mesh_actor, actor, SceneLayer::kMesh);
+  SetMeshColors(colors);
+}
+
+void SceneRenderer::SetMeshColors(const MeshColors& colors) {
+  if (!impl_->mesh) return;
+  vtkPolyData* mesh = impl_->mesh;
+  const size_t expected = colors.per_face ? mesh->GetNumberOfCells() : mesh->GetNumberOfPoints();
+  SEMAP_CHECK(colors.colors.size() == expected) << colors.colors.size() << " vs " << expected;
+  mesh->GetCellData()->SetScalars(nullptr);
+  mesh->GetPointData()->SetScalars(nullptr);
+  if (colors.per_face) {
+    mesh->GetCellData()->SetScalars(ColorArray(colors.colors));
+  } else {
+    mesh->GetPointData()->SetScalars(ColorArray(colors.colors));
+  }
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(impl_->mesh_actor->GetMapper());
+  mapper->SetColorModeToDirectScalars();
+  mapper->ScalarVisibilityOn();
+  if (colors.per_face) {
+    mapper->SetScalarModeToUseCellData();
+  } else {
+    mapper->SetScalarModeToUsePointData();
+  }
+  mesh->Modified();
+}
+
+void SceneRenderer::SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette,
+                              bool by_confidence) {
+  SEMAP_CHECK(palette.size() == 256) << palette.size();
+  impl_->voxels = voxels;
+  impl_->Replace(impl_->voxel_actor, VoxelActor(voxels, false, palette, by_confidence),
+                 SceneLayer::kOctree);
+  impl_->Replace(impl_->free_actor, VoxelActor(voxels, true, palette, by_confidence),
+                 SceneLayer::kOctree);
+}
+
+const VoxelSet& SceneRenderer::voxels() const { return impl_->voxels; }
+
+void SceneRenderer::SetTrajectory(const std::vector<Pose>& world_from_cam,
+                                  const PinholeCamera& intrinsics, double frustum_m,
+                                  int frustum_every) {
+  impl_->poses = world_from_cam;
+  impl_->intrinsics = intrinsics;
+  impl_->frustum_m = frustum_m;
+  if (world_from_cam.empty()) {
+    impl_->Replace(impl_->trajectory_actor, nullptr, SceneLayer::kTrajectory);
+    impl_->Replace(impl_->frustum_actor, nullptr, SceneLayer::kFrustums);
+    HighlightFrame(-1);
+    return;
+  }
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> line;
+  line->InsertNextCell(static_cast<vtkIdType>(world_from_cam.size()));
+  for (size_t i = 0; i < world_from_cam.size(); ++i) {
+    const Vec3 c = world_from_cam[i].translation();
+    points->InsertNextPoint(c.x(), c.y(), c.z());
+    line->InsertCellPoint(static_cast<vtkIdType>(i));
+  }
+  vtkNew<vtkPolyData> path;
+  path->SetPoints(points);
+  path->SetLines(line);
+  auto trajectory = LineActor(path, 1.0, 0.55, 0.1, 3);
+  trajectory->PickableOff();  // it runs through every camera centre: pick the frustums there
+  impl_->Replace(impl_->trajectory_actor, trajectory, SceneLayer::kTrajectory);
+
+  std::vector<int> frames;
+  for (int i = 0; i < static_cast<int>(world_from_cam.size()); i += std::max(1, frustum_every)) {
+    frames.push_back(i);
+  }
+  impl_->Replace(
+      impl_->frustum_actor,
+      LineActor(FrustumLines(world_from_cam, frames, intrinsics, frustum_m), 0.85, 0.85, 0.9, 1),
+      SceneLayer::kFrustums);
+}
+
+void SceneRenderer::HighlightFrame(int frame) {
+  if (frame < 0 || frame >= static_cast<int>(impl_->poses.size())) {
+    impl_->Replace(impl_->highlight_actor, nullptr, SceneLayer::kFrustums);
+    return;
+  }
+  auto actor =
+      LineActor(FrustumLines(impl_->poses, {frame}, impl_->intrinsics, 2.5 * impl_->frustum_m), 1.0,
+                0.9, 0.1, 4);
+  actor->PickableOff();
+  impl_->Replace(impl_->highlight_actor, actor, SceneLayer::kFrustums);
+}
+
+void SceneRenderer::SetLayerVisible(SceneLayer layer, bool visible) {
+  impl_->visible[static_cast<int>(layer)] = visible;
+  const auto set = [&](vtkActor* actor) {
+    if (actor) actor->SetVisibility(visible);
+  };
+  switch (layer) {
+    case SceneLayer::kMesh:
+      set(impl_->mesh_actor);
+      break;
+    case SceneLayer::kTrajectory:
+      set(impl_->trajectory_actor);
+      break;
+    case SceneLayer::kFrustums:
+      set(impl_->frustum_actor);
+      set(impl_->highlight_actor);
+      break;
+    case SceneLayer::kOctree:
+      set(impl_->voxel_actor);
+      set(impl_->free_actor);
+      break;
+  }
+}
+
+bool SceneRenderer::HasLayer(SceneLayer layer) const {
+  switch (layer) {
+    case SceneLayer::kMesh:
+      return impl_->mesh_actor != nullptr;
+    case SceneLayer::kTrajectory:
+    case SceneLayer::kFrustums:
+      return !impl_->poses.empty();
+    case SceneLayer::kOctree:
+      return !impl_->voxels.centres.empty();
+  }
+  return false;
+}
+
+void SceneRenderer::SetCamera(const ViewCamera& camera) {
+  vtkCamera* c = impl_->renderer->GetActiveCamera();
+  c->SetPosition(camera.position.data());
+  c->SetFocalPoint(camera.focal_point.data());
+  c->SetViewUp(camera.view_up.data());
+  c->SetViewAngle(camera.view_angle_deg);
+  impl_->renderer->ResetCameraClippingRange();
+}
+
+ViewCamera SceneRenderer::GetCamera() const {
+  vtkCamera* c = impl_->renderer->GetActiveCamera();
+  ViewCamera camera;
+  c->GetPosition(camera.position.data());
+  c->GetFocalPoint(camera.focal_point.data());
+  c->GetViewUp(camera.view_up.data());
+  camera.view_angle_deg = c->GetViewAngle();
+  return camera;
+}
+
+void SceneRenderer::ResetCamera() {
+  double bounds[6];
+  impl_->renderer->ComputeVisiblePropBounds(bounds);
+  if (bounds[0] > bounds[1]) return;  // nothing visible
+  if (!impl_->poses.empty()) {
+    // The drive and 25 m around it: a synthetic world or a long fused map is far larger than
+    // what a sequence shows at once.
+    Eigen::AlignedBox3d box;
+    for (const Pose& pose : impl_->poses) box.extend(pose.translation());
+    for (int axis = 0; axis < 3; ++axis) {
+      bounds[2 * axis] = box.min()[axis] - (axis == 1 ? 5 : 25);
+      bounds[2 * axis + 1] = box.max()[axis] + (axis == 1 ? 5 : 25);
+    }
+  }
+  const Vec3 centre(0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
+                    0.5 * (bounds[4] + bounds[5]));
+  // Look along the trajectory's first heading when there is one (KITTI: forward is +z), from
+  // above: a road scene reads best as a three-quarter view.
+  Vec3 forward(0, 0, 1);
+  if (!impl_->poses.empty()) forward = impl_->poses.front().linear().col(2);
+  forward.y() = 0;
+  if (forward.norm() < 1e-6) forward = Vec3(0, 0, 1);
+  forward.normalize();
+  const Vec3 up(0, -1, 0);
+  vtkCamera* c = impl_->renderer->GetActiveCamera();
+  const Vec3 position = centre - forward + 1.2 * up;
+  c->SetFocalPoint(centre.data());
+  c->SetPosition(position.data());
+  c->SetViewUp(up.data());
+  c->SetViewAngle(35);
+  impl_->renderer->ResetCamera(bounds);
+  c->Zoom(1.6);
+  impl_->renderer->ResetCameraClippingRange();
+}
+
+ScenePick SceneRenderer::Pick(int x, int y) {
+  ScenePick pick;
+  vtkNew<vtkCellPicker> picker;
+  picker->SetTolerance(0.005);
+  if (!picker->Pick(x, y, 0, impl_->renderer)) return pick;
+  picker->GetPickPosition(pick.point.data());
+  vtkActor* actor = picker->GetActor();
+  if (actor != nullptr && actor == impl_->mesh_actor.Get()) {
+    pick.kind = ScenePick::Kind::kMeshFace;
+    pick.face = static_cast<int>(picker->GetCellId());
+  } else if (actor != nullptr && actor == impl_->voxel_actor.Get()) {
+    // Glyph mappers do not report which glyph was hit: find the cube around the hit point.
+    pick.voxel = FindVoxel(impl_->voxels, pick.point.cast<float>());
+    if (pick.voxel >= 0) pick.kind = ScenePick::Kind::kVoxel;
+  } else if (actor != nullptr && actor == impl_->frustum_actor.Get()) {
+    auto* frames =
+        vtkIntArray::SafeDownCast(vtkPolyData::SafeDownCast(actor->GetMapper()->GetInput())
+                                      ->GetCellData()
+                                      ->GetArray("frame"));
+    if (frames != nullptr && picker->GetCellId() >= 0) {
+      pick.kind = ScenePick::Kind::kCamera;
+      pick.frame = frames->GetValue(picker->GetCellId());
+    }
+  }
+  return pick;
+}
+
+}  // namespace semap::ui

@@ -1,0 +1,70 @@
+#pragma once
+// The 3D scene (mesh, trajectory, camera frustums, current-frame highlight) as VTK actors in
+// one renderer, shared by the interactive 3D view and offscreen rendering. VTK types stay in
+// the .cc file.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "core/pose.h"
+#include "ui/mesh_coloring.h"
+#include "ui/view_camera.h"
+#include "ui/voxel_layer.h"
+
+class vtkRenderer;
+
+namespace semap::ui {
+
+enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree };
+
+/// What is under a display pixel.
+struct ScenePick {
+  enum class Kind { kNothing, kMeshFace, kCamera, kVoxel } kind = Kind::kNothing;
+  Vec3 point = Vec3::Zero();  ///< world coordinates of the hit
+  int face = -1;              ///< kMeshFace: face index
+  int frame = -1;             ///< kCamera: frame of the frustum hit
+  int voxel = -1;             ///< kVoxel: index into the VoxelSet shown
+};
+
+class SceneRenderer {
+ public:
+  SceneRenderer();
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  vtkRenderer* renderer();
+
+  /// Replaces the mesh (an empty mesh removes it).
+  void SetMesh(const TriangleMesh& mesh, const MeshColors& colors);
+  void SetMeshColors(const MeshColors& colors);
+  /// Replaces the octree's cubes: occupied ones by class (`palette`, one RGB per label id
+  /// 0..255) or by confidence (turbo), free ones translucent grey. An empty set removes them.
+  void SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette, bool by_confidence);
+  const VoxelSet& voxels() const;
+  /// Trajectory line and one frustum per `frustum_every` frames, `frustum_m` deep.
+  void SetTrajectory(const std::vector<Pose>& world_from_cam, const PinholeCamera& intrinsics,
+                     double frustum_m = 1.0, int frustum_every = 1);
+  /// Draws frame `frame`'s frustum large and yellow; -1 removes the highlight.
+  void HighlightFrame(int frame);
+  void SetLayerVisible(SceneLayer layer, bool visible);
+  bool HasLayer(SceneLayer layer) const;
+
+  void SetCamera(const ViewCamera& camera);
+  ViewCamera GetCamera() const;
+  /// Looks at everything shown from above and behind the trajectory's start.
+  void ResetCamera();
+
+  /// Display coordinates (pixels, origin bottom-left as VTK has them).
+  ScenePick Pick(int x, int y);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace semap::ui

@@ -1,0 +1,52 @@
+#include "ui/view3d.h"
+
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkNew.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+
+#include <QMouseEvent>
+
+namespace semap::ui {
+
+View3D::View3D(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
+  vtkNew<vtkGenericOpenGLRenderWindow> window;
+  setRenderWindow(window);
+  window->AddRenderer(scene_.renderer());
+}
+
+View3D::~View3D() { renderWindow()->RemoveRenderer(scene_.renderer()); }
+
+void View3D::Refresh() { renderWindow()->Render(); }
+
+ScenePick View3D::PickAt(const QPoint& position) {
+  // VTK's display coordinates are device pixels from the bottom-left corner.
+  const double ratio = devicePixelRatioF();
+  return scene_.Pick(static_cast<int>(position.x() * ratio),
+                     static_cast<int>((height() - 1 - position.y()) * ratio));
+}
+
+void View3D::mousePressEvent(QMouseEvent* event) {
+  press_position_ = event->pos();
+  QVTKOpenGLNativeWidget::mousePressEvent(event);
+}
+
+void View3D::mouseReleaseEvent(QMouseEvent* event) {
+  QVTKOpenGLNativeWidget::mouseReleaseEvent(event);
+  // A release far from the press ends a rotation, not a click.
+  if (event->button() == Qt::LeftButton &&
+      (event->pos() - press_position_).manhattanLength() <= 3) {
+    emit Picked(PickAt(event->pos()));
+  }
+}
+
+void View3D::mouseDoubleClickEvent(QMouseEvent* event) {
+  const ScenePick pick = PickAt(event->pos());
+  if (pick.kind == ScenePick::Kind::kCamera) {
+    emit CameraDoubleClicked(pick.frame);
+    return;
+  }
+  QVTKOpenGLNativeWidget::mouseDoubleClickEvent(event);
+}
+
+}  // namespace semap::ui

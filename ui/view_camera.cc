@@ -1,0 +1,117 @@
+#include "ui/view_camera.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+namespace semap::ui {
+
+namespace {
+
+Vec3 ReadVec3(const nlohmann::json& j, const char* key, const std::string& source) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw Error(source, std::string("missing \"") + key + "\"");
+  if (!it->is_array() || it->size() != 3) {
+    throw Error(source, std::string("\"") + key + "\" must be an array of 3 numbers");
+  }
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    if (!(*it)[i].is_number()) {
+      throw Error(source, std::string("\"") + key + "\" must be an array of 3 numbers");
+    }
+    v[i] = (*it)[i].get<double>();
+  }
+  return v;
+}
+
+}  // namespace
+
+void ViewCamera::Check(const std::string& source) const {
+  if (!position.allFinite() || !focal_point.allFinite() || !view_up.allFinite()) {
+    throw Error(source, "camera coordinates must be finite");
+  }
+  const Vec3 direction = focal_point - position;
+  if (direction.norm() < 1e-9) throw Error(source, "position and focal_point coincide");
+  if (view_up.norm() < 1e-9 || direction.normalized().cross(view_up.normalized()).norm() < 1e-6) {
+    throw Error(source, "view_up is zero or parallel to the viewing direction");
+  }
+  if (!(view_angle_deg > 0 && view_angle_deg < 180)) {
+    throw Error(source, "view_angle_deg must be in (0, 180)");
+  }
+}
+
+std::string ViewCameraToJson(const ViewCamera& camera) {
+  const auto array = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  const nlohmann::json j = {
+      {"format", "semap-camera"},           {"version", 1},
+      {"position", array(camera.position)}, {"focal_point", array(camera.focal_point)},
+      {"view_up", array(camera.view_up)},   {"view_angle_deg", camera.view_angle_deg}};
+  return j.dump(2) + "\n";
+}
+
+ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error(source, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "semap-camera") {
+    throw Error(source, "not a camera file (expected \"format\": \"semap-camera\")");
+  }
+  if (!j.contains("version") || j["version"] != 1) {
+    throw Error(source, "camera file version " + j.value("version", nlohmann::json()).dump() +
+                            " is not supported (expected 1)");
+  }
+  ViewCamera camera;
+  camera.position = ReadVec3(j, "position", source);
+  camera.focal_point = ReadVec3(j, "focal_point", source);
+  camera.view_up = ReadVec3(j, "view_up", source);
+  if (j.contains("view_angle_deg")) {
+    if (!j["view_angle_deg"].is_number())
+      throw Error(source, "\"view_angle_deg\" must be a number");
+    camera.view_angle_deg = j["view_angle_deg"].get<double>();
+  }
+  camera.Check(source);
+  return camera;
+}
+
+ViewCamera ReadViewCamera(const std::filesystem::path& path) {
+  return ViewCameraFromJson(ReadFileBytes(path), path.string());
+}
+
+void WriteViewCamera(const std::filesystem::path& path, const ViewCamera& camera) {
+  WriteTextFileAtomically(path, ViewCameraToJson(camera));
+}
+
+ViewCamera ChaseCamera(const Pose& world_from_cam, double behind_m, double above_m) {
+  const Vec3 centre = world_from_cam.translation();
+  const Vec3 forward = world_from_cam.linear().col(2);
+  const Vec3 down = world_from_cam.linear().col(1);
+  ViewCamera camera;
+  camera.position = centre - behind_m * forward - above_m * down;
+  camera.focal_point = centre + 2 * behind_m * forward;
+  camera.view_up = -down;
+  camera.view_angle_deg = 50;
+  return camera;
+}
+
+ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& intrinsics) {
+  ViewCamera camera;
+  camera.position = world_from_cam.translation();
+  camera.focal_point = camera.position + 10 * world_from_cam.linear().col(2);
+  camera.view_up = -world_from_cam.linear().col(1);
+  camera.view_angle_deg = 2 * std::atan2(0.5 * intrinsics.height, intrinsics.fy) * 180 / M_PI;
+  return camera;
+}
+
+std::vector<int> CameraPathFrames(int num_frames, int step) {
+  if (step < 1) throw Error("--step must be at least 1, got " + std::to_string(step));
+  std::vector<int> frames;
+  for (int i = 0; i < num_frames; i += step) frames.push_back(i);
+  return frames;
+}
+
+}  // namespace semap::ui

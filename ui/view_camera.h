@@ -1,0 +1,43 @@
+#pragma once
+// A 3D view's camera as plain numbers, and the small JSON camera file of `semap render
+// --camera FILE` (docs/viewer.md):
+//   {"format": "semap-camera", "version": 1, "position": [x, y, z],
+//    "focal_point": [x, y, z], "view_up": [x, y, z], "view_angle_deg": 40}
+// Coordinates are in the world frame of the project (KITTI: y points down).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/pose.h"
+
+namespace semap::ui {
+
+struct ViewCamera {
+  Vec3 position{0, -10, -20};
+  Vec3 focal_point{0, 0, 0};
+  Vec3 view_up{0, -1, 0};
+  double view_angle_deg = 40;  ///< vertical field of view
+
+  /// Throws semap::Error naming `source` when the camera cannot render (coincident position
+  /// and focal point, view_up parallel to the viewing direction, angle outside (0, 180)).
+  void Check(const std::string& source) const;
+};
+
+ViewCamera ReadViewCamera(const std::filesystem::path& path);
+/// Written atomically.
+void WriteViewCamera(const std::filesystem::path& path, const ViewCamera& camera);
+std::string ViewCameraToJson(const ViewCamera& camera);
+ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source);
+
+/// Behind and above the camera of `world_from_cam`, looking along its heading: the view that
+/// follows the vehicle. Distances in metres.
+ViewCamera ChaseCamera(const Pose& world_from_cam, double behind_m = 12, double above_m = 6);
+/// Exactly the camera of `world_from_cam` with the vertical field of view of `intrinsics`.
+ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& intrinsics);
+
+/// Frames a flythrough visits: every `step`-th frame of a trajectory of `num_frames`.
+std::vector<int> CameraPathFrames(int num_frames, int step);
+
+}  // namespace semap::ui

@@ -1,0 +1,90 @@
+#include "ui/view_camera.h"
+
+#include <gtest/gtest.h>
+
+#include "testing.h"
+
+namespace semap::ui {
+namespace {
+
+using semap::testing::ErrorOf;
+
+TEST(ViewCameraTest, FileRoundTripsExactly) {
+  semap::testing::ScratchDir dir;
+  ViewCamera camera;
+  camera.position = {1.5, -2.25, 3.125};
+  camera.focal_point = {0.1, 0.2, 0.3};
+  camera.view_up = {0, -1, 0};
+  camera.view_angle_deg = 33.3;
+  WriteViewCamera(dir / "camera.json", camera);
+  const ViewCamera read = ReadViewCamera(dir / "camera.json");
+  EXPECT_EQ(read.position, camera.position);  // JSON keeps doubles exactly (17 digits)
+  EXPECT_EQ(read.focal_point, camera.focal_point);
+  EXPECT_EQ(read.view_up, camera.view_up);
+  EXPECT_EQ(read.view_angle_deg, camera.view_angle_deg);
+}
+
+TEST(ViewCameraTest, AngleIsOptional) {
+  const ViewCamera camera = ViewCameraFromJson(
+      R"({"format": "semap-camera", "version": 1, "position": [0, 0, -5],
+          "focal_point": [0, 0, 0], "view_up": [0, -1, 0]})",
+      "cam.json");
+  EXPECT_EQ(camera.view_angle_deg, ViewCamera().view_angle_deg);
+}
+
+TEST(ViewCameraTest, BadFilesAreErrorsNamingTheFileAndProblem) {
+  const auto error = [](const std::string& text) {
+    return ErrorOf([&] { ViewCameraFromJson(text, "cam.json"); });
+  };
+  EXPECT_NE(error("{").find("cam.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(error(R"({"format": "x"})").find("not a camera file"), std::string::npos);
+  EXPECT_NE(error(R"({"format": "semap-camera", "version": 2})").find("version 2"),
+            std::string::npos);
+  const std::string head = R"({"format": "semap-camera", "version": 1, )";
+  EXPECT_NE(error(head + R"("position": [0, 0], "focal_point": [0, 0, 1], "view_up": [0, 1, 0]})")
+                .find("\"position\" must be an array of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(error(head + R"("focal_point": [0, 0, 1], "view_up": [0, 1, 0]})")
+                .find("missing \"position\""),
+            std::string::npos);
+  EXPECT_NE(
+      error(head + R"("position": [0, 0, 1], "focal_point": [0, 0, 1], "view_up": [0, 1, 0]})")
+          .find("coincide"),
+      std::string::npos);
+  EXPECT_NE(
+      error(head + R"("position": [0, 0, 0], "focal_point": [0, 0, 1], "view_up": [0, 0, 2]})")
+          .find("parallel"),
+      std::string::npos);
+  EXPECT_NE(error(head + R"("position": [0, 0, 0], "focal_point": [0, 0, 1], "view_up": [0, 1, 0],
+                            "view_angle_deg": 180})")
+                .find("view_angle_deg"),
+            std::string::npos);
+}
+
+TEST(ViewCameraTest, ChaseCameraSitsBehindAndAboveLookingAlongTheHeading) {
+  Pose pose = Pose::Identity();  // KITTI camera: z forward, y down
+  pose.translation() = Vec3(5, -1.65, 20);
+  const ViewCamera camera = ChaseCamera(pose, 12, 6);
+  EXPECT_TRUE(camera.position.isApprox(Vec3(5, -7.65, 8)));
+  EXPECT_GT(camera.focal_point.z(), pose.translation().z());  // looks ahead of the vehicle
+  EXPECT_TRUE(camera.view_up.isApprox(Vec3(0, -1, 0)));       // up is -y
+  camera.Check("chase");
+}
+
+TEST(ViewCameraTest, FirstPersonCameraHasTheImagesVerticalFieldOfView) {
+  PinholeCamera k;
+  k.fx = k.fy = 718.856;
+  k.height = 376;
+  const ViewCamera camera = FirstPersonCamera(Pose::Identity(), k);
+  EXPECT_NEAR(camera.view_angle_deg, 29.3, 0.05);  // 2 atan(188 / 718.856)
+  EXPECT_TRUE((camera.focal_point - camera.position).normalized().isApprox(Vec3(0, 0, 1)));
+}
+
+TEST(ViewCameraTest, CameraPathVisitsEveryStepthFrame) {
+  EXPECT_EQ(CameraPathFrames(7, 3), (std::vector<int>{0, 3, 6}));
+  EXPECT_EQ(CameraPathFrames(0, 1), std::vector<int>{});
+  EXPECT_NE(ErrorOf([] { CameraPathFrames(5, 0); }).find("--step"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace semap::ui

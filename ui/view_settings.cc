@@ -1,0 +1,67 @@
+#include "ui/view_settings.h"
+
+#include <QSettings>
+#include <algorithm>
+
+namespace semap::ui {
+
+namespace {
+
+QString OneOf(const QSettings& settings, const char* key, const QStringList& allowed,
+              const QString& fallback) {
+  const QString value = settings.value(key, fallback).toString();
+  return allowed.contains(value) ? value : fallback;
+}
+
+}  // namespace
+
+ViewSettings ViewSettings::Load(QSettings& settings) {
+  ViewSettings s;
+  bool ok = false;
+  s.show_mesh = settings.value("layers/mesh", s.show_mesh).toBool();
+  s.show_trajectory = settings.value("layers/trajectory", s.show_trajectory).toBool();
+  s.show_frustums = settings.value("layers/frustums", s.show_frustums).toBool();
+  s.show_octree = settings.value("layers/octree", s.show_octree).toBool();
+  const int level = settings.value("layers/octree_level", s.octree_level).toInt(&ok);
+  if (ok && level >= 1 && level <= 16) s.octree_level = level;
+  s.octree_free = settings.value("layers/octree_free", s.octree_free).toBool();
+  s.mesh_coloring =
+      OneOf(settings, "layers/mesh_coloring", {"label", "rgb", "height"}, s.mesh_coloring);
+  s.image_side = OneOf(settings, "image/side", {"left", "right"}, s.image_side);
+  s.overlay = OneOf(settings, "image/overlay", {"none", "labels", "depth"}, s.overlay);
+  s.overlay_source = OneOf(settings, "image/source", {"gt", "pred"}, s.overlay_source);
+  const double opacity = settings.value("image/opacity", s.overlay_opacity).toDouble(&ok);
+  if (ok && opacity >= 0 && opacity <= 1) s.overlay_opacity = opacity;
+  s.side_by_side = settings.value("image/side_by_side", s.side_by_side).toBool();
+  s.recent_projects = settings.value("recent").toStringList().mid(0, kMaxRecent);
+  s.window_geometry = settings.value("window/geometry").toByteArray();
+  s.window_state = settings.value("window/state").toByteArray();
+  return s;
+}
+
+void ViewSettings::Save(QSettings& settings) const {
+  settings.setValue("layers/mesh", show_mesh);
+  settings.setValue("layers/trajectory", show_trajectory);
+  settings.setValue("layers/frustums", show_frustums);
+  settings.setValue("layers/octree", show_octree);
+  settings.setValue("layers/octree_level", octree_level);
+  settings.setValue("layers/octree_free", octree_free);
+  settings.setValue("layers/mesh_coloring", mesh_coloring);
+  settings.setValue("image/side", image_side);
+  settings.setValue("image/overlay", overlay);
+  settings.setValue("image/source", overlay_source);
+  settings.setValue("image/opacity", overlay_opacity);
+  settings.setValue("image/side_by_side", side_by_side);
+  settings.setValue("recent", recent_projects);
+  settings.setValue("window/geometry", window_geometry);
+  settings.setValue("window/state", window_state);
+  settings.sync();
+}
+
+void ViewSettings::AddRecent(const QString& path) {
+  recent_projects.removeAll(path);
+  recent_projects.prepend(path);
+  while (recent_projects.size() > kMaxRecent) recent_projects.removeLast();
+}
+
+}  // namespace semap::ui

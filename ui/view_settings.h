@@ -1,0 +1,39 @@
+#pragma once
+// What the viewer remembers between sessions (QSettings, organisation "semap", application
+// "viewer"): layers, colouring, image view, window layout and recent projects.
+
+#include <QByteArray>
+#include <QString>
+#include <QStringList>
+
+class QSettings;
+
+namespace semap::ui {
+
+struct ViewSettings {
+  bool show_mesh = true;
+  bool show_trajectory = true;
+  bool show_frustums = true;
+  bool show_octree = true;
+  int octree_level = 16;            ///< finest octree level drawn, 1..16
+  bool octree_free = false;         ///< draw free space
+  QString mesh_coloring = "label";  ///< label | rgb | height (MeshColoring names)
+  QString image_side = "left";      ///< left | right
+  QString overlay = "labels";       ///< none | labels | depth
+  QString overlay_source = "gt";    ///< gt | pred
+  double overlay_opacity = 0.5;
+  bool side_by_side = false;
+  QStringList recent_projects;  ///< most recent first
+  QByteArray window_geometry, window_state;
+
+  static constexpr int kMaxRecent = 8;
+
+  /// Missing or malformed values keep their defaults (a bad settings file must not stop the
+  /// viewer from starting).
+  static ViewSettings Load(QSettings& settings);
+  void Save(QSettings& settings) const;
+  /// Moves `path` to the front of recent_projects, without duplicates, at most kMaxRecent.
+  void AddRecent(const QString& path);
+};
+
+}  // namespace semap::ui

@@ -1,0 +1,117 @@
+#include "ui/voxel_layer.h"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "octree/semantic_octree.h"
+
+namespace semap::ui {
+
+namespace {
+
+constexpr int kTreeDepth = 16;  // OctoMap's fixed depth
+
+struct Cell {
+  std::vector<double> votes;  // per class, leaf volume x score share
+  double free_volume = 0, occupied_volume = 0;
+};
+
+// Cell index x, y, z at side leaf_m * 2^k[3].
+using Key = std::array<int64_t, 4>;
+
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    return static_cast<size_t>(k[0] * 73856093 ^ k[1] * 19349663 ^ k[2] * 83492791 ^ k[3]);
+  }
+};
+
+using CellMap = std::unordered_map<Key, Cell, KeyHash>;
+
+double CellSize(double leaf_m, int64_t exponent) {
+  return leaf_m * std::ldexp(1.0, static_cast<int>(exponent));
+}
+
+// Leaves merged into cells of 2^exponent leaves; a pruned leaf larger than that stays whole.
+CellMap Aggregate(const SemanticOctree& octree, const VoxelLayerOptions& options, double leaf_m,
+                  int exponent) {
+  CellMap cells;
+  const int classes = octree.num_classes();
+  octree.ForEachLeaf([&](const OctreeLeaf& leaf) {
+    if (!leaf.occupied && !options.show_free) return true;
+    const int leaf_exponent = static_cast<int>(std::lround(std::log2(leaf.size_m / leaf_m)));
+    const int e = std::max(exponent, leaf_exponent);
+    const double cell_m = CellSize(leaf_m, e);
+    const Key key = {static_cast<int64_t>(std::floor(leaf.centre.x() / cell_m)),
+                     static_cast<int64_t>(std::floor(leaf.centre.y() / cell_m)),
+                     static_cast<int64_t>(std::floor(leaf.centre.z() / cell_m)), e};
+    Cell& cell = cells[key];
+    const double volume = leaf.size_m * leaf.size_m * leaf.size_m;
+    (leaf.occupied ? cell.occupied_volume : cell.free_volume) += volume;
+    if (leaf.occupied && !leaf.scores.empty()) {
+      cell.votes.resize(classes, 0.0);
+      double total = 0;
+      for (uint16_t s : leaf.scores) total += s;
+      for (int c = 0; c < classes && total > 0; ++c)
+        cell.votes[c] += volume * leaf.scores[c] / total;
+    } else if (leaf.occupied && leaf.label >= 0 && leaf.label < classes) {
+      cell.votes.resize(classes, 0.0);
+      cell.votes[leaf.label] += volume;
+    }
+    return true;
+  });
+  return cells;
+}
+
+}  // namespace
+
+VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& options) {
+  if (options.max_level < 1 || options.max_level > kTreeDepth) {
+    throw Error("octree level must be in 1..16, got " + std::to_string(options.max_level));
+  }
+  const double leaf_m = octree.options().resolution_m;
+  VoxelSet out;
+  CellMap cells;
+  for (int level = options.max_level; level >= 1; --level) {
+    cells = Aggregate(octree, options, leaf_m, kTreeDepth - level);
+    out.level = level;
+    if (cells.size() <= options.max_voxels) break;
+  }
+  for (const auto& [key, cell] : cells) {
+    const bool is_free = cell.occupied_volume == 0;
+    const double cell_m = CellSize(leaf_m, key[3]);
+    out.centres.push_back(
+        Eigen::Vector3d((key[0] + 0.5) * cell_m, (key[1] + 0.5) * cell_m, (key[2] + 0.5) * cell_m)
+            .cast<float>());
+    out.sizes.push_back(static_cast<float>(cell_m));
+    uint8_t label = 255;
+    float confidence = 0;
+    if (!is_free && !cell.votes.empty()) {
+      double total = 0, best = -1;
+      for (size_t c = 0; c < cell.votes.size(); ++c) {
+        total += cell.votes[c];
+        if (cell.votes[c] > best) best = cell.votes[c], label = static_cast<uint8_t>(c);
+      }
+      confidence = total > 0 ? static_cast<float>(best / total) : 0;
+    }
+    out.labels.push_back(label);
+    out.confidence.push_back(confidence);
+    out.free.push_back(is_free ? 1 : 0);
+  }
+  return out;
+}
+
+int FindVoxel(const VoxelSet& voxels, const Eigen::Vector3f& point) {
+  int best = -1;
+  float best_d = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < voxels.centres.size(); ++i) {
+    const float d = (voxels.centres[i] - point).cwiseAbs().maxCoeff();
+    // Picks land on a cube's surface: allow a little beyond the half side.
+    if (d <= 0.51f * voxels.sizes[i] + 1e-3f && d < best_d) best_d = d, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+}  // namespace semap::ui

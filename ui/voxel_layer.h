@@ -1,0 +1,40 @@
+#pragma once
+// The octree layer of the 3D view: the semantic octree's leaves (PROJECT/octree/octree.sot)
+// as coloured cubes. A level cut-off merges leaves into the cells of a coarser tree level, and
+// level of detail coarsens further until at most `max_voxels` cubes remain, so that large
+// trees stay fluid.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace semap {
+class SemanticOctree;
+}
+
+namespace semap::ui {
+
+struct VoxelLayerOptions {
+  bool show_free = false;      ///< free leaves too (drawn grey), not just occupied ones
+  int max_level = 16;          ///< finest tree level shown, 1..16 (16: the leaves)
+  size_t max_voxels = 300000;  ///< level of detail: coarser levels until at most this many
+};
+
+/// Cubes to draw, one entry per cell.
+struct VoxelSet {
+  std::vector<Eigen::Vector3f> centres;
+  std::vector<float> sizes;       ///< side, metres
+  std::vector<uint8_t> labels;    ///< majority class; 255 unlabelled or free
+  std::vector<float> confidence;  ///< share of the class scores of the majority class, 0..1
+  std::vector<uint8_t> free;      ///< 1 for free space
+  int level = 16;                 ///< tree level of the cells drawn
+};
+
+/// Cells of `octree` at `options`. Throws semap::Error for a level outside 1..16.
+VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& options);
+
+/// Index of the cell containing `point`, or -1.
+int FindVoxel(const VoxelSet& voxels, const Eigen::Vector3f& point);
+
+}  // namespace semap::ui

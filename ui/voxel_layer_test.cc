@@ -1,0 +1,88 @@
+#include "ui/voxel_layer.h"
+
+#include <gtest/gtest.h>
+
+#include "octree/semantic_octree.h"
+#include "testing.h"
+
+namespace semap::ui {
+namespace {
+
+// A 2 m x 2 m wall of points 5 m ahead of the origin at 0.1 m spacing: the left half road (0),
+// the right half building (1), leaves of 0.1 m.
+SemanticOctree Wall() {
+  OctreeOptions options;
+  options.resolution_m = 0.1;
+  SemanticOctree octree(options, 13, "road13");
+  std::vector<Eigen::Vector3f> points;
+  std::vector<uint8_t> labels;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      points.emplace_back(-1.0f + 0.1f * i + 0.05f, -1.0f + 0.1f * j + 0.05f, 5.05f);
+      labels.push_back(i < 10 ? 0 : 1);
+    }
+  }
+  octree.InsertLabelled(Eigen::Vector3d::Zero(), points, labels);
+  return octree;
+}
+
+TEST(VoxelLayerTest, LeavesAreTheOccupiedCellsWithTheirClass) {
+  const SemanticOctree octree = Wall();
+  const VoxelSet voxels = CollectVoxels(octree, {});
+  EXPECT_EQ(voxels.level, 16);
+  ASSERT_EQ(voxels.centres.size(), 400u);  // one leaf per point
+  int road = 0;
+  for (size_t i = 0; i < voxels.centres.size(); ++i) {
+    EXPECT_FLOAT_EQ(voxels.sizes[i], 0.1f);
+    EXPECT_EQ(voxels.free[i], 0);
+    EXPECT_EQ(voxels.labels[i], voxels.centres[i].x() < 0 ? 0 : 1);
+    EXPECT_FLOAT_EQ(voxels.confidence[i], 1.0f);
+    road += voxels.labels[i] == 0;
+  }
+  EXPECT_EQ(road, 200);
+  const int hit = FindVoxel(voxels, {-0.95f, -0.95f, 5.0f});  // on a cube's front face
+  ASSERT_GE(hit, 0);
+  EXPECT_EQ(voxels.labels[hit], 0);
+  EXPECT_EQ(FindVoxel(voxels, {0, 0, 3}), -1);
+}
+
+TEST(VoxelLayerTest, LevelCutOffAndLevelOfDetailMergeIntoCoarserCells) {
+  const SemanticOctree octree = Wall();
+  VoxelLayerOptions options;
+  options.max_level = 14;  // cells of 4 leaves = 0.4 m: the 2 m wall spans 5 or 6 per axis
+  const VoxelSet coarse = CollectVoxels(octree, options);
+  EXPECT_EQ(coarse.level, 14);
+  EXPECT_GE(coarse.centres.size(), 25u);
+  EXPECT_LE(coarse.centres.size(), 36u);
+  for (float size : coarse.sizes) EXPECT_FLOAT_EQ(size, 0.4f);
+  options.max_level = 16;
+  options.max_voxels = 50;  // level of detail picks the finest level with at most 50 cells
+  const VoxelSet lod = CollectVoxels(octree, options);
+  EXPECT_LE(lod.centres.size(), 50u);
+  EXPECT_EQ(lod.level, 14);  // level 15 (0.2 m) needs 100 or more cells
+  EXPECT_NE(semap::testing::ErrorOf([&] {
+              options.max_level = 17;
+              CollectVoxels(octree, options);
+            }).find("1..16"),
+            std::string::npos);
+}
+
+TEST(VoxelLayerTest, FreeSpaceAppearsOnlyOnRequest) {
+  const SemanticOctree octree = Wall();
+  VoxelLayerOptions options;
+  options.show_free = true;
+  const VoxelSet voxels = CollectVoxels(octree, options);
+  size_t free = 0;
+  for (size_t i = 0; i < voxels.free.size(); ++i) {
+    if (voxels.free[i] != 0) {
+      ++free;
+      EXPECT_EQ(voxels.labels[i], 255);
+      EXPECT_LT(voxels.centres[i].z(), 5.0f);  // between the origin and the wall
+    }
+  }
+  EXPECT_GT(free, 0u);
+  EXPECT_EQ(voxels.centres.size() - free, 400u);
+}
+
+}  // namespace
+}  // namespace semap::ui
