@@ -50,7 +50,12 @@ void AddDemoCommand(CLI::App& app) {
       std::printf("%s\n", s.BriefReport().c_str());
     }
     const Dataset dataset = Dataset::Open(world);
-    const Pipeline pipeline = MakeDefaultPipeline(PipelineConfig{});
+    PipelineConfig config;
+    // Until the image-labelling stage lands, the octree labels its points with the ground truth,
+    // as the labelled mesh and the ground map do; its range matches the fused surface's.
+    config.octree.gt_labels = true;
+    config.octree.max_depth_m = config.fusion.tsdf.max_depth_m;
+    const Pipeline pipeline = MakeDefaultPipeline(config);
     const PipelineSummary summary = pipeline.Run(dataset, project, PipelineOptions{}, progress);
     std::printf("\nSemap demo: %d frames of a synthetic street, project in %s\n", dataset.size(),
                 project.string().c_str());
