@@ -179,6 +179,15 @@ std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& data
   throw Error(dataset.root(), "has no poses; give --poses FILE or run the odometry stage");
 }
 
+std::filesystem::path ProjectDepthDir(const std::filesystem::path& project,
+                                      const std::string& alternatives) {
+  if (!std::filesystem::exists(project / "manifest.json") ||
+      Project::Open(project).FindStage("depth") == nullptr) {
+    throw Error(project, "has no depth stage; give " + alternatives);
+  }
+  return project / "depth";
+}
+
 std::pair<int, int> ParseFrameRange(const std::string& text) {
   try {
     const size_t colon = text.find(':');

@@ -43,6 +43,10 @@ Dataset OpenCommandDataset(const std::filesystem::path& project, const std::stri
 /// project's odometry stage (throws semap::Error when there are none).
 std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& dataset,
                                const std::filesystem::path& project);
+/// PROJECT/depth when the project has run the depth stage; otherwise throws semap::Error naming
+/// the project and the `alternatives` (the command's other depth sources).
+std::filesystem::path ProjectDepthDir(const std::filesystem::path& project,
+                                      const std::string& alternatives);
 /// "A:B" (half-open), "A:" or "N" into [first, end); end = -1 means to the last frame.
 std::pair<int, int> ParseFrameRange(const std::string& text);
 

@@ -7,7 +7,6 @@
 #include "fusion/fusion_sequence.h"
 #include "io/dataset.h"
 #include "io/kitti.h"
-#include "io/project.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
@@ -45,11 +44,7 @@ void AddFuseCommand(CLI::App& app) {
     if (!args->depth.empty()) {
       args->options.depth_dir = args->depth;
     } else if (!args->gt_depth) {
-      if (!fs::exists(project / "manifest.json") ||
-          Project::Open(project).FindStage("depth") == nullptr) {
-        throw Error(project, "has no depth stage; give --depth DIR or --gt-depth");
-      }
-      args->options.depth_dir = project / "depth";
+      args->options.depth_dir = ProjectDepthDir(project, "--depth DIR or --gt-depth");
     }
     TerminalProgress progress;
     const FusionSequenceSummary s =

@@ -6,7 +6,6 @@
 #include "core/error.h"
 #include "io/dataset.h"
 #include "io/kitti.h"
-#include "io/project.h"
 #include "octree/octree_sequence.h"
 #include "terminal_progress.h"
 
@@ -78,11 +77,7 @@ void AddOctreeCommand(CLI::App& app) {
     if (!args->depth.empty()) {
       args->options.depth_dir = args->depth;
     } else if (sources == 0) {
-      if (!fs::exists(project / "manifest.json") ||
-          Project::Open(project).FindStage("depth") == nullptr) {
-        throw Error(project, "has no depth stage; give --depth DIR, --gt-depth or --lidar");
-      }
-      args->options.depth_dir = project / "depth";
+      args->options.depth_dir = ProjectDepthDir(project, "--depth DIR, --gt-depth or --lidar");
     }
     TerminalProgress progress;
     const OctreeSequenceSummary s =
