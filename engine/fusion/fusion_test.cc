@@ -18,13 +18,7 @@ namespace semap {
 namespace {
 
 PinholeCamera SmallCamera() {
-  PinholeCamera c;
-  c.fx = c.fy = 120;
-  c.cx = 79.5;
-  c.cy = 59.5;
-  c.width = 160;
-  c.height = 120;
-  return c;
+  return {.fx = 120, .fy = 120, .cx = 79.5, .cy = 59.5, .width = 160, .height = 120};
 }
 
 // A camera at `eye` looking at `target` (x right, y down, z forward).

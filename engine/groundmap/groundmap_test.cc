@@ -23,13 +23,7 @@ using testing::ErrorOf;
 using testing::ScratchDir;
 
 PinholeCamera SmallCamera() {
-  PinholeCamera c;
-  c.width = 320;
-  c.height = 120;
-  c.fx = c.fy = 180;
-  c.cx = 159.5;
-  c.cy = 40;
-  return c;
+  return {.fx = 180, .fy = 180, .cx = 159.5, .cy = 40, .width = 320, .height = 120};
 }
 
 // Camera `forward_m` along a heading of `yaw` radians (about world y), level, at x0.

@@ -23,13 +23,12 @@ namespace semap {
 namespace {
 
 PinholeCamera TestCamera(int width, int height) {
-  PinholeCamera c;
-  c.fx = c.fy = 100;
-  c.cx = width / 2.0;
-  c.cy = height / 2.0;
-  c.width = width;
-  c.height = height;
-  return c;
+  return {.fx = 100,
+          .fy = 100,
+          .cx = width / 2.0,
+          .cy = height / 2.0,
+          .width = width,
+          .height = height};
 }
 
 TEST(Superpixels, CoverTheImageWithConnectedRegions) {

@@ -15,13 +15,7 @@ namespace semap {
 namespace {
 
 PinholeCamera TestCamera() {
-  PinholeCamera c;
-  c.fx = c.fy = 200;
-  c.cx = 79.5;
-  c.cy = 59.5;
-  c.width = 160;
-  c.height = 120;
-  return c;
+  return {.fx = 200, .fy = 200, .cx = 79.5, .cy = 59.5, .width = 160, .height = 120};
 }
 
 // An n x n grid of vertices on the plane z = depth spanning [-half, half]^2, two triangles per

@@ -65,13 +65,7 @@ std::vector<Pose> Drive() {
 }
 
 PinholeCamera Kitti() {
-  PinholeCamera k;
-  k.fx = k.fy = 718.856;
-  k.cx = 607.19;
-  k.cy = 185.22;
-  k.width = 1241;
-  k.height = 376;
-  return k;
+  return {.fx = 718.856, .fy = 718.856, .cx = 607.19, .cy = 185.22, .width = 1241, .height = 376};
 }
 
 TEST(RenderTest, MeshByLabelFromTheChaseCameraOfAFrame) {
