@@ -2,8 +2,10 @@
 // Alpha-expansion (Boykov, Veksler, Zabih 2001) for crf::Energy: each move lets every node keep
 // its label or switch to alpha, solved exactly by one Boykov-Kolmogorov max-flow; Robust P^N
 // cliques enter through two auxiliary nodes each (Kohli, Ladicky, Torr 2009). A move is kept
-// only if it lowers the energy, so the energy never increases.
+// only if it lowers the energy, so the energy never increases. Each move costs time in the
+// nodes that may switch and their terms only, never a pass over the whole node set.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,13 @@ struct ExpansionOptions {
   /// that keeps its label can no longer offer the gain of its edge. The graph then holds only
   /// the nodes that could switch.
   bool prune_dominated_nodes = true;
+  /// Label pruning (approximate): a node may switch to alpha only when its unary for alpha is
+  /// at most this much above its smallest unary, when it has an edge to a node at alpha, or
+  /// when alpha is the dominant label of one of its cliques (so that boundaries and segments
+  /// can still follow the pairwise and higher-order terms); otherwise it keeps its label in
+  /// that move. Infinity = exact expansion. Moves are still kept only when they lower the
+  /// energy, so the energy never increases. >= 0.
+  float candidate_margin = std::numeric_limits<float>::infinity();
   /// Members per auxiliary node of a Robust P^N term: larger cliques get chained copies of
   /// their auxiliary node (same energy; Boykov-Kolmogorov slows down badly on nodes of
   /// thousands of arcs). 0 = one auxiliary node per term.
@@ -38,7 +47,7 @@ struct ExpansionSummary {
   std::vector<double> move_seconds;
   int sweeps = 0;
   int moves_accepted = 0;
-  /// Graph nodes built over all moves (after pruning), for reports.
+  /// Graph nodes built over all moves (after pruning, auxiliary nodes included), for reports.
   long long graph_nodes = 0;
   double seconds = 0.0;
 

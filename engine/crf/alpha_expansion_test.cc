@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -170,6 +172,109 @@ TEST(AlphaExpansionTest, EnergyNeverIncreasesAndPruningIsExact) {
   std::vector<Label> single_hub;
   const ExpansionSummary c = AlphaExpansion(energy, single_hub, {.max_sweeps = 5, .hub_degree = 0});
   EXPECT_NEAR(a.final_energy, c.final_energy, 1e-4 * std::abs(c.final_energy));
+
+  // Label pruning: unaries are 0/1 plus unit noise, so a margin of 2 keeps the true label a
+  // candidate at almost every node.
+  for (const float margin : {1.0F, 2.0F}) {
+    std::vector<Label> pruned_labels;
+    const ExpansionSummary d =
+        AlphaExpansion(energy, pruned_labels, {.max_sweeps = 5, .candidate_margin = margin});
+    for (std::size_t k = 1; k < d.energy_after_move.size(); ++k) {
+      ASSERT_LE(d.energy_after_move[k], d.energy_after_move[k - 1]);
+    }
+    const double excess = (d.final_energy - a.final_energy) / std::abs(a.final_energy);
+    std::printf("grid, margin %.0f: energy %+.3f %% over exact, %lld vs %lld graph nodes\n", margin,
+                100.0 * excess, d.graph_nodes, a.graph_nodes);
+    EXPECT_LT(d.graph_nodes, a.graph_nodes);
+    // Measured: +0.000 % for both margins (+0.69 % at margin 1 before clique members became
+    // candidates for their dominant label).
+    EXPECT_LT(excess, 1e-3);
+  }
+}
+
+TEST(AlphaExpansionTest, CandidateListsWithEveryLabelAreExactExpansion) {
+  // A finite margin above every unary spread takes the candidate-list path with all labels in
+  // it; it must reproduce exact expansion move for move.
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Energy energy = MakeRandomEnergy(
+        {.nodes = 9, .labels = 4, .cliques = 3, .unary_scale = trial % 2 == 0 ? 1.0F : 8.0F}, rng);
+    std::vector<Label> exact;
+    std::vector<Label> listed;
+    const ExpansionSummary a = AlphaExpansion(energy, exact, {.max_sweeps = 5});
+    const ExpansionSummary b =
+        AlphaExpansion(energy, listed, {.max_sweeps = 5, .candidate_margin = 1e30F});
+    ASSERT_EQ(exact, listed) << "trial " << trial;
+    ASSERT_EQ(a.energy_after_move, b.energy_after_move);
+  }
+}
+
+TEST(AlphaExpansionTest, LabelPruningNeverRaisesTheEnergyAndStaysNearExact) {
+  std::mt19937 rng(17);
+  const std::vector<float> margins = {0.0F, 0.5F, 1.0F, 2.0F};
+  std::vector<double> worst(margins.size(), 0.0);
+  std::vector<double> total(margins.size(), 0.0);
+  double total_exact = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Energy energy = MakeRandomEnergy(
+        {.nodes = 9, .labels = 4, .edges = 16, .cliques = 3, .nonnegative_unaries = true}, rng);
+    std::vector<Label> exact;
+    const ExpansionSummary a = AlphaExpansion(energy, exact, {.max_sweeps = 10});
+    total_exact += a.final_energy;
+    for (std::size_t m = 0; m < margins.size(); ++m) {
+      std::vector<Label> pruned;
+      const ExpansionSummary b =
+          AlphaExpansion(energy, pruned, {.max_sweeps = 10, .candidate_margin = margins[m]});
+      ASSERT_LE(b.final_energy, b.initial_energy + 1e-9);
+      for (std::size_t k = 1; k < b.energy_after_move.size(); ++k) {
+        ASSERT_LE(b.energy_after_move[k], b.energy_after_move[k - 1]);
+      }
+      ASSERT_NEAR(b.final_energy, energy.Evaluate(pruned), 1e-9);
+      // The tracked energy, a sum of exact move deltas, agrees with a full evaluation.
+      ASSERT_NEAR(b.energy_after_move.back(), b.final_energy, 1e-9 * std::abs(b.final_energy));
+      worst[m] = std::max(worst[m], b.final_energy - a.final_energy);
+      total[m] += b.final_energy;
+    }
+  }
+  std::vector<double> excess(margins.size());
+  for (std::size_t m = 0; m < margins.size(); ++m) {
+    excess[m] = total[m] / total_exact - 1.0;
+    std::printf("margin %.1f: energy %+.2f %% over exact expansion in total, worst %+.3f\n",
+                margins[m], 100.0 * excess[m], worst[m]);
+  }
+  // Measured: +26 %, +22 %, +11 %, 0 % (margin 2 spans the unaries' whole range [0, 2], so
+  // every label is a candidate). These random graphs with cliques over random node sets pull
+  // labels far from the unary argmin, unlike images; the bounds only guard the trend.
+  EXPECT_LT(excess[0], 0.4);
+  EXPECT_LT(excess[2], 0.2);
+  EXPECT_LT(excess[2], excess[0]);
+  EXPECT_NEAR(excess[3], 0.0, 1e-12);
+  EXPECT_NEAR(worst[3], 0.0, 1e-9);
+}
+
+TEST(AlphaExpansionTest, PrunedLabelsStillMoveBoundaries) {
+  // A chain 0..19 whose unaries prefer label 0 on the left half and 2 on the right half, with
+  // label 1 never close to any node's best unary: margin 0 makes 1 nobody's candidate, so the
+  // chain must keep labels {0, 2}; and a boundary moves under pairwise pull: node 10 prefers 2
+  // only slightly while its neighbour 9 sits at 0 behind a heavy edge.
+  Energy energy(20, 3);
+  for (int i = 0; i < 20; ++i) {
+    auto u = energy.unary(i);
+    u[0] = i < 10 ? 0.0F : 1.0F;
+    u[1] = 5.0F;
+    u[2] = i < 10 ? 1.0F : 0.0F;
+    if (i + 1 < 20) energy.AddPottsEdge(i, i + 1, i == 9 ? 0.5F : 0.1F);
+  }
+  energy.unary(10)[0] = 0.2F;  // 10 prefers 2 by 0.2 < the 0.5 - 0.1 the 9-10 edge saves
+  std::vector<Label> labels;
+  const ExpansionSummary exact = AlphaExpansion(energy, labels, {.max_sweeps = 5});
+  std::vector<Label> pruned;
+  const ExpansionSummary b =
+      AlphaExpansion(energy, pruned, {.max_sweeps = 5, .candidate_margin = 0.0F});
+  EXPECT_EQ(pruned, labels);
+  EXPECT_EQ(pruned[10], 0);
+  EXPECT_DOUBLE_EQ(b.final_energy, exact.final_energy);
+  EXPECT_EQ(std::count(pruned.begin(), pruned.end(), 1), 0);
 }
 
 TEST(AlphaExpansionTest, RejectsBadInput) {
@@ -188,6 +293,10 @@ TEST(AlphaExpansionTest, RejectsBadInput) {
   EXPECT_THROW(AlphaExpansion(energy, wrong_size), std::exception);
   std::vector<Label> labels;
   EXPECT_THROW(AlphaExpansion(energy, labels, {.max_sweeps = 0}), std::exception);
+  EXPECT_THROW(AlphaExpansion(energy, labels, {.candidate_margin = -1.0F}), std::exception);
+  EXPECT_THROW(
+      AlphaExpansion(energy, labels, {.candidate_margin = std::numeric_limits<float>::quiet_NaN()}),
+      std::exception);
 }
 
 TEST(EnergyTest, RobustPnCostIsLinearThenTruncated) {

@@ -49,7 +49,11 @@ struct ImageCrfOptions {
   /// Q = pn_truncation * |c| (at most 0.5).
   float pn_truncation = 0.1F;
 
-  crf::ExpansionOptions expansion;
+  /// Candidate margin 3: a pixel may take a label whose probability is at least e^-3 (5 %) of
+  /// its most probable one's, or one of its neighbours' labels. Measured on forest scores
+  /// (bench/crf_bench.cc, docs/results.md): ~20x faster than exact expansion with P^N, final
+  /// energy within 0.3 % of the exact one's.
+  crf::ExpansionOptions expansion = {.candidate_margin = 3.0F};
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;

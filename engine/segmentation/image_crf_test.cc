@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -111,6 +112,23 @@ TEST(ImageCrfTest, PairwiseAndHigherOrderTermsRepairTheUnaryLabelling) {
     EXPECT_NEAR(r->final_parts.total(), r->expansion.final_energy,
                 1e-6 * std::abs(r->expansion.final_energy));
   }
+}
+
+TEST(ImageCrfTest, DefaultLabelPruningMatchesExactExpansion) {
+  const Scene scene = MakeScene();
+  const ImageCrfOptions pruned;  // candidate margin 3 by default
+  ImageCrfOptions exact;
+  exact.expansion.candidate_margin = std::numeric_limits<float>::infinity();
+  const ImageCrfResult p = LabelImageCrf(scene.scores, scene.bgr, pruned);
+  const ImageCrfResult e = LabelImageCrf(scene.scores, scene.bgr, exact);
+  const double excess = p.expansion.final_energy / e.expansion.final_energy - 1.0;
+  std::printf("pruned: %s\nexact:  %s\nenergy %+.4f %%, accuracy %.4f vs %.4f\n",
+              p.expansion.BriefReport().c_str(), e.expansion.BriefReport().c_str(), 100.0 * excess,
+              Accuracy(p.labels, scene.truth), Accuracy(e.labels, scene.truth));
+  // Measured: the same energy (to 1e-6) and accuracy, in half the time; the bounds leave room
+  // for other seeds.
+  EXPECT_LT(excess, 0.003);
+  EXPECT_GT(Accuracy(p.labels, scene.truth), Accuracy(e.labels, scene.truth) - 0.003);
 }
 
 TEST(ImageCrfTest, RejectsBadOptions) {
