@@ -203,6 +203,50 @@ std::pair<int, int> ParseFrameRange(const std::string& text) {
   }
 }
 
+void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& prefix) {
+  const std::string p = "--" + prefix;
+  cmd.add_option(p + "neighbourhood", o.neighbourhood, "CRF grid: 4 or 8")->capture_default_str();
+  cmd.add_option(p + "theta-p", o.theta_p, "contrast-independent Potts cost")
+      ->capture_default_str();
+  cmd.add_option(p + "theta-v", o.theta_v, "contrast-dependent Potts cost")->capture_default_str();
+  cmd.add_option(p + "theta-beta", o.theta_beta, "contrast scale (0 = from the image)")
+      ->capture_default_str();
+  cmd.add_option(p + "pn-theta-p", o.pn_theta_p, "Robust P^N: constant part of gamma_max / |c|^a")
+      ->capture_default_str();
+  cmd.add_option(p + "pn-theta-v", o.pn_theta_v, "Robust P^N: colour-consistency part")
+      ->capture_default_str();
+  cmd.add_option(p + "pn-truncation", o.pn_truncation, "Robust P^N: Q / |c| (<= 0.5)")
+      ->capture_default_str();
+  cmd.add_option(p + "sweeps", o.expansion.max_sweeps, "alpha-expansion sweeps at most")
+      ->capture_default_str();
+  cmd.add_option(p + "candidate-margin", o.expansion.candidate_margin,
+                 "alpha-expansion label pruning: a pixel may take labels within this unary margin "
+                 "of its best, or its neighbours' labels (inf = exact)")
+      ->capture_default_str();
+}
+
+void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::string& prefix) {
+  using Crf = LabelSequenceOptions::Crf;
+  static const std::map<std::string, Crf> kModes = {
+      {"none", Crf::kNone}, {"potts", Crf::kPotts}, {"pn", Crf::kPn}};
+  const std::string p = "--" + prefix;
+  cmd.add_option(p + "crf", o.crf,
+                 "CRF on the classifier's scores: none | potts (pairwise) | pn (pairwise + "
+                 "Robust P^N over mean-shift segments)")
+      ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
+      ->default_str(CrfModeName(o.crf));
+  cmd.add_option(p + "stride", o.stride,
+                 "classify every N-th pixel and interpolate the probabilities (1 = every pixel)")
+      ->capture_default_str();
+  cmd.add_option(p + "camera-height", o.camera_height_m,
+                 "camera above the road plane for the height cue, metres")
+      ->capture_default_str();
+  cmd.add_flag_function(
+      p + "float-scores", [&o](std::int64_t) { o.scores_encoding = ScoresEncoding::kFloat32; },
+      "write scores as float32 instead of uint8");
+  AddImageCrfOptions(cmd, o.image_crf, prefix);
+}
+
 void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::string& prefix) {
   const std::string p = "--" + prefix;
   cmd.add_option(p + "region-size", options.superpixels.region_size_px,

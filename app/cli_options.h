@@ -11,6 +11,7 @@
 #include "io/dataset.h"
 #include "odometry/visual_odometry.h"
 #include "recursive/recursive_labeller.h"
+#include "segmentation/label_sequence.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "stereo/disparity.h"
 #include "synth/sequence.h"
@@ -28,11 +29,17 @@ void AddFusionOptions(CLI::App& cmd, FusionOptions& options);
 void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string& labels,
                           const std::string& prefix);
 
-/// The ground map's options and label source (ResolveGroundMapLabels); flags are named
+/// The ground map's options and label source (ResolveLabelSource); flags are named
 /// "--<prefix>cell" etc. ("" for groundmap, "groundmap-" for run; the source is "--labels" or
 /// "--groundmap-labels").
 void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::string& labels,
                          const std::string& prefix);
+/// The image CRF's terms and solver; flags "--<prefix>theta-p" etc. ("" for crf, "label-" for
+/// run).
+void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& options, const std::string& prefix);
+/// Labelling a dataset (classifier stride, CRF mode and terms, scores encoding); flags
+/// "--<prefix>crf" etc. ("" for label, "label-" for run).
+void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& options, const std::string& prefix);
 /// The recursive labeller's options; flags "--<prefix>region-size" etc. ("" for recursive and
 /// train-recursive, "recursive-" for run).
 void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::string& prefix);

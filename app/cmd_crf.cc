@@ -2,17 +2,20 @@
 // per-pixel class scores from `semap label` or from any external model (.npy/.npz,
 // docs/file-formats.md), writing the labels beside the unary-only ones.
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
+#include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
 #include "core/label_set.h"
+#include "core/parallel.h"
 #include "io/atomic_file.h"
 #include "io/class_scores.h"
+#include "io/frame_labels.h"
 #include "io/image_io.h"
 #include "io/label_image.h"
 #include "segmentation/image_crf.h"
@@ -38,30 +41,11 @@ std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
 
 }  // namespace
 
-static void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, std::string& mode) {
-  cmd.add_option("--crf", mode, "terms: potts (pairwise only) or pn (pairwise + Robust P^N)")
-      ->check(CLI::IsMember({"potts", "pn"}))
-      ->capture_default_str();
-  cmd.add_option("--neighbourhood", o.neighbourhood, "4 or 8")->capture_default_str();
-  cmd.add_option("--theta-p", o.theta_p, "contrast-independent Potts cost")->capture_default_str();
-  cmd.add_option("--theta-v", o.theta_v, "contrast-dependent Potts cost")->capture_default_str();
-  cmd.add_option("--theta-beta", o.theta_beta, "contrast scale (0 = from the image)")
-      ->capture_default_str();
-  cmd.add_option("--pn-theta-p", o.pn_theta_p, "Robust P^N: constant part of gamma_max / |c|^a")
-      ->capture_default_str();
-  cmd.add_option("--pn-theta-v", o.pn_theta_v, "Robust P^N: colour-consistency part")
-      ->capture_default_str();
-  cmd.add_option("--pn-truncation", o.pn_truncation, "Robust P^N: Q / |c| (<= 0.5)")
-      ->capture_default_str();
-  cmd.add_option("--sweeps", o.expansion.max_sweeps, "alpha-expansion sweeps at most")
-      ->capture_default_str();
-}
-
 void AddCrfCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "crf",
       "Image CRF over class scores: IMAGES/<stem>.png + SCORES/<stem>.npz -> "
-      "OUT/labels/<stem>.png (ids), OUT/labels_color/<stem>.png, OUT/crf.json (energies, times)");
+      "OUT/index/<stem>.png (ids), OUT/color/<stem>.png, OUT/crf.json (energies, times)");
   struct Args {
     std::string images, scores, out, labelset, mode = "pn";
     ImageCrfOptions crf;
@@ -72,7 +56,10 @@ void AddCrfCommand(CLI::App& app) {
   cmd->add_option("--labelset", args->labelset, "label set of the scores (e.g. camvid11)")
       ->required();
   cmd->add_option("--out", args->out, "output folder")->required();
-  AddImageCrfOptions(*cmd, args->crf, args->mode);
+  cmd->add_option("--crf", args->mode, "terms: potts (pairwise only) or pn (pairwise + Robust P^N)")
+      ->check(CLI::IsMember({"potts", "pn"}))
+      ->capture_default_str();
+  AddImageCrfOptions(*cmd, args->crf, "");
   cmd->callback([args] {
     const LabelSet labels = LabelSet::Load(args->labelset);
     if (args->mode == "potts") args->crf.segmentations.clear();
@@ -87,48 +74,37 @@ void AddCrfCommand(CLI::App& app) {
     }
     if (pairs.empty()) throw Error(args->images, "holds no images");
     const fs::path out = args->out;
-    EnsureWritableDir(out / "labels");
-    EnsureWritableDir(out / "labels_color");
+    EnsureWritableDir(out / "index");
+    EnsureWritableDir(out / "color");
 
     TerminalProgress progress;
     progress.BeginStage("crf", static_cast<int64_t>(pairs.size()));
     std::vector<nlohmann::json> frames(pairs.size());
     // Frames in parallel, each CRF on one thread: the benchmarks quote the one-core time.
-    std::atomic<bool> failed = false;
-    std::string failure;
-#pragma omp parallel for schedule(dynamic)
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      if (failed) continue;
-      try {
-        const cv::Mat bgr = ReadImage(pairs[k].first, ImageMode::kColor);
-        const ClassScores s = ReadClassScores(pairs[k].second, labels.num_classes());
-        if (s.width != bgr.cols || s.height != bgr.rows) {
-          throw Error(pairs[k].second, "scores are " + std::to_string(s.width) + "x" +
-                                           std::to_string(s.height) + " but the image is " +
-                                           std::to_string(bgr.cols) + "x" +
-                                           std::to_string(bgr.rows));
-        }
-        const ImageCrfResult r = LabelImageCrf(s, bgr, args->crf);
-        const std::string name = pairs[k].first.stem().string() + ".png";
-        WriteImage(out / "labels" / name, r.labels);
-        WriteImage(out / "labels_color" / name, ColorizeLabels(r.labels, labels));
-        frames[k] = {{"image", pairs[k].first.filename().string()},
-                     {"energy_unary_argmin", r.expansion.initial_energy},
-                     {"energy", r.expansion.final_energy},
-                     {"sweeps", r.expansion.sweeps},
-                     {"cliques", r.cliques},
-                     {"segmentation_s", r.segmentation_seconds},
-                     {"build_s", r.build_seconds},
-                     {"expansion_s", r.expansion.seconds}};
-        if (!progress.TryAdvance()) failed = true;
-      } catch (const std::exception& e) {
-#pragma omp critical
-        if (!failed.exchange(true)) failure = e.what();
+    std::vector<int> order(pairs.size());
+    std::iota(order.begin(), order.end(), 0);
+    ParallelFrames(order, progress, [&](int k, int) {
+      const cv::Mat bgr = ReadImage(pairs[k].first, ImageMode::kColor);
+      const ClassScores s = ReadClassScores(pairs[k].second, labels.num_classes());
+      if (s.width != bgr.cols || s.height != bgr.rows) {
+        throw Error(pairs[k].second, "scores are " + std::to_string(s.width) + "x" +
+                                         std::to_string(s.height) + " but the image is " +
+                                         std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows));
       }
-    }
+      const ImageCrfResult r = LabelImageCrf(s, bgr, args->crf);
+      const std::string stem = pairs[k].first.stem().string();
+      WriteImage(LabelIndexPath(out, stem), r.labels);
+      WriteImage(LabelColorPath(out, stem), ColorizeLabels(r.labels, labels));
+      frames[k] = {{"image", pairs[k].first.filename().string()},
+                   {"energy_unary_argmin", r.expansion.initial_energy},
+                   {"energy", r.expansion.final_energy},
+                   {"sweeps", r.expansion.sweeps},
+                   {"cliques", r.cliques},
+                   {"segmentation_s", r.segmentation_seconds},
+                   {"build_s", r.build_seconds},
+                   {"expansion_s", r.expansion.seconds}};
+    });
     progress.EndStage();
-    progress.ThrowIfCancelled();
-    if (!failure.empty()) throw Error(failure);
     double expansion_s = 0.0;
     for (const auto& f : frames) expansion_s += f["expansion_s"].get<double>();
     nlohmann::json summary = {{"images", pairs.size()},

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -8,6 +10,9 @@
 #include "io/atomic_file.h"
 #include "io/dataset.h"
 #include "pipeline/default_pipeline.h"
+#include "recursive/recursive_sequence.h"
+#include "segmentation/segmentation_model.h"
+#include "segmentation/training_set.h"
 #include "synth/sequence.h"
 #include "terminal_progress.h"
 
@@ -24,13 +29,50 @@ bool WorldIsCurrent(const fs::path& dir, const SynthOptions& options) {
   return !j.is_discarded() && j.value("options", nlohmann::json()) == options.ToJson();
 }
 
+// The demo's models are trained on a second street (another seed), so the labels of the demo's
+// street are predictions, not a replay of its ground truth. Returns the seconds spent.
+struct DemoModels {
+  fs::path segmentation, recursive;
+  double seconds = 0;
+};
+
+DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progress& progress) {
+  SynthOptions options = demo;
+  options.seed = demo.seed + 1;
+  options.frames = std::min(demo.frames, 40);
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path world = dir / "dataset";
+  DemoModels models{dir / "street.semapseg", dir / "street.semaprec"};
+  const bool current = WorldIsCurrent(world, options);
+  if (current && fs::exists(models.segmentation) && fs::exists(models.recursive)) {
+    std::printf("reusing the models trained on %s\n", world.string().c_str());
+    return models;
+  }
+  if (!current)
+    std::printf("%s\n", WriteSynthSequence(options, world, progress).BriefReport().c_str());
+  const Dataset dataset = Dataset::Open(world);
+  const LabelSet labels = LabelSet::Load(*dataset.gt_label_set());
+  DatasetTrainingOptions training;
+  training.frame_step = 2;
+  const TrainingSet set = TrainingSetFromDataset(dataset, labels, training);
+  SegmentationModel::Train(set, labels, SegmentationOptions{}, progress).Save(models.segmentation);
+  nlohmann::json report;
+  TrainRecursiveModel(dataset, RecursiveDepthSource{}, RecursiveTrainOptions{}, report, progress)
+      .Save(models.recursive);
+  models.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("trained the image classifier and the recursive labeller on %s (%.1f s)\n",
+              world.string().c_str(), models.seconds);
+  return models;
+}
+
 }  // namespace
 
 void AddDemoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "demo",
-      "Generate the built-in synthetic street and run every stage on it, printing the "
-      "figures of each stage against ground truth");
+      "Generate the built-in synthetic street, train the image classifier and the recursive "
+      "labeller on a second street (the next seed), and run every stage, printing the figures "
+      "of each stage against ground truth");
   auto options = std::make_shared<SynthOptions>();
   auto out = std::make_shared<std::string>("out/demo");
   AddSynthOptions(*cmd, *options);
@@ -49,17 +91,20 @@ void AddDemoCommand(CLI::App& app) {
       synth_seconds = s.seconds;
       std::printf("%s\n", s.BriefReport().c_str());
     }
+    const DemoModels models = TrainDemoModels(*options, project / "training", progress);
     const Dataset dataset = Dataset::Open(world);
     PipelineConfig config;
-    // Until the image-labelling stage lands, the octree labels its points with the ground truth,
-    // as the labelled mesh and the ground map do; its range matches the fused surface's.
-    config.octree.gt_labels = true;
+    // The labels stage labels every frame; the octree, mesh and map take its labels. The octree's
+    // range matches the fused surface's.
+    config.label_model = models.segmentation.string();
+    config.recursive_model = models.recursive.string();
     config.octree.max_depth_m = config.fusion.tsdf.max_depth_m;
     const Pipeline pipeline = MakeDefaultPipeline(config);
     const PipelineSummary summary = pipeline.Run(dataset, project, PipelineOptions{}, progress);
     std::printf("\nSemap demo: %d frames of a synthetic street, project in %s\n", dataset.size(),
                 project.string().c_str());
-    std::printf("  %-10s %8.1f s\n%s", "synth", synth_seconds, summary.BriefReport().c_str());
+    std::printf("  %-10s %8.1f s\n  %-10s %8.1f s\n%s", "synth", synth_seconds, "training",
+                models.seconds, summary.BriefReport().c_str());
     std::printf("report: %s\n", (project / "manifest.json").string().c_str());
   });
 }

@@ -42,7 +42,7 @@ void AddGroundmapCommand(CLI::App& app) {
     const Dataset dataset = OpenCommandDataset(project, args->dataset);
     std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
     const std::vector<Pose> poses = CommandPoses(args->poses, dataset, project);
-    args->options.labels_dir = ResolveGroundMapLabels(args->labels, project, dataset);
+    args->options.labels = ResolveLabelSource(args->labels, project, dataset);
     if (args->options.height == GroundMapSequenceOptions::Height::kStereo) {
       args->options.depth_dir = args->depth.empty() ? project / "depth" : fs::path(args->depth);
     }

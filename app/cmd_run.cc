@@ -22,13 +22,19 @@ void AddRunCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("DATASET", args->dataset, "dataset to process (see 'semap info')")->required();
   cmd->add_option("--out", args->out, "project folder to write")->required();
-  cmd->add_option("--only", args->options.only, "run only these stages (others must be cached)");
+  cmd->add_option("--only", args->options.only, "run only these stages (others must be cached)")
+      ->delimiter(',');
   cmd->add_flag("--force", args->options.force, "re-run stages even when their output is cached");
   cmd->add_flag("--given-poses", args->config.given_poses,
                 "later stages use the dataset's poses instead of the odometry's");
   AddStereoOptions(*cmd, args->config.stereo);
   cmd->add_flag("--gt-depth", args->config.gt_depth,
                 "the fusion stage fuses the dataset's ground-truth depth");
+  cmd->add_option("--label-model", args->config.label_model,
+                  "model of `semap train`: adds the image labelling stage, whose labels the "
+                  "octree, mesh and map stages then use")
+      ->check(CLI::ExistingFile);
+  AddLabellingOptions(*cmd, args->config.labelling, "label-");
   AddOdometryOptions(*cmd, args->config.odometry);
   AddFusionOptions(*cmd, args->config.fusion);
   AddOctreeOptions(*cmd, args->config.octree);

@@ -1,18 +1,17 @@
 // `semap train` and `semap label`: the unary pixel classifier (engine/segmentation).
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 #include <optional>
 
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "io/atomic_file.h"
-#include "io/class_scores.h"
 #include "io/dataset.h"
 #include "io/image_io.h"
-#include "io/label_image.h"
-#include "io/pfm.h"
+#include "segmentation/label_sequence.h"
 #include "segmentation/segmentation_model.h"
 #include "segmentation/training_set.h"
 #include "terminal_progress.h"
@@ -133,106 +132,78 @@ void AddTrainCommand(CLI::App& app) {
 void AddLabelCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "label",
-      "Label images with a trained unary classifier: OUT/labels/<stem>.png (ids), "
-      "OUT/labels_color/<stem>.png and OUT/scores/<stem>.npz (per-pixel class probabilities)");
+      "Label images with a trained unary classifier and the image CRF: OUT/index/<stem>.png "
+      "(ids), OUT/color/<stem>.png and OUT/scores/<stem>.npz (the classifier's per-pixel class "
+      "probabilities); a dataset's frames are named %06d and scored against its ground truth "
+      "(OUT/evaluation.json)");
   struct Args {
     std::string dataset, model, out, depth, frames = "0:";
-    bool gt_depth = false, float_scores = false;
-    int stride = 2;
-    double camera_height_m = 1.65;
+    bool gt_depth = false;
+    LabelSequenceOptions options;
   };
   auto args = std::make_shared<Args>();
+  args->options.crf = LabelSequenceOptions::Crf::kNone;
   cmd->add_option("DATASET", args->dataset, "dataset (see 'semap info') or a folder of images")
       ->required();
   cmd->add_option("--model", args->model, "model from 'semap train'")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output folder")->required();
-  cmd->add_option("--stride", args->stride,
-                  "classify every N-th pixel and interpolate the probabilities (1 = every pixel)")
-      ->capture_default_str();
   cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
   cmd->add_flag("--gt-depth", args->gt_depth, "3D cues from the dataset's ground-truth depth");
   cmd->add_option("--depth", args->depth, "3D cues from depth maps DIR/%06d.pfm (metres)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--camera-height", args->camera_height_m,
-                  "camera above the road plane for the height cue, metres")
-      ->capture_default_str();
-  cmd->add_flag("--float-scores", args->float_scores, "scores as float32 instead of uint8");
+  AddLabellingOptions(*cmd, args->options, "");
   cmd->callback([args] {
     const SegmentationModel model = SegmentationModel::Load(args->model);
     const LabelSet labels = LabelSet::Load(model.label_set());
     model.CheckLabelSet(labels, args->model);
     if (!args->depth.empty() && args->gt_depth) throw Error("give --depth or --gt-depth, not both");
+    LabelSequenceOptions& options = args->options;
+    std::tie(options.first_frame, options.end_frame) = ParseFrameRange(args->frames);
     const fs::path out = args->out;
-    for (const char* sub : {"labels", "labels_color", "scores"}) EnsureWritableDir(out / sub);
-
-    std::optional<Dataset> dataset;
-    std::vector<fs::path> images;
-    if (IsPlainImageFolder(args->dataset)) {
-      if (args->gt_depth) throw Error(args->dataset, "a plain image folder has no ground truth");
-      images = ListImageFiles(args->dataset);
-    } else {
-      dataset = Dataset::Open(args->dataset);
-      if (dataset->gt_label_set() && *dataset->gt_label_set() != model.label_set()) {
-        throw Error(dataset->root(), "ground truth uses label set '" + *dataset->gt_label_set() +
-                                         "' but the model " + args->model + " labels '" +
-                                         model.label_set() + "'; train a model on '" +
-                                         *dataset->gt_label_set() + "'");
-      }
-      if (args->gt_depth && !dataset->has_gt_depth()) {
-        throw Error(dataset->root(), "has no ground-truth depth");
-      }
-      for (const FramePaths& f : dataset->frames()) images.push_back(f.left);
-    }
-    auto [first, end] = ParseFrameRange(args->frames);
-    end = end < 0 ? static_cast<int>(images.size()) : std::min<int>(end, images.size());
-    first = std::max(first, 0);
-    if (first >= end) throw Error("--frames " + args->frames + " selects no images");
-
     TerminalProgress progress;
-    progress.BeginStage("label", end - first);
-    double classify_s = 0;
-    for (int i = first; i < end; ++i) {
-      cv::Mat image;
-      std::optional<DepthCues> depth;
-      if (dataset) {
-        FrameParts parts;
-        parts.right = false;
-        parts.ground_truth = args->gt_depth;
-        Frame frame = dataset->LoadFrame(i, parts);
-        image = frame.left;
-        if (args->gt_depth || !args->depth.empty()) {
-          depth.emplace();
-          depth->camera = dataset->rig().left;
-          depth->camera_height_m = args->camera_height_m;
-          char name[32];
-          std::snprintf(name, sizeof(name), "%06d.pfm", i);
-          depth->depth_m = args->gt_depth ? frame.gt_depth : ReadPfm(fs::path(args->depth) / name);
-        }
-      } else {
-        image = ReadImage(images[i], ImageMode::kColor);
-        if (!args->depth.empty()) {
-          throw Error(args->dataset, "--depth needs a dataset (for the camera intrinsics)");
-        }
+    nlohmann::json summary;
+    if (IsPlainImageFolder(args->dataset)) {
+      if (args->gt_depth || !args->depth.empty()) {
+        throw Error(args->dataset, "a plain image folder has no calibration for 3D cues");
       }
-      const auto t0 = std::chrono::steady_clock::now();
-      const ClassScores scores = Classify(model, image, depth ? &*depth : nullptr, args->stride);
-      classify_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const cv::Mat ids = ArgmaxLabels(scores);
-      const std::string stem = images[i].stem().string();
-      WriteImage(out / "labels" / (stem + ".png"), ids);
-      WriteImage(out / "labels_color" / (stem + ".png"), ColorizeLabels(ids, labels));
-      WriteClassScores(out / "scores" / (stem + ".npz"), scores,
-                       args->float_scores ? ScoresEncoding::kFloat32 : ScoresEncoding::kUint8);
-      progress.Advance();
+      if (model.uses_depth()) {
+        throw Error(args->model, "uses 3D cues, which a plain image folder cannot give");
+      }
+      options.Check();
+      const std::vector<fs::path> images = ListImageFiles(args->dataset);
+      const int end = options.end_frame < 0 ? static_cast<int>(images.size())
+                                            : std::min<int>(options.end_frame, images.size());
+      if (options.first_frame >= end)
+        throw Error("--frames " + args->frames + " selects no images");
+      for (const char* sub : {"index", "color", "scores"}) EnsureWritableDir(out / sub);
+      std::vector<int> order;
+      for (int i = options.first_frame; i < end; ++i) order.push_back(i);
+      std::vector<double> classify_s(MaxParallelThreads()), crf_s(MaxParallelThreads());
+      progress.BeginStage("label", static_cast<int64_t>(order.size()));
+      ParallelFrames(order, progress, [&](int i, int thread) {
+        const ImageLabelling l =
+            LabelImage(model, ReadImage(images[i], ImageMode::kColor), nullptr, options);
+        WriteImageLabelling(out, images[i].stem().string(), l, labels, options.scores_encoding);
+        classify_s[thread] += l.classify_s;
+        crf_s[thread] += l.crf_s;
+      });
+      progress.EndStage();
+      const double n = static_cast<double>(order.size());
+      summary = {{"images", order.size()},
+                 {"classify_ms_per_image",
+                  1000 * std::accumulate(classify_s.begin(), classify_s.end(), 0.0) / n},
+                 {"crf_ms_per_image", 1000 * std::accumulate(crf_s.begin(), crf_s.end(), 0.0) / n}};
+    } else {
+      const Dataset dataset = Dataset::Open(args->dataset);
+      options.gt_depth = args->gt_depth;
+      if (!args->depth.empty()) options.depth_dir = args->depth;
+      summary = LabelSequence(dataset, model, options, out, progress).ToJson();
     }
-    progress.EndStage();
-    const nlohmann::json summary = {{"images", end - first},
-                                    {"label_set", model.label_set()},
-                                    {"stride", args->stride},
-                                    {"classify_ms_per_image", 1000.0 * classify_s / (end - first)},
-                                    {"out", out.string()}};
+    summary["label_set"] = model.label_set();
+    summary["crf"] = CrfModeName(options.crf);
+    summary["out"] = out.string();
     std::printf("%s\n", summary.dump(2).c_str());
   });
 }

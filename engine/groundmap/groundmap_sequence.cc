@@ -102,7 +102,7 @@ void GroundMapSequenceOptions::Check() const {
 nlohmann::json GroundMapSequenceOptions::ToJson() const {
   static const char* kHeights[] = {"given", "stereo", "gt"};
   return {{"map", map.ToJson()},
-          {"labels", labels_dir ? labels_dir->string() : "gt"},
+          {"labels", labels.ground_truth ? "gt" : labels.dir.string()},
           {"label_set", label_set},
           {"height", kHeights[static_cast<int>(height)]},
           {"camera_height_m", camera_height_m},
@@ -137,36 +137,6 @@ nlohmann::json GroundMapSequenceSummary::ToJson() const {
           {"tiles_read", stats.tiles_read},
           {"evaluation", evaluation},
           {"outputs", outputs}};
-}
-
-cv::Mat LoadFrameLabels(const Dataset& dataset, const GroundMapSequenceOptions& options,
-                        const LabelSet& labels, int frame) {
-  if (options.labels_dir) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06d.png", frame);
-    return ReadLabelIndexImage(*options.labels_dir / "index" / name, labels);
-  }
-  const FramePaths& paths = dataset.frames().at(frame);
-  if (!paths.gt_labels) {
-    throw Error(dataset.root(), "frame " + std::to_string(frame) + " has no ground-truth labels");
-  }
-  return ReadLabelIndexImage(*paths.gt_labels, labels);
-}
-
-std::optional<fs::path> ResolveGroundMapLabels(const std::string& spec, const fs::path& project,
-                                               const Dataset& dataset) {
-  const bool project_labels = fs::is_directory(project / "labels" / "index");
-  if (spec == "gt" || (spec == "auto" && !project_labels)) {
-    if (!dataset.has_gt_labels()) {
-      throw Error(dataset.root(), spec == "gt" ? "has no ground-truth labels"
-                                               : "has no ground-truth labels and " +
-                                                     project.string() + " no labels/index");
-    }
-    return std::nullopt;
-  }
-  const fs::path dir = spec == "auto" || spec == "project" ? project / "labels" : fs::path(spec);
-  if (!fs::is_directory(dir / "index")) throw Error(dir, "has no index/ folder of label images");
-  return dir;
 }
 
 GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
@@ -206,7 +176,7 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
   progress.BeginStage("groundmap", static_cast<std::int64_t>(frames.size()));
   for (size_t i = 0; i < frames.size(); ++i) {
     const int k = frames[i];
-    const cv::Mat frame_labels = LoadFrameLabels(dataset, options, labels, k);
+    const cv::Mat frame_labels = LoadFrameLabels(dataset, options.labels, k, labels, false).labels;
     const auto t0 = Clock::now();
     if (options.height != GroundMapSequenceOptions::Height::kGiven) {
       cv::Mat depth, mask;

@@ -15,14 +15,14 @@
 #include "groundmap/ground_map.h"
 #include "groundmap/ground_plane.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 
 namespace semap {
 
 struct GroundMapSequenceOptions {
   GroundMapOptions map;
-  /// Frame labels: <labels_dir>/index/%06d.png (uint8 ids, the layout of the labels stage);
-  /// nullopt = the dataset's ground-truth labels.
-  std::optional<std::filesystem::path> labels_dir;
+  /// Frame labels (their index images): a labels folder or the dataset's ground truth.
+  FrameLabelSource labels{.ground_truth = true};
   /// Label set of the labels; empty = the dataset's ground-truth set, else road13.
   std::string label_set;
   /// kGiven: a level camera camera_height_m above the ground. kStereo: RANSAC plane through the
@@ -70,19 +70,6 @@ struct GroundMapSequenceSummary {
   std::vector<std::string> outputs;  ///< relative to the output folder
   nlohmann::json ToJson() const;
 };
-
-/// The label image of `frame` from the option's source (index PNG of the labels folder or the
-/// dataset's ground truth). Throws semap::Error naming a missing or malformed file.
-cv::Mat LoadFrameLabels(const Dataset& dataset, const GroundMapSequenceOptions& options,
-                        const LabelSet& labels, int frame);
-
-/// The labels folder of a source spec: "gt" -> nullopt (the dataset's ground truth); "project"
-/// -> <project>/labels (the labels stage); "auto" -> the project's labels when
-/// <project>/labels/index exists, else the ground truth; anything else is a folder holding
-/// index/%06d.png. Throws semap::Error when the chosen source does not exist.
-std::optional<std::filesystem::path> ResolveGroundMapLabels(const std::string& spec,
-                                                            const std::filesystem::path& project,
-                                                            const Dataset& dataset);
 
 /// `world_from_ref`: one pose of the dataset's reference camera per frame. Throws semap::Error
 /// for bad options, a wrong pose count, non-finite poses, missing labels or depth, a label image

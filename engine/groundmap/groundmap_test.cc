@@ -348,13 +348,13 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
 TEST_F(GroundMapSequenceTest, BadInputErrors) {
   const Dataset dataset = Dataset::Open(dir_->path() / "world");
   GroundMapSequenceOptions options;
-  options.labels_dir = dir_->path() / "no-labels";
+  options.labels = {.dir = dir_->path() / "no-labels"};
   EXPECT_NE(ErrorOf([&] {
               BuildGroundMapSequence(dataset, dataset.poses(), options, dir_->path() / "m1",
                                      NullProgress());
             }).find("000000.png"),
             std::string::npos);
-  options.labels_dir.reset();
+  options.labels = {.ground_truth = true};
   std::vector<Pose> poses = dataset.poses();
   EXPECT_NE(ErrorOf([&] {
               BuildGroundMapSequence(dataset, {poses.begin(), poses.end() - 1}, options,

@@ -488,4 +488,16 @@ ClassScores ReadClassScores(const fs::path& path, int expected_labels) {
   throw Error(path, "neither a NumPy .npy file nor a .npz archive (bad magic)");
 }
 
+cv::Mat ArgmaxLabels(const ClassScores& scores) {
+  cv::Mat labels(scores.height, scores.width, CV_8UC1);
+  for (int y = 0; y < scores.height; ++y) {
+    auto* row = labels.ptr<uint8_t>(y);
+    for (int x = 0; x < scores.width; ++x) {
+      const auto p = scores.pixel(x, y);
+      row[x] = static_cast<uint8_t>(std::max_element(p.begin(), p.end()) - p.begin());
+    }
+  }
+  return labels;
+}
+
 }  // namespace semap

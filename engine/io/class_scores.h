@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <opencv2/core/mat.hpp>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,7 +22,9 @@ struct ClassScores {
 
   ClassScores() = default;
   ClassScores(int w, int h, int labels)
-      : width(w), height(h), num_labels(labels),
+      : width(w),
+        height(h),
+        num_labels(labels),
         p(static_cast<std::size_t>(w) * h * labels, 0.0F) {}
 
   std::span<float> pixel(int x, int y) {
@@ -44,5 +47,8 @@ void WriteClassScores(const std::filesystem::path& path, const ClassScores& scor
 /// file for a missing, truncated or malformed file, a wrong shape, or (when expected_labels > 0)
 /// a label count other than expected_labels.
 ClassScores ReadClassScores(const std::filesystem::path& path, int expected_labels = -1);
+
+/// The most probable label of each pixel (CV_8UC1; ties go to the lower label).
+cv::Mat ArgmaxLabels(const ClassScores& scores);
 
 }  // namespace semap

@@ -4,6 +4,7 @@
 #include "pipeline/depth_stage.h"
 #include "pipeline/fusion_stage.h"
 #include "pipeline/groundmap_stage.h"
+#include "pipeline/labels_stage.h"
 #include "pipeline/octree_stage.h"
 #include "pipeline/odometry_stage.h"
 #include "pipeline/recursive_stage.h"
@@ -15,6 +16,10 @@ Pipeline MakeDefaultPipeline(const PipelineConfig& config) {
   Pipeline pipeline;
   pipeline.Add(std::make_unique<CheckStage>());
   pipeline.Add(std::make_unique<DepthStage>(config.stereo));
+  if (!config.label_model.empty()) {
+    pipeline.Add(
+        std::make_unique<LabelsStage>(config.label_model, config.labelling, config.gt_depth));
+  }
   pipeline.Add(std::make_unique<OdometryStage>(config.odometry));
   pipeline.Add(std::make_unique<FusionStage>(config.fusion, config.given_poses, config.gt_depth));
   pipeline.Add(std::make_unique<OctreeStage>(config.octree, config.given_poses, config.gt_depth));

@@ -6,6 +6,7 @@
 #include "odometry/visual_odometry.h"
 #include "pipeline/pipeline.h"
 #include "recursive/recursive_labeller.h"
+#include "segmentation/label_sequence.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "stereo/disparity.h"
 
@@ -22,6 +23,11 @@ struct PipelineConfig {
   bool given_poses = false;
   /// The fusion stage fuses the dataset's ground-truth depth instead of the depth stage's.
   bool gt_depth = false;
+  /// The image classifier's model (`semap train`); empty = no labels stage, and the semantic
+  /// stages take the dataset's ground-truth labels ("auto" below). A model with 3D cues reads
+  /// the depth stage's maps, or the ground-truth depth with gt_depth.
+  std::string label_model;
+  LabelSequenceOptions labelling;
   /// The labelled mesh (semantic3d stage) and where its frame labels come from
   /// (ResolveLabelSource: "auto", "gt", "project" or a labels folder).
   Semantic3dOptions semantic3d;

@@ -1,8 +1,8 @@
 #include "pipeline/groundmap_stage.h"
 
 #include <cmath>
-#include <filesystem>
 
+#include "io/frame_labels.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
 
@@ -17,14 +17,13 @@ nlohmann::json GroundmapStage::options() const {
 
 StageRecord GroundmapStage::Run(StageContext& context) {
   StageRecord record;
-  const bool project_labels =
-      std::filesystem::is_directory(context.project.dir() / "labels" / "index");
-  if (labels_ == "auto" && !project_labels && !context.dataset.has_gt_labels()) {
+  if (labels_ == "auto" && !HasProjectLabels(context.project.dir()) &&
+      !context.dataset.has_gt_labels()) {
     record.summary = {{"skipped", "no frame labels: no labels stage output, no ground truth"}};
     return record;
   }
   GroundMapSequenceOptions options = options_;
-  options.labels_dir = ResolveGroundMapLabels(labels_, context.project.dir(), context.dataset);
+  options.labels = ResolveLabelSource(labels_, context.project.dir(), context.dataset);
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   if (options.height == GroundMapSequenceOptions::Height::kStereo) {
@@ -35,7 +34,7 @@ StageRecord GroundmapStage::Run(StageContext& context) {
       context.dataset, poses, options, context.project.StageDir(name()), context.progress);
   for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
   auto round1 = [](double v) { return std::round(v * 10) / 10; };
-  record.summary = {{"labels", options.labels_dir ? options.labels_dir->string() : "gt"},
+  record.summary = {{"labels", options.labels.Describe()},
                     {"frames", result.frames},
                     {"observed_cells", result.observed_cells},
                     {"mean_height_m", std::round(result.mean_height_m * 1000) / 1000},

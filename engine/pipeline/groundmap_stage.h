@@ -7,7 +7,7 @@
 
 namespace semap {
 
-/// The overhead ground map: the frames' labels (ResolveGroundMapLabels: the labels stage's
+/// The overhead ground map: the frames' labels (ResolveLabelSource: the labels stage's
 /// folder, else the dataset's ground truth) voted onto the ground plane at the stage poses
 /// (StagePoses), then the map CRF: PROJECT/groundmap/map.png with its georeference, scored by
 /// back-projection when the dataset has ground-truth labels. Without any frame labels the stage
@@ -24,6 +24,7 @@ class GroundmapStage : public Stage {
   }
   nlohmann::json options() const override;
   std::vector<std::string> inputs() const override { return {"depth", "odometry"}; }
+  std::vector<std::string> optional_inputs() const override { return {"labels"}; }
   StageRecord Run(StageContext& context) override;
 
  private:

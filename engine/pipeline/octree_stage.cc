@@ -19,13 +19,22 @@ StageRecord OctreeStage::Run(StageContext& context) {
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   if (!gt_depth_ && !options.lidar) options.depth_dir = context.project.dir() / "depth";
+  // The labels stage's class scores: <dir>/%06d.npz, the layout scores_dir names.
+  const std::filesystem::path scores = context.project.dir() / "labels" / "scores";
+  if (!options.gt_labels && !options.scores_dir && !options.lidar &&
+      std::filesystem::is_directory(scores)) {
+    options.scores_dir = scores;
+  }
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const OctreeSequenceSummary result = BuildOctreeSequence(
       context.dataset, poses, options, context.project.StageDir(name()), context.progress);
   StageRecord record;
   for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
   auto round1 = [](double v) { return std::round(v * 10) / 10; };
-  record.summary = {{"frames", result.frames},
+  record.summary = {{"labels", options.gt_labels    ? "ground truth"
+                               : options.scores_dir ? options.scores_dir->string()
+                                                    : "none"},
+                    {"frames", result.frames},
                     {"skipped", result.skipped},
                     {"insert_ms_per_frame", round1(result.insert_ms_per_frame)},
                     {"leaves", result.tree["leaves"]},

@@ -8,7 +8,8 @@ namespace semap {
 /// The semantic octree of the depth stage's maps (or the dataset's ground-truth depth) at the
 /// stage poses (StagePoses), with the hierarchical CRF: PROJECT/octree/octree.ot (OctoMap),
 /// octree.sot (Semap's semantic tree) and labelled_voxels.ply, scored against the synthetic
-/// world when the dataset has one.
+/// world when the dataset has one. Points are labelled from the labels stage's class scores when
+/// the project has them (unless the options ask for ground-truth labels or name scores).
 class OctreeStage : public Stage {
  public:
   /// `given_poses`: see StagePoses; `gt_depth`: insert the dataset's ground-truth depth.
@@ -20,6 +21,7 @@ class OctreeStage : public Stage {
   }
   nlohmann::json options() const override;
   std::vector<std::string> inputs() const override { return {"depth", "odometry"}; }
+  std::vector<std::string> optional_inputs() const override { return {"labels"}; }
   StageRecord Run(StageContext& context) override;
 
  private:

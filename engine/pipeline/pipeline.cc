@@ -37,6 +37,13 @@ std::string FileStamp(const fs::path& path) {
 
 }  // namespace
 
+nlohmann::json FileFingerprint(const fs::path& path) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto time = fs::last_write_time(path, ec).time_since_epoch().count();
+  return {{"path", path.string()}, {"bytes", ec ? 0 : size}, {"time", ec ? 0 : time}};
+}
+
 std::string DatasetFingerprint(const Dataset& dataset) {
   std::string text = fs::absolute(dataset.root()).string() + "|" + std::to_string(dataset.size());
   for (const FramePaths& f : dataset.frames()) text += "|" + f.left.filename().string();
@@ -89,6 +96,9 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
     for (const std::string& input : stage->inputs()) {
       SEMAP_CHECK(keys.count(input)) << stage->name() << " needs " << input << " to run first";
       key_text += "|" + keys[input];
+    }
+    for (const std::string& input : stage->optional_inputs()) {
+      if (keys.count(input)) key_text += "|" + input + ":" + keys[input];
     }
     const std::string key = Hex(Fnv1a(key_text));
     keys[stage->name()] = key;

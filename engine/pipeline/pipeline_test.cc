@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "core/error.h"
 #include "io/image_io.h"
 #include "pipeline/check_stage.h"
@@ -72,6 +74,48 @@ TEST(Pipeline, CachesStagesAndRerunsWhatChanged) {
   EXPECT_EQ(project.report()["check"]["frames"], 4);
   EXPECT_THROW(
       MakePipeline(&runs, 2).Run(dataset, dir / "proj", {.only = {"nope"}}, NullProgress()), Error);
+}
+
+// Reads the "count" stage's output when the pipeline has that stage (as the mesh reads the
+// labels stage's, else the ground truth).
+class OptionalReaderStage : public Stage {
+ public:
+  explicit OptionalReaderStage(int* runs) : runs_(runs) {}
+  std::string name() const override { return "reader"; }
+  std::string description() const override { return "reads count when present"; }
+  nlohmann::json options() const override { return nlohmann::json::object(); }
+  std::vector<std::string> inputs() const override { return {"check"}; }
+  std::vector<std::string> optional_inputs() const override { return {"count"}; }
+  StageRecord Run(StageContext&) override {
+    ++*runs_;
+    return {};
+  }
+
+ private:
+  int* runs_;
+};
+
+TEST(Pipeline, OptionalInputInvalidatesOnlyWhenPresent) {
+  testing::ScratchDir dir;
+  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  int counts = 0, reads = 0;
+  auto run = [&](std::optional<int> count_option) {
+    Pipeline p;
+    p.Add(std::make_unique<CheckStage>());
+    if (count_option) p.Add(std::make_unique<CountingStage>(&counts, *count_option));
+    p.Add(std::make_unique<OptionalReaderStage>(&reads));
+    p.Run(dataset, dir / "proj", {}, NullProgress());
+  };
+  run(std::nullopt);
+  run(std::nullopt);
+  EXPECT_EQ(reads, 1);  // cached without the optional input
+  run(1);
+  EXPECT_EQ(reads, 2);  // the optional input appeared
+  run(1);
+  EXPECT_EQ(reads, 2);
+  run(2);
+  EXPECT_EQ(counts, 2);
+  EXPECT_EQ(reads, 3);  // the optional input changed
 }
 
 TEST(Pipeline, BadFrameIsSkippedNotFatal) {

@@ -10,13 +10,7 @@
 namespace semap {
 
 nlohmann::json RecursiveStage::options() const {
-  // The model's size and time stand for its content in the cache key.
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(model_, ec);
-  const auto time = std::filesystem::last_write_time(model_, ec).time_since_epoch().count();
-  return {{"model", model_.string()},
-          {"model_bytes", ec ? 0 : size},
-          {"model_time", ec ? 0 : time},
+  return {{"model", FileFingerprint(model_)},
           {"region_size_px", options_.superpixels.region_size_px},
           {"downsample", options_.superpixels.downsample},
           {"iterations", options_.superpixels.iterations},
@@ -53,6 +47,16 @@ StageRecord RecursiveStage::Run(StageContext& context) {
   StageRecord record;
   for (const std::string& file : s.outputs) record.outputs.push_back(name() + "/" + file);
   record.summary = s.ToJson();
+  // Headline figures beside the nested evaluation, for the run's one-line report.
+  const nlohmann::json& e = record.summary.value("evaluation", nlohmann::json());
+  if (e.contains("recursive")) {
+    record.summary["single_frame_global_pct"] = e["single"]["global_pct"];
+    record.summary["global_pct"] = e["recursive"]["global_pct"];
+    record.summary["average_pct"] = e["recursive"]["average_pct"];
+  }
+  if (record.summary.contains("ms_per_frame")) {
+    record.summary["total_ms_per_frame"] = record.summary["ms_per_frame"]["total"];
+  }
   return record;
 }
 

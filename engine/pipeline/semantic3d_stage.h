@@ -21,6 +21,7 @@ class Semantic3dStage : public Stage {
   }
   nlohmann::json options() const override;
   std::vector<std::string> inputs() const override { return {"fusion", "odometry"}; }
+  std::vector<std::string> optional_inputs() const override { return {"labels"}; }
   StageRecord Run(StageContext& context) override;
 
  private:

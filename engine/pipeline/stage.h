@@ -3,6 +3,7 @@
 // inputs, and its options. The pipeline caches its record in the project manifest under a key
 // built from those, so `semap run` re-runs only what changed.
 
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,6 +21,10 @@ struct StageContext {
   Progress& progress;
 };
 
+/// A file's path, size and modification time: stands for its content in a stage's options
+/// (e.g. a model file), so that replacing the file invalidates the stage's cache.
+nlohmann::json FileFingerprint(const std::filesystem::path& path);
+
 class Stage {
  public:
   virtual ~Stage() = default;
@@ -31,6 +36,9 @@ class Stage {
   virtual nlohmann::json options() const = 0;
   /// Names of the stages whose outputs this one reads.
   virtual std::vector<std::string> inputs() const { return {}; }
+  /// Names of stages whose outputs this one reads when the pipeline has them (e.g. the labels
+  /// stage, else the ground truth): part of the cache key only then.
+  virtual std::vector<std::string> optional_inputs() const { return {}; }
   /// Writes outputs under context.project.StageDir(name()) and returns the summary (figures for
   /// the report) and the outputs. Throws semap::Error for bad input, semap::Cancelled on cancel.
   virtual StageRecord Run(StageContext& context) = 0;

@@ -18,11 +18,7 @@ SynthOptions SmallSynth(std::uint64_t seed, int frames) {
   o.frames = frames;
   o.seed = seed;
   o.moving_vehicles = true;
-  o.width = 496;
-  o.height = 150;
-  o.fx = 718.856 / 2.5;
-  o.cx = 607.1928 / 2.5;
-  o.cy = 185.2157 / 2.5;
+  o.ShrinkImages(2.5);
   return o;
 }
 

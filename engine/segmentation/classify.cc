@@ -63,16 +63,4 @@ ClassScores Classify(const SegmentationModel& model, const cv::Mat& image, const
   return scores;
 }
 
-cv::Mat ArgmaxLabels(const ClassScores& scores) {
-  cv::Mat labels(scores.height, scores.width, CV_8UC1);
-  for (int y = 0; y < scores.height; ++y) {
-    auto* row = labels.ptr<uint8_t>(y);
-    for (int x = 0; x < scores.width; ++x) {
-      const auto p = scores.pixel(x, y);
-      row[x] = static_cast<uint8_t>(std::max_element(p.begin(), p.end()) - p.begin());
-    }
-  }
-  return labels;
-}
-
 }  // namespace semap

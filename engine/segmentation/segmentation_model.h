@@ -98,7 +98,4 @@ class SegmentationModel {
 ClassScores Classify(const SegmentationModel& model, const cv::Mat& image,
                      const DepthCues* depth = nullptr, int stride = 2);
 
-/// The most probable class of every pixel (CV_8UC1): the unary-only labelling.
-cv::Mat ArgmaxLabels(const ClassScores& scores);
-
 }  // namespace semap

@@ -1,7 +1,5 @@
 #include "semantic3d/semantic3d_sequence.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +10,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "eval/mesh_metrics.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
@@ -23,50 +22,8 @@ namespace semap {
 namespace fs = std::filesystem;
 namespace {
 
-// The labels stage's file names (segmentation/label_sequence.h), spelled here so that this
-// module does not depend on the segmentation module.
-fs::path FramePath(const fs::path& dir, const char* sub, int frame, const char* ext) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06d%s", frame, ext);
-  return dir / sub / name;
-}
-
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-cv::Mat ArgmaxLabels(const ClassScores& scores) {
-  cv::Mat out(scores.height, scores.width, CV_8UC1);
-  for (int y = 0; y < scores.height; ++y) {
-    for (int x = 0; x < scores.width; ++x) {
-      const std::span<const float> p = scores.pixel(x, y);
-      out.at<uint8_t>(y, x) =
-          static_cast<uint8_t>(std::max_element(p.begin(), p.end()) - p.begin());
-    }
-  }
-  return out;
-}
-
-// Runs body(frame, thread) over `frames` in parallel; the first exception is rethrown after the
-// loop (an exception must not leave an OpenMP region), a cancel stops the loop.
-template <typename Body>
-void ParallelFrames(const std::vector<int>& frames, Progress& progress, const Body& body) {
-  std::exception_ptr failure;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (size_t k = 0; k < frames.size(); ++k) {
-    bool stop = false;
-#pragma omp critical(semantic3d_failure)
-    stop = failure != nullptr;
-    if (stop) continue;
-    try {
-      body(frames[k], omp_get_thread_num());
-      if (!progress.TryAdvance()) throw Cancelled();
-    } catch (...) {
-#pragma omp critical(semantic3d_failure)
-      if (failure == nullptr) failure = std::current_exception();
-    }
-  }
-  if (failure != nullptr) std::rethrow_exception(failure);
 }
 
 std::vector<int> SelectFrames(const Dataset& dataset, const Semantic3dOptions& options,
@@ -99,78 +56,6 @@ nlohmann::json Scores(const ConfusionMatrix& m) {
 
 }  // namespace
 
-std::string FrameLabelSource::Describe() const {
-  return ground_truth ? std::string("ground truth") : dir.string();
-}
-
-FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& project,
-                                    const Dataset& dataset) {
-  FrameLabelSource source;
-  const fs::path labels_dir = project / "labels";
-  const bool has_project_labels =
-      fs::is_directory(labels_dir / "index") || fs::is_directory(labels_dir / "scores");
-  if (spec == "gt" || (spec == "auto" && !has_project_labels)) {
-    if (!dataset.has_gt_labels()) {
-      throw Error(dataset.root(), spec == "gt"
-                                      ? "has no ground-truth labels for --labels gt"
-                                      : "has no ground-truth labels and " + labels_dir.string() +
-                                            " holds no labels; label the frames first");
-    }
-    source.ground_truth = true;
-    return source;
-  }
-  source.dir = spec == "auto" || spec == "project" ? labels_dir : fs::path(spec);
-  if (!fs::is_directory(source.dir / "index") && !fs::is_directory(source.dir / "scores")) {
-    throw Error(source.dir, "has no index/ or scores/ folder of frame labels");
-  }
-  return source;
-}
-
-FrameLabels LoadFrameLabels(const Dataset& dataset, const FrameLabelSource& source, int frame,
-                            const LabelSet& labels) {
-  FrameLabels out;
-  const cv::Size size = dataset.image_size();
-  if (source.ground_truth) {
-    if (!dataset.has_gt_labels()) {
-      throw Error(dataset.root(), "has no ground-truth labels for --labels gt");
-    }
-    if (dataset.gt_label_set() != labels.name()) {
-      throw Error(dataset.root(),
-                  "ground-truth labels are " + *dataset.gt_label_set() + ", not " + labels.name());
-    }
-    out.source = dataset.frames()[frame].gt_labels->string();
-    out.labels = dataset.LoadFrame(frame, {false, false, true}).gt_labels;
-    return out;
-  }
-  const fs::path index = FramePath(source.dir, "index", frame, ".png");
-  const fs::path scores = FramePath(source.dir, "scores", frame, ".npz");
-  const bool has_index = fs::exists(index), has_scores = fs::exists(scores);
-  if (!has_index && !has_scores) {
-    throw Error(source.dir, "has neither " + index.string() + " nor " + scores.string());
-  }
-  if (has_scores) {
-    out.source = scores.string();
-    out.scores = ReadClassScores(scores, labels.num_classes());
-    if (out.scores->width != size.width || out.scores->height != size.height) {
-      throw Error(scores, "scores of " + std::to_string(out.scores->width) + "x" +
-                              std::to_string(out.scores->height) + " for images of " +
-                              std::to_string(size.width) + "x" + std::to_string(size.height));
-    }
-  }
-  if (has_index) {
-    out.source = index.string();
-    out.labels = ReadLabelIndexImage(index, labels);
-    if (out.labels.size() != size) {
-      throw Error(index, "label image of " + std::to_string(out.labels.cols) + "x" +
-                             std::to_string(out.labels.rows) + " for images of " +
-                             std::to_string(size.width) + "x" + std::to_string(size.height));
-    }
-  } else {
-    out.labels = ArgmaxLabels(*out.scores);
-  }
-  return out;
-}
-
 Pose LeftCamFromWorld(const Dataset& dataset, const Pose& world_from_ref) {
   return (world_from_ref * dataset.rig().reference_from_left).inverse();
 }
@@ -184,7 +69,7 @@ MeshLabelAccumulator AccumulateFrames(const Dataset& dataset,
   FaceBufferOptions buffer_options;
   buffer_options.max_depth_m = max_depth_m;
   buffer_options.corners = true;
-  std::vector<std::unique_ptr<MeshLabelAccumulator>> per_thread(omp_get_max_threads());
+  std::vector<std::unique_ptr<MeshLabelAccumulator>> per_thread(MaxParallelThreads());
   ParallelFrames(frames, progress, [&](int frame, int thread) {
     if (!per_thread[thread]) {
       per_thread[thread] = std::make_unique<MeshLabelAccumulator>(mesh, labels.num_classes());
@@ -220,7 +105,7 @@ LabelEvaluation EvaluateReprojection(const Dataset& dataset,
     std::vector<ConfusionMatrix> meshes;
     int64_t gt_pixels = 0, covered = 0;
   };
-  std::vector<Partial> per_thread(omp_get_max_threads());
+  std::vector<Partial> per_thread(MaxParallelThreads());
   ParallelFrames(frames, progress, [&](int frame, int thread) {
     Partial& part = per_thread[thread];
     if (!part.image) {

@@ -17,38 +17,10 @@
 #include "eval/label_metrics.h"
 #include "io/class_scores.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "semantic3d/mesh_labelling.h"
 
 namespace semap {
-
-/// Where the per-frame labels come from.
-struct FrameLabelSource {
-  /// The dataset's ground-truth labels (one-hot scores) instead of a labels folder.
-  bool ground_truth = false;
-  /// A labels folder: index/%06d.png (uint8 class index) and/or scores/%06d.npz (class
-  /// probabilities, io/class_scores.h), as PROJECT/labels holds them. With scores only, the
-  /// labels are their argmax; with index images only, the scores are one-hot.
-  std::filesystem::path dir;
-  std::string Describe() const;
-};
-
-/// Resolves a labels option: "gt" (the dataset's ground truth), "project" (PROJECT/labels, the
-/// labels stage), "auto" (the project's labels when PROJECT/labels/index or scores exists, else
-/// the ground truth when the dataset has some) or a labels folder. Throws semap::Error when the
-/// source does not exist.
-FrameLabelSource ResolveLabelSource(const std::string& spec, const std::filesystem::path& project,
-                                    const Dataset& dataset);
-
-struct FrameLabels {
-  cv::Mat labels;                     ///< CV_8UC1
-  std::optional<ClassScores> scores;  ///< absent: one-hot of labels
-  std::string source;                 ///< file (or frame) named in errors
-};
-
-/// Reads frame `frame`'s labels. Throws semap::Error naming the file when it is missing or
-/// malformed, or when its size or label count does not fit the dataset and `labels`.
-FrameLabels LoadFrameLabels(const Dataset& dataset, const FrameLabelSource& source, int frame,
-                            const LabelSet& labels);
 
 /// Pose of the left camera that took the labelled image of a frame: cam_from_world.
 Pose LeftCamFromWorld(const Dataset& dataset, const Pose& world_from_ref);

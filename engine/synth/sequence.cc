@@ -157,6 +157,14 @@ void SynthOptions::Check() const {
   EffectiveWorldOptions().Check();
 }
 
+void SynthOptions::ShrinkImages(double factor) {
+  width = static_cast<int>(std::lround(width / factor));
+  height = static_cast<int>(std::lround(height / factor));
+  fx /= factor;
+  cx /= factor;
+  cy /= factor;
+}
+
 PinholeCamera SynthOptions::Camera() const {
   PinholeCamera camera;
   camera.fx = camera.fy = fx;

@@ -52,6 +52,9 @@ struct SynthOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
+  /// Shrinks the images by `factor` (> 1), with the intrinsics, keeping the field of view: a
+  /// quicker world for tests and previews.
+  void ShrinkImages(double factor);
   /// The left camera (both cameras share intrinsics).
   PinholeCamera Camera() const;
   StereoRig Rig() const;

@@ -25,16 +25,11 @@ namespace fs = std::filesystem;
 using testing::ReadFile;
 using testing::ScratchDir;
 
-
 /// A few frames at a quarter of the KITTI size, so that tests stay fast.
 SynthOptions SmallOptions() {
   SynthOptions options;
   options.frames = 3;
-  options.width = 310;
-  options.height = 94;
-  options.fx = 718.856 / 4;
-  options.cx = 607.1928 / 4;
-  options.cy = 185.2157 / 4;
+  options.ShrinkImages(4);
   return options;
 }
 

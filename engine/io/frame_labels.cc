@@ -1,0 +1,106 @@
+#include "io/frame_labels.h"
+
+#include <cstdio>
+#include <string>
+
+#include "core/error.h"
+#include "io/label_image.h"
+
+namespace semap {
+namespace fs = std::filesystem;
+
+std::string FrameStem(int frame) {
+  char name[16];
+  std::snprintf(name, sizeof(name), "%06d", frame);
+  return name;
+}
+
+fs::path LabelIndexPath(const fs::path& labels_dir, const std::string& stem) {
+  return labels_dir / "index" / (stem + ".png");
+}
+
+fs::path LabelColorPath(const fs::path& labels_dir, const std::string& stem) {
+  return labels_dir / "color" / (stem + ".png");
+}
+
+fs::path ClassScoresPath(const fs::path& labels_dir, const std::string& stem) {
+  return labels_dir / "scores" / (stem + ".npz");
+}
+
+bool HasProjectLabels(const fs::path& project) {
+  return fs::is_directory(project / "labels" / "index") ||
+         fs::is_directory(project / "labels" / "scores");
+}
+
+std::string FrameLabelSource::Describe() const {
+  return ground_truth ? std::string("ground truth") : dir.string();
+}
+
+FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& project,
+                                    const Dataset& dataset) {
+  FrameLabelSource source;
+  const fs::path labels_dir = project / "labels";
+  if (spec == "gt" || (spec == "auto" && !HasProjectLabels(project))) {
+    if (!dataset.has_gt_labels()) {
+      throw Error(dataset.root(), spec == "gt"
+                                      ? "has no ground-truth labels for --labels gt"
+                                      : "has no ground-truth labels and " + labels_dir.string() +
+                                            " holds no labels; label the frames first");
+    }
+    source.ground_truth = true;
+    return source;
+  }
+  source.dir = spec == "auto" || spec == "project" ? labels_dir : fs::path(spec);
+  if (!fs::is_directory(source.dir / "index") && !fs::is_directory(source.dir / "scores")) {
+    throw Error(source.dir, "has no index/ or scores/ folder of frame labels");
+  }
+  return source;
+}
+
+FrameLabels LoadFrameLabels(const Dataset& dataset, const FrameLabelSource& source, int frame,
+                            const LabelSet& labels, bool with_scores) {
+  FrameLabels out;
+  const cv::Size size = dataset.image_size();
+  if (source.ground_truth) {
+    if (!dataset.has_gt_labels()) {
+      throw Error(dataset.root(), "has no ground-truth labels for --labels gt");
+    }
+    if (dataset.gt_label_set() != labels.name()) {
+      throw Error(dataset.root(),
+                  "ground-truth labels are " + *dataset.gt_label_set() + ", not " + labels.name());
+    }
+    out.source = dataset.frames()[frame].gt_labels->string();
+    out.labels = dataset.LoadFrame(frame, {false, false, true}).gt_labels;
+    return out;
+  }
+  const fs::path index = LabelIndexPath(source.dir, FrameStem(frame));
+  const fs::path scores = ClassScoresPath(source.dir, FrameStem(frame));
+  const bool has_index = fs::exists(index);
+  const bool has_scores = fs::exists(scores) && (with_scores || !has_index);
+  if (!has_index && !has_scores) {
+    throw Error(source.dir, "has neither " + index.string() + " nor " + scores.string());
+  }
+  if (has_scores) {
+    out.source = scores.string();
+    out.scores = ReadClassScores(scores, labels.num_classes());
+    if (out.scores->width != size.width || out.scores->height != size.height) {
+      throw Error(scores, "scores of " + std::to_string(out.scores->width) + "x" +
+                              std::to_string(out.scores->height) + " for images of " +
+                              std::to_string(size.width) + "x" + std::to_string(size.height));
+    }
+  }
+  if (has_index) {
+    out.source = index.string();
+    out.labels = ReadLabelIndexImage(index, labels);
+    if (out.labels.size() != size) {
+      throw Error(index, "label image of " + std::to_string(out.labels.cols) + "x" +
+                             std::to_string(out.labels.rows) + " for images of " +
+                             std::to_string(size.width) + "x" + std::to_string(size.height));
+    }
+  } else {
+    out.labels = ArgmaxLabels(*out.scores);
+  }
+  return out;
+}
+
+}  // namespace semap
