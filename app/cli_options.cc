@@ -161,6 +161,16 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
       ->capture_default_str();
 }
 
+void AddProjectArgs(CLI::App& cmd, ProjectArgs& args, const std::string& project_help) {
+  cmd.add_option("PROJECT", args.project, project_help)->required();
+  cmd.add_option("--dataset", args.dataset, "dataset (default: the project's, from its manifest)");
+  cmd.add_option("--poses", args.poses,
+                 "KITTI poses of the reference camera (default: the dataset's, else the "
+                 "project's odometry)")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--frames", args.frames, "frame range A:B (B exclusive)")->capture_default_str();
+}
+
 Dataset OpenCommandDataset(const std::filesystem::path& project, const std::string& dataset_arg) {
   if (!dataset_arg.empty()) return Dataset::Open(dataset_arg);
   const Project opened = Project::Open(project);

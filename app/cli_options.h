@@ -43,6 +43,13 @@ void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& options, const std
 /// The recursive labeller's options; flags "--<prefix>region-size" etc. ("" for recursive and
 /// train-recursive, "recursive-" for run).
 void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::string& prefix);
+/// The inputs of a command that works on a project folder: PROJECT, --dataset (default: the
+/// project's), --poses (default: the dataset's, else the project's odometry) and --frames.
+struct ProjectArgs {
+  std::string project, dataset, poses, frames = "0:";
+};
+/// Registers the ProjectArgs options; `project_help` describes PROJECT (what is written there).
+void AddProjectArgs(CLI::App& cmd, ProjectArgs& args, const std::string& project_help);
 /// The dataset a project command works on: `dataset_arg` when given, else the one the project's
 /// manifest names (throws semap::Error naming the manifest when it names none).
 Dataset OpenCommandDataset(const std::filesystem::path& project, const std::string& dataset_arg);

@@ -20,28 +20,21 @@ void AddGroundmapCommand(CLI::App& app) {
       "the map CRF: PROJECT/groundmap/map.png + map.pgw + map.json, confidence.png, "
       "overview.png; scored by back-projection when the dataset has ground-truth labels");
   struct Args {
-    std::string project, dataset, poses, depth, labels = "auto", frames = "0:";
+    ProjectArgs in;
+    std::string depth, labels = "auto";
     GroundMapSequenceOptions options;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("PROJECT", args->project, "project folder (writes PROJECT/groundmap)")
-      ->required();
-  cmd->add_option("--dataset", args->dataset,
-                  "dataset (default: the project's, from its manifest)");
-  cmd->add_option("--poses", args->poses,
-                  "KITTI poses of the reference camera (default: the dataset's, else the "
-                  "project's odometry)")
-      ->check(CLI::ExistingFile);
+  AddProjectArgs(*cmd, args->in, "project folder (writes PROJECT/groundmap)");
   cmd->add_option("--depth", args->depth,
                   "depth maps %06d.pfm for --height stereo (default: the project's depth stage)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
   AddGroundmapOptions(*cmd, args->options, args->labels, "");
   cmd->callback([args] {
-    const fs::path project = args->project;
-    const Dataset dataset = OpenCommandDataset(project, args->dataset);
-    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
-    const std::vector<Pose> poses = CommandPoses(args->poses, dataset, project);
+    const fs::path project = args->in.project;
+    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
+    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->in.frames);
+    const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
     args->options.labels = ResolveLabelSource(args->labels, project, dataset);
     if (args->options.height == GroundMapSequenceOptions::Height::kStereo) {
       args->options.depth_dir = args->depth.empty() ? project / "depth" : fs::path(args->depth);

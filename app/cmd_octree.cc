@@ -43,18 +43,13 @@ void AddOctreeCommand(CLI::App& app) {
       "Semantic octree of depth maps (or LiDAR scans) at known poses, with the hierarchical "
       "CRF: PROJECT/octree/octree.ot (OctoMap), octree.sot, labelled_voxels.ply");
   struct Args {
-    std::string project, dataset, poses, depth, scores, frames = "0:";
+    ProjectArgs in;
+    std::string depth, scores;
     bool gt_depth = false;
     OctreeSequenceOptions options;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("PROJECT", args->project, "project folder (writes PROJECT/octree)")->required();
-  cmd->add_option("--dataset", args->dataset,
-                  "dataset (default: the project's, from its manifest)");
-  cmd->add_option("--poses", args->poses,
-                  "KITTI poses of the reference camera (default: the dataset's, else the "
-                  "project's odometry)")
-      ->check(CLI::ExistingFile);
+  AddProjectArgs(*cmd, args->in, "project folder (writes PROJECT/octree)");
   cmd->add_option("--depth", args->depth,
                   "folder of depth maps %06d.pfm (default: the project's depth stage)")
       ->check(CLI::ExistingDirectory);
@@ -64,13 +59,12 @@ void AddOctreeCommand(CLI::App& app) {
   cmd->add_option("--scores", args->scores,
                   "folder of per-pixel class scores %06d.npz / .npy (io/class_scores.h)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
   AddOctreeOptions(*cmd, args->options);
   cmd->callback([args] {
-    const fs::path project = args->project;
-    const Dataset dataset = OpenCommandDataset(project, args->dataset);
-    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
-    const std::vector<Pose> poses = CommandPoses(args->poses, dataset, project);
+    const fs::path project = args->in.project;
+    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
+    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->in.frames);
+    const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
     const int sources = !args->depth.empty() + args->gt_depth + args->options.lidar;
     if (sources > 1) throw Error("give one of --depth, --gt-depth and --lidar");
     if (!args->scores.empty()) args->options.scores_dir = args->scores;

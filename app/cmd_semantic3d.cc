@@ -5,43 +5,12 @@
 #include "commands.h"
 #include "core/error.h"
 #include "io/dataset.h"
-#include "io/kitti.h"
-#include "io/project.h"
-#include "pipeline/odometry_stage.h"
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
 namespace fs = std::filesystem;
-namespace {
-
-// What both commands read from a project: its dataset (or --dataset, which also serves a
-// project folder without manifest, e.g. one written by `semap fuse`) and the poses (--poses,
-// else the dataset's, else the project's odometry).
-struct ProjectInputs {
-  Dataset dataset;
-  std::vector<Pose> poses;
-};
-
-ProjectInputs OpenProjectInputs(const fs::path& project, const std::string& dataset_arg,
-                                const std::string& poses_arg) {
-  const Project opened =
-      dataset_arg.empty() ? Project::Open(project) : Project::OpenOrCreate(project);
-  fs::path dataset_path = dataset_arg;
-  if (dataset_path.empty()) {
-    if (!opened.dataset().contains("path")) {
-      throw Error(opened.manifest_path(), "names no dataset; give --dataset");
-    }
-    dataset_path = opened.dataset()["path"].get<std::string>();
-  }
-  Dataset dataset = Dataset::Open(dataset_path);
-  std::vector<Pose> poses =
-      poses_arg.empty() ? StagePoses(opened, dataset, true) : ReadKittiPoses(poses_arg);
-  return {std::move(dataset), std::move(poses)};
-}
-
-}  // namespace
 
 void AddLabelMeshCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -49,35 +18,30 @@ void AddLabelMeshCommand(CLI::App& app) {
       "Label the faces and vertices of the project's fused mesh from the frames' labels, by "
       "face vote or a CRF on the mesh: PROJECT/semantic3d/labelled_mesh.ply");
   struct Args {
-    std::string project, dataset, poses, mesh, labels = "auto", label_set, frames = "0:";
+    ProjectArgs in;
+    std::string mesh, labels = "auto";
     Semantic3dOptions options;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("PROJECT", args->project, "project folder (writes PROJECT/semantic3d)")
-      ->required();
-  cmd->add_option("--dataset", args->dataset, "dataset (default: the project's)");
-  cmd->add_option("--poses", args->poses,
-                  "KITTI poses of the reference camera (default: the dataset's, else the "
-                  "project's odometry)")
-      ->check(CLI::ExistingFile);
+  AddProjectArgs(*cmd, args->in, "project folder (writes PROJECT/semantic3d)");
   cmd->add_option("--mesh", args->mesh, "mesh to label (default: PROJECT/fusion/mesh.ply)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--labelset", args->options.label_set,
                   "label set of the frame labels (default: the dataset's ground truth's)");
-  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
   AddSemantic3dOptions(*cmd, args->options, args->labels, "");
   cmd->callback([args] {
-    const fs::path project = args->project;
-    const ProjectInputs in = OpenProjectInputs(project, args->dataset, args->poses);
-    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
-    const FrameLabelSource source = ResolveLabelSource(args->labels, project, in.dataset);
+    const fs::path project = args->in.project;
+    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
+    const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
+    std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->in.frames);
+    const FrameLabelSource source = ResolveLabelSource(args->labels, project, dataset);
     const fs::path mesh =
         args->mesh.empty() ? project / "fusion" / "mesh.ply" : fs::path(args->mesh);
     if (!fs::exists(mesh)) {
       throw Error(mesh, "does not exist; run the fusion stage or give --mesh FILE");
     }
     TerminalProgress progress;
-    const Semantic3dSummary s = LabelMeshSequence(in.dataset, in.poses, mesh, source, args->options,
+    const Semantic3dSummary s = LabelMeshSequence(dataset, poses, mesh, source, args->options,
                                                   project / "semantic3d", progress);
     nlohmann::json j = s.ToJson();
     j["labels"] = source.Describe();
@@ -91,17 +55,13 @@ void AddProjectLabelsCommand(CLI::App& app) {
       "Render the labelled mesh into every frame's left camera (z-buffer): one consistent label "
       "image per frame, DIR/%06d.png (class index) and DIR/color/%06d.png");
   struct Args {
-    std::string project, dataset, poses, mesh, out, label_set, frames = "0:";
+    ProjectArgs in;
+    std::string mesh, out, label_set;
     double max_depth_m = 30;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("PROJECT", args->project, "project folder")->required();
+  AddProjectArgs(*cmd, args->in, "project folder");
   cmd->add_option("--out", args->out, "folder for the label images")->required();
-  cmd->add_option("--dataset", args->dataset, "dataset (default: the project's)");
-  cmd->add_option("--poses", args->poses,
-                  "KITTI poses of the reference camera (default: the dataset's, else the "
-                  "project's odometry)")
-      ->check(CLI::ExistingFile);
   cmd->add_option("--mesh", args->mesh,
                   "labelled mesh (default: PROJECT/semantic3d/labelled_mesh.ply)")
       ->check(CLI::ExistingFile);
@@ -110,24 +70,24 @@ void AddProjectLabelsCommand(CLI::App& app) {
   cmd->add_option("--max-depth", args->max_depth_m,
                   "surfaces deeper than this are not drawn (void), metres")
       ->capture_default_str();
-  cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
   cmd->callback([args] {
-    const fs::path project = args->project;
-    const ProjectInputs in = OpenProjectInputs(project, args->dataset, args->poses);
-    const LabelSet labels = ResolveLabelSet(in.dataset, args->label_set);
+    const fs::path project = args->in.project;
+    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
+    const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
+    const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
     const fs::path mesh_path =
         args->mesh.empty() ? project / "semantic3d" / "labelled_mesh.ply" : fs::path(args->mesh);
     if (!fs::exists(mesh_path)) {
       throw Error(mesh_path, "does not exist; run 'semap label-mesh' or give --mesh FILE");
     }
     const LabelledMesh mesh = ReadLabelledMesh(mesh_path, labels);
-    auto [first, end] = ParseFrameRange(args->frames);
-    if (end < 0 || end > in.dataset.size()) end = in.dataset.size();
+    auto [first, end] = ParseFrameRange(args->in.frames);
+    if (end < 0 || end > dataset.size()) end = dataset.size();
     std::vector<int> frames;
     for (int i = first; i < end; ++i) frames.push_back(i);
     TerminalProgress progress;
     const std::vector<std::string> written = ProjectLabelsSequence(
-        in.dataset, in.poses, mesh.mesh, frames, args->max_depth_m, labels, args->out, progress);
+        dataset, poses, mesh.mesh, frames, args->max_depth_m, labels, args->out, progress);
     std::printf("%zu label images in %s\n", written.size() / 2, args->out.c_str());
   });
 }

@@ -23,7 +23,7 @@ struct LabelSequenceOptions {
   int stride = 2;
   /// kNone: the unary argmax; kPotts: the pairwise CRF; kPn: pairwise + Robust P^N.
   enum class Crf { kNone, kPotts, kPn };
-  Crf crf = Crf::kPotts;
+  Crf crf = Crf::kPn;
   /// Terms and solver of the CRF (its segmentations are used only by kPn).
   ImageCrfOptions image_crf;
   /// 3D cues for a model trained with them: depth maps <depth_dir>/%06d.pfm (metres, e.g. the

@@ -73,9 +73,10 @@ TEST_F(LabelSequenceTest, LabelsEveryFrameAndTheCrfHelps) {
   ASSERT_TRUE(fs::exists(out / "evaluation.json"));
   const double unary = s.scores["unary"]["global_pct"].get<double>();
   const double crf = s.scores["crf"]["global_pct"].get<double>();
-  // Measured 85.6 % unary and 89.0 % after the Potts CRF on these quarter-size frames (a small
-  // forest trained on 8 frames of another street; energy 26.6k -> 13.8k per frame). The bounds
-  // leave a few points for other builds' float differences; the CRF must not be worse.
+  // Measured 85.6 % unary and 89.1 % after the default CRF (Potts + Robust P^N; 89.0 % with
+  // Potts alone) on these quarter-size frames (a small forest trained on 8 frames of another
+  // street; energy 30.4k -> 16.2k per frame). The bounds leave a few points for other builds'
+  // float differences; the CRF must not be worse.
   EXPECT_GT(unary, 80.0);
   EXPECT_GE(crf, unary - 0.5);
   EXPECT_LT(s.energy_crf, s.energy_unary_argmin);
