@@ -58,8 +58,9 @@ void AddTrainRecursiveCommand(CLI::App& app) {
 void AddRecursiveCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "recursive",
-      "Label a sequence with the recursive labeller: OUT/labels/%06d.png (object4), "
-      "marginals/%06d.npz, summary.json (single-frame vs recursive scores with ground truth)");
+      "Label a sequence with the recursive labeller: OUT/index/%06d.png (object4), "
+      "OUT/color/%06d.png, OUT/scores/%06d.npz (marginals), summary.json (single-frame vs "
+      "recursive scores with ground truth)");
   struct Args {
     std::string dataset, model, out, depth, poses, frames = "0:";
     bool single_frame = false, no_marginals = false;
@@ -81,7 +82,7 @@ void AddRecursiveCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--lost", args->lost, "frames whose pose is an odometry failure");
   cmd->add_option("--frames", args->frames, "frame range A:B (B exclusive)")->capture_default_str();
-  cmd->add_flag("--no-marginals", args->no_marginals, "skip marginals/%06d.npz");
+  cmd->add_flag("--no-marginals", args->no_marginals, "skip the marginals, scores/%06d.npz");
   AddRecursiveOptions(*cmd, args->options, "");
   cmd->callback([args] {
     const Dataset dataset = Dataset::Open(args->dataset);

@@ -8,8 +8,8 @@
 namespace semap {
 
 /// The online recursive labeller (engine/recursive) with a model from `semap train-recursive`:
-/// PROJECT/recursive/labels/%06d.png (object4), marginals/%06d.npz and summary.json, on the
-/// depth stage's maps (or the dataset's ground-truth depth) at the stage poses; the odometry
+/// PROJECT/recursive/{index,color,scores}/%06d (object4; io/frame_labels.h) and summary.json, on
+/// the depth stage's maps (or the dataset's ground-truth depth) at the stage poses; the odometry
 /// stage's failures are lost frames (single-frame fallback). Added to `semap run` only when a
 /// model is given.
 class RecursiveStage : public Stage {

@@ -7,7 +7,9 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/class_scores.h"
+#include "io/frame_labels.h"
 #include "io/image_io.h"
+#include "io/label_image.h"
 #include "io/pfm.h"
 #include "stereo/depth_sequence.h"
 
@@ -266,8 +268,9 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
     mapping = LabelMapping::Load(LabelSet::Load(*dataset.gt_label_set()), labels);
   }
   RecursiveLabeller labeller(model, options.labeller);
-  EnsureWritableDir(out_dir / "labels");
-  if (options.write_marginals) EnsureWritableDir(out_dir / "marginals");
+  EnsureWritableDir(out_dir / "index");
+  EnsureWritableDir(out_dir / "color");
+  if (options.write_marginals) EnsureWritableDir(out_dir / "scores");
   ConfusionMatrix single(labels), recursive(labels);
   std::int64_t covered = 0, truth_pixels = 0;
   RecursiveRunSummary summary;
@@ -282,13 +285,13 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
         labeller.Label(frame.left, LoadDepth(dataset, depth, frame), dataset.rig().left, pose);
     if (f > options.first_frame && !result.used_previous) ++summary.fallbacks;
     const cv::Mat predicted = result.LabelImage(labels.void_id());
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06d", f);
-    WriteImage(out_dir / "labels" / (std::string(name) + ".png"), predicted, 1);
+    const std::string stem = FrameStem(f);
+    WriteImage(LabelIndexPath(out_dir, stem), predicted, 1);
+    WriteImage(LabelColorPath(out_dir, stem), ColorizeLabels(predicted, labels), 1);
     if (options.write_marginals) {
       ClassScores scores(predicted.cols, predicted.rows, model.num_labels);
       scores.p = result.PixelMarginals(model.num_labels);
-      WriteClassScores(out_dir / "marginals" / (std::string(name) + ".npz"), scores);
+      WriteClassScores(ClassScoresPath(out_dir, stem), scores);
     }
     if (mapping && !frame.gt_labels.empty()) {
       // The paper's "effective" ground truth: only where the labeller has 3D.
@@ -298,12 +301,12 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
       truth_pixels += cv::countNonZero(truth_mask);
       covered += cv::countNonZero(covered_mask);
       gt.setTo(labels.void_id(), predicted == labels.void_id());
-      recursive.Add(gt, predicted, name);
+      recursive.Add(gt, predicted, stem);
       if (options.compare_single) {
         single.Add(gt,
                    result.used_previous ? labeller.SingleFrame(result).LabelImage(labels.void_id())
                                         : predicted,
-                   name);
+                   stem);
       }
     }
     nodes += result.nodes.size();
@@ -325,8 +328,8 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
     summary.evaluation["recursive"] = RecursiveScores(recursive);
     if (options.compare_single) summary.evaluation["single"] = RecursiveScores(single);
   }
-  summary.outputs = {"labels/", "summary.json"};
-  if (options.write_marginals) summary.outputs.insert(summary.outputs.begin() + 1, "marginals/");
+  summary.outputs = {"index/", "color/", "summary.json"};
+  if (options.write_marginals) summary.outputs.insert(summary.outputs.begin() + 2, "scores/");
   WriteTextFileAtomically(out_dir / "summary.json", summary.ToJson().dump(2) + "\n");
   return summary;
 }

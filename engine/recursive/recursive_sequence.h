@@ -44,7 +44,7 @@ RecursiveModel TrainRecursiveModel(const Dataset& dataset, const RecursiveDepthS
 struct RecursiveRunOptions {
   RecursiveOptions labeller;
   int first_frame = 0, end_frame = -1;
-  bool write_marginals = true;  ///< marginals/%06d.npz (uint8 class scores) beside labels/
+  bool write_marginals = true;  ///< scores/%06d.npz (uint8 marginals) beside index/
   /// Also infer every frame alone on the same superpixels and score both (needs ground truth).
   bool compare_single = true;
 };
@@ -59,8 +59,9 @@ struct RecursiveRunSummary {
   nlohmann::json ToJson() const;
 };
 
-/// Labels frames [first, end) into out_dir/labels/%06d.png (index PNG of the model's label set),
-/// out_dir/marginals/%06d.npz and out_dir/summary.json. `poses` has one world_from_cam per
+/// Labels frames [first, end) into out_dir in the layout of io/frame_labels.h: index/%06d.png
+/// (the model's label set), color/%06d.png, scores/%06d.npz (the marginals), and
+/// out_dir/summary.json. `poses` has one world_from_cam per
 /// dataset frame (empty: no recursion); frames in `lost` are odometry failures.
 RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const RecursiveModel& model,
                                           const RecursiveDepthSource& depth,

@@ -71,8 +71,9 @@ TEST(RecursiveSequence, RecursionWithPerfectOdometryBeatsSingleFrame) {
   // leave room for small changes while requiring a real gain from the recursion.
   EXPECT_GT(single, 60.0);
   EXPECT_GE(recursive, single + 0.3);  // measured +0.9 points
-  EXPECT_TRUE(std::filesystem::exists(out / "labels" / "000015.png"));
-  EXPECT_TRUE(std::filesystem::exists(out / "marginals" / "000015.npz"));
+  EXPECT_TRUE(std::filesystem::exists(out / "index" / "000015.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "color" / "000015.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "scores" / "000015.npz"));
 }
 
 TEST(RecursiveSequence, FallsBackToSingleFrameOnOdometryFailure) {
