@@ -50,7 +50,7 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
   render->add_option("--view", request->view, "mesh | octree | map | image")->capture_default_str();
   render->add_option("--frame", *frame,
                      "frame N: mesh view from behind and above frame N's camera (its frustum "
-                     "highlighted); image view of frame N");
+                     "highlighted); map view centred on it; image view of frame N");
   render->add_option("--camera", *camera, "camera JSON file (docs/viewer.md)")
       ->check(CLI::ExistingFile);
   render->add_flag("--first-person", request->first_person,
@@ -62,13 +62,17 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
   render->add_option("--size", *size, "WIDTHxHEIGHT")->capture_default_str();
   render
       ->add_option("--color", request->coloring,
-                   "mesh: label | rgb | height; octree: label | confidence")
+                   "mesh: label | rgb | height | confidence; octree: label | confidence")
       ->capture_default_str();
   render
       ->add_option("--level", request->octree_level,
                    "octree view: finest tree level drawn, 1..16 (16: the leaves)")
       ->capture_default_str();
   render->add_flag("--free", request->show_free, "octree view: draw free space too");
+  render
+      ->add_option("--extent", request->map_extent_m,
+                   "map view with --frame or --camera-path: metres shown top to bottom")
+      ->capture_default_str();
   render->add_option("--mesh", request->mesh, "mesh to show: world or a stage name");
   render->add_option("--overlay", request->overlay, "image view: none | labels | depth")
       ->capture_default_str();

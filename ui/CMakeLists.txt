@@ -6,14 +6,17 @@ if(NOT TARGET MPI::MPI_C)
   add_library(MPI::MPI_C INTERFACE IMPORTED)
 endif()
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel RenderingCore RenderingOpenGL2 InteractionStyle GUISupportQt)
+  CommonCore CommonDataModel FiltersSources RenderingCore RenderingOpenGL2 InteractionStyle
+  GUISupportQt)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
 
 add_library(semap_ui STATIC
   # models and logic without a GUI
   scene_model.cc view_camera.cc image_compose.cc mesh_coloring.cc view_settings.cc
+  ground_map_layer.cc mesh_reader.cc mesh_lod.cc
   # VTK scene and offscreen rendering
-  voxel_layer.cc scene_renderer.cc scene_setup.cc offscreen_window.cc render_command.cc
+  voxel_layer.cc ground_map_actor.cc scene_renderer.cc scene_setup.cc offscreen_window.cc
+  render_command.cc bench_view.cc
   # Qt views and tools
   view3d.cc image_view.cc map_view.cc legend.cc stage_runner.cc main_window.cc viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)

@@ -2,6 +2,8 @@
 
 #include <QPixmap>
 
+#include "ui/mesh_coloring.h"
+
 namespace semap::ui {
 
 Legend::Legend(QWidget* parent) : QListWidget(parent) {
@@ -9,8 +11,18 @@ Legend::Legend(QWidget* parent) : QListWidget(parent) {
   setIconSize(QSize(18, 18));
 }
 
-void Legend::SetLabels(const LabelSet& labels) {
+void Legend::SetLabels(const LabelSet& labels, bool confidence_ramp) {
   clear();
+  if (confidence_ramp) {
+    addItem("mesh confidence (vote share):");
+    for (int i = 10; i >= 0; i -= 2) {
+      const Rgb c = TurboColor(i / 10.0);
+      QPixmap swatch(18, 18);
+      swatch.fill(QColor(c[0], c[1], c[2]));
+      addItem(new QListWidgetItem(QIcon(swatch), QString("%1").arg(i / 10.0, 0, 'f', 1)));
+    }
+    addItem("classes:");
+  }
   std::vector<Label> rows = labels.classes();
   if (labels.has_void()) rows.push_back(labels.at(labels.void_id()));
   for (const Label& label : rows) {

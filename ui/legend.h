@@ -1,5 +1,6 @@
 #pragma once
-// The label palette: one row per class with its colour swatch and id.
+// The label palette: one row per class with its colour swatch and id; above it, while the mesh
+// is coloured by confidence, the colour ramp of that colouring.
 
 #include <QListWidget>
 
@@ -12,7 +13,7 @@ class Legend : public QListWidget {
 
  public:
   explicit Legend(QWidget* parent = nullptr);
-  void SetLabels(const LabelSet& labels);
+  void SetLabels(const LabelSet& labels, bool confidence_ramp = false);
 };
 
 }  // namespace semap::ui

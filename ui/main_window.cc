@@ -22,8 +22,10 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStandardItemModel>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QThread>
 #include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
@@ -31,7 +33,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.h"
-#include "io/ply.h"
 #include "octree/semantic_octree.h"
 #include "ui/image_view.h"
 #include "ui/legend.h"
@@ -71,7 +72,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   statusBar()->showMessage("File > Open a project folder or dataset, or drop one here");
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+  // A read in flight cannot be cancelled; its result must not arrive at a destroyed window.
+  if (octree_thread_ != nullptr) octree_thread_->wait();
+}
+
+bool MainWindow::Loading() const { return octree_thread_ != nullptr; }
 
 void MainWindow::BuildViews() {
   view3d_ = new View3D;
@@ -112,6 +118,12 @@ void MainWindow::BuildViews() {
 
   map_view_ = new MapView;
   connect(map_view_, &MapView::FrameClicked, this, [this](int frame) { ShowFrame(frame); });
+  connect(map_view_, &MapView::GroundClicked, this, [this](double x, double z) {
+    if (!ground_map_) return;
+    if (const auto cell = ground_map_->CellAt(x, z)) {
+      Report(QString::fromStdString(DescribeMapCell(*cell, ground_map_->labels())));
+    }
+  });
   tabs_ = new QTabWidget;
   tabs_->addTab(image_panel, "Image");
   tabs_->addTab(map_view_, "Overhead");
@@ -164,7 +176,7 @@ void MainWindow::BuildDocks() {
   auto* legend_panel = new QWidget;
   auto* legend_layout = new QVBoxLayout(legend_panel);
   mesh_combo_ = new QComboBox;
-  coloring_combo_ = Combo({"label", "rgb", "height"}, settings_.mesh_coloring);
+  coloring_combo_ = Combo({"label", "rgb", "height", "confidence"}, settings_.mesh_coloring);
   connect(mesh_combo_, &QComboBox::currentTextChanged, this, [this] { LoadMesh(); });
   connect(coloring_combo_, &QComboBox::currentTextChanged, this, [this] { LoadMesh(); });
   auto* form = new QFormLayout;
@@ -269,10 +281,15 @@ void MainWindow::BuildMenus() {
     view3d_->scene().SetLayerVisible(SceneLayer::kOctree, on);
     view3d_->Refresh();
   });
-  map_action_ = view->addAction("Overhead map &ground plane");
+  map_action_ = view->addAction("Ground &map");
   map_action_->setCheckable(true);
+  map_action_->setChecked(settings_.show_ground_map);
+  map_action_->setShortcut(QKeySequence(Qt::Key_5));
   map_action_->setEnabled(false);
-  map_action_->setToolTip("no overhead map stage yet");
+  connect(map_action_, &QAction::toggled, this, [this](bool on) {
+    view3d_->scene().SetLayerVisible(SceneLayer::kGroundMap, on);
+    view3d_->Refresh();
+  });
   view->addSeparator();
   QAction* reset = view->addAction("&Reset camera", this, [this] {
     view3d_->scene().ResetCamera();
@@ -302,6 +319,7 @@ void MainWindow::ApplySettings() {
   scene.SetLayerVisible(SceneLayer::kTrajectory, settings_.show_trajectory);
   scene.SetLayerVisible(SceneLayer::kFrustums, settings_.show_frustums);
   scene.SetLayerVisible(SceneLayer::kOctree, settings_.show_octree);
+  scene.SetLayerVisible(SceneLayer::kGroundMap, settings_.show_ground_map);
 }
 
 void MainWindow::UpdateRecentMenu() {
@@ -345,6 +363,7 @@ bool MainWindow::OpenPath(const QString& path) {
     LoadOctree();
     ShowTrajectory(*model_, view3d_->scene());
     map_view_->SetTrajectory(model_->trajectory());
+    LoadGroundMap();
     LoadMesh();
     if (!same) view3d_->scene().ResetCamera();
     ShowFrame(same ? std::min(current_frame_, frames - 1) : 0);
@@ -360,38 +379,98 @@ bool MainWindow::OpenPath(const QString& path) {
 void MainWindow::LoadMesh() {
   if (!model_) return;
   SceneRenderer& scene = view3d_->scene();
-  mesh_ = TriangleMesh();
+  mesh_ = ViewerMesh();
   try {
     const int index = mesh_combo_->currentIndex();
     if (index >= 0 && index < static_cast<int>(model_->meshes().size())) {
-      mesh_ = ReadPlyMesh(model_->meshes()[index].path);
+      mesh_ = ReadViewerMesh(model_->meshes()[index].path);
     }
+    UpdateColoringChoices();
     const MeshColoring requested = ParseMeshColoring(coloring_combo_->currentText().toStdString());
-    const MeshColoring used = BestColoring(mesh_, requested);
-    if (used != requested && !mesh_.faces.empty()) {
+    const MeshColoring used = BestColoring(mesh_.mesh, requested, mesh_.face_confidence);
+    if (used != requested && !mesh_.mesh.faces.empty()) {
       statusBar()->showMessage(QString("this mesh has no %1 colours; coloured by %2")
                                    .arg(MeshColoringName(requested), MeshColoringName(used)));
     }
-    scene.SetMesh(mesh_, ColorMesh(mesh_, used, model_->labels()));
+    legend_->SetLabels(model_->labels(), used == MeshColoring::kConfidence);
+    scene.SetMesh(mesh_.mesh, ColorMesh(mesh_.mesh, used, model_->labels(), mesh_.face_confidence));
   } catch (const std::exception& e) {
-    mesh_ = TriangleMesh();
-    scene.SetMesh(mesh_, {});
+    mesh_ = ViewerMesh();
+    scene.SetMesh(mesh_.mesh, {});
     QMessageBox::warning(this, "Cannot read mesh", QString::fromStdString(e.what()));
   }
   view3d_->Refresh();
 }
 
-void MainWindow::LoadOctree() {
-  octree_.reset();
-  if (model_->octree_file()) {
+void MainWindow::UpdateColoringChoices() {
+  auto* items = qobject_cast<QStandardItemModel*>(coloring_combo_->model());
+  const int row = coloring_combo_->findText("confidence");
+  if (items == nullptr || row < 0) return;
+  const bool has = !mesh_.face_confidence.empty();
+  items->item(row)->setEnabled(has);
+  items->item(row)->setToolTip(
+      has ? "per face: the share of its pixel votes for its label (semantic3d)"
+          : "this mesh has no per-face confidence (only the semantic3d stage's mesh has one)");
+}
+
+void MainWindow::LoadGroundMap() {
+  ground_map_.reset();
+  if (model_->map_file()) {
     try {
-      octree_ = std::make_unique<SemanticOctree>(SemanticOctree::Read(*model_->octree_file()));
+      ground_map_ = GroundMapLayer::Load(model_->map_file()->parent_path(), model_->trajectory());
     } catch (const std::exception& e) {
-      QMessageBox::warning(this, "Cannot read octree", QString::fromStdString(e.what()));
+      QMessageBox::warning(this, "Cannot read ground map", QString::fromStdString(e.what()));
     }
   }
+  view3d_->scene().SetGroundMap(ground_map_ ? &*ground_map_ : nullptr);
+  map_view_->SetGroundMap(ground_map_ ? &*ground_map_ : nullptr);
+  map_action_->setEnabled(ground_map_.has_value());
+  map_action_->setToolTip(ground_map_ ? "" : "no ground map in this project yet");
+}
+
+void MainWindow::LoadOctree() {
+  octree_.reset();
+  octree_action_->setEnabled(false);
+  octree_action_->setToolTip("no octree in this project yet");
+  UpdateVoxels();
+  if (!model_->octree_file() || octree_thread_ != nullptr) {
+    // A read in flight reports to OnOctreeRead, which starts the newer one.
+    octree_pending_ = model_->octree_file().has_value() && octree_thread_ != nullptr;
+    return;
+  }
+  // Reading a large tree takes seconds (2.3 s for the demo's 4.9 M leaves): in the background,
+  // so that the window shows the mesh and the map at once and stays responsive.
+  const std::filesystem::path file = *model_->octree_file();
+  octree_action_->setToolTip("reading the octree...");
+  octree_thread_ = QThread::create([this, file] {
+    auto octree = std::make_shared<std::unique_ptr<SemanticOctree>>();
+    QString error;
+    try {
+      *octree = std::make_unique<SemanticOctree>(SemanticOctree::Read(file));
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+    }
+    QMetaObject::invokeMethod(
+        this, [this, file, octree, error] { OnOctreeRead(file, std::move(*octree), error); },
+        Qt::QueuedConnection);
+  });
+  connect(octree_thread_, &QThread::finished, octree_thread_, &QObject::deleteLater);
+  octree_thread_->start();
+}
+
+void MainWindow::OnOctreeRead(const std::filesystem::path& file,
+                              std::unique_ptr<SemanticOctree> octree, const QString& error) {
+  octree_thread_->wait();  // finished: it only had to return
+  octree_thread_ = nullptr;
+  if (!model_ || !model_->octree_file() || *model_->octree_file() != file || octree_pending_) {
+    octree_pending_ = false;
+    if (model_) LoadOctree();  // another project (or a reload) was opened meanwhile
+    return;
+  }
+  if (!error.isEmpty()) QMessageBox::warning(this, "Cannot read octree", error);
+  octree_ = std::move(octree);
   octree_action_->setEnabled(octree_ != nullptr);
-  octree_action_->setToolTip(octree_ ? "" : "no octree in this project yet");
+  octree_action_->setToolTip(octree_ ? "" : "the octree could not be read");
   UpdateVoxels();
 }
 
@@ -467,8 +546,15 @@ void MainWindow::OnPick(const ScenePick& pick) {
       Report("nothing under the cursor");
       break;
     case ScenePick::Kind::kMeshFace:
-      Report(QString::fromStdString(mesh_combo_->currentText().toStdString() + " mesh: " +
-                                    DescribeFace(*model_, mesh_, pick.face, pick.point)));
+      Report(QString::fromStdString(
+          mesh_combo_->currentText().toStdString() + " mesh: " +
+          DescribeFace(*model_, mesh_.mesh, pick.face, pick.point, mesh_.face_confidence)));
+      break;
+    case ScenePick::Kind::kMapCell:
+      if (const auto cell =
+              ground_map_ ? ground_map_->CellAt(pick.point.x(), pick.point.z()) : std::nullopt) {
+        Report(QString::fromStdString(DescribeMapCell(*cell, ground_map_->labels())));
+      }
       break;
     case ScenePick::Kind::kVoxel:
       Report(QString::fromStdString("octree " +
@@ -546,6 +632,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   settings_.show_trajectory = layer_actions_[1]->isChecked();
   settings_.show_frustums = layer_actions_[2]->isChecked();
   settings_.show_octree = octree_action_->isChecked();
+  settings_.show_ground_map = map_action_->isChecked();
   settings_.octree_level = octree_level_spin_->value();
   settings_.octree_free = octree_free_check_->isChecked();
   settings_.mesh_coloring = coloring_combo_->currentText();

@@ -6,8 +6,9 @@
 #include <memory>
 #include <optional>
 
-#include "core/mesh.h"
+#include "ui/ground_map_layer.h"
 #include "ui/image_compose.h"
+#include "ui/mesh_reader.h"
 #include "ui/scene_model.h"
 #include "ui/view_settings.h"
 
@@ -22,6 +23,7 @@ class QPushButton;
 class QSlider;
 class QSpinBox;
 class QTabWidget;
+class QThread;
 class QTimer;
 
 namespace semap {
@@ -53,6 +55,8 @@ class MainWindow : public QMainWindow {
   void ShowTab(const QString& name);
   /// The whole window as a PNG, written atomically; false (and a message on stderr) on failure.
   bool SaveScreenshot(const QString& path);
+  /// Whether a layer is still being read in the background (the octree).
+  bool Loading() const;
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -66,7 +70,13 @@ class MainWindow : public QMainWindow {
   void ApplySettings();
   void UpdateRecentMenu();
   void LoadMesh();
+  /// Reads the octree in a background thread; OnOctreeRead shows it.
   void LoadOctree();
+  void OnOctreeRead(const std::filesystem::path& file, std::unique_ptr<SemanticOctree> octree,
+                    const QString& error);
+  void LoadGroundMap();
+  /// Enables the "confidence" colouring only for a mesh that carries one.
+  void UpdateColoringChoices();
   void UpdateVoxels();
   void UpdateImage();
   void OnPick(const ScenePick& pick);
@@ -77,8 +87,11 @@ class MainWindow : public QMainWindow {
 
   ViewSettings settings_;
   std::optional<SceneModel> model_;
-  TriangleMesh mesh_;
+  ViewerMesh mesh_;
+  std::optional<GroundMapLayer> ground_map_;
   std::unique_ptr<SemanticOctree> octree_;
+  QThread* octree_thread_ = nullptr;  ///< the read in flight, if any
+  bool octree_pending_ = false;       ///< another project's octree to read after it
   std::optional<FrameImages> frame_;
   int current_frame_ = 0;
 
@@ -104,7 +117,7 @@ class MainWindow : public QMainWindow {
   QAction* play_action_ = nullptr;
   QAction* layer_actions_[3] = {};
   QAction* octree_action_ = nullptr;
-  QAction* map_action_ = nullptr;  ///< disabled until the map stage's format is readable
+  QAction* map_action_ = nullptr;  ///< enabled when the project has a ground map
   QMenu* recent_menu_ = nullptr;
   QMenu* stage_menu_ = nullptr;
   QPlainTextEdit* log_ = nullptr;

@@ -12,6 +12,24 @@ MapView::MapView(QWidget* parent) : QWidget(parent) { setMinimumSize(160, 160); 
 
 void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam) {
   poses_ = world_from_cam;
+  current_ = std::min(current_, static_cast<int>(poses_.size()) - 1);
+  UpdateBounds();
+}
+
+void MapView::SetGroundMap(const GroundMapLayer* layer) {
+  map_ = QImage();
+  if (layer != nullptr) {
+    const cv::Mat& bgra = layer->colors();
+    // QImage's ARGB32 is B, G, R, A in memory: the Mat's layout. copy() detaches from the Mat.
+    map_ =
+        QImage(bgra.data, bgra.cols, bgra.rows, static_cast<int>(bgra.step), QImage::Format_ARGB32)
+            .copy();
+    map_grid_ = layer->color_grid();
+  }
+  UpdateBounds();
+}
+
+void MapView::UpdateBounds() {
   min_x_ = min_z_ = std::numeric_limits<double>::infinity();
   max_x_ = max_z_ = -std::numeric_limits<double>::infinity();
   for (const Pose& pose : poses_) {
@@ -20,9 +38,15 @@ void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam) {
     min_z_ = std::min(min_z_, pose.translation().z());
     max_z_ = std::max(max_z_, pose.translation().z());
   }
+  if (!map_.isNull()) {
+    min_x_ = std::min(min_x_, map_grid_.origin_x);
+    max_x_ = std::max(max_x_, map_grid_.origin_x + map_grid_.width * map_grid_.pixel_m);
+    min_z_ = std::min(min_z_, map_grid_.origin_z - map_grid_.height * map_grid_.pixel_m);
+    max_z_ = std::max(max_z_, map_grid_.origin_z);
+  }
+  if (min_x_ > max_x_) min_x_ = min_z_ = 0, max_x_ = max_z_ = 1;
   // 10 m of margin so that a straight drive is not a degenerate box.
   min_x_ -= 10, max_x_ += 10, min_z_ -= 10, max_z_ += 10;
-  current_ = std::min(current_, static_cast<int>(poses_.size()) - 1);
   update();
 }
 
@@ -31,43 +55,64 @@ void MapView::SetCurrentFrame(int frame) {
   update();
 }
 
-QPointF MapView::ToScreen(const Vec3& world) const {
-  const double scale =
-      std::min((width() - 20) / (max_x_ - min_x_), (height() - 20) / (max_z_ - min_z_));
+double MapView::Scale() const {
+  return std::min((width() - 20) / (max_x_ - min_x_), (height() - 20) / (max_z_ - min_z_));
+}
+
+QPointF MapView::ToScreen(double x, double z) const {
+  const double scale = Scale();
   const double cx = 0.5 * (min_x_ + max_x_), cz = 0.5 * (min_z_ + max_z_);
-  return {width() / 2.0 + (world.x() - cx) * scale, height() / 2.0 - (world.z() - cz) * scale};
+  return {width() / 2.0 + (x - cx) * scale, height() / 2.0 - (z - cz) * scale};
 }
 
 void MapView::paintEvent(QPaintEvent*) {
   QPainter painter(this);
   painter.setRenderHint(QPainter::Antialiasing);
   painter.fillRect(rect(), QColor(32, 34, 38));
-  if (poses_.empty()) {
+  if (poses_.empty() && map_.isNull()) {
     painter.setPen(Qt::lightGray);
     painter.drawText(rect(), Qt::AlignCenter, "no trajectory");
     return;
   }
-  QPainterPath path(ToScreen(poses_.front().translation()));
-  for (const Pose& pose : poses_) path.lineTo(ToScreen(pose.translation()));
-  painter.setPen(QPen(QColor(255, 140, 26), 2));
-  painter.drawPath(path);
+  if (!map_.isNull()) {
+    // Nearest-neighbour scaling: cells are classes, not a photograph.
+    const QRectF target(ToScreen(map_grid_.origin_x, map_grid_.origin_z),
+                        ToScreen(map_grid_.origin_x + map_grid_.width * map_grid_.pixel_m,
+                                 map_grid_.origin_z - map_grid_.height * map_grid_.pixel_m));
+    painter.setRenderHint(QPainter::SmoothPixmapTransform, false);
+    painter.drawImage(target, map_);
+  }
+  if (!poses_.empty()) {
+    QPainterPath path(ToScreen(poses_.front().translation()));
+    for (const Pose& pose : poses_) path.lineTo(ToScreen(pose.translation()));
+    painter.setPen(QPen(QColor(255, 140, 26), 2));
+    painter.drawPath(path);
+  }
   if (current_ >= 0 && current_ < static_cast<int>(poses_.size())) {
     const Pose& pose = poses_[current_];
     const QPointF at = ToScreen(pose.translation());
     const QPointF ahead = ToScreen(pose.translation() + 4.0 * pose.linear().col(2));
+    painter.setPen(QPen(Qt::black, 5));  // outlined: readable over any class colour
+    painter.drawLine(at, ahead);
     painter.setPen(QPen(QColor(255, 230, 26), 3));
     painter.drawLine(at, ahead);
     painter.setBrush(QColor(255, 230, 26));
+    painter.setPen(QPen(Qt::black, 1.5));
     painter.drawEllipse(at, 5, 5);
   }
   painter.setPen(Qt::lightGray);
   painter.drawText(rect().adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignBottom,
-                   QString("x right, z up; %1 x %2 m")
+                   QString("x right, z up; %1 x %2 m%3")
                        .arg(max_x_ - min_x_, 0, 'f', 0)
-                       .arg(max_z_ - min_z_, 0, 'f', 0));
+                       .arg(max_z_ - min_z_, 0, 'f', 0)
+                       .arg(map_.isNull() ? "" : "; click a cell to inspect it"));
 }
 
 void MapView::mousePressEvent(QMouseEvent* event) {
+  const double scale = Scale();
+  const double cx = 0.5 * (min_x_ + max_x_), cz = 0.5 * (min_z_ + max_z_);
+  emit GroundClicked(cx + (event->pos().x() - width() / 2.0) / scale,
+                     cz - (event->pos().y() - height() / 2.0) / scale);
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < poses_.size(); ++i) {

@@ -1,12 +1,14 @@
 #pragma once
-// The overhead view (2D): the trajectory seen from above (world x to the right, z up the
-// screen) with the vehicle's position and heading at the current frame. The overhead map
-// stage's raster goes underneath once that stage exists (SceneModel::map_file()).
+// The overhead view (2D): the ground map stage's raster seen from above (world x to the right,
+// z up the screen, as map.png) with the trajectory and the vehicle's position and heading at the
+// current frame on top.
 
+#include <QImage>
 #include <QWidget>
 #include <vector>
 
 #include "core/pose.h"
+#include "ui/ground_map_layer.h"
 
 namespace semap::ui {
 
@@ -16,20 +18,29 @@ class MapView : public QWidget {
  public:
   explicit MapView(QWidget* parent = nullptr);
   void SetTrajectory(const std::vector<Pose>& world_from_cam);
+  /// The map drawn beneath the trajectory (nullptr: none); the view keeps no pointer to it.
+  void SetGroundMap(const GroundMapLayer* layer);
   void SetCurrentFrame(int frame);
 
  signals:
-  /// The frame whose camera centre is nearest a click.
+  /// The frame whose camera centre is nearest a click, when one lies within 20 pixels.
   void FrameClicked(int frame);
+  /// World (x, z) under every click, for the map cell's readout.
+  void GroundClicked(double x, double z);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
   void mousePressEvent(QMouseEvent* event) override;
 
  private:
-  QPointF ToScreen(const Vec3& world) const;
+  QPointF ToScreen(double x, double z) const;
+  QPointF ToScreen(const Vec3& world) const { return ToScreen(world.x(), world.z()); }
+  double Scale() const;
+  void UpdateBounds();
 
   std::vector<Pose> poses_;
+  QImage map_;  ///< ARGB, unobserved cells transparent
+  MapGeoreference map_grid_;
   int current_ = -1;
   double min_x_ = 0, max_x_ = 1, min_z_ = 0, max_z_ = 1;
 };

@@ -11,7 +11,9 @@ MeshColoring ParseMeshColoring(const std::string& word) {
   if (word == "label") return MeshColoring::kLabel;
   if (word == "rgb") return MeshColoring::kRgb;
   if (word == "height") return MeshColoring::kHeight;
-  throw Error("unknown mesh colouring \"" + word + "\" (expected label, rgb or height)");
+  if (word == "confidence") return MeshColoring::kConfidence;
+  throw Error("unknown mesh colouring \"" + word +
+              "\" (expected label, rgb, height or confidence)");
 }
 
 const char* MeshColoringName(MeshColoring coloring) {
@@ -22,11 +24,14 @@ const char* MeshColoringName(MeshColoring coloring) {
       return "rgb";
     case MeshColoring::kHeight:
       return "height";
+    case MeshColoring::kConfidence:
+      return "confidence";
   }
   return "?";
 }
 
-bool CanColor(const TriangleMesh& mesh, MeshColoring coloring) {
+bool CanColor(const TriangleMesh& mesh, MeshColoring coloring,
+              const std::vector<float>& face_confidence) {
   switch (coloring) {
     case MeshColoring::kLabel:
       return !mesh.face_labels.empty() && mesh.face_labels.size() == mesh.num_faces();
@@ -34,12 +39,15 @@ bool CanColor(const TriangleMesh& mesh, MeshColoring coloring) {
       return !mesh.vertex_colors.empty() && mesh.vertex_colors.size() == mesh.num_vertices();
     case MeshColoring::kHeight:
       return true;
+    case MeshColoring::kConfidence:
+      return !face_confidence.empty() && face_confidence.size() == mesh.num_faces();
   }
   return false;
 }
 
-MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested) {
-  if (CanColor(mesh, requested)) return requested;
+MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested,
+                          const std::vector<float>& face_confidence) {
+  if (CanColor(mesh, requested, face_confidence)) return requested;
   for (MeshColoring c : {MeshColoring::kLabel, MeshColoring::kRgb}) {
     if (CanColor(mesh, c)) return c;
   }
@@ -66,8 +74,9 @@ std::vector<Rgb> LabelPalette(const LabelSet& labels) {
   return palette;
 }
 
-MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const LabelSet& labels) {
-  SEMAP_CHECK(CanColor(mesh, coloring)) << MeshColoringName(coloring);
+MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const LabelSet& labels,
+                     const std::vector<float>& face_confidence) {
+  SEMAP_CHECK(CanColor(mesh, coloring, face_confidence)) << MeshColoringName(coloring);
   MeshColors out;
   switch (coloring) {
     case MeshColoring::kLabel: {
@@ -99,6 +108,11 @@ MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const Labe
       for (float h : heights) out.colors.push_back(TurboColor((h - low) / range));
       break;
     }
+    case MeshColoring::kConfidence:
+      out.per_face = true;
+      out.colors.reserve(face_confidence.size());
+      for (float c : face_confidence) out.colors.push_back(TurboColor(c));
+      break;
   }
   return out;
 }

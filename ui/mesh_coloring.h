@@ -1,6 +1,7 @@
 #pragma once
-// Colours of a mesh for the 3D view: per face by class label, per vertex by the fused RGB, or
-// per vertex by height above the lowest point (turbo colour map).
+// Colours of a mesh for the 3D view: per face by class label, per vertex by the fused RGB, per
+// vertex by height above the lowest point, or per face by the semantic3d stage's confidence
+// (the face's share of its pixel votes, ui/mesh_reader.h); both ramps are turbo over [0, 1].
 
 #include <string>
 #include <vector>
@@ -10,25 +11,29 @@
 
 namespace semap::ui {
 
-enum class MeshColoring { kLabel, kRgb, kHeight };
+enum class MeshColoring { kLabel, kRgb, kHeight, kConfidence };
 
 struct MeshColors {
   bool per_face = false;    ///< one colour per face, else per vertex
   std::vector<Rgb> colors;  ///< RGB
 };
 
-/// "label", "rgb" or "height"; throws semap::Error naming the word otherwise.
+/// "label", "rgb", "height" or "confidence"; throws semap::Error naming the word otherwise.
 MeshColoring ParseMeshColoring(const std::string& word);
 const char* MeshColoringName(MeshColoring coloring);
 
-/// Whether `mesh` carries what `coloring` needs (labels, vertex colours; height always works).
-bool CanColor(const TriangleMesh& mesh, MeshColoring coloring);
+/// Whether `mesh` carries what `coloring` needs (labels, vertex colours, one confidence per
+/// face in `face_confidence`; height always works).
+bool CanColor(const TriangleMesh& mesh, MeshColoring coloring,
+              const std::vector<float>& face_confidence = {});
 /// `requested` when possible, else the first of label, rgb, height the mesh supports.
-MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested);
+MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested,
+                          const std::vector<float>& face_confidence = {});
 
-/// Colours `mesh`; requires CanColor(mesh, coloring). Label ids outside `labels` get the void
-/// colour (or grey when the set has no void).
-MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const LabelSet& labels);
+/// Colours `mesh`; requires CanColor(mesh, coloring, face_confidence). Label ids outside
+/// `labels` get the void colour (or grey when the set has no void).
+MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const LabelSet& labels,
+                     const std::vector<float>& face_confidence = {});
 
 /// One colour per label id 0..255: the classes' colours, the void colour (or grey) elsewhere.
 std::vector<Rgb> LabelPalette(const LabelSet& labels);

@@ -44,11 +44,25 @@ TEST(MeshColoringTest, BestColoringFallsBackToWhatTheMeshHas) {
 }
 
 TEST(MeshColoringTest, ParsesNamesAndRejectsOthers) {
-  for (MeshColoring c : {MeshColoring::kLabel, MeshColoring::kRgb, MeshColoring::kHeight}) {
+  for (MeshColoring c : {MeshColoring::kLabel, MeshColoring::kRgb, MeshColoring::kHeight,
+                         MeshColoring::kConfidence}) {
     EXPECT_EQ(ParseMeshColoring(MeshColoringName(c)), c);
   }
-  EXPECT_NE(semap::testing::ErrorOf([] { ParseMeshColoring("confidence"); }).find("confidence"),
+  EXPECT_NE(semap::testing::ErrorOf([] { ParseMeshColoring("quality"); }).find("quality"),
             std::string::npos);
+}
+
+TEST(MeshColoringTest, ConfidenceColoursFacesOnlyWhenEveryFaceHasOne) {
+  const TriangleMesh mesh = TwoFaces();
+  EXPECT_FALSE(CanColor(mesh, MeshColoring::kConfidence));
+  EXPECT_FALSE(CanColor(mesh, MeshColoring::kConfidence, {0.5f}));  // one for two faces
+  EXPECT_EQ(BestColoring(mesh, MeshColoring::kConfidence), MeshColoring::kHeight);
+  const std::vector<float> confidence = {0.0f, 1.0f};
+  ASSERT_TRUE(CanColor(mesh, MeshColoring::kConfidence, confidence));
+  const MeshColors colors =
+      ColorMesh(mesh, MeshColoring::kConfidence, LabelSet::Load("road13"), confidence);
+  EXPECT_TRUE(colors.per_face);
+  EXPECT_EQ(colors.colors, (std::vector<Rgb>{TurboColor(0), TurboColor(1)}));
 }
 
 }  // namespace

@@ -1,15 +1,16 @@
 #include "ui/render_command.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "io/image_io.h"
-#include "io/ply.h"
 #include "octree/semantic_octree.h"
+#include "ui/ground_map_layer.h"
 #include "ui/image_compose.h"
+#include "ui/mesh_reader.h"
 #include "ui/offscreen_window.h"
 #include "ui/scene_model.h"
 #include "ui/scene_setup.h"
@@ -18,12 +19,6 @@ namespace semap::ui {
 namespace fs = std::filesystem;
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
 
 void Write(const fs::path& path, const cv::Mat& image) {
   WriteImage(path, image);
@@ -66,9 +61,35 @@ void RenderImageView(const SceneModel& model, const RenderRequest& request) {
   }
 }
 
-// The mesh view (mesh, trajectory, frustums) or the octree view (voxels, trajectory, frustums).
+// The shots a request asks for: a flythrough (`camera_of` every step-th frame), a camera file,
+// one frame's camera, or else `overview`; the frame's frustum highlighted.
+void WriteShots(const SceneModel& model, const RenderRequest& request, SceneRenderer& scene,
+                const std::function<ViewCamera(int)>& camera_of,
+                const std::function<ViewCamera()>& overview) {
+  const int frames = static_cast<int>(model.trajectory().size());
+  OffscreenWindow window(scene, {request.width, request.height});
+  if (request.camera_path) {
+    for (int frame : CameraPathFrames(frames, request.step)) {
+      scene.HighlightFrame(frame);
+      Write(SequencePath(request.out, frame), window.Render(camera_of(frame)));
+    }
+  } else if (request.camera_file) {
+    if (request.frame) scene.HighlightFrame(*request.frame);
+    Write(request.out, window.Render(ReadViewCamera(*request.camera_file)));
+  } else if (request.frame) {
+    CheckFrame(model, *request.frame, frames, "trajectory");
+    scene.HighlightFrame(*request.frame);
+    Write(request.out, window.Render(camera_of(*request.frame)));
+  } else {
+    Write(request.out, window.Render(overview()));
+  }
+}
+
+// The mesh view (mesh, ground map, trajectory, frustums) or the octree view (voxels,
+// trajectory, frustums).
 void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
   SceneRenderer scene;
+  std::optional<GroundMapLayer> map;
   if (request.view == "octree") {
     if (!model.octree_file()) {
       throw Error(model.source(), "has no octree output yet (no \"octree\" stage in the manifest)");
@@ -85,8 +106,19 @@ void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
   } else {
     const MeshColoring requested = ParseMeshColoring(request.coloring);
     if (const auto index = ChooseMesh(model, request.mesh, requested)) {
-      const TriangleMesh mesh = ReadPlyMesh(model.meshes()[*index].path);
-      scene.SetMesh(mesh, ColorMesh(mesh, BestColoring(mesh, requested), model.labels()));
+      const ViewerMesh mesh = ReadViewerMesh(model.meshes()[*index].path);
+      const MeshColoring used = BestColoring(mesh.mesh, requested, mesh.face_confidence);
+      if (used != requested) {
+        std::printf("mesh %s has no %s colours; coloured by %s\n",
+                    model.meshes()[*index].name.c_str(), MeshColoringName(requested),
+                    MeshColoringName(used));
+      }
+      scene.SetMesh(mesh.mesh, ColorMesh(mesh.mesh, used, model.labels(), mesh.face_confidence));
+    }
+    // The ground beyond the mesh, as the viewer's 3D view shows it.
+    if (model.map_file()) {
+      map.emplace(GroundMapLayer::Load(model.map_file()->parent_path(), model.trajectory()));
+      scene.SetGroundMap(&*map);
     }
   }
   ShowTrajectory(model, scene);
@@ -95,59 +127,51 @@ void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
     throw Error(model.source(), "has nothing to render in the " + request.view + " view");
   }
   const auto& poses = model.trajectory();
-  const auto camera_of = [&](int frame) {
-    CheckFrame(model, frame, static_cast<int>(poses.size()), "trajectory");
-    if (request.first_person) {
-      PinholeCamera k;
-      if (model.dataset()) k = model.dataset()->rig().left;
-      if (k.fy <= 0) throw Error(model.source(), "has no intrinsics for --first-person");
-      return FirstPersonCamera(poses[frame], k);
-    }
-    return ChaseCamera(poses[frame]);
-  };
-  OffscreenWindow window(scene, {request.width, request.height});
-  if (request.camera_path) {
-    for (int frame : CameraPathFrames(static_cast<int>(poses.size()), request.step)) {
-      scene.HighlightFrame(frame);
-      Write(SequencePath(request.out, frame), window.Render(camera_of(frame)));
-    }
-    return;
-  }
-  if (request.camera_file) {
-    if (request.frame) scene.HighlightFrame(*request.frame);
-    Write(request.out, window.Render(ReadViewCamera(*request.camera_file)));
-  } else if (request.frame) {
-    scene.HighlightFrame(*request.frame);
-    Write(request.out, window.Render(camera_of(*request.frame)));
-  } else {
-    scene.ResetCamera();
-    Write(request.out, window.Render());
-  }
+  WriteShots(
+      model, request, scene,
+      [&](int frame) {
+        if (request.first_person) {
+          PinholeCamera k;
+          if (model.dataset()) k = model.dataset()->rig().left;
+          if (k.fy <= 0) throw Error(model.source(), "has no intrinsics for --first-person");
+          return FirstPersonCamera(poses[frame], k);
+        }
+        return ChaseCamera(poses[frame]);
+      },
+      [&] {
+        scene.ResetCamera();
+        return scene.GetCamera();
+      });
 }
 
-// A rolling surface of about `faces` triangles over 200 m x 200 m, banded into road, pavement
-// and grass labels: a large mesh for timing only.
-TriangleMesh GridSurface(int faces) {
-  const int n = std::max(2, static_cast<int>(std::sqrt(faces / 2.0)));
-  TriangleMesh mesh;
-  const float step = 200.0f / n;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) {
-      const float x = i * step - 100, z = j * step;
-      mesh.vertices.emplace_back(x, -0.5f * std::sin(x * 0.1f) * std::cos(z * 0.07f), z);
-    }
+// The ground map from straight above, orthographic, with the trajectory and the cameras: the
+// whole map, or `map_extent_m` around a frame's camera.
+void RenderMapView(const SceneModel& model, const RenderRequest& request) {
+  if (!model.map_file()) {
+    throw Error(model.source(),
+                "has no ground map yet (no \"groundmap\" stage with map.json in the manifest)");
   }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      const uint8_t label = std::abs(i - n / 2) < n / 20 ? 0 : std::abs(i - n / 2) < n / 12 ? 3 : 8;
-      mesh.faces.emplace_back(a, c, b);
-      mesh.faces.emplace_back(b, c, d);
-      mesh.face_labels.push_back(label);
-      mesh.face_labels.push_back(label);
-    }
-  }
-  return mesh;
+  if (request.first_person) throw Error("--first-person does not apply to the map view");
+  const GroundMapLayer layer =
+      GroundMapLayer::Load(model.map_file()->parent_path(), model.trajectory());
+  SceneRenderer scene;
+  scene.SetGroundMap(&layer);
+  ShowTrajectory(model, scene);
+  const auto& poses = model.trajectory();
+  const MapGeoreference& grid = layer.cell_grid();
+  WriteShots(
+      model, request, scene,
+      [&](int frame) {
+        const Vec3 c = poses[frame].translation();
+        return TopDownCamera(c.x(), c.z(), layer.ground().GroundY(c.x(), c.z()),
+                             request.map_extent_m / 2);
+      },
+      [&] {
+        const double w = grid.width * grid.pixel_m, h = grid.height * grid.pixel_m;
+        const double x = grid.origin_x + w / 2, z = grid.origin_z - h / 2;
+        const double aspect = static_cast<double>(request.width) / request.height;
+        return TopDownCamera(x, z, layer.ground().GroundY(x, z), 0.52 * std::max(h, w / aspect));
+      });
 }
 
 }  // namespace
@@ -168,54 +192,15 @@ void RenderRequest::Check() const {
   }
   if (!(opacity >= 0 && opacity <= 1)) throw Error("--opacity must be in [0, 1]");
   if (step < 1) throw Error("--step must be at least 1");
+  if (!(map_extent_m > 0)) throw Error("--extent must be positive");
 }
 
 void RunRender(const RenderRequest& request) {
   request.Check();
   const SceneModel model = SceneModel::Open(request.project);
   if (request.view == "image") return RenderImageView(model, request);
-  if (request.view == "mesh" || request.view == "octree") return RenderSceneView(model, request);
-  if (!model.map_file()) {
-    throw Error(model.source(), "has no overhead map yet (no \"map\" stage in the manifest)");
-  }
-  throw Error(*model.map_file(), "the map view cannot read this stage's output format yet");
-}
-
-void RunBenchView(const fs::path& mesh_ply, int faces, int frames, int width, int height) {
-  const Clock::time_point start = Clock::now();
-  const TriangleMesh mesh = mesh_ply.empty() ? GridSurface(faces) : ReadPlyMesh(mesh_ply);
-  const double read_s = Seconds(start);
-  const Clock::time_point open_start = Clock::now();
-  SceneRenderer scene;
-  scene.SetMesh(
-      mesh, ColorMesh(mesh, BestColoring(mesh, MeshColoring::kLabel), LabelSet::Load("road13")));
-  scene.ResetCamera();
-  OffscreenWindow window(scene, {width, height});
-  window.Render();  // the first frame uploads the mesh to the GPU
-  const double open_s = Seconds(open_start);
-  const ViewCamera base = scene.GetCamera();
-  const Clock::time_point render_start = Clock::now();
-  for (int i = 0; i < frames; ++i) {
-    // Orbit the focal point so that every frame really redraws.
-    ViewCamera camera = base;
-    const double angle = 2 * M_PI * (i + 1) / frames;
-    const Vec3 offset = base.position - base.focal_point;
-    camera.position = base.focal_point +
-                      Vec3(offset.x() * std::cos(angle) - offset.z() * std::sin(angle), offset.y(),
-                           offset.x() * std::sin(angle) + offset.z() * std::cos(angle));
-    window.Render(camera);
-  }
-  const double per_frame_s = Seconds(render_start) / std::max(1, frames);
-  const nlohmann::json result = {{"mesh", mesh_ply.empty() ? "generated grid" : mesh_ply.string()},
-                                 {"faces", mesh.num_faces()},
-                                 {"vertices", mesh.num_vertices()},
-                                 {"size", std::to_string(width) + "x" + std::to_string(height)},
-                                 {"read_s", read_s},
-                                 {"scene_and_first_frame_s", open_s},
-                                 {"open_total_s", read_s + open_s},
-                                 {"frames", frames},
-                                 {"render_ms_per_frame", 1000 * per_frame_s}};
-  std::printf("%s\n", result.dump(2).c_str());
+  if (request.view == "map") return RenderMapView(model, request);
+  RenderSceneView(model, request);
 }
 
 }  // namespace semap::ui

@@ -17,7 +17,8 @@ struct RenderRequest {
   bool camera_path = false;  ///< flythrough: one PNG per step frames into `out`/
   int step = 1;
   int width = 1280, height = 720;
-  std::string coloring = "label";  ///< mesh: label | rgb | height; octree: label | confidence
+  std::string coloring = "label";  ///< mesh: label | rgb | height | confidence; octree: label |
+                                   ///< confidence
   int octree_level = 16;           ///< octree view: finest tree level drawn (16: leaves)
   bool show_free = false;          ///< octree view: free space too
   std::string mesh;                ///< mesh name (empty: chosen by ChooseMesh)
@@ -25,6 +26,7 @@ struct RenderRequest {
   std::string source = "gt";       ///< image view: gt | pred
   double opacity = 0.5;
   bool side_by_side = false;
+  double map_extent_m = 60;  ///< map view with --frame: metres shown top to bottom
   std::filesystem::path out = "shot.png";
 
   /// Throws semap::Error for inconsistent options.
@@ -35,10 +37,17 @@ struct RenderRequest {
 /// input (missing layer, frame out of range, no X server).
 void RunRender(const RenderRequest& request);
 
-/// Opens `mesh_ply` (or, when empty, a generated grid surface of about `faces` faces) as the
-/// viewer does and renders `frames` frames around it offscreen; prints the open time and the
-/// render time per frame as JSON.
-void RunBenchView(const std::filesystem::path& mesh_ply, int faces, int frames, int width,
-                  int height);
+struct BenchViewRequest {
+  std::filesystem::path project;  ///< a project opened as the viewer does, or
+  std::filesystem::path mesh;     ///< a mesh PLY, or (both empty) a generated grid surface
+  int faces = 1'000'000;          ///< of about this many faces
+  int frames = 50;
+  int width = 1280, height = 720;
+};
+
+/// Opens the request's project or mesh as the viewer does and renders `frames` frames around it
+/// offscreen, full and through the level-of-detail proxy; prints the time of every opening
+/// phase and the render times per frame as JSON. Throws semap::Error like RunRender.
+void RunBenchView(const BenchViewRequest& request);
 
 }  // namespace semap::ui

@@ -70,6 +70,10 @@ SceneModel SceneModel::Open(const fs::path& path) {
 
 void SceneModel::FindProjectOutputs() {
   const Project project = Project::Open(*project_dir_);
+  // The labels stage's predictions (io/frame_labels.h) before any other stage's label images.
+  if (fs::is_directory(*project_dir_ / "labels" / "index")) {
+    labels_dir_ = *project_dir_ / "labels" / "index";
+  }
   for (const auto& [stage, record] : project.stages()) {
     for (const std::string& output : record.outputs) {
       const fs::path file = *project_dir_ / output;
@@ -84,7 +88,9 @@ void SceneModel::FindProjectOutputs() {
     for (const std::string& output : record.outputs) {
       const fs::path file = *project_dir_ / output;
       if (stage == "octree" && file.extension() == ".sot" && fs::exists(file)) octree_file_ = file;
-      if (stage == "map" && !map_file_ && fs::exists(file)) map_file_ = file;
+      if (stage == "groundmap" && file.filename() == "map.json" && fs::exists(file)) {
+        map_file_ = file;
+      }
     }
   }
   if (project.FindStage("depth") != nullptr) depth_dir_ = *project_dir_ / "depth";

@@ -49,8 +49,8 @@ class SceneModel {
   const std::string& trajectory_source() const { return trajectory_source_; }
   /// Meshes in display priority order (stage outputs first, then the world's ground truth).
   const std::vector<MeshSource>& meshes() const { return meshes_; }
-  /// The octree stage's semantic tree (PROJECT/octree/octree.sot) and the overhead-map stage's
-  /// first output, when the project has them.
+  /// The octree stage's semantic tree (PROJECT/octree/octree.sot) and the ground map stage's
+  /// georeference (PROJECT/groundmap/map.json, ui/ground_map_layer.h), when the project has them.
   const std::optional<std::filesystem::path>& octree_file() const { return octree_file_; }
   const std::optional<std::filesystem::path>& map_file() const { return map_file_; }
   /// Stage names recorded in the project's manifest.

@@ -63,6 +63,10 @@ class SceneModelTest : public ::testing::Test {
       StageRecord octree;
       octree.outputs = {"octree/octree.ot", "octree/octree.sot"};
       project.RecordStage("octree", octree);
+      semap::testing::WriteFile(project_dir / "groundmap" / "map.json", "{}");
+      StageRecord groundmap;
+      groundmap.outputs = {"groundmap/map.png", "groundmap/map.json"};  // map.png is missing
+      project.RecordStage("groundmap", groundmap);
     }
     project.Save();
     return project_dir;
@@ -104,12 +108,14 @@ TEST_F(SceneModelTest, ProjectLayersComeFromTheManifestsOutputs) {
   EXPECT_EQ(model.trajectory_source(), "odometry");
   EXPECT_DOUBLE_EQ(model.trajectory()[2].translation().x(), 102);
   EXPECT_TRUE(model.octree_file());
-  EXPECT_FALSE(model.map_file());
+  ASSERT_TRUE(model.map_file());
+  EXPECT_EQ(model.map_file()->filename(), "map.json");
   EXPECT_EQ(model.LoadFrame(1).pred_labels.at<uint8_t>(10, 10), 2);
   EXPECT_TRUE(model.LoadFrame(0).pred_labels.empty());  // that frame has none
   // Label colouring picks the labelled world mesh, RGB the first (the fusion stage's).
   EXPECT_EQ(ChooseMesh(model, "", MeshColoring::kLabel), 1u);
   EXPECT_EQ(ChooseMesh(model, "", MeshColoring::kRgb), 0u);
+  EXPECT_EQ(ChooseMesh(model, "", MeshColoring::kConfidence), 1u);  // not the fusion mesh
   EXPECT_NE(ErrorOf([&] { ChooseMesh(model, "octree", MeshColoring::kRgb); }).find("fusion, world"),
             std::string::npos);
 }

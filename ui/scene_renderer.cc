@@ -19,9 +19,12 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "core/error.h"
+#include "ui/ground_map_actor.h"
+#include "ui/mesh_lod.h"
 
 namespace semap::ui {
 
@@ -34,6 +37,54 @@ vtkSmartPointer<vtkUnsignedCharArray> ColorArray(const std::vector<Rgb>& colors)
   array->SetNumberOfTuples(static_cast<vtkIdType>(colors.size()));
   if (!colors.empty()) std::memcpy(array->GetPointer(0), colors.data(), colors.size() * 3);
   return array;
+}
+
+// Bulk copies instead of per-element inserts: a 1M-face mesh must open in well under 3 s.
+vtkSmartPointer<vtkPolyData> MeshPolyData(const TriangleMesh& mesh) {
+  vtkNew<vtkFloatArray> coords;
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_vertices()));
+  std::memcpy(coords->GetPointer(0), mesh.vertices.data(), mesh.num_vertices() * 3 * sizeof(float));
+  vtkNew<vtkPoints> points;
+  points->SetData(coords);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() + 1));
+  connectivity->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() * 3));
+  vtkIdType* offset = offsets->GetPointer(0);
+  vtkIdType* conn = connectivity->GetPointer(0);
+  for (size_t f = 0; f < mesh.num_faces(); ++f) {
+    offset[f] = static_cast<vtkIdType>(3 * f);
+    for (int c = 0; c < 3; ++c) conn[3 * f + c] = mesh.faces[f][c];
+  }
+  offset[mesh.num_faces()] = static_cast<vtkIdType>(3 * mesh.num_faces());
+  vtkNew<vtkCellArray> polys;
+  polys->SetData(offsets, connectivity);
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetPolys(polys);
+  return poly;
+}
+
+// A mapper drawing `poly` with its colours (cell or point scalars) as they are.
+vtkSmartPointer<vtkPolyDataMapper> ColorMapper(vtkPolyData* poly, const MeshColors& colors) {
+  poly->GetCellData()->SetScalars(nullptr);
+  poly->GetPointData()->SetScalars(nullptr);
+  if (colors.per_face) {
+    poly->GetCellData()->SetScalars(ColorArray(colors.colors));
+  } else {
+    poly->GetPointData()->SetScalars(ColorArray(colors.colors));
+  }
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  mapper->ScalarVisibilityOn();
+  if (colors.per_face) {
+    mapper->SetScalarModeToUseCellData();
+  } else {
+    mapper->SetScalarModeToUsePointData();
+  }
+  poly->Modified();
+  return mapper;
 }
 
 // The 5 corners (apex, then the far rectangle) of a camera's viewing pyramid.
@@ -155,11 +206,18 @@ struct SceneRenderer::Impl {
   vtkSmartPointer<vtkPolyData> mesh;
   vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
   vtkSmartPointer<vtkActor> voxel_actor, free_actor;
+  vtkSmartPointer<vtkPolyDataMapper> mesh_mapper, proxy_mapper;
+  // Kept for the proxy, built on the first interactive frame, of a mesh above kLodMinFaces.
+  TriangleMesh lod_mesh;
+  MeshColors lod_colors;
+  bool interactive = false;
+  size_t proxy_faces = 0;
+  std::vector<vtkSmartPointer<vtkActor>> map_actors;
   VoxelSet voxels;
   std::vector<Pose> poses;
   PinholeCamera intrinsics;
   double frustum_m = 1;
-  bool visible[4] = {true, true, true, true};
+  bool visible[5] = {true, true, true, true, true};
 
   void Replace(vtkSmartPointer<vtkActor>& slot, vtkSmartPointer<vtkActor> actor, SceneLayer layer) {
     if (slot) renderer->RemoveActor(slot);
@@ -185,35 +243,14 @@ void SceneRenderer::SetMesh(const TriangleMesh& mesh, const MeshColors& colors) 
   if (mesh.faces.empty()) {
     impl_->Replace(impl_->mesh_actor, nullptr, SceneLayer::kMesh);
     impl_->mesh = nullptr;
+    impl_->mesh_mapper = impl_->proxy_mapper = nullptr;
+    impl_->lod_mesh = TriangleMesh();
+    impl_->proxy_faces = 0;
     return;
   }
-  // Bulk copies instead of per-element inserts: a 1M-face mesh must open in well under 3 s.
-  vtkNew<vtkFloatArray> coords;
-  coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_vertices()));
-  std::memcpy(coords->GetPointer(0), mesh.vertices.data(), mesh.num_vertices() * 3 * sizeof(float));
-  vtkNew<vtkPoints> points;
-  points->SetData(coords);
-  vtkNew<vtkIdTypeArray> offsets, connectivity;
-  offsets->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() + 1));
-  connectivity->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_faces() * 3));
-  vtkIdType* offset = offsets->GetPointer(0);
-  vtkIdType* conn = connectivity->GetPointer(0);
-  for (size_t f = 0; f < mesh.num_faces(); ++f) {
-    offset[f] = static_cast<vtkIdType>(3 * f);
-    for (int c = 0; c < 3; ++c) conn[3 * f + c] = mesh.faces[f][c];
-  }
-  offset[mesh.num_faces()] = static_cast<vtkIdType>(3 * mesh.num_faces());
-  vtkNew<vtkCellArray> polys;
-  polys->SetData(offsets, connectivity);
-  impl_->mesh = vtkSmartPointer<vtkPolyData>::New();
-  impl_->mesh->SetPoints(points);
-  impl_->mesh->SetPolys(polys);
-
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(impl_->mesh);
+  impl_->mesh = MeshPolyData(mesh);
+  impl_->lod_mesh = mesh.num_faces() > kLodMinFaces ? mesh : TriangleMesh();
   auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
   // Mostly ambient so that label colours read true at grazing angles; enough diffuse to show
   // the shape.
   actor->GetProperty()->SetAmbient(0.55);
@@ -228,22 +265,39 @@ void SceneRenderer::SetMeshColors(const MeshColors& colors) {
   vtkPolyData* mesh = impl_->mesh;
   const size_t expected = colors.per_face ? mesh->GetNumberOfCells() : mesh->GetNumberOfPoints();
   SEMAP_CHECK(colors.colors.size() == expected) << colors.colors.size() << " vs " << expected;
-  mesh->GetCellData()->SetScalars(nullptr);
-  mesh->GetPointData()->SetScalars(nullptr);
-  if (colors.per_face) {
-    mesh->GetCellData()->SetScalars(ColorArray(colors.colors));
-  } else {
-    mesh->GetPointData()->SetScalars(ColorArray(colors.colors));
+  impl_->mesh_mapper = ColorMapper(mesh, colors);
+  impl_->proxy_mapper = nullptr;
+  impl_->proxy_faces = 0;
+  if (!impl_->lod_mesh.faces.empty()) impl_->lod_colors = colors;
+  impl_->mesh_actor->SetMapper(impl_->mesh_mapper);
+  SetInteractive(impl_->interactive);
+}
+
+void SceneRenderer::SetInteractive(bool interactive) {
+  impl_->interactive = interactive;
+  if (!impl_->mesh_actor) return;
+  if (interactive && !impl_->lod_mesh.faces.empty() && !impl_->proxy_mapper) {
+    MeshProxy proxy = ClusterMesh(impl_->lod_mesh, impl_->lod_colors,
+                                  LodDivisions(impl_->lod_mesh, kLodTargetFaces));
+    impl_->proxy_faces = proxy.mesh.num_faces();
+    impl_->proxy_mapper = ColorMapper(MeshPolyData(proxy.mesh), proxy.colors);
   }
-  auto* mapper = vtkPolyDataMapper::SafeDownCast(impl_->mesh_actor->GetMapper());
-  mapper->SetColorModeToDirectScalars();
-  mapper->ScalarVisibilityOn();
-  if (colors.per_face) {
-    mapper->SetScalarModeToUseCellData();
-  } else {
-    mapper->SetScalarModeToUsePointData();
+  impl_->mesh_actor->SetMapper(interactive && impl_->proxy_mapper ? impl_->proxy_mapper
+                                                                  : impl_->mesh_mapper);
+}
+
+size_t SceneRenderer::proxy_faces() const { return impl_->proxy_faces; }
+
+void SceneRenderer::SetGroundMap(const GroundMapLayer* layer) {
+  for (const auto& actor : impl_->map_actors) impl_->renderer->RemoveActor(actor);
+  impl_->map_actors.clear();
+  if (layer == nullptr) return;
+  impl_->map_actors = GroundMapActors(*layer);
+  const bool visible = impl_->visible[static_cast<int>(SceneLayer::kGroundMap)];
+  for (const auto& actor : impl_->map_actors) {
+    actor->SetVisibility(visible);
+    impl_->renderer->AddActor(actor);
   }
-  mesh->Modified();
 }
 
 void SceneRenderer::SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette,
@@ -327,6 +381,9 @@ void SceneRenderer::SetLayerVisible(SceneLayer layer, bool visible) {
       set(impl_->voxel_actor);
       set(impl_->free_actor);
       break;
+    case SceneLayer::kGroundMap:
+      for (const auto& actor : impl_->map_actors) set(actor);
+      break;
   }
 }
 
@@ -339,6 +396,8 @@ bool SceneRenderer::HasLayer(SceneLayer layer) const {
       return !impl_->poses.empty();
     case SceneLayer::kOctree:
       return !impl_->voxels.centres.empty();
+    case SceneLayer::kGroundMap:
+      return !impl_->map_actors.empty();
   }
   return false;
 }
@@ -349,6 +408,8 @@ void SceneRenderer::SetCamera(const ViewCamera& camera) {
   c->SetFocalPoint(camera.focal_point.data());
   c->SetViewUp(camera.view_up.data());
   c->SetViewAngle(camera.view_angle_deg);
+  c->SetParallelProjection(camera.parallel_scale_m > 0);
+  if (camera.parallel_scale_m > 0) c->SetParallelScale(camera.parallel_scale_m);
   impl_->renderer->ResetCameraClippingRange();
 }
 
@@ -359,6 +420,7 @@ ViewCamera SceneRenderer::GetCamera() const {
   c->GetFocalPoint(camera.focal_point.data());
   c->GetViewUp(camera.view_up.data());
   camera.view_angle_deg = c->GetViewAngle();
+  camera.parallel_scale_m = c->GetParallelProjection() ? c->GetParallelScale() : 0;
   return camera;
 }
 
@@ -387,6 +449,7 @@ void SceneRenderer::ResetCamera() {
   forward.normalize();
   const Vec3 up(0, -1, 0);
   vtkCamera* c = impl_->renderer->GetActiveCamera();
+  c->ParallelProjectionOff();
   const Vec3 position = centre - forward + 1.2 * up;
   c->SetFocalPoint(centre.data());
   c->SetPosition(position.data());
@@ -399,6 +462,7 @@ void SceneRenderer::ResetCamera() {
 
 ScenePick SceneRenderer::Pick(int x, int y) {
   ScenePick pick;
+  SetInteractive(false);  // face ids are the full mesh's
   vtkNew<vtkCellPicker> picker;
   picker->SetTolerance(0.005);
   if (!picker->Pick(x, y, 0, impl_->renderer)) return pick;
@@ -411,6 +475,9 @@ ScenePick SceneRenderer::Pick(int x, int y) {
     // Glyph mappers do not report which glyph was hit: find the cube around the hit point.
     pick.voxel = FindVoxel(impl_->voxels, pick.point.cast<float>());
     if (pick.voxel >= 0) pick.kind = ScenePick::Kind::kVoxel;
+  } else if (actor != nullptr && std::find(impl_->map_actors.begin(), impl_->map_actors.end(),
+                                           actor) != impl_->map_actors.end()) {
+    pick.kind = ScenePick::Kind::kMapCell;
   } else if (actor != nullptr && actor == impl_->frustum_actor.Get()) {
     auto* frames =
         vtkIntArray::SafeDownCast(vtkPolyData::SafeDownCast(actor->GetMapper()->GetInput())

@@ -1,7 +1,7 @@
 #pragma once
-// The 3D scene (mesh, trajectory, camera frustums, current-frame highlight) as VTK actors in
-// one renderer, shared by the interactive 3D view and offscreen rendering. VTK types stay in
-// the .cc file.
+// The 3D scene (mesh, trajectory, camera frustums, current-frame highlight, octree voxels, the
+// ground map) as VTK actors in one renderer, shared by the interactive 3D view and offscreen
+// rendering. VTK types stay in the .cc file.
 
 #include <memory>
 #include <optional>
@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/mesh.h"
 #include "core/pose.h"
+#include "ui/ground_map_layer.h"
 #include "ui/mesh_coloring.h"
 #include "ui/view_camera.h"
 #include "ui/voxel_layer.h"
@@ -19,15 +20,16 @@ class vtkRenderer;
 
 namespace semap::ui {
 
-enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree };
+enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap };
 
 /// What is under a display pixel.
 struct ScenePick {
-  enum class Kind { kNothing, kMeshFace, kCamera, kVoxel } kind = Kind::kNothing;
+  enum class Kind { kNothing, kMeshFace, kCamera, kVoxel, kMapCell } kind = Kind::kNothing;
   Vec3 point = Vec3::Zero();  ///< world coordinates of the hit
   int face = -1;              ///< kMeshFace: face index
   int frame = -1;             ///< kCamera: frame of the frustum hit
   int voxel = -1;             ///< kVoxel: index into the VoxelSet shown
+  // kMapCell: `point` lies on the ground map; GroundMapLayer::CellAt(x, z) says which cell.
 };
 
 class SceneRenderer {
@@ -46,6 +48,13 @@ class SceneRenderer {
   /// 0..255) or by confidence (turbo), free ones translucent grey. An empty set removes them.
   void SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette, bool by_confidence);
   const VoxelSet& voxels() const;
+  /// Replaces the ground map's textured tiles (nullptr removes them).
+  void SetGroundMap(const GroundMapLayer* layer);
+  /// While true a mesh of more than kLodMinFaces faces is drawn through its decimated proxy
+  /// (built on first use, ui/mesh_lod.h); the 3D view sets it while the camera moves.
+  void SetInteractive(bool interactive);
+  /// Faces of the proxy drawn while interactive (0: none, the mesh is small or absent).
+  size_t proxy_faces() const;
   /// Trajectory line and one frustum per `frustum_every` frames, `frustum_m` deep.
   void SetTrajectory(const std::vector<Pose>& world_from_cam, const PinholeCamera& intrinsics,
                      double frustum_m = 1.0, int frustum_every = 1);

@@ -21,8 +21,9 @@ std::optional<size_t> ChooseMesh(const SceneModel& model, const std::string& nam
                 "has no mesh \"" + name + "\" (meshes: " + (known.empty() ? "none" : known) + ")");
   }
   if (meshes.empty()) return std::nullopt;
-  // Only the world mesh carries face labels today; stage meshes carry RGB.
-  if (coloring == MeshColoring::kLabel) {
+  // Face labels: the world's and the semantic stages' meshes; confidence: semantic3d's; the
+  // fusion mesh carries RGB.
+  if (coloring == MeshColoring::kLabel || coloring == MeshColoring::kConfidence) {
     for (size_t i = 0; i < meshes.size(); ++i) {
       if (meshes[i].name == "world" || meshes[i].name.find("semantic") != std::string::npos) {
         return i;
@@ -63,7 +64,7 @@ std::string DescribeVoxel(const SceneModel& model, const VoxelSet& voxels, int v
 }
 
 std::string DescribeFace(const SceneModel& model, const TriangleMesh& mesh, int face,
-                         const Vec3& point) {
+                         const Vec3& point, const std::vector<float>& face_confidence) {
   std::ostringstream out;
   out.precision(2);
   out << std::fixed << "face " << face << " at (" << point.x() << ", " << point.y() << ", "
@@ -73,6 +74,9 @@ std::string DescribeFace(const SceneModel& model, const TriangleMesh& mesh, int 
     const LabelSet& labels = model.labels();
     const bool known = labels.IsClass(id) || (labels.has_void() && id == labels.void_id());
     out << ", class: " << (known ? labels.at(id).name : "id " + std::to_string(id));
+  }
+  if (face >= 0 && face_confidence.size() == mesh.num_faces()) {
+    out << ", confidence " << face_confidence[face];
   }
   int nearest = -1;
   double best = std::numeric_limits<double>::infinity();

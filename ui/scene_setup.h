@@ -26,8 +26,9 @@ void ShowTrajectory(const SceneModel& model, SceneRenderer& scene);
 /// What a picked voxel is: class, confidence, size and centre.
 std::string DescribeVoxel(const SceneModel& model, const VoxelSet& voxels, int voxel);
 
-/// What a picked mesh face is: class, coordinates and the nearest frame's camera.
+/// What a picked mesh face is: class, confidence (when `face_confidence` has one per face),
+/// coordinates and the nearest frame's camera.
 std::string DescribeFace(const SceneModel& model, const TriangleMesh& mesh, int face,
-                         const Vec3& point);
+                         const Vec3& point, const std::vector<float>& face_confidence = {});
 
 }  // namespace semap::ui

@@ -1,6 +1,8 @@
 #include "ui/view3d.h"
 
+#include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkNew.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
@@ -13,7 +15,26 @@ View3D::View3D(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   setRenderWindow(window);
   window->AddRenderer(scene_.renderer());
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  style->AddObserver(vtkCommand::StartInteractionEvent, this, &View3D::StartInteraction);
+  style->AddObserver(vtkCommand::EndInteractionEvent, this, &View3D::EndInteraction);
+  interactor()->SetInteractorStyle(style);
+  // A wheel step is a whole interaction: waiting before the full redraw keeps a run of steps
+  // on the proxy.
+  still_timer_.setSingleShot(true);
+  still_timer_.setInterval(300);
+  connect(&still_timer_, &QTimer::timeout, this, [this] {
+    scene_.SetInteractive(false);
+    Refresh();
+  });
 }
+
+void View3D::StartInteraction() {
+  still_timer_.stop();
+  scene_.SetInteractive(true);
+}
+
+void View3D::EndInteraction() { still_timer_.start(); }
 
 View3D::~View3D() { renderWindow()->RemoveRenderer(scene_.renderer()); }
 

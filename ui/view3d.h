@@ -1,11 +1,13 @@
 #pragma once
 // The interactive 3D view: a QVTKOpenGLNativeWidget showing a SceneRenderer. A click (without
 // dragging) picks what is under the cursor; a double-click on a camera frustum asks to jump to
-// that frame.
+// that frame. While the camera moves a large mesh is drawn through its level-of-detail proxy,
+// and in full again 300 ms after it stops (SceneRenderer::SetInteractive).
 
 #include <QVTKOpenGLNativeWidget.h>
 
 #include <QPoint>
+#include <QTimer>
 #include <memory>
 
 #include "ui/scene_renderer.h"
@@ -34,9 +36,12 @@ class View3D : public QVTKOpenGLNativeWidget {
 
  private:
   ScenePick PickAt(const QPoint& position);
+  void StartInteraction();
+  void EndInteraction();
 
   SceneRenderer scene_;
   QPoint press_position_;
+  QTimer still_timer_;
 };
 
 }  // namespace semap::ui

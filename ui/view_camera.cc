@@ -40,14 +40,18 @@ void ViewCamera::Check(const std::string& source) const {
   if (!(view_angle_deg > 0 && view_angle_deg < 180)) {
     throw Error(source, "view_angle_deg must be in (0, 180)");
   }
+  if (!(parallel_scale_m >= 0 && std::isfinite(parallel_scale_m))) {
+    throw Error(source, "parallel_scale_m must be 0 (perspective) or positive");
+  }
 }
 
 std::string ViewCameraToJson(const ViewCamera& camera) {
   const auto array = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"format", "semap-camera"},           {"version", 1},
       {"position", array(camera.position)}, {"focal_point", array(camera.focal_point)},
       {"view_up", array(camera.view_up)},   {"view_angle_deg", camera.view_angle_deg}};
+  if (camera.parallel_scale_m > 0) j["parallel_scale_m"] = camera.parallel_scale_m;
   return j.dump(2) + "\n";
 }
 
@@ -73,6 +77,12 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
     if (!j["view_angle_deg"].is_number())
       throw Error(source, "\"view_angle_deg\" must be a number");
     camera.view_angle_deg = j["view_angle_deg"].get<double>();
+  }
+  if (j.contains("parallel_scale_m")) {
+    if (!j["parallel_scale_m"].is_number()) {
+      throw Error(source, "\"parallel_scale_m\" must be a number");
+    }
+    camera.parallel_scale_m = j["parallel_scale_m"].get<double>();
   }
   camera.Check(source);
   return camera;
@@ -104,6 +114,15 @@ ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& in
   camera.focal_point = camera.position + 10 * world_from_cam.linear().col(2);
   camera.view_up = -world_from_cam.linear().col(1);
   camera.view_angle_deg = 2 * std::atan2(0.5 * intrinsics.height, intrinsics.fy) * 180 / M_PI;
+  return camera;
+}
+
+ViewCamera TopDownCamera(double x, double z, double ground_y, double half_height_m) {
+  ViewCamera camera;
+  camera.focal_point = Vec3(x, ground_y, z);
+  camera.position = Vec3(x, ground_y - 500, z);  // above everything a street holds
+  camera.view_up = Vec3(0, 0, 1);
+  camera.parallel_scale_m = half_height_m;
   return camera;
 }
 

@@ -2,7 +2,8 @@
 // A 3D view's camera as plain numbers, and the small JSON camera file of `semap render
 // --camera FILE` (docs/viewer.md):
 //   {"format": "semap-camera", "version": 1, "position": [x, y, z],
-//    "focal_point": [x, y, z], "view_up": [x, y, z], "view_angle_deg": 40}
+//    "focal_point": [x, y, z], "view_up": [x, y, z], "view_angle_deg": 40,
+//    "parallel_scale_m": 30}      (optional: orthographic, half the view's height in metres)
 // Coordinates are in the world frame of the project (KITTI: y points down).
 
 #include <filesystem>
@@ -18,10 +19,12 @@ struct ViewCamera {
   Vec3 position{0, -10, -20};
   Vec3 focal_point{0, 0, 0};
   Vec3 view_up{0, -1, 0};
-  double view_angle_deg = 40;  ///< vertical field of view
+  double view_angle_deg = 40;   ///< vertical field of view
+  double parallel_scale_m = 0;  ///< > 0: orthographic, half the view's height; 0: perspective
 
   /// Throws semap::Error naming `source` when the camera cannot render (coincident position
-  /// and focal point, view_up parallel to the viewing direction, angle outside (0, 180)).
+  /// and focal point, view_up parallel to the viewing direction, angle outside (0, 180), a
+  /// negative parallel scale).
   void Check(const std::string& source) const;
 };
 
@@ -36,6 +39,11 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
 ViewCamera ChaseCamera(const Pose& world_from_cam, double behind_m = 12, double above_m = 6);
 /// Exactly the camera of `world_from_cam` with the vertical field of view of `intrinsics`.
 ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& intrinsics);
+
+/// Straight down (+y, KITTI's down) onto world (x, z) on the ground at `ground_y`,
+/// orthographic, north (+z) up and east (+x) to the right as in the map images, showing
+/// `half_height_m` above and below the centre.
+ViewCamera TopDownCamera(double x, double z, double ground_y, double half_height_m);
 
 /// Frames a flythrough visits: every `step`-th frame of a trajectory of `num_frames`.
 std::vector<int> CameraPathFrames(int num_frames, int step);

@@ -22,6 +22,25 @@ TEST(ViewCameraTest, FileRoundTripsExactly) {
   EXPECT_EQ(read.focal_point, camera.focal_point);
   EXPECT_EQ(read.view_up, camera.view_up);
   EXPECT_EQ(read.view_angle_deg, camera.view_angle_deg);
+  EXPECT_EQ(read.parallel_scale_m, 0);
+  camera.parallel_scale_m = 12.5;
+  WriteViewCamera(dir / "ortho.json", camera);
+  EXPECT_EQ(ReadViewCamera(dir / "ortho.json").parallel_scale_m, 12.5);
+}
+
+TEST(ViewCameraTest, TopDownCameraLooksDownWithNorthUpAndEastRight) {
+  const ViewCamera camera = TopDownCamera(3, 40, 1.65, 20);
+  EXPECT_NO_THROW(camera.Check("top"));
+  const Vec3 direction = (camera.focal_point - camera.position).normalized();
+  EXPECT_TRUE(direction.isApprox(Vec3(0, 1, 0)));  // KITTI's y points down
+  EXPECT_EQ(camera.focal_point, Vec3(3, 1.65, 40));
+  EXPECT_EQ(camera.view_up, Vec3(0, 0, 1));
+  // Screen right is direction x up (VTK's convention): east, as in map.png's columns.
+  EXPECT_TRUE(direction.cross(camera.view_up).isApprox(Vec3(1, 0, 0)));
+  EXPECT_EQ(camera.parallel_scale_m, 20);
+  ViewCamera bad = camera;
+  bad.parallel_scale_m = -1;
+  EXPECT_NE(ErrorOf([&] { bad.Check("cam.json"); }).find("parallel_scale_m"), std::string::npos);
 }
 
 TEST(ViewCameraTest, AngleIsOptional) {

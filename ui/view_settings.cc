@@ -22,11 +22,12 @@ ViewSettings ViewSettings::Load(QSettings& settings) {
   s.show_trajectory = settings.value("layers/trajectory", s.show_trajectory).toBool();
   s.show_frustums = settings.value("layers/frustums", s.show_frustums).toBool();
   s.show_octree = settings.value("layers/octree", s.show_octree).toBool();
+  s.show_ground_map = settings.value("layers/ground_map", s.show_ground_map).toBool();
   const int level = settings.value("layers/octree_level", s.octree_level).toInt(&ok);
   if (ok && level >= 1 && level <= 16) s.octree_level = level;
   s.octree_free = settings.value("layers/octree_free", s.octree_free).toBool();
-  s.mesh_coloring =
-      OneOf(settings, "layers/mesh_coloring", {"label", "rgb", "height"}, s.mesh_coloring);
+  s.mesh_coloring = OneOf(settings, "layers/mesh_coloring",
+                          {"label", "rgb", "height", "confidence"}, s.mesh_coloring);
   s.image_side = OneOf(settings, "image/side", {"left", "right"}, s.image_side);
   s.overlay = OneOf(settings, "image/overlay", {"none", "labels", "depth"}, s.overlay);
   s.overlay_source = OneOf(settings, "image/source", {"gt", "pred"}, s.overlay_source);
@@ -44,6 +45,7 @@ void ViewSettings::Save(QSettings& settings) const {
   settings.setValue("layers/trajectory", show_trajectory);
   settings.setValue("layers/frustums", show_frustums);
   settings.setValue("layers/octree", show_octree);
+  settings.setValue("layers/ground_map", show_ground_map);
   settings.setValue("layers/octree_level", octree_level);
   settings.setValue("layers/octree_free", octree_free);
   settings.setValue("layers/mesh_coloring", mesh_coloring);

@@ -15,9 +15,10 @@ struct ViewSettings {
   bool show_trajectory = true;
   bool show_frustums = true;
   bool show_octree = true;
+  bool show_ground_map = true;
   int octree_level = 16;            ///< finest octree level drawn, 1..16
   bool octree_free = false;         ///< draw free space
-  QString mesh_coloring = "label";  ///< label | rgb | height (MeshColoring names)
+  QString mesh_coloring = "label";  ///< label | rgb | height | confidence (MeshColoring names)
   QString image_side = "left";      ///< left | right
   QString overlay = "labels";       ///< none | labels | depth
   QString overlay_source = "gt";    ///< gt | pred

@@ -20,7 +20,8 @@ TEST(ViewSettingsTest, RoundTripsThroughQSettings) {
   s.show_frustums = false;
   s.octree_level = 12;
   s.octree_free = true;
-  s.mesh_coloring = "height";
+  s.mesh_coloring = "confidence";
+  s.show_ground_map = false;
   s.image_side = "right";
   s.overlay = "depth";
   s.overlay_source = "pred";
@@ -37,9 +38,10 @@ TEST(ViewSettingsTest, RoundTripsThroughQSettings) {
   EXPECT_FALSE(read.show_mesh);
   EXPECT_TRUE(read.show_trajectory);
   EXPECT_FALSE(read.show_frustums);
+  EXPECT_FALSE(read.show_ground_map);
   EXPECT_EQ(read.octree_level, 12);
   EXPECT_TRUE(read.octree_free);
-  EXPECT_EQ(read.mesh_coloring, "height");
+  EXPECT_EQ(read.mesh_coloring, "confidence");
   EXPECT_EQ(read.image_side, "right");
   EXPECT_EQ(read.overlay, "depth");
   EXPECT_EQ(read.overlay_source, "pred");
@@ -53,7 +55,7 @@ TEST(ViewSettingsTest, MalformedValuesKeepTheDefaults) {
   semap::testing::ScratchDir dir;
   {
     QSettings store(IniPath(dir), QSettings::IniFormat);
-    store.setValue("layers/mesh_coloring", "confidence");
+    store.setValue("layers/mesh_coloring", "quality");
     store.setValue("image/overlay", 3);
     store.setValue("image/opacity", 7.5);
     store.setValue("layers/octree_level", 17);

@@ -24,11 +24,18 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   if (options.frame >= 0) window.ShowFrame(options.frame);
   if (!options.tab.empty()) window.ShowTab(QString::fromStdString(options.tab));
   if (!options.screenshot.empty()) {
-    // After the event loop has laid out and drawn the window once (the GL views need it).
-    QTimer::singleShot(1500, &window, [&window, &options] {
-      const bool ok = window.SaveScreenshot(QString::fromStdString(options.screenshot));
-      QApplication::exit(ok ? 0 : 1);
+    // After the event loop has laid out and drawn the window once (the GL views need it) and
+    // the layers read in the background have arrived.
+    auto* poll = new QTimer(&window);
+    QObject::connect(poll, &QTimer::timeout, &window, [&window, &options, poll] {
+      if (window.Loading()) return;
+      poll->stop();
+      QTimer::singleShot(500, &window, [&window, &options] {
+        const bool ok = window.SaveScreenshot(QString::fromStdString(options.screenshot));
+        QApplication::exit(ok ? 0 : 1);
+      });
     });
+    poll->start(1000);
   }
   return QApplication::exec();
 }

@@ -8,7 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/label_set.h"
+#include "groundmap/groundmap_sequence.h"
 #include "image_compare.h"
+#include "testing.h"
+#include "ui/ground_map_layer.h"
 #include "ui/image_compose.h"
 #include "ui/mesh_coloring.h"
 #include "ui/offscreen_window.h"
@@ -118,6 +121,66 @@ TEST(RenderTest, PickingFindsTheFaceAndTheCameraUnderAPixel) {
   const ui::ScenePick camera = scene.Pick(160, 120);
   ASSERT_EQ(camera.kind, ui::ScenePick::Kind::kCamera);
   EXPECT_EQ(camera.frame, 2);
+}
+
+// The street's ground as the map stage writes it: 0.25 m cells in 16 m tiles over x -10..10,
+// z -5..45, road between pavements, grass beyond, the car's footprint, and a never-observed
+// corner (x > 7, z > 20) that must stay transparent.
+void WriteStreetMap(const std::filesystem::path& dir) {
+  GroundMapSolution solution;
+  solution.cell_m = 0.25;
+  solution.tile_cells = 64;
+  for (int tz = -1; tz <= 2; ++tz) {
+    for (int tx = -1; tx <= 0; ++tx) {
+      TileLabels& tile = solution.tiles[{tx, tz}];
+      tile.crf.assign(64 * 64, GroundMapSolution::kUnobserved);
+      tile.confidence.assign(64 * 64, 0);
+      for (int j = 0; j < 64; ++j) {
+        for (int i = 0; i < 64; ++i) {
+          const double x = (tx * 64 + i + 0.5) * 0.25, z = (tz * 64 + j + 0.5) * 0.25;
+          if (x < -10 || x > 10 || z < -5 || z > 45 || (x > 7 && z > 20)) continue;
+          const bool car = x > 1 && x < 2.8 && z > 15 && z < 19.5;
+          const uint8_t label = car ? 2 : std::abs(x) < 4 ? 0 : std::abs(x) < 7 ? 4 : 6;
+          tile.crf[i + 64 * j] = label;
+          tile.confidence[i + 64 * j] = 200;
+          ++solution.observed_cells;
+        }
+      }
+      tile.unary = tile.crf;
+    }
+  }
+  WriteGroundMap(solution, LabelSet::Load("road13"), {{"label_set", "road13"}}, 1'000'000, 1024,
+                 dir);
+}
+
+TEST(RenderTest, GroundMapFromAboveWithTheVehicle) {
+  SEMAP_REQUIRE_DISPLAY();
+  semap::testing::ScratchDir dir;
+  WriteStreetMap(dir.path());
+  const ui::GroundMapLayer map = ui::GroundMapLayer::Load(dir.path(), Drive());
+  ui::SceneRenderer scene;
+  scene.SetGroundMap(&map);
+  scene.SetTrajectory(Drive(), Kitti(), 1.0, 1);
+  scene.HighlightFrame(3);
+  ui::OffscreenWindow window(scene, {320, 240});
+  // 30 m top to bottom around frame 3 (x -1.5, z 12): the road runs up the image.
+  const ui::ViewCamera top = ui::TopDownCamera(-1.5, 12, 0, 15);
+  EXPECT_EQ(CheckAgainstBaseline(window.Render(top), "map_top_down"), "");
+  // 2 m ahead of frame 3 (16 px north of the centre, clear of its frustum's edges): road.
+  const ui::ScenePick centre = scene.Pick(160, 120 + 16);
+  ASSERT_EQ(centre.kind, ui::ScenePick::Kind::kMapCell);
+  EXPECT_NEAR(centre.point.x(), -1.5, 0.2);
+  EXPECT_NEAR(centre.point.z(), 14, 0.2);
+  // The map lies on the ground, the camera height (1.65 m) below the drive at y = -1.65, and a
+  // little lower so that a mesh's road wins over it.
+  EXPECT_NEAR(centre.point.y(), ui::GroundMapLayer::kBelowGroundM, 1e-3);
+  const auto cell = map.CellAt(centre.point.x(), centre.point.z());
+  ASSERT_TRUE(cell);
+  EXPECT_EQ(cell->label, 0);
+  // The car's footprint (x 1..2.8, z 15..19.5): 3.5 m east and 5 m north, 8 px per metre.
+  const ui::ScenePick car = scene.Pick(160 + 28, 120 + 40);
+  ASSERT_EQ(car.kind, ui::ScenePick::Kind::kMapCell);
+  EXPECT_EQ(map.CellAt(car.point.x(), car.point.z())->label, 2);
 }
 
 TEST(RenderTest, ImageViewGroundTruthOverPrediction) {

@@ -1,0 +1,154 @@
+// bench/semap_bench_view: opening a mesh or a whole project as the viewer does, phase by phase,
+// and the offscreen render time per frame, full and through the level-of-detail proxy.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/ply.h"
+#include "octree/semantic_octree.h"
+#include "ui/ground_map_layer.h"
+#include "ui/mesh_reader.h"
+#include "ui/offscreen_window.h"
+#include "ui/render_command.h"
+#include "ui/scene_model.h"
+#include "ui/scene_setup.h"
+
+namespace semap::ui {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Seconds since `since`, which moves to now: consecutive phases.
+double Lap(Clock::time_point& since) {
+  const Clock::time_point now = Clock::now();
+  const double s = std::chrono::duration<double>(now - since).count();
+  since = now;
+  return s;
+}
+
+// A rolling surface of about `faces` triangles over 200 m x 200 m, banded into road, pavement
+// and grass labels: a large mesh for timing only.
+TriangleMesh GridSurface(int faces) {
+  const int n = std::max(2, static_cast<int>(std::sqrt(faces / 2.0)));
+  TriangleMesh mesh;
+  const float step = 200.0f / n;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      const float x = i * step - 100, z = j * step;
+      mesh.vertices.emplace_back(x, -0.5f * std::sin(x * 0.1f) * std::cos(z * 0.07f), z);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      const uint8_t label = std::abs(i - n / 2) < n / 20 ? 0 : std::abs(i - n / 2) < n / 12 ? 3 : 8;
+      mesh.faces.emplace_back(a, c, b);
+      mesh.faces.emplace_back(b, c, d);
+      mesh.face_labels.push_back(label);
+      mesh.face_labels.push_back(label);
+    }
+  }
+  return mesh;
+}
+
+// Milliseconds per frame of `frames` renders orbiting the current camera's focal point, so
+// that every frame really redraws.
+double OrbitMs(SceneRenderer& scene, OffscreenWindow& window, int frames) {
+  const ViewCamera base = scene.GetCamera();
+  Clock::time_point start = Clock::now();
+  for (int i = 0; i < frames; ++i) {
+    ViewCamera camera = base;
+    const double angle = 2 * M_PI * (i + 1) / frames;
+    const Vec3 offset = base.position - base.focal_point;
+    camera.position = base.focal_point +
+                      Vec3(offset.x() * std::cos(angle) - offset.z() * std::sin(angle), offset.y(),
+                           offset.x() * std::sin(angle) + offset.z() * std::cos(angle));
+    window.Render(camera);
+  }
+  return 1000 * Lap(start) / std::max(1, frames);
+}
+
+}  // namespace
+
+void RunBenchView(const BenchViewRequest& request) {
+  nlohmann::json result;
+  Clock::time_point lap = Clock::now();
+  Clock::time_point start = lap;
+  std::optional<SceneModel> model;
+  LabelSet labels = LabelSet::Load("road13");
+  fs::path mesh_path = request.mesh;
+  if (!request.project.empty()) {
+    model = SceneModel::Open(request.project);
+    labels = model->labels();
+    const auto index = ChooseMesh(*model, "", MeshColoring::kLabel);
+    if (!index) throw Error(request.project, "has no mesh to open");
+    mesh_path = model->meshes()[*index].path;
+    result["project"] = request.project.string();
+    result["model_s"] = Lap(lap);
+  }
+  ViewerMesh mesh;
+  if (mesh_path.empty()) {
+    mesh.mesh = GridSurface(request.faces);
+  } else {
+    mesh = ReadViewerMesh(mesh_path);
+  }
+  result["mesh"] = mesh_path.empty() ? "generated grid" : mesh_path.string();
+  result["read_s"] = Lap(lap);
+  if (!mesh_path.empty()) {
+    // The baseline: io/ply.h's general reader, value by value (not part of the open time).
+    ReadPlyMesh(mesh_path);
+    const double general_s = Lap(lap);
+    result["read_general_reader_s"] = general_s;
+    start += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(general_s));
+  }
+  const MeshColors colors =
+      ColorMesh(mesh.mesh, BestColoring(mesh.mesh, MeshColoring::kLabel), labels);
+  result["colors_s"] = Lap(lap);
+  SceneRenderer scene;
+  scene.SetMesh(mesh.mesh, colors);
+  result["vtk_arrays_s"] = Lap(lap);
+  std::optional<GroundMapLayer> map;
+  if (model) {
+    ShowTrajectory(*model, scene);
+    if (model->map_file()) {
+      map = GroundMapLayer::Load(model->map_file()->parent_path(), model->trajectory());
+      scene.SetGroundMap(&*map);
+    }
+    result["trajectory_and_map_s"] = Lap(lap);
+    if (model->octree_file()) {
+      const SemanticOctree octree = SemanticOctree::Read(*model->octree_file());
+      result["octree_read_s"] = Lap(lap);
+      const VoxelSet voxels = CollectVoxels(octree, VoxelLayerOptions());
+      scene.SetVoxels(voxels, LabelPalette(labels), false);
+      result["octree_cells_s"] = Lap(lap);
+      result["octree_cells"] = voxels.centres.size();
+    }
+  }
+  scene.ResetCamera();
+  OffscreenWindow window(scene, {request.width, request.height});
+  window.Render();  // the first frame uploads everything to the GPU
+  result["first_frame_s"] = Lap(lap);
+  result["open_total_s"] = std::chrono::duration<double>(Clock::now() - start).count();
+  result["faces"] = mesh.mesh.num_faces();
+  result["vertices"] = mesh.mesh.num_vertices();
+  result["face_confidence"] = !mesh.face_confidence.empty();
+  result["size"] = std::to_string(request.width) + "x" + std::to_string(request.height);
+  result["frames"] = request.frames;
+  result["render_ms_per_frame"] = OrbitMs(scene, window, request.frames);
+  lap = Clock::now();
+  scene.SetInteractive(true);
+  result["proxy_build_s"] = Lap(lap);
+  if (scene.proxy_faces() > 0) {
+    result["proxy_faces"] = scene.proxy_faces();
+    window.Render();  // uploads the proxy
+    result["proxy_first_frame_s"] = Lap(lap);
+    result["interactive_ms_per_frame"] = OrbitMs(scene, window, request.frames);
+  }
+  std::printf("%s\n", result.dump(2).c_str());
+}
+
+}  // namespace semap::ui
