@@ -13,7 +13,7 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
 add_library(semap_ui STATIC
   # models and logic without a GUI
   scene_model.cc view_camera.cc image_compose.cc mesh_coloring.cc view_settings.cc
-  ground_map_layer.cc mesh_reader.cc mesh_lod.cc
+  ground_map_layer.cc mesh_lod.cc
   # VTK scene and offscreen rendering
   voxel_layer.cc ground_map_actor.cc scene_renderer.cc scene_setup.cc offscreen_window.cc
   render_command.cc bench_view.cc

@@ -9,7 +9,6 @@
 #include "io/ply.h"
 #include "octree/semantic_octree.h"
 #include "ui/ground_map_layer.h"
-#include "ui/mesh_reader.h"
 #include "ui/offscreen_window.h"
 #include "ui/render_command.h"
 #include "ui/scene_model.h"
@@ -77,7 +76,7 @@ double OrbitMs(SceneRenderer& scene, OffscreenWindow& window, int frames) {
 void RunBenchView(const BenchViewRequest& request) {
   nlohmann::json result;
   Clock::time_point lap = Clock::now();
-  Clock::time_point start = lap;
+  const Clock::time_point start = lap;
   std::optional<SceneModel> model;
   LabelSet labels = LabelSet::Load("road13");
   fs::path mesh_path = request.mesh;
@@ -90,26 +89,13 @@ void RunBenchView(const BenchViewRequest& request) {
     result["project"] = request.project.string();
     result["model_s"] = Lap(lap);
   }
-  ViewerMesh mesh;
-  if (mesh_path.empty()) {
-    mesh.mesh = GridSurface(request.faces);
-  } else {
-    mesh = ReadViewerMesh(mesh_path);
-  }
+  const TriangleMesh mesh = mesh_path.empty() ? GridSurface(request.faces) : ReadPlyMesh(mesh_path);
   result["mesh"] = mesh_path.empty() ? "generated grid" : mesh_path.string();
   result["read_s"] = Lap(lap);
-  if (!mesh_path.empty()) {
-    // The baseline: io/ply.h's general reader, value by value (not part of the open time).
-    ReadPlyMesh(mesh_path);
-    const double general_s = Lap(lap);
-    result["read_general_reader_s"] = general_s;
-    start += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(general_s));
-  }
-  const MeshColors colors =
-      ColorMesh(mesh.mesh, BestColoring(mesh.mesh, MeshColoring::kLabel), labels);
+  const MeshColors colors = ColorMesh(mesh, BestColoring(mesh, MeshColoring::kLabel), labels);
   result["colors_s"] = Lap(lap);
   SceneRenderer scene;
-  scene.SetMesh(mesh.mesh, colors);
+  scene.SetMesh(mesh, colors);
   result["vtk_arrays_s"] = Lap(lap);
   std::optional<GroundMapLayer> map;
   if (model) {
@@ -133,9 +119,9 @@ void RunBenchView(const BenchViewRequest& request) {
   window.Render();  // the first frame uploads everything to the GPU
   result["first_frame_s"] = Lap(lap);
   result["open_total_s"] = std::chrono::duration<double>(Clock::now() - start).count();
-  result["faces"] = mesh.mesh.num_faces();
-  result["vertices"] = mesh.mesh.num_vertices();
-  result["face_confidence"] = !mesh.face_confidence.empty();
+  result["faces"] = mesh.num_faces();
+  result["vertices"] = mesh.num_vertices();
+  result["face_confidence"] = !mesh.face_quality.empty();
   result["size"] = std::to_string(request.width) + "x" + std::to_string(request.height);
   result["frames"] = request.frames;
   result["render_ms_per_frame"] = OrbitMs(scene, window, request.frames);

@@ -33,6 +33,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.h"
+#include "io/ply.h"
 #include "octree/semantic_octree.h"
 #include "ui/image_view.h"
 #include "ui/legend.h"
@@ -379,24 +380,24 @@ bool MainWindow::OpenPath(const QString& path) {
 void MainWindow::LoadMesh() {
   if (!model_) return;
   SceneRenderer& scene = view3d_->scene();
-  mesh_ = ViewerMesh();
+  mesh_ = TriangleMesh();
   try {
     const int index = mesh_combo_->currentIndex();
     if (index >= 0 && index < static_cast<int>(model_->meshes().size())) {
-      mesh_ = ReadViewerMesh(model_->meshes()[index].path);
+      mesh_ = ReadPlyMesh(model_->meshes()[index].path);
     }
     UpdateColoringChoices();
     const MeshColoring requested = ParseMeshColoring(coloring_combo_->currentText().toStdString());
-    const MeshColoring used = BestColoring(mesh_.mesh, requested, mesh_.face_confidence);
-    if (used != requested && !mesh_.mesh.faces.empty()) {
+    const MeshColoring used = BestColoring(mesh_, requested, mesh_.face_quality);
+    if (used != requested && !mesh_.faces.empty()) {
       statusBar()->showMessage(QString("this mesh has no %1 colours; coloured by %2")
                                    .arg(MeshColoringName(requested), MeshColoringName(used)));
     }
     legend_->SetLabels(model_->labels(), used == MeshColoring::kConfidence);
-    scene.SetMesh(mesh_.mesh, ColorMesh(mesh_.mesh, used, model_->labels(), mesh_.face_confidence));
+    scene.SetMesh(mesh_, ColorMesh(mesh_, used, model_->labels(), mesh_.face_quality));
   } catch (const std::exception& e) {
-    mesh_ = ViewerMesh();
-    scene.SetMesh(mesh_.mesh, {});
+    mesh_ = TriangleMesh();
+    scene.SetMesh(mesh_, {});
     QMessageBox::warning(this, "Cannot read mesh", QString::fromStdString(e.what()));
   }
   view3d_->Refresh();
@@ -406,7 +407,7 @@ void MainWindow::UpdateColoringChoices() {
   auto* items = qobject_cast<QStandardItemModel*>(coloring_combo_->model());
   const int row = coloring_combo_->findText("confidence");
   if (items == nullptr || row < 0) return;
-  const bool has = !mesh_.face_confidence.empty();
+  const bool has = !mesh_.face_quality.empty();
   items->item(row)->setEnabled(has);
   items->item(row)->setToolTip(
       has ? "per face: the share of its pixel votes for its label (semantic3d)"
@@ -547,8 +548,8 @@ void MainWindow::OnPick(const ScenePick& pick) {
       break;
     case ScenePick::Kind::kMeshFace:
       Report(QString::fromStdString(
-          mesh_combo_->currentText().toStdString() + " mesh: " +
-          DescribeFace(*model_, mesh_.mesh, pick.face, pick.point, mesh_.face_confidence)));
+          mesh_combo_->currentText().toStdString() +
+          " mesh: " + DescribeFace(*model_, mesh_, pick.face, pick.point, mesh_.face_quality)));
       break;
     case ScenePick::Kind::kMapCell:
       if (const auto cell =

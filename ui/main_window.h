@@ -6,9 +6,9 @@
 #include <memory>
 #include <optional>
 
+#include "core/mesh.h"
 #include "ui/ground_map_layer.h"
 #include "ui/image_compose.h"
-#include "ui/mesh_reader.h"
 #include "ui/scene_model.h"
 #include "ui/view_settings.h"
 
@@ -87,7 +87,7 @@ class MainWindow : public QMainWindow {
 
   ViewSettings settings_;
   std::optional<SceneModel> model_;
-  ViewerMesh mesh_;
+  TriangleMesh mesh_;  ///< with the semantic3d face confidence in face_quality, if any
   std::optional<GroundMapLayer> ground_map_;
   std::unique_ptr<SemanticOctree> octree_;
   QThread* octree_thread_ = nullptr;  ///< the read in flight, if any

@@ -7,10 +7,10 @@
 
 #include "core/error.h"
 #include "io/image_io.h"
+#include "io/ply.h"
 #include "octree/semantic_octree.h"
 #include "ui/ground_map_layer.h"
 #include "ui/image_compose.h"
-#include "ui/mesh_reader.h"
 #include "ui/offscreen_window.h"
 #include "ui/scene_model.h"
 #include "ui/scene_setup.h"
@@ -106,14 +106,14 @@ void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
   } else {
     const MeshColoring requested = ParseMeshColoring(request.coloring);
     if (const auto index = ChooseMesh(model, request.mesh, requested)) {
-      const ViewerMesh mesh = ReadViewerMesh(model.meshes()[*index].path);
-      const MeshColoring used = BestColoring(mesh.mesh, requested, mesh.face_confidence);
+      const TriangleMesh mesh = ReadPlyMesh(model.meshes()[*index].path);
+      const MeshColoring used = BestColoring(mesh, requested, mesh.face_quality);
       if (used != requested) {
         std::printf("mesh %s has no %s colours; coloured by %s\n",
                     model.meshes()[*index].name.c_str(), MeshColoringName(requested),
                     MeshColoringName(used));
       }
-      scene.SetMesh(mesh.mesh, ColorMesh(mesh.mesh, used, model.labels(), mesh.face_confidence));
+      scene.SetMesh(mesh, ColorMesh(mesh, used, model.labels(), mesh.face_quality));
     }
     // The ground beyond the mesh, as the viewer's 3D view shows it.
     if (model.map_file()) {

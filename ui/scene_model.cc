@@ -70,7 +70,7 @@ SceneModel SceneModel::Open(const fs::path& path) {
 
 void SceneModel::FindProjectOutputs() {
   const Project project = Project::Open(*project_dir_);
-  // The labels stage's predictions (io/frame_labels.h) before any other stage's label images.
+  // The labels stage's predictions (io/frame_labels.h).
   if (fs::is_directory(*project_dir_ / "labels" / "index")) {
     labels_dir_ = *project_dir_ / "labels" / "index";
   }
@@ -79,11 +79,6 @@ void SceneModel::FindProjectOutputs() {
       const fs::path file = *project_dir_ / output;
       if (!fs::exists(file)) continue;
       if (IsMeshOutput(output)) meshes_.push_back({stage, file});
-      const fs::path relative(output);
-      if (relative.parent_path().filename() == "labels" && relative.extension() == ".png" &&
-          !labels_dir_) {
-        labels_dir_ = file.parent_path();
-      }
     }
     for (const std::string& output : record.outputs) {
       const fs::path file = *project_dir_ / output;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/frame_labels.h"
 #include "io/image_io.h"
 #include "io/kitti.h"
 #include "io/ply.h"
@@ -54,11 +55,11 @@ class SceneModelTest : public ::testing::Test {
       StageRecord odometry;
       odometry.outputs = {"odometry/poses.txt"};
       project.RecordStage("odometry", odometry);
-      WriteImage(project_dir / "semantic" / "labels" / "000001.png",
+      WriteImage(LabelIndexPath(project_dir / "labels", FrameStem(1)),
                  cv::Mat(48, 96, CV_8UC1, cv::Scalar(2)));
-      StageRecord semantic;
-      semantic.outputs = {"semantic/labels/000001.png"};
-      project.RecordStage("semantic", semantic);
+      StageRecord labels;
+      labels.outputs = {"labels/index", "labels/color", "labels/scores"};
+      project.RecordStage("labels", labels);
       semap::testing::WriteFile(project_dir / "octree" / "octree.sot", "x");
       StageRecord octree;
       octree.outputs = {"octree/octree.ot", "octree/octree.sot"};

@@ -15,6 +15,9 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3i> faces;                 ///< counter-clockwise seen from outside
   std::vector<uint8_t> face_labels;                   ///< class id, empty or one per face
   std::vector<uint32_t> face_instances;               ///< instance id, empty or one per face
+  /// Per-face confidence in [0, 1] (the semantic3d stage's share of the face's pixel votes, the
+  /// PLY face "quality"), empty or one per face.
+  std::vector<float> face_quality;
 
   size_t num_vertices() const { return vertices.size(); }
   size_t num_faces() const { return faces.size(); }

@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string_view>
 
@@ -70,6 +71,36 @@ bool ParseType(const std::string& s, Type* t) {
   return false;
 }
 
+template <typename T>
+double Load(const char* raw) {
+  T v;
+  std::memcpy(&v, raw, sizeof(T));
+  return static_cast<double>(v);
+}
+
+// One value of `type` from bytes in native order.
+double Decode(Type type, const char* raw) {
+  switch (type) {
+    case Type::kInt8:
+      return Load<int8_t>(raw);
+    case Type::kUint8:
+      return Load<uint8_t>(raw);
+    case Type::kInt16:
+      return Load<int16_t>(raw);
+    case Type::kUint16:
+      return Load<uint16_t>(raw);
+    case Type::kInt32:
+      return Load<int32_t>(raw);
+    case Type::kUint32:
+      return Load<uint32_t>(raw);
+    case Type::kFloat32:
+      return Load<float>(raw);
+    case Type::kFloat64:
+      return Load<double>(raw);
+  }
+  return 0;
+}
+
 // Reads values of the body one by one in the file's encoding.
 class BodyReader {
  public:
@@ -87,42 +118,17 @@ class BodyReader {
     }
     const size_t n = SizeOf(type);
     if (pos_ + n > bytes_.size()) throw Error(path_, "truncated PLY: data ends early");
-    unsigned char raw[8];
+    char raw[8];
     std::memcpy(raw, bytes_.data() + pos_, n);
     pos_ += n;
     const bool little = format_ == Format::kBinaryLittle;
     if (little != (std::endian::native == std::endian::little)) {
       for (size_t i = 0; i < n / 2; ++i) std::swap(raw[i], raw[n - 1 - i]);
     }
-    switch (type) {
-      case Type::kInt8:
-        return static_cast<int8_t>(raw[0]);
-      case Type::kUint8:
-        return raw[0];
-      case Type::kInt16:
-        return Cast<int16_t>(raw);
-      case Type::kUint16:
-        return Cast<uint16_t>(raw);
-      case Type::kInt32:
-        return Cast<int32_t>(raw);
-      case Type::kUint32:
-        return Cast<uint32_t>(raw);
-      case Type::kFloat32:
-        return Cast<float>(raw);
-      case Type::kFloat64:
-        return Cast<double>(raw);
-    }
-    return 0;
+    return Decode(type, raw);
   }
 
  private:
-  template <typename T>
-  static double Cast(const unsigned char* raw) {
-    T v;
-    std::memcpy(&v, raw, sizeof(T));
-    return static_cast<double>(v);
-  }
-
   const std::string& bytes_;
   size_t pos_;
   Format format_;
@@ -194,24 +200,85 @@ Header ParseHeader(const std::string& bytes, const std::filesystem::path& path) 
   return header;
 }
 
-void ReadPly(const std::filesystem::path& path, TriangleMesh* mesh, std::vector<uint8_t>* labels) {
-  const std::string bytes = ReadFileBytes(path);
-  const Header header = ParseHeader(bytes, path);
-  BodyReader body(bytes, header.body_offset, header.format, path);
+// Semap's own PLYs are binary little endian with scalar properties and triangles as a
+// three-item list, so all records of an element have one size and every field sits at a known
+// offset. Reading the fields there instead of decoding the body value by value takes 0.27-0.29 s
+// instead of 0.33-0.42 s for the demo's 1.3M-face mesh (docs/viewer.md).
+struct FixedRecords {
+  std::vector<size_t> start;                 ///< per element: offset of its first record
+  std::vector<size_t> size;                  ///< per element: bytes per record
+  std::vector<std::vector<size_t>> offsets;  ///< per element and property: offset in a record
+};
+
+// The fixed layout when `header` describes such a file, the body has exactly its size and every
+// list has three items; nullopt for other PLYs, polygons or truncated files, which the value by
+// value reader handles or reports.
+std::optional<FixedRecords> FixedLayout(const Header& header, const std::string& bytes) {
+  if (header.format != Format::kBinaryLittle || std::endian::native != std::endian::little) {
+    return std::nullopt;
+  }
+  FixedRecords layout;
+  size_t at = header.body_offset;
   for (const Element& e : header.elements) {
-    const int ix = e.IndexOf("x"), iy = e.IndexOf("y"), iz = e.IndexOf("z");
-    const int ir = e.IndexOf("red"), ig = e.IndexOf("green"), ib = e.IndexOf("blue");
-    const int ilabel = e.IndexOf("label");
-    int iface = e.IndexOf("vertex_indices");
-    if (iface < 0) iface = e.IndexOf("vertex_index");
-    const int iinstance = e.IndexOf("instance");
-    const bool is_vertex = e.name == "vertex";
-    const bool is_face = e.name == "face";
-    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) {
+    std::vector<size_t> offsets;
+    size_t size = 0;
+    for (const Property& p : e.properties) {
+      if (p.is_list && p.count_type != Type::kUint8) return std::nullopt;
+      offsets.push_back(size);
+      size += p.is_list ? 1 + 3 * SizeOf(p.type) : SizeOf(p.type);
+    }
+    if (size != 0 && e.count > (bytes.size() - at) / size) return std::nullopt;
+    layout.start.push_back(at);
+    layout.size.push_back(size);
+    layout.offsets.push_back(std::move(offsets));
+    at += e.count * size;
+  }
+  if (at != bytes.size()) return std::nullopt;
+  for (size_t i = 0; i < header.elements.size(); ++i) {
+    const Element& e = header.elements[i];
+    for (size_t p = 0; p < e.properties.size(); ++p) {
+      if (!e.properties[p].is_list) continue;
+      const char* count = bytes.data() + layout.start[i] + layout.offsets[i][p];
+      for (size_t n = 0; n < e.count; ++n, count += layout.size[i]) {
+        if (*count != 3) return std::nullopt;
+      }
+    }
+  }
+  return layout;
+}
+
+// Where an element's fields are among its properties; -1 when absent.
+struct Fields {
+  Fields(const Element& e, const std::filesystem::path& path)
+      : x(e.IndexOf("x")),
+        y(e.IndexOf("y")),
+        z(e.IndexOf("z")),
+        red(e.IndexOf("red")),
+        green(e.IndexOf("green")),
+        blue(e.IndexOf("blue")),
+        label(e.IndexOf("label")),
+        indices(e.IndexOf("vertex_indices") >= 0 ? e.IndexOf("vertex_indices")
+                                                 : e.IndexOf("vertex_index")),
+        instance(e.IndexOf("instance")),
+        quality(e.IndexOf("quality")),
+        is_vertex(e.name == "vertex"),
+        is_face(e.name == "face"),
+        colors(is_vertex && red >= 0 && green >= 0 && blue >= 0) {
+    if (is_vertex && (x < 0 || y < 0 || z < 0)) {
       throw Error(path, "PLY vertex element lacks x, y or z");
     }
-    if (is_face && iface < 0) throw Error(path, "PLY face element lacks vertex_indices");
-    const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
+    if (is_face && indices < 0) throw Error(path, "PLY face element lacks vertex_indices");
+  }
+  int x, y, z, red, green, blue, label, indices, instance, quality;
+  bool is_vertex, is_face, colors;
+};
+
+// The value-by-value reader, for any PLY.
+void ReadValues(const std::string& bytes, const Header& header, const std::filesystem::path& path,
+                TriangleMesh* mesh, std::vector<uint8_t>* labels) {
+  BodyReader body(bytes, header.body_offset, header.format, path);
+  for (const Element& e : header.elements) {
+    const Fields f(e, path);
     std::vector<double> values(e.properties.size());
     std::vector<int> polygon;
     for (size_t n = 0; n < e.count; ++n) {
@@ -226,29 +293,100 @@ void ReadPly(const std::filesystem::path& path, TriangleMesh* mesh, std::vector<
         if (count < 0 || count > 1 << 20) throw Error(path, "PLY list with invalid length");
         for (int k = 0; k < static_cast<int>(count); ++k) {
           const double v = body.Read(prop.type);
-          if (static_cast<int>(p) == iface) polygon.push_back(static_cast<int>(v));
+          if (static_cast<int>(p) == f.indices) polygon.push_back(static_cast<int>(v));
         }
       }
-      if (is_vertex) {
-        mesh->vertices.emplace_back(values[ix], values[iy], values[iz]);
-        if (colors) {
-          mesh->vertex_colors.push_back({static_cast<uint8_t>(values[ir]),
-                                         static_cast<uint8_t>(values[ig]),
-                                         static_cast<uint8_t>(values[ib])});
+      if (f.is_vertex) {
+        mesh->vertices.emplace_back(values[f.x], values[f.y], values[f.z]);
+        if (f.colors) {
+          mesh->vertex_colors.push_back({static_cast<uint8_t>(values[f.red]),
+                                         static_cast<uint8_t>(values[f.green]),
+                                         static_cast<uint8_t>(values[f.blue])});
         }
-        if (labels != nullptr && ilabel >= 0)
-          labels->push_back(static_cast<uint8_t>(values[ilabel]));
-      } else if (is_face) {
+        if (labels != nullptr && f.label >= 0) {
+          labels->push_back(static_cast<uint8_t>(values[f.label]));
+        }
+      } else if (f.is_face) {
         if (polygon.size() < 3) throw Error(path, "PLY face with fewer than 3 vertices");
         for (size_t k = 1; k + 1 < polygon.size(); ++k) {  // fan triangulation
           mesh->faces.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
-          if (ilabel >= 0) mesh->face_labels.push_back(static_cast<uint8_t>(values[ilabel]));
-          if (iinstance >= 0) {
-            mesh->face_instances.push_back(static_cast<uint32_t>(values[iinstance]));
+          if (f.label >= 0) mesh->face_labels.push_back(static_cast<uint8_t>(values[f.label]));
+          if (f.instance >= 0) {
+            mesh->face_instances.push_back(static_cast<uint32_t>(values[f.instance]));
+          }
+          if (f.quality >= 0) {
+            mesh->face_quality.push_back(static_cast<float>(values[f.quality]));
           }
         }
       }
     }
+  }
+}
+
+// The fixed-record reader: only the fields wanted, each at its offset, into arrays sized once.
+// Values convert as in ReadValues (through double), so both readers give the same mesh.
+void ReadFixedRecords(const std::string& bytes, const Header& header, const FixedRecords& layout,
+                      const std::filesystem::path& path, TriangleMesh* mesh,
+                      std::vector<uint8_t>* labels) {
+  for (size_t ei = 0; ei < header.elements.size(); ++ei) {
+    const Element& e = header.elements[ei];
+    const Fields f(e, path);
+    const char* record = bytes.data() + layout.start[ei];
+    const size_t size = layout.size[ei];
+    const auto get = [&](const char* r, int p) {
+      return Decode(e.properties[p].type, r + layout.offsets[ei][p]);
+    };
+    if (f.is_vertex) {
+      const size_t first = mesh->vertices.size();
+      mesh->vertices.resize(first + e.count);
+      if (f.colors) mesh->vertex_colors.resize(first + e.count);
+      const bool with_labels = labels != nullptr && f.label >= 0;
+      if (with_labels) labels->resize(labels->size() + e.count);
+      uint8_t* label = with_labels ? labels->data() + labels->size() - e.count : nullptr;
+      for (size_t n = 0; n < e.count; ++n, record += size) {
+        mesh->vertices[first + n] = {static_cast<float>(get(record, f.x)),
+                                     static_cast<float>(get(record, f.y)),
+                                     static_cast<float>(get(record, f.z))};
+        if (f.colors) {
+          mesh->vertex_colors[first + n] = {static_cast<uint8_t>(get(record, f.red)),
+                                            static_cast<uint8_t>(get(record, f.green)),
+                                            static_cast<uint8_t>(get(record, f.blue))};
+        }
+        if (with_labels) label[n] = static_cast<uint8_t>(get(record, f.label));
+      }
+    } else if (f.is_face) {
+      const size_t first = mesh->faces.size();
+      mesh->faces.resize(first + e.count);
+      if (f.label >= 0) mesh->face_labels.resize(first + e.count);
+      if (f.instance >= 0) mesh->face_instances.resize(first + e.count);
+      if (f.quality >= 0) mesh->face_quality.resize(first + e.count);
+      const Type index_type = e.properties[f.indices].type;
+      const size_t index_size = SizeOf(index_type);
+      for (size_t n = 0; n < e.count; ++n, record += size) {
+        const char* indices = record + layout.offsets[ei][f.indices] + 1;  // past the count
+        for (int k = 0; k < 3; ++k) {
+          mesh->faces[first + n][k] =
+              static_cast<int>(Decode(index_type, indices + k * index_size));
+        }
+        if (f.label >= 0) mesh->face_labels[first + n] = static_cast<uint8_t>(get(record, f.label));
+        if (f.instance >= 0) {
+          mesh->face_instances[first + n] = static_cast<uint32_t>(get(record, f.instance));
+        }
+        if (f.quality >= 0) {
+          mesh->face_quality[first + n] = static_cast<float>(get(record, f.quality));
+        }
+      }
+    }
+  }
+}
+
+void ReadPly(const std::filesystem::path& path, TriangleMesh* mesh, std::vector<uint8_t>* labels) {
+  const std::string bytes = ReadFileBytes(path);
+  const Header header = ParseHeader(bytes, path);
+  if (const std::optional<FixedRecords> layout = FixedLayout(header, bytes)) {
+    ReadFixedRecords(bytes, header, *layout, path, mesh, labels);
+  } else {
+    ReadValues(bytes, header, path, mesh, labels);
   }
   const int num_vertices = static_cast<int>(mesh->vertices.size());
   for (size_t f = 0; f < mesh->faces.size(); ++f) {
@@ -274,7 +412,7 @@ void CheckSizes(const std::filesystem::path& path, size_t expected, size_t actua
 }
 
 void WriteMeshHeader(std::ostream& out, size_t vertices, size_t faces, bool colors, bool labels,
-                     bool instances) {
+                     bool instances, bool quality) {
   out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap\n"
       << "element vertex " << vertices << "\n"
       << "property float x\nproperty float y\nproperty float z\n";
@@ -283,6 +421,7 @@ void WriteMeshHeader(std::ostream& out, size_t vertices, size_t faces, bool colo
       << "property list uchar int vertex_indices\n";
   if (labels) out << "property uchar label\n";
   if (instances) out << "property uint instance\n";
+  if (quality) out << "property float quality\n";
   out << "end_header\n";
 }
 
@@ -303,11 +442,14 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh) {
   CheckSizes(path, mesh.vertices.size(), mesh.vertex_colors.size(), "vertex colour");
   CheckSizes(path, mesh.faces.size(), mesh.face_labels.size(), "face label");
   CheckSizes(path, mesh.faces.size(), mesh.face_instances.size(), "face instance");
+  CheckSizes(path, mesh.faces.size(), mesh.face_quality.size(), "face quality");
   const bool colors = !mesh.vertex_colors.empty();
   const bool labels = !mesh.face_labels.empty();
   const bool instances = !mesh.face_instances.empty();
+  const bool quality = !mesh.face_quality.empty();
   WriteFileAtomically(path, [&](std::ostream& out) {
-    WriteMeshHeader(out, mesh.vertices.size(), mesh.faces.size(), colors, labels, instances);
+    WriteMeshHeader(out, mesh.vertices.size(), mesh.faces.size(), colors, labels, instances,
+                    quality);
     for (size_t i = 0; i < mesh.vertices.size(); ++i) {
       PutVertex(out, mesh.vertices[i], colors ? mesh.vertex_colors[i].data() : nullptr);
     }
@@ -315,6 +457,7 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh) {
       PutFace(out, mesh.faces[f]);
       if (labels) Put<uint8_t>(out, mesh.face_labels[f]);
       if (instances) Put<uint32_t>(out, mesh.face_instances[f]);
+      if (quality) Put<float>(out, mesh.face_quality[f]);
     }
   });
 }
@@ -353,7 +496,7 @@ void PlyMeshStream::Commit() {
     if (!body->out) throw Error(path_, "write failed (disk full?)");
   }
   WriteFileAtomically(path_, [&](std::ostream& out) {
-    WriteMeshHeader(out, num_vertices_, num_faces_, true, false, false);
+    WriteMeshHeader(out, num_vertices_, num_faces_, true, false, false, false);
     for (Body* body : {vertices_.get(), faces_.get()}) {
       std::ifstream in(body->file.temp_path(), std::ios::binary);
       out << in.rdbuf();

@@ -1,7 +1,9 @@
 #pragma once
 // Binary little-endian PLY for meshes and point clouds, readable by MeshLab, CloudCompare and
 // Open3D. Vertices: float x,y,z [uchar red,green,blue]; faces: list uchar int vertex_indices
-// [uchar label] [uint instance]. ASCII and big-endian PLY are read as well.
+// [uchar label] [uint instance] [float quality]. ASCII and big-endian PLY are read as well;
+// binary little-endian files with fixed-size records (scalar properties, triangles), which is
+// what Semap writes, are read field by field at known offsets instead of value by value.
 
 #include <filesystem>
 #include <memory>
@@ -40,8 +42,8 @@ class PlyMeshStream {
 };
 
 /// Reads vertices (and colours, "label" vertex property for clouds) and triangular faces (and
-/// "label"/"instance" face properties). Throws semap::Error naming the file when malformed,
-/// truncated, or when a face indexes a missing vertex.
+/// "label"/"instance"/"quality" face properties; polygons are fan-triangulated). Throws
+/// semap::Error naming the file when malformed, truncated, or when a face indexes a missing vertex.
 TriangleMesh ReadPlyMesh(const std::filesystem::path& path);
 PointCloud ReadPlyPointCloud(const std::filesystem::path& path);
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <sstream>
+
 #include "core/error.h"
 #include "testing.h"
 
@@ -15,7 +18,55 @@ TriangleMesh TestMesh() {
   mesh.faces = {{0, 1, 2}, {0, 2, 3}, {1, 2, 3}};
   mesh.face_labels = {3, 7, 12};
   mesh.face_instances = {0, 42, 70000};
+  mesh.face_quality = {0.0f, 0.1f, 1.0f};
   return mesh;
+}
+
+// `mesh` as an ASCII PLY in WritePly's property order, which the fixed-record path never reads.
+std::string AsciiPly(const TriangleMesh& mesh) {
+  std::ostringstream out;
+  out.precision(9);  // round-trips every float
+  out << "ply\nformat ascii 1.0\nelement vertex " << mesh.num_vertices()
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+         "property uchar green\nproperty uchar blue\nelement face "
+      << mesh.num_faces()
+      << "\nproperty list uchar int vertex_indices\nproperty uchar label\nproperty uint "
+         "instance\nproperty float quality\nend_header\n";
+  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+    const auto& c = mesh.vertex_colors[v];
+    out << mesh.vertices[v].x() << " " << mesh.vertices[v].y() << " " << mesh.vertices[v].z() << " "
+        << int{c[0]} << " " << int{c[1]} << " " << int{c[2]} << "\n";
+  }
+  for (size_t f = 0; f < mesh.num_faces(); ++f) {
+    out << "3 " << mesh.faces[f].x() << " " << mesh.faces[f].y() << " " << mesh.faces[f].z() << " "
+        << int{mesh.face_labels[f]} << " " << mesh.face_instances[f] << " " << mesh.face_quality[f]
+        << "\n";
+  }
+  return out.str();
+}
+
+// A binary little-endian PLY with float x y z vertices and the given face lists.
+std::string BinaryPly(const std::vector<Eigen::Vector3f>& vertices,
+                      const std::vector<std::vector<int>>& faces) {
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+      std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const auto& v : vertices) out.append(reinterpret_cast<const char*>(v.data()), 12);
+  for (const auto& face : faces) {
+    out.push_back(static_cast<char>(face.size()));
+    out.append(reinterpret_cast<const char*>(face.data()), 4 * face.size());
+  }
+  return out;
+}
+
+void ExpectSameMesh(const TriangleMesh& a, const TriangleMesh& b) {
+  EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.vertex_colors, b.vertex_colors);
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_EQ(a.face_labels, b.face_labels);
+  EXPECT_EQ(a.face_instances, b.face_instances);
+  EXPECT_EQ(a.face_quality, b.face_quality);
 }
 
 TEST(Ply, MeshRoundTripsBitExactly) {
@@ -23,11 +74,7 @@ TEST(Ply, MeshRoundTripsBitExactly) {
   const TriangleMesh mesh = TestMesh();
   WritePly(dir / "m.ply", mesh);
   const TriangleMesh back = ReadPlyMesh(dir / "m.ply");
-  EXPECT_EQ(back.vertices, mesh.vertices);
-  EXPECT_EQ(back.vertex_colors, mesh.vertex_colors);
-  EXPECT_EQ(back.faces, mesh.faces);
-  EXPECT_EQ(back.face_labels, mesh.face_labels);
-  EXPECT_EQ(back.face_instances, mesh.face_instances);
+  ExpectSameMesh(back, mesh);
   // Writing what was read gives the same bytes.
   WritePly(dir / "m2.ply", back);
   EXPECT_EQ(testing::ReadFile(dir / "m.ply"), testing::ReadFile(dir / "m2.ply"));
@@ -38,6 +85,7 @@ TEST(Ply, StreamedMeshEqualsTheWrittenOne) {
   TriangleMesh mesh = TestMesh();
   mesh.face_labels.clear();
   mesh.face_instances.clear();
+  mesh.face_quality.clear();
   {
     PlyMeshStream abandoned(dir / "a.ply");
     abandoned.AddVertex({1, 2, 3}, {4, 5, 6});
@@ -51,6 +99,42 @@ TEST(Ply, StreamedMeshEqualsTheWrittenOne) {
   stream.Commit();
   WritePly(dir / "w.ply", mesh);
   EXPECT_EQ(testing::ReadFile(dir / "s.ply"), testing::ReadFile(dir / "w.ply"));
+}
+
+TEST(Ply, FixedRecordAndValueByValueReadersAgree) {
+  testing::ScratchDir dir;
+  const TriangleMesh mesh = TestMesh();
+  WritePly(dir / "binary.ply", mesh);  // fixed-size records: the fast path
+  testing::WriteFile(dir / "ascii.ply", AsciiPly(mesh));
+  const TriangleMesh binary = ReadPlyMesh(dir / "binary.ply");
+  ExpectSameMesh(binary, ReadPlyMesh(dir / "ascii.ply"));
+  ExpectSameMesh(binary, mesh);
+}
+
+TEST(Ply, MeshesWithoutQualityHaveNone) {
+  testing::ScratchDir dir;
+  TriangleMesh mesh = TestMesh();
+  mesh.face_quality.clear();
+  WritePly(dir / "m.ply", mesh);
+  const TriangleMesh back = ReadPlyMesh(dir / "m.ply");
+  EXPECT_TRUE(back.face_quality.empty());
+  EXPECT_EQ(back.face_labels, mesh.face_labels);
+}
+
+TEST(Ply, BinaryPolygonsAreFanTriangulated) {
+  testing::ScratchDir dir;
+  // The quad makes the records of unequal size, so the value-by-value reader takes over.
+  testing::WriteFile(dir / "q.ply", BinaryPly({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                              {{0, 1, 2, 3}, {0, 1, 2}}));
+  const TriangleMesh mesh = ReadPlyMesh(dir / "q.ply");
+  ASSERT_EQ(mesh.faces.size(), 3u);
+  EXPECT_EQ(mesh.faces[1], Eigen::Vector3i(0, 2, 3));
+  EXPECT_EQ(mesh.faces[2], Eigen::Vector3i(0, 1, 2));
+  // A quad and a segment have the size of two triangles: still not fixed records.
+  testing::WriteFile(dir / "s.ply", BinaryPly({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                              {{0, 1, 2, 3}, {0, 1}}));
+  EXPECT_NE(testing::ErrorOf([&] { ReadPlyMesh(dir / "s.ply"); }).find("fewer than 3 vertices"),
+            std::string::npos);
 }
 
 TEST(Ply, PointCloudRoundTrip) {
@@ -81,22 +165,33 @@ TEST(Ply, RejectsTruncatedAndBrokenFiles) {
   testing::ScratchDir dir;
   WritePly(dir / "m.ply", TestMesh());
   const std::string bytes = testing::ReadFile(dir / "m.ply");
-  testing::WriteFile(dir / "t.ply", bytes.substr(0, bytes.size() - 5));
-  EXPECT_THROW(ReadPlyMesh(dir / "t.ply"), Error);
+  testing::WriteFile(dir / "short.ply", bytes.substr(0, bytes.size() - 5));
+  EXPECT_NE(testing::ErrorOf([&] { ReadPlyMesh(dir / "short.ply"); }).find("short.ply: truncated"),
+            std::string::npos);
   testing::WriteFile(dir / "t.ply", "not a ply");
   EXPECT_THROW(ReadPlyMesh(dir / "t.ply"), Error);
+  EXPECT_NE(
+      testing::ErrorOf([&] { ReadPlyMesh(dir / "none.ply"); }).find("none.ply: file not found"),
+      std::string::npos);
+  // Missing vertices, by both readers.
   TriangleMesh bad = TestMesh();
-  bad.faces[0] = {0, 1, 9};
+  bad.faces[1] = {0, 1, 9};
   WritePly(dir / "b.ply", bad);
-  try {
-    ReadPlyMesh(dir / "b.ply");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("face 0 refers to a vertex that does not exist"),
-              std::string::npos);
-  }
+  EXPECT_NE(testing::ErrorOf([&] {
+              ReadPlyMesh(dir / "b.ply");
+            }).find("b.ply: PLY face 1 refers to a vertex that does not exist"),
+            std::string::npos);
+  bad.faces[1] = {0, -1, 2};
+  testing::WriteFile(dir / "b.ply", AsciiPly(bad));
+  EXPECT_NE(testing::ErrorOf([&] {
+              ReadPlyMesh(dir / "b.ply");
+            }).find("b.ply: PLY face 1 refers to a vertex that does not exist"),
+            std::string::npos);
   bad = TestMesh();
   bad.face_labels.pop_back();
+  EXPECT_THROW(WritePly(dir / "c.ply", bad), Error);
+  bad = TestMesh();
+  bad.face_quality.pop_back();
   EXPECT_THROW(WritePly(dir / "c.ply", bad), Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "c.ply"));
 }

@@ -17,7 +17,7 @@
 namespace semap {
 
 struct LabelledMesh {
-  TriangleMesh mesh;                   ///< mesh.face_labels and mesh.vertex_colors filled
+  TriangleMesh mesh;  ///< face_labels and vertex_colors filled, face_quality when in the file
   std::vector<uint8_t> vertex_labels;  ///< one per vertex
 };
 
@@ -29,8 +29,8 @@ void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& me
                        const std::vector<float>& face_confidence, const LabelSet& labels);
 
 /// Reads a labelled mesh (any PLY with a face "label"; vertex labels are optional and void when
-/// absent; the quality is not read back). Throws semap::Error naming `path` when it
-/// is malformed or has no face labels.
+/// absent; the confidence is in mesh.face_quality when the file has a "quality"). Throws
+/// semap::Error naming `path` when it is malformed or has no face labels.
 LabelledMesh ReadLabelledMesh(const std::filesystem::path& path, const LabelSet& labels);
 
 }  // namespace semap

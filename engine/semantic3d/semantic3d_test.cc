@@ -269,6 +269,7 @@ TEST(LabelledMeshIo, RoundTripsFaceAndVertexLabels) {
   EXPECT_EQ(read.mesh.faces, mesh.faces);
   EXPECT_EQ(read.mesh.vertices, mesh.vertices);
   EXPECT_EQ(read.mesh.face_labels, face_labels);
+  EXPECT_EQ(read.mesh.face_quality, confidence);
   EXPECT_EQ(read.vertex_labels, vertex_labels);
   ASSERT_EQ(read.mesh.vertex_colors.size(), mesh.vertices.size());
   EXPECT_EQ(read.mesh.vertex_colors[1], labels.at(vertex_labels[1]).color);
