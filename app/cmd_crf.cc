@@ -26,15 +26,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::map<std::string, fs::path> FilesByStem(const fs::path& dir,
-                                            std::initializer_list<const char*> extensions) {
+// The class-score files of `dir` (.npz or .npy) by stem.
+std::map<std::string, fs::path> ScoresByStem(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw Error(dir, "is not a folder");
   std::map<std::string, fs::path> files;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string ext = entry.path().extension().string();
-    if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end()) {
-      files[entry.path().stem().string()] = entry.path();
-    }
+    if (ext == ".npz" || ext == ".npy") files[entry.path().stem().string()] = entry.path();
   }
   return files;
 }
@@ -64,15 +62,14 @@ void AddCrfCommand(CLI::App& app) {
     const LabelSet labels = LabelSet::Load(args->labelset);
     if (args->mode == "potts") args->crf.segmentations.clear();
     args->crf.Check();
-    const auto images = FilesByStem(args->images, {".png", ".jpg", ".jpeg", ".ppm", ".bmp"});
-    const auto scores = FilesByStem(args->scores, {".npz", ".npy"});
+    const std::vector<fs::path> images = ListImageFiles(args->images);
+    const auto scores = ScoresByStem(args->scores);
     std::vector<std::pair<fs::path, fs::path>> pairs;
-    for (const auto& [stem, image] : images) {
-      const auto it = scores.find(stem);
+    for (const fs::path& image : images) {
+      const auto it = scores.find(image.stem().string());
       if (it == scores.end()) throw Error(image, "has no class scores in " + args->scores);
       pairs.emplace_back(image, it->second);
     }
-    if (pairs.empty()) throw Error(args->images, "holds no images");
     const fs::path out = args->out;
     EnsureWritableDir(out / "index");
     EnsureWritableDir(out / "color");

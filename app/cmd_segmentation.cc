@@ -28,10 +28,7 @@ bool IsPlainImageFolder(const fs::path& path) {
     return false;
   }
   for (const auto& entry : fs::directory_iterator(path)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp") {
-      return true;
-    }
+    if (IsImageFile(entry.path())) return true;
   }
   return false;
 }

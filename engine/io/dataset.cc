@@ -20,21 +20,6 @@ namespace {
 
 constexpr double kDefaultFrameRateHz = 10.0;
 
-bool IsImageFile(const fs::path& p) {
-  const std::string ext = p.extension().string();
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".pgm";
-}
-
-// Files of a folder with an image extension, sorted by name. No image is opened.
-std::vector<fs::path> ListImages(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_regular_file() && IsImageFile(entry.path())) files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 // name stem -> path for a folder that may be absent.
 std::map<std::string, fs::path> ListByStem(const fs::path& dir, const std::string& extension) {
   std::map<std::string, fs::path> files;
@@ -139,8 +124,7 @@ Dataset Dataset::OpenKittiSequence(const fs::path& dir) {
       throw Error(calib_path, "missing " + key + " (needed for " + left_dir + "/)");
     }
   }
-  const auto lefts = ListImages(dir / left_dir);
-  if (lefts.empty()) throw Error(dir / left_dir, "empty folder: no images");
+  const auto lefts = ListImageFiles(dir / left_dir);
   const auto rights = ListByStem(dir / right_dir, lefts[0].extension().string());
   const auto labels = ListByStem(dir / "gt_labels", ".png");
   const auto depths = ListByStem(dir / "gt_depth", ".pfm");

@@ -1,6 +1,8 @@
 #include "io/image_io.h"
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -77,6 +79,27 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image, int png
   }
   if (!ok) throw Error(path, "cannot write image (unsupported format or folder not writable)");
   file.Commit();
+}
+
+bool IsImageFile(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".pgm" ||
+         ext == ".bmp";
+}
+
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_directory(dir)) throw Error(dir, "is not a folder");
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.is_regular_file() && IsImageFile(entry.path())) files.push_back(entry.path());
+  }
+  if (files.empty()) {
+    throw Error(dir, "empty folder: no images (.png, .jpg, .jpeg, .ppm, .pgm or .bmp)");
+  }
+  std::sort(files.begin(), files.end());
+  return files;
 }
 
 }  // namespace semap

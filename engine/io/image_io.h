@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <opencv2/core/mat.hpp>
+#include <vector>
 
 namespace semap {
 
@@ -21,5 +22,12 @@ cv::Size ReadImageSize(const std::filesystem::path& path);
 /// Writes an image atomically; the format follows the extension (PNG: lossless, 8 or 16 bit).
 /// `png_compression` 0..9 trades speed for size.
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image, int png_compression = 3);
+
+/// True for the image files Semap reads: .png, .jpg, .jpeg, .ppm, .pgm, .bmp (any case).
+bool IsImageFile(const std::filesystem::path& path);
+
+/// Image files directly in `dir`, sorted by name; no image is opened. Throws semap::Error naming
+/// `dir` when it is missing or holds no images.
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
 
 }  // namespace semap

@@ -10,22 +10,6 @@
 namespace semap {
 namespace fs = std::filesystem;
 
-std::vector<fs::path> ListImageFiles(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw Error(dir, "is not a folder");
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (entry.is_regular_file() &&
-        (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp")) {
-      files.push_back(entry.path());
-    }
-  }
-  if (files.empty()) throw Error(dir, "holds no images (.png, .jpg, .ppm, .bmp)");
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 cv::Mat ReadLabelPng(const fs::path& path, const LabelSet& labels) {
   const cv::Mat raw = ReadImage(path, ImageMode::kUnchanged);
   if (raw.channels() == 1) return ReadLabelIndexImage(path, labels);

@@ -13,10 +13,6 @@
 
 namespace semap {
 
-/// Image files (.png, .jpg, .jpeg, .ppm, .bmp) directly in `dir`, sorted by name. Throws
-/// semap::Error naming `dir` when it is missing or holds no images.
-std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
-
 /// Reads a label PNG of `labels`: a single-channel index image (ids must be classes or the void
 /// id) or a colour image through the palette (an unknown colour is an error naming the file).
 cv::Mat ReadLabelPng(const std::filesystem::path& path, const LabelSet& labels);
