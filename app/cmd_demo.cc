@@ -29,13 +29,15 @@ bool WorldIsCurrent(const fs::path& dir, const SynthOptions& options) {
   return !j.is_discarded() && j.value("options", nlohmann::json()) == options.ToJson();
 }
 
-// The demo's models are trained on a second street (another seed), so the labels of the demo's
-// street are predictions, not a replay of its ground truth. Returns the seconds spent.
+// The models of the demo and the seconds spent training them (0 when reused).
 struct DemoModels {
   fs::path segmentation, recursive;
   double seconds = 0;
 };
 
+// The demo's models are trained on a second street (the next seed), so the labels of the demo's
+// street are predictions, not a replay of its ground truth; they are reused while that street
+// is unchanged.
 DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progress& progress) {
   SynthOptions options = demo;
   options.seed = demo.seed + 1;
@@ -48,8 +50,9 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progre
     std::printf("reusing the models trained on %s\n", world.string().c_str());
     return models;
   }
-  if (!current)
+  if (!current) {
     std::printf("%s\n", WriteSynthSequence(options, world, progress).BriefReport().c_str());
+  }
   const Dataset dataset = Dataset::Open(world);
   const LabelSet labels = LabelSet::Load(*dataset.gt_label_set());
   DatasetTrainingOptions training;
