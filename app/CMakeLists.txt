@@ -7,9 +7,8 @@ if(NOT SEMAP_BUILD_UI)
   list(FILTER command_sources EXCLUDE REGEX "cmd_view\\.cc$")
 endif()
 add_executable(semap main.cc terminal_progress.cc cli_options.cc ${command_sources})
+# Argument parsing and printing only: every loop over frames or images is in the engine.
 target_link_libraries(semap PRIVATE semap::engine CLI11::CLI11)
-# train/label (cmd_segmentation.cc) until the pipeline links the segmentation module.
-target_link_libraries(semap PRIVATE semap::segmentation OpenMP::OpenMP_CXX)
 if(SEMAP_BUILD_UI)
   target_link_libraries(semap PRIVATE semap_ui)
   target_compile_definitions(semap PRIVATE SEMAP_WITH_UI)

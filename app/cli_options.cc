@@ -1,16 +1,24 @@
 #include "cli_options.h"
 
 #include "core/error.h"
-#include "io/kitti.h"
 #include "io/project.h"
 
 namespace semap::app {
 
+namespace {
+
+// An option taking one of an enum's names (the options struct's json::Names table).
+template <class E, std::size_t N>
+CLI::Option* AddChoice(CLI::App& cmd, const std::string& flag, E& value,
+                       const json::Names<E, N>& names, const std::string& help) {
+  return cmd.add_option(flag, value, help + ": " + names.Choices())
+      ->transform(CLI::CheckedTransformer(names.ToMap(), CLI::ignore_case))
+      ->default_str(names.Name(value));
+}
+
+}  // namespace
+
 void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
-  static const std::map<std::string, StereoOptions::Mode> kModes = {
-      {"sgbm", StereoOptions::Mode::kSgbm},
-      {"sgbm3way", StereoOptions::Mode::kSgbm3Way},
-      {"hh", StereoOptions::Mode::kHh}};
   cmd.add_option("--num-disparities", options.num_disparities,
                  "disparity search range, a multiple of 16 (pixels)")
       ->capture_default_str();
@@ -21,9 +29,7 @@ void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
   cmd.add_option("--lr-max-diff", options.left_right_max_diff,
                  "left-right check tolerance in pixels (negative: off)")
       ->capture_default_str();
-  cmd.add_option("--stereo-mode", options.mode, "sgbm | sgbm3way | hh")
-      ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
-      ->default_str("sgbm3way");
+  AddChoice(cmd, "--stereo-mode", options.mode, StereoOptions::kModeNames, "SGBM variant");
   cmd.add_option("--max-depth", options.max_depth_m, "largest valid depth, metres")
       ->capture_default_str();
 }
@@ -56,25 +62,17 @@ void AddSynthOptions(CLI::App& cmd, SynthOptions& options) {
 }
 
 void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {
-  static const std::map<std::string, MeshMethod> kMethods = {
-      {"tetrahedra", MeshMethod::kTetrahedra}, {"cubes", MeshMethod::kCubes}};
-  static const std::map<std::string, TsdfOptions::Weighting> kWeightings = {
-      {"constant", TsdfOptions::Weighting::kConstant},
-      {"inverse-square", TsdfOptions::Weighting::kInverseSquare}};
   cmd.add_option("--voxel", options.tsdf.voxel_m, "TSDF voxel size, metres")->capture_default_str();
   cmd.add_option("--truncation", options.tsdf.truncation_voxels, "truncation distance, voxels")
       ->capture_default_str();
   cmd.add_option("--fusion-max-depth", options.tsdf.max_depth_m,
                  "depths beyond this are not fused, metres")
       ->capture_default_str();
-  cmd.add_option("--weighting", options.tsdf.weighting, "constant | inverse-square")
-      ->transform(CLI::CheckedTransformer(kWeightings, CLI::ignore_case))
-      ->default_str("constant");
+  AddChoice(cmd, "--weighting", options.tsdf.weighting, TsdfOptions::kWeightingNames,
+            "TSDF observation weight");
   cmd.add_option("--tile", options.tile_m, "side of the rolling grid's tiles, metres")
       ->capture_default_str();
-  cmd.add_option("--mesh", options.mesh, "tetrahedra | cubes")
-      ->transform(CLI::CheckedTransformer(kMethods, CLI::ignore_case))
-      ->default_str("tetrahedra");
+  AddChoice(cmd, "--mesh", options.mesh, FusionOptions::kMeshNames, "surface extraction");
   cmd.add_option("--max-jump", options.max_jump_m,
                  "skip frames whose camera jumps farther than this per frame, metres")
       ->capture_default_str();
@@ -82,23 +80,15 @@ void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {
 
 void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string& labels,
                           const std::string& prefix) {
-  static const std::map<std::string, MeshLabelMethod> kMethods = {{"vote", MeshLabelMethod::kVote},
-                                                                  {"crf", MeshLabelMethod::kCrf}};
-  static const std::map<std::string, ScoreFusion> kFusions = {{"max", ScoreFusion::kMax},
-                                                              {"average", ScoreFusion::kAverage},
-                                                              {"weighted", ScoreFusion::kWeighted}};
   const std::string p = "--" + prefix;
   cmd.add_option(prefix.empty() ? "--labels" : "--mesh-labels", labels,
                  "frame labels for the mesh: auto | gt | project | a folder with index/ and/or "
                  "scores/")
       ->capture_default_str();
-  cmd.add_option(p + "method", options.labelling.method, "vote | crf (CRF on the mesh vertices)")
-      ->transform(CLI::CheckedTransformer(kMethods, CLI::ignore_case))
-      ->default_str(ToString(options.labelling.method));
-  cmd.add_option(p + "fusion", options.labelling.fusion,
-                 "mesh CRF unary from the registered pixels' scores: max | average | weighted")
-      ->transform(CLI::CheckedTransformer(kFusions, CLI::ignore_case))
-      ->default_str(ToString(options.labelling.fusion));
+  AddChoice(cmd, p + "method", options.labelling.method, MeshLabellingOptions::kMethodNames,
+            "face vote, or a CRF on the mesh vertices");
+  AddChoice(cmd, p + "fusion", options.labelling.fusion, MeshLabellingOptions::kFusionNames,
+            "mesh CRF unary from the registered pixels' scores");
   cmd.add_option(p + "max-depth", options.labelling.max_depth_m,
                  "pixels seeing the mesh deeper than this are not used, metres")
       ->capture_default_str();
@@ -116,12 +106,6 @@ void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string
 
 void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::string& labels,
                          const std::string& prefix) {
-  using Weighting = GroundMapOptions::Weighting;
-  using Height = GroundMapSequenceOptions::Height;
-  static const std::map<std::string, Weighting> kWeightings = {{"uniform", Weighting::kUniform},
-                                                               {"distance", Weighting::kDistance}};
-  static const std::map<std::string, Height> kHeights = {
-      {"given", Height::kGiven}, {"stereo", Height::kStereo}, {"gt", Height::kGroundTruth}};
   const std::string p = "--" + prefix;
   GroundMapOptions& map = options.map;
   cmd.add_option(p + "labels", labels,
@@ -132,10 +116,8 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
       ->capture_default_str();
   cmd.add_option(p + "half-width", map.patch_half_width_m, "frontal patch: half width, metres")
       ->capture_default_str();
-  cmd.add_option(p + "weighting", map.weighting,
-                 "vote weight c_t: uniform | distance (1 / (1 + (d / weight-distance)^2))")
-      ->transform(CLI::CheckedTransformer(kWeightings, CLI::ignore_case))
-      ->default_str("uniform");
+  AddChoice(cmd, p + "weighting", map.weighting, GroundMapOptions::kWeightingNames,
+            "vote weight c_t, 1 or (distance) 1 / (1 + (d / weight-distance)^2)");
   cmd.add_option(p + "weight-distance", map.weight_distance_m,
                  "distance at which a pixel's weight halves, metres")
       ->capture_default_str();
@@ -149,10 +131,9 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
   cmd.add_option(p + "keep-radius", map.keep_radius_m,
                  "tiles farther than this from the camera are written out, metres")
       ->capture_default_str();
-  cmd.add_option(p + "height", options.height,
-                 "camera height: given | stereo (plane fit to the depth stage's road points) | gt")
-      ->transform(CLI::CheckedTransformer(kHeights, CLI::ignore_case))
-      ->default_str("given");
+  AddChoice(cmd, p + "height", options.height, GroundMapSequenceOptions::kHeightNames,
+            "camera height: given, a plane fit to the depth stage's road points, or the ground "
+            "truth's");
   cmd.add_option(p + "camera-height", options.camera_height_m,
                  "given camera height above the ground, metres")
       ->capture_default_str();
@@ -164,10 +145,7 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
 void AddProjectArgs(CLI::App& cmd, ProjectArgs& args, const std::string& project_help) {
   cmd.add_option("PROJECT", args.project, project_help)->required();
   cmd.add_option("--dataset", args.dataset, "dataset (default: the project's, from its manifest)");
-  cmd.add_option("--poses", args.poses,
-                 "KITTI poses of the reference camera (default: the dataset's, else the "
-                 "project's odometry)")
-      ->check(CLI::ExistingFile);
+  cmd.add_option("--poses", args.poses, kPosesHelp)->capture_default_str();
   cmd.add_option("--frames", args.frames, "frame range A:B (B exclusive)")->capture_default_str();
 }
 
@@ -182,20 +160,17 @@ Dataset OpenCommandDataset(const std::filesystem::path& project, const std::stri
 
 std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& dataset,
                                const std::filesystem::path& project) {
-  if (!poses_arg.empty()) return ReadKittiPoses(poses_arg);
-  if (dataset.has_poses()) return dataset.poses();
-  const std::filesystem::path odometry = project / "odometry" / "poses.txt";
-  if (std::filesystem::exists(odometry)) return ReadKittiPoses(odometry);
-  throw Error(dataset.root(), "has no poses; give --poses FILE or run the odometry stage");
+  std::optional<Project> opened;
+  if (Project::Exists(project)) opened = Project::Open(project);
+  return PoseSource{poses_arg}.Resolve(opened ? &*opened : nullptr, &dataset);
 }
 
 std::filesystem::path ProjectDepthDir(const std::filesystem::path& project,
                                       const std::string& alternatives) {
-  if (!std::filesystem::exists(project / "manifest.json") ||
-      Project::Open(project).FindStage("depth") == nullptr) {
+  if (!Project::Exists(project) || !Project::Open(project).Has(stage_names::kDepth)) {
     throw Error(project, "has no depth stage; give " + alternatives);
   }
-  return project / "depth";
+  return ProjectLayout(project).DepthDir();
 }
 
 std::pair<int, int> ParseFrameRange(const std::string& text) {
@@ -236,15 +211,10 @@ void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& pr
 }
 
 void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::string& prefix) {
-  using Crf = LabelSequenceOptions::Crf;
-  static const std::map<std::string, Crf> kModes = {
-      {"none", Crf::kNone}, {"potts", Crf::kPotts}, {"pn", Crf::kPn}};
   const std::string p = "--" + prefix;
-  cmd.add_option(p + "crf", o.crf,
-                 "CRF on the classifier's scores: none | potts (pairwise) | pn (pairwise + "
-                 "Robust P^N over mean-shift segments)")
-      ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
-      ->default_str(CrfModeName(o.crf));
+  AddChoice(cmd, p + "crf", o.crf, LabelSequenceOptions::kCrfNames,
+            "CRF on the classifier's scores: none, pairwise Potts, or Potts + Robust P^N over "
+            "mean-shift segments");
   cmd.add_option(p + "stride", o.stride,
                  "classify every N-th pixel and interpolate the probabilities (1 = every pixel)")
       ->capture_default_str();

@@ -46,15 +46,20 @@ void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::st
 /// The inputs of a command that works on a project folder: PROJECT, --dataset (default: the
 /// project's), --poses (default: the dataset's, else the project's odometry) and --frames.
 struct ProjectArgs {
-  std::string project, dataset, poses, frames = "0:";
+  std::string project, dataset, poses = "project", frames = "0:";
 };
+/// Help of a --poses option (io/project.h PoseSource).
+inline constexpr char kPosesHelp[] =
+    "camera poses: project (those the project's stages ran on: the dataset's with "
+    "--given-poses, else the odometry stage's, else the dataset's) | dataset | odometry | a "
+    "KITTI poses file";
 /// Registers the ProjectArgs options; `project_help` describes PROJECT (what is written there).
 void AddProjectArgs(CLI::App& cmd, ProjectArgs& args, const std::string& project_help);
 /// The dataset a project command works on: `dataset_arg` when given, else the one the project's
 /// manifest names (throws semap::Error naming the manifest when it names none).
 Dataset OpenCommandDataset(const std::filesystem::path& project, const std::string& dataset_arg);
-/// The camera poses of a command: --poses FILE when given, else the dataset's own, else the
-/// project's odometry stage (throws semap::Error when there are none).
+/// The camera poses of a command: PoseSource{poses_arg} on the project folder (when it is a
+/// project) and the dataset; throws semap::Error when that source has none.
 std::vector<Pose> CommandPoses(const std::string& poses_arg, const Dataset& dataset,
                                const std::filesystem::path& project);
 /// PROJECT/depth when the project has run the depth stage; otherwise throws semap::Error naming

@@ -7,8 +7,8 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
-#include "io/atomic_file.h"
 #include "io/dataset.h"
+#include "io/project.h"
 #include "pipeline/default_pipeline.h"
 #include "recursive/recursive_sequence.h"
 #include "segmentation/segmentation_model.h"
@@ -20,14 +20,6 @@ namespace semap::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The synthetic world is reused when it was generated with the same options.
-bool WorldIsCurrent(const fs::path& dir, const SynthOptions& options) {
-  const fs::path manifest = dir / "synth.json";
-  if (!fs::exists(manifest)) return false;
-  const auto j = nlohmann::json::parse(ReadFileBytes(manifest), nullptr, false);
-  return !j.is_discarded() && j.value("options", nlohmann::json()) == options.ToJson();
-}
 
 // The models of the demo and the seconds spent training them (0 when reused).
 struct DemoModels {
@@ -45,7 +37,7 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progre
   const auto start = std::chrono::steady_clock::now();
   const fs::path world = dir / "dataset";
   DemoModels models{dir / "street.semapseg", dir / "street.semaprec"};
-  const bool current = WorldIsCurrent(world, options);
+  const bool current = SynthSequenceIsCurrent(world, options);
   if (current && fs::exists(models.segmentation) && fs::exists(models.recursive)) {
     std::printf("reusing the models trained on %s\n", world.string().c_str());
     return models;
@@ -87,7 +79,7 @@ void AddDemoCommand(CLI::App& app) {
     const fs::path world = project / "dataset";
     TerminalProgress progress;
     double synth_seconds = 0;
-    if (WorldIsCurrent(world, *options)) {
+    if (SynthSequenceIsCurrent(world, *options)) {
       std::printf("reusing synthetic world in %s\n", world.string().c_str());
     } else {
       const SynthSummary s = WriteSynthSequence(*options, world, progress);
@@ -108,7 +100,7 @@ void AddDemoCommand(CLI::App& app) {
                 project.string().c_str());
     std::printf("  %-10s %8.1f s\n  %-10s %8.1f s\n%s", "synth", synth_seconds, "training",
                 models.seconds, summary.BriefReport().c_str());
-    std::printf("report: %s\n", (project / "manifest.json").string().c_str());
+    std::printf("report: %s\n", ProjectLayout(project).Manifest().string().c_str());
   });
 }
 

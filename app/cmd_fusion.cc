@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "fusion/fusion_sequence.h"
 #include "io/dataset.h"
-#include "io/kitti.h"
+#include "io/project.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
@@ -18,17 +18,14 @@ void AddFuseCommand(CLI::App& app) {
       "TSDF fusion of depth maps at known poses into a mesh: PROJECT/fusion/mesh.ply and the "
       "rolling grid's tiles in PROJECT/fusion/tiles");
   struct Args {
-    std::string dataset, out, poses, depth, frames = "0:";
+    std::string dataset, out, poses = "project", depth, frames = "0:";
     bool gt_depth = false;
     FusionSequenceOptions options;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("DATASET", args->dataset, "dataset (see 'semap info')")->required();
   cmd->add_option("--out", args->out, "project folder (writes PROJECT/fusion)")->required();
-  cmd->add_option("--poses", args->poses,
-                  "KITTI poses of the reference camera (default: the dataset's, else the "
-                  "project's odometry)")
-      ->check(CLI::ExistingFile);
+  cmd->add_option("--poses", args->poses, kPosesHelp)->capture_default_str();
   cmd->add_option("--depth", args->depth,
                   "folder of depth maps %06d.pfm (default: the project's depth stage)")
       ->check(CLI::ExistingDirectory);
@@ -48,7 +45,8 @@ void AddFuseCommand(CLI::App& app) {
     }
     TerminalProgress progress;
     const FusionSequenceSummary s =
-        FuseSequence(dataset, poses, args->options, project / "fusion", progress);
+        FuseSequence(dataset, poses, args->options,
+                     ProjectLayout(project).StageDir(stage_names::kFusion), progress);
     std::printf("%s\n", s.ToJson().dump(2).c_str());
   });
 }

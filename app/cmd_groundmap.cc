@@ -6,7 +6,6 @@
 #include "core/error.h"
 #include "groundmap/groundmap_sequence.h"
 #include "io/dataset.h"
-#include "io/kitti.h"
 #include "io/project.h"
 #include "terminal_progress.h"
 
@@ -37,11 +36,12 @@ void AddGroundmapCommand(CLI::App& app) {
     const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
     args->options.labels = ResolveLabelSource(args->labels, project, dataset);
     if (args->options.height == GroundMapSequenceOptions::Height::kStereo) {
-      args->options.depth_dir = args->depth.empty() ? project / "depth" : fs::path(args->depth);
+      args->options.depth_dir =
+          args->depth.empty() ? ProjectDepthDir(project, "--depth DIR") : fs::path(args->depth);
     }
     TerminalProgress progress;
-    const GroundMapSequenceSummary s =
-        BuildGroundMapSequence(dataset, poses, args->options, project / "groundmap", progress);
+    const GroundMapSequenceSummary s = BuildGroundMapSequence(
+        dataset, poses, args->options, ProjectLayout(project).GroundMapDir(), progress);
     nlohmann::json brief = s.ToJson();
     // The full confusion matrices are in evaluation.json; print the headline figures only.
     if (s.evaluation.contains("after_crf")) {

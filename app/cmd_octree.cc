@@ -5,7 +5,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "io/dataset.h"
-#include "io/kitti.h"
+#include "io/project.h"
 #include "octree/octree_sequence.h"
 #include "terminal_progress.h"
 
@@ -75,7 +75,8 @@ void AddOctreeCommand(CLI::App& app) {
     }
     TerminalProgress progress;
     const OctreeSequenceSummary s =
-        BuildOctreeSequence(dataset, poses, args->options, project / "octree", progress);
+        BuildOctreeSequence(dataset, poses, args->options,
+                            ProjectLayout(project).StageDir(stage_names::kOctree), progress);
     std::printf("%s\n", s.ToJson().dump(2).c_str());
   });
 }

@@ -95,7 +95,7 @@ void AddRecursiveCommand(CLI::App& app) {
     if (!args->depth.empty()) depth.dir = args->depth;
     std::vector<Pose> poses;
     if (!args->poses.empty()) {
-      poses = ReadKittiPoses(args->poses);
+      poses = PoseSource{args->poses}.Resolve(nullptr, &dataset);
     } else if (dataset.has_poses()) {
       poses = dataset.poses();
     }

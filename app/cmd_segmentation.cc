@@ -1,16 +1,13 @@
 // `semap train` and `semap label`: the unary pixel classifier (engine/segmentation).
 #include <cstdio>
 #include <filesystem>
-#include <numeric>
 #include <optional>
 
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
-#include "core/parallel.h"
-#include "io/atomic_file.h"
 #include "io/dataset.h"
-#include "io/image_io.h"
+#include "segmentation/image_folder.h"
 #include "segmentation/label_sequence.h"
 #include "segmentation/segmentation_model.h"
 #include "segmentation/training_set.h"
@@ -20,18 +17,6 @@ namespace semap::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// A folder of images rather than a dataset: no KITTI calibration, synth.json or sequences.
-bool IsPlainImageFolder(const fs::path& path) {
-  if (!fs::is_directory(path) || fs::exists(path / "calib.txt") ||
-      fs::exists(path / "synth.json") || fs::exists(path / "sequences")) {
-    return false;
-  }
-  for (const auto& entry : fs::directory_iterator(path)) {
-    if (IsImageFile(entry.path())) return true;
-  }
-  return false;
-}
 
 void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
   cmd.add_option("--textons", o.num_textons, "k-means textons (2..256)")->capture_default_str();
@@ -165,33 +150,7 @@ void AddLabelCommand(CLI::App& app) {
       if (args->gt_depth || !args->depth.empty()) {
         throw Error(args->dataset, "a plain image folder has no calibration for 3D cues");
       }
-      if (model.uses_depth()) {
-        throw Error(args->model, "uses 3D cues, which a plain image folder cannot give");
-      }
-      options.Check();
-      const std::vector<fs::path> images = ListImageFiles(args->dataset);
-      const int end = options.end_frame < 0 ? static_cast<int>(images.size())
-                                            : std::min<int>(options.end_frame, images.size());
-      if (options.first_frame >= end)
-        throw Error("--frames " + args->frames + " selects no images");
-      for (const char* sub : {"index", "color", "scores"}) EnsureWritableDir(out / sub);
-      std::vector<int> order;
-      for (int i = options.first_frame; i < end; ++i) order.push_back(i);
-      std::vector<double> classify_s(MaxParallelThreads()), crf_s(MaxParallelThreads());
-      progress.BeginStage("label", static_cast<int64_t>(order.size()));
-      ParallelFrames(order, progress, [&](int i, int thread) {
-        const ImageLabelling l =
-            LabelImage(model, ReadImage(images[i], ImageMode::kColor), nullptr, options);
-        WriteImageLabelling(out, images[i].stem().string(), l, labels, options.scores_encoding);
-        classify_s[thread] += l.classify_s;
-        crf_s[thread] += l.crf_s;
-      });
-      progress.EndStage();
-      const double n = static_cast<double>(order.size());
-      summary = {{"images", order.size()},
-                 {"classify_ms_per_image",
-                  1000 * std::accumulate(classify_s.begin(), classify_s.end(), 0.0) / n},
-                 {"crf_ms_per_image", 1000 * std::accumulate(crf_s.begin(), crf_s.end(), 0.0) / n}};
+      summary = LabelImageFolder(model, args->dataset, options, out, progress);
     } else {
       const Dataset dataset = Dataset::Open(args->dataset);
       options.gt_depth = args->gt_depth;

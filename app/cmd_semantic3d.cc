@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "io/dataset.h"
+#include "io/project.h"
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "terminal_progress.h"
@@ -36,13 +37,14 @@ void AddLabelMeshCommand(CLI::App& app) {
     std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->in.frames);
     const FrameLabelSource source = ResolveLabelSource(args->labels, project, dataset);
     const fs::path mesh =
-        args->mesh.empty() ? project / "fusion" / "mesh.ply" : fs::path(args->mesh);
+        args->mesh.empty() ? ProjectLayout(project).FusionMesh() : fs::path(args->mesh);
     if (!fs::exists(mesh)) {
       throw Error(mesh, "does not exist; run the fusion stage or give --mesh FILE");
     }
     TerminalProgress progress;
-    const Semantic3dSummary s = LabelMeshSequence(dataset, poses, mesh, source, args->options,
-                                                  project / "semantic3d", progress);
+    const Semantic3dSummary s =
+        LabelMeshSequence(dataset, poses, mesh, source, args->options,
+                          ProjectLayout(project).StageDir(stage_names::kSemantic3d), progress);
     nlohmann::json j = s.ToJson();
     j["labels"] = source.Describe();
     std::printf("%s\n", j.dump(2).c_str());
@@ -76,7 +78,7 @@ void AddProjectLabelsCommand(CLI::App& app) {
     const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
     const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
     const fs::path mesh_path =
-        args->mesh.empty() ? project / "semantic3d" / "labelled_mesh.ply" : fs::path(args->mesh);
+        args->mesh.empty() ? ProjectLayout(project).LabelledMesh() : fs::path(args->mesh);
     if (!fs::exists(mesh_path)) {
       throw Error(mesh_path, "does not exist; run 'semap label-mesh' or give --mesh FILE");
     }

@@ -36,6 +36,14 @@ struct ExpansionOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
+  /// The fields, for io/json_fields.h.
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("max_sweeps", self.max_sweeps);
+    v("prune_dominated_nodes", self.prune_dominated_nodes);
+    v("candidate_margin", self.candidate_margin);
+    v("hub_degree", self.hub_degree);
+  }
 };
 
 struct ExpansionSummary {

@@ -8,6 +8,7 @@
 #include "eval/mesh_metrics.h"
 #include "io/pfm.h"
 #include "io/ply.h"
+#include "io/project.h"
 #include "stereo/depth_sequence.h"
 
 namespace semap {
@@ -96,7 +97,7 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
   summary.integration_ms_per_frame = summary.frames > 0 ? ms / summary.frames : 0;
   if (evaluate) {
     const TriangleMesh world = ReadPlyMesh(*dataset.world_mesh());
-    const TriangleMesh mesh = ReadPlyMesh(out_dir / "mesh.ply");
+    const TriangleMesh mesh = ReadPlyMesh(out_dir / project_files::kMesh);
     summary.accuracy =
         EvaluateMesh(mesh, world, visible.Points(), 1.5 * options.fusion.tsdf.voxel_m).ToJson();
   }

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/ply.h"
+#include "io/project.h"
 
 namespace semap {
 namespace {
@@ -37,26 +38,18 @@ void FusionOptions::Check() const {
   if (!(max_jump_m > 0)) throw Error("fusion options: maximum jump must be > 0 m");
 }
 
-nlohmann::json FusionOptions::ToJson() const {
-  nlohmann::json j = tsdf.ToJson();
-  j["tile_m"] = tile_blocks() * tsdf.block_m();
-  j["mesh"] = mesh == MeshMethod::kTetrahedra ? "tetrahedra" : "cubes";
-  j["max_jump_m"] = max_jump_m;
-  return j;
-}
-
 RollingTsdf::RollingTsdf(FusionOptions options, fs::path dir)
     : options_(std::move(options)), dir_(std::move(dir)), active_(options_.tsdf) {
   options_.Check();
   EnsureWritableDir(dir_);
   std::error_code ec;
-  fs::remove_all(dir_ / "tiles", ec);
-  fs::remove(dir_ / "mesh.ply", ec);
-  EnsureWritableDir(dir_ / "tiles");
+  fs::remove_all(dir_ / project_files::kTiles, ec);
+  fs::remove(dir_ / project_files::kMesh, ec);
+  EnsureWritableDir(dir_ / project_files::kTiles);
 }
 
 fs::path RollingTsdf::TilePath(TileId id, const std::string& extension) const {
-  return dir_ / "tiles" / (id.Name() + extension);
+  return dir_ / project_files::kTiles / (id.Name() + extension);
 }
 
 FrameOutcome RollingTsdf::Integrate(const cv::Mat& depth_m, const cv::Mat& color,
@@ -149,7 +142,7 @@ FusionTotals RollingTsdf::Finish(Progress& progress) {
   for (const TileId& t : loaded) RollOut(t, false);
   centre_.reset();
   progress.BeginStage("mesh", static_cast<int64_t>(on_disk_.size()));
-  PlyMeshStream merged(dir_ / "mesh.ply");
+  PlyMeshStream merged(dir_ / project_files::kMesh);
   std::unordered_map<EdgeKey, int, EdgeKeyHash> seam;  // vertices two tiles share
   for (const TileId& id : on_disk_) {
     TsdfVolume tile(options_.tsdf);
@@ -178,7 +171,7 @@ FusionTotals RollingTsdf::Finish(Progress& progress) {
   }
   merged.Commit();
   progress.EndStage();
-  totals_.outputs.push_back("mesh.ply");
+  totals_.outputs.push_back(project_files::kMesh);
   totals_.vertices = merged.num_vertices();
   totals_.faces = merged.num_faces();
   totals_.tiles = static_cast<int>(on_disk_.size());

@@ -33,7 +33,16 @@ struct FusionOptions {
   int tile_blocks() const;
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  static constexpr json::Names kMeshNames{std::to_array<json::Named<MeshMethod>>(
+      {{MeshMethod::kTetrahedra, "tetrahedra"}, {MeshMethod::kCubes, "cubes"}})};
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("tsdf", self.tsdf);
+    v("tile_m", self.tile_m);
+    v("mesh", self.mesh, kMeshNames);
+    v("max_jump_m", self.max_jump_m);
+  }
 };
 
 struct FrameOutcome {

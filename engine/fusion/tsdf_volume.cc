@@ -33,16 +33,6 @@ void TsdfOptions::Check() const {
   if (label_classes < 0 || label_classes > 64) fail("label classes must be in [0, 64]");
 }
 
-nlohmann::json TsdfOptions::ToJson() const {
-  return {{"voxel_m", voxel_m},
-          {"truncation_voxels", truncation_voxels},
-          {"max_depth_m", max_depth_m},
-          {"weighting", weighting == Weighting::kConstant ? "constant" : "inverse_square"},
-          {"max_weight", max_weight},
-          {"pixel_stride", pixel_stride},
-          {"label_classes", label_classes}};
-}
-
 bool VoxelBlock::operator==(const VoxelBlock& other) const {
   return std::memcmp(voxels.data(), other.voxels.data(), sizeof(voxels)) == 0 &&
          label_scores == other.label_scores;

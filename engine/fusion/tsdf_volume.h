@@ -18,6 +18,7 @@
 
 #include "core/camera.h"
 #include "core/pose.h"
+#include "io/json_fields.h"
 
 namespace semap {
 
@@ -45,7 +46,19 @@ struct TsdfOptions {
   double truncation_m() const { return voxel_m * truncation_voxels; }
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  static constexpr json::Names kWeightingNames{std::to_array<json::Named<Weighting>>(
+      {{Weighting::kConstant, "constant"}, {Weighting::kInverseSquare, "inverse-square"}})};
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("voxel_m", self.voxel_m);
+    v("truncation_voxels", self.truncation_voxels);
+    v("max_depth_m", self.max_depth_m);
+    v("weighting", self.weighting, kWeightingNames);
+    v("max_weight", self.max_weight);
+    v("pixel_stride", self.pixel_stride);
+    v("label_classes", self.label_classes);
+  }
 };
 
 struct Voxel {

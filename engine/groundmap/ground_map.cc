@@ -45,22 +45,6 @@ void GroundMapOptions::Check() const {
   expansion.Check();
 }
 
-nlohmann::json GroundMapOptions::ToJson() const {
-  return {{"cell_m", cell_m},
-          {"patch_near_m", patch_near_m},
-          {"patch_far_m", patch_far_m},
-          {"patch_half_width_m", patch_half_width_m},
-          {"weighting", weighting == Weighting::kUniform ? "uniform" : "distance"},
-          {"weight_distance_m", weight_distance_m},
-          {"tile_cells", tile_cells},
-          {"keep_radius_m", keep_radius_m},
-          {"run_crf", run_crf},
-          {"gamma", gamma},
-          {"connectivity", connectivity},
-          {"crf_margin_cells", crf_margin_cells},
-          {"crf_sweeps", expansion.max_sweeps}};
-}
-
 std::uint8_t GroundMapSolution::Label(std::int64_t cx, std::int64_t cz, bool after_crf) const {
   const TileKey key{static_cast<int>(FloorDiv(cx, tile_cells)),
                     static_cast<int>(FloorDiv(cz, tile_cells))};

@@ -35,6 +35,7 @@
 #include "core/progress.h"
 #include "crf/alpha_expansion.h"
 #include "groundmap/ground_plane.h"
+#include "io/json_fields.h"
 
 namespace semap {
 
@@ -58,9 +59,28 @@ struct GroundMapOptions {
   int crf_margin_cells = 32;  ///< overlap taken from neighbouring tiles, >= 0, < tile_cells
   crf::ExpansionOptions expansion;
 
+  static constexpr json::Names kWeightingNames{std::to_array<json::Named<Weighting>>(
+      {{Weighting::kUniform, "uniform"}, {Weighting::kDistance, "distance"}})};
+
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("cell_m", self.cell_m);
+    v("patch_near_m", self.patch_near_m);
+    v("patch_far_m", self.patch_far_m);
+    v("patch_half_width_m", self.patch_half_width_m);
+    v("weighting", self.weighting, kWeightingNames);
+    v("weight_distance_m", self.weight_distance_m);
+    v("tile_cells", self.tile_cells);
+    v("keep_radius_m", self.keep_radius_m);
+    v("run_crf", self.run_crf);
+    v("gamma", self.gamma);
+    v("connectivity", self.connectivity);
+    v("crf_margin_cells", self.crf_margin_cells);
+    v("expansion", self.expansion);
+  }
 };
 
 struct TileKey {

@@ -64,6 +64,19 @@ struct PlaneFitOptions {
   double min_height_m = 0.5;  ///< plausible camera heights
   double max_height_m = 4;
   std::uint64_t seed = 1;  ///< same input and seed: same plane
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("iterations", self.iterations);
+    v("inlier_m", self.inlier_m);
+    v("min_depth_m", self.min_depth_m);
+    v("max_depth_m", self.max_depth_m);
+    v("stride", self.stride);
+    v("min_inliers", self.min_inliers);
+    v("max_tilt_deg", self.max_tilt_deg);
+    v("min_height_m", self.min_height_m);
+    v("max_height_m", self.max_height_m);
+    v("seed", self.seed);
+  }
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;

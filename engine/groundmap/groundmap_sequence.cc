@@ -9,6 +9,7 @@
 #include "io/atomic_file.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
+#include "io/project.h"
 #include "stereo/depth_sequence.h"
 
 namespace semap {
@@ -97,24 +98,6 @@ void GroundMapSequenceOptions::Check() const {
   }
   if (eval_stride < 1) throw Error("groundmap: the evaluation stride must be >= 1");
   if (overview_max_side < 16) throw Error("groundmap: the overview must be >= 16 pixels");
-}
-
-nlohmann::json GroundMapSequenceOptions::ToJson() const {
-  static const char* kHeights[] = {"given", "stereo", "gt"};
-  return {{"map", map.ToJson()},
-          {"labels", labels.ground_truth ? "gt" : labels.dir.string()},
-          {"label_set", label_set},
-          {"height", kHeights[static_cast<int>(height)]},
-          {"camera_height_m", camera_height_m},
-          {"depth_dir", depth_dir ? depth_dir->string() : ""},
-          {"plane_classes", plane_classes},
-          {"plane_inlier_m", plane_fit.inlier_m},
-          {"skip", skip},
-          {"first_frame", first_frame},
-          {"end_frame", end_frame},
-          {"evaluate", evaluate},
-          {"eval_stride", eval_stride},
-          {"ground_classes", ground_classes}};
 }
 
 nlohmann::json GroundMapSequenceSummary::ToJson() const {
@@ -264,11 +247,12 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
                           {"ground_classes", options.ground_classes},
                           {"before_crf", before.ToJson()},
                           {"after_crf", after.ToJson()}};
-    WriteTextFileAtomically(out_dir / "evaluation.json", summary.evaluation.dump(2) + "\n");
-    summary.outputs.push_back("evaluation.json");
+    WriteTextFileAtomically(out_dir / project_files::kEvaluation,
+                            summary.evaluation.dump(2) + "\n");
+    summary.outputs.push_back(project_files::kEvaluation);
   }
-  WriteTextFileAtomically(out_dir / "summary.json", summary.ToJson().dump(2) + "\n");
-  summary.outputs.push_back("summary.json");
+  WriteTextFileAtomically(out_dir / project_files::kSummary, summary.ToJson().dump(2) + "\n");
+  summary.outputs.push_back(project_files::kSummary);
   return summary;
 }
 

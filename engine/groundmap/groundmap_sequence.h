@@ -14,6 +14,7 @@
 #include "core/progress.h"
 #include "groundmap/ground_map.h"
 #include "groundmap/ground_plane.h"
+#include "groundmap/groundmap_file.h"
 #include "io/dataset.h"
 #include "io/frame_labels.h"
 
@@ -47,9 +48,29 @@ struct GroundMapSequenceOptions {
   std::int64_t max_image_cells = 100'000'000;
   int overview_max_side = 1024;  ///< overview.png's longer side at most this, pixels
 
+  static constexpr json::Names kHeightNames{std::to_array<json::Named<Height>>(
+      {{Height::kGiven, "given"}, {Height::kStereo, "stereo"}, {Height::kGroundTruth, "gt"}})};
+
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  /// The options (not the wiring: labels, depth_dir, skip).
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("map", self.map);
+    v("label_set", self.label_set);
+    v("height", self.height, kHeightNames);
+    v("camera_height_m", self.camera_height_m);
+    v("plane_fit", self.plane_fit);
+    v("plane_classes", self.plane_classes);
+    v("first_frame", self.first_frame);
+    v("end_frame", self.end_frame);
+    v("evaluate", self.evaluate);
+    v("eval_stride", self.eval_stride);
+    v("ground_classes", self.ground_classes);
+    v("max_image_cells", self.max_image_cells);
+    v("overview_max_side", self.overview_max_side);
+  }
 };
 
 struct GroundMapSequenceSummary {
@@ -79,15 +100,5 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
                                                 const GroundMapSequenceOptions& options,
                                                 const std::filesystem::path& out_dir,
                                                 Progress& progress);
-
-/// Writes map.png (palette colours, black = never observed) with map.pgw (ESRI world file),
-/// map_labels.png (uint8 ids, 255 = never observed), map_unary.png (the vote alone, before the
-/// CRF), confidence.png (uint8, 255 x vote share of the chosen label), overview.png and
-/// map.json (georeference). Full-resolution images are skipped beyond `max_image_cells`.
-/// Returns the written file names.
-std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const LabelSet& labels,
-                                        const nlohmann::json& metadata,
-                                        std::int64_t max_image_cells, int overview_max_side,
-                                        const std::filesystem::path& out_dir);
 
 }  // namespace semap

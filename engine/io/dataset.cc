@@ -303,4 +303,15 @@ Frame Dataset::LoadFrame(int index, const FrameParts& parts) const {
   return frame;
 }
 
+bool IsPlainImageFolder(const fs::path& path) {
+  if (!fs::is_directory(path) || fs::exists(path / "calib.txt") ||
+      fs::exists(path / "synth.json") || fs::exists(path / "sequences")) {
+    return false;
+  }
+  for (const auto& entry : fs::directory_iterator(path)) {
+    if (IsImageFile(entry.path())) return true;
+  }
+  return false;
+}
+
 }  // namespace semap

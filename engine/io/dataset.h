@@ -28,6 +28,10 @@ struct FramePaths {
 };
 
 /// Immutable after Open(); LoadFrame is safe to call from several threads.
+/// True for a folder of images rather than a dataset: images directly in it and no KITTI
+/// calib.txt, synth.json or sequences/ folder (e.g. CamVid's train/).
+bool IsPlainImageFolder(const std::filesystem::path& path);
+
 class Dataset {
  public:
   /// Detects the layout of `path` and opens it. Throws semap::Error naming the offending file

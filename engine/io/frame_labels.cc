@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "io/label_image.h"
+#include "io/project.h"
 
 namespace semap {
 namespace fs = std::filesystem;
@@ -15,21 +16,29 @@ std::string FrameStem(int frame) {
   return name;
 }
 
+fs::path LabelIndexDir(const fs::path& labels_dir) { return labels_dir / "index"; }
+fs::path LabelColorDir(const fs::path& labels_dir) { return labels_dir / "color"; }
+fs::path ClassScoresDir(const fs::path& labels_dir) { return labels_dir / "scores"; }
+
 fs::path LabelIndexPath(const fs::path& labels_dir, const std::string& stem) {
-  return labels_dir / "index" / (stem + ".png");
+  return LabelIndexDir(labels_dir) / (stem + ".png");
 }
 
 fs::path LabelColorPath(const fs::path& labels_dir, const std::string& stem) {
-  return labels_dir / "color" / (stem + ".png");
+  return LabelColorDir(labels_dir) / (stem + ".png");
 }
 
 fs::path ClassScoresPath(const fs::path& labels_dir, const std::string& stem) {
-  return labels_dir / "scores" / (stem + ".npz");
+  return ClassScoresDir(labels_dir) / (stem + ".npz");
+}
+
+bool HasFrameLabels(const fs::path& labels_dir) {
+  return fs::is_directory(LabelIndexDir(labels_dir)) ||
+         fs::is_directory(ClassScoresDir(labels_dir));
 }
 
 bool HasProjectLabels(const fs::path& project) {
-  return fs::is_directory(project / "labels" / "index") ||
-         fs::is_directory(project / "labels" / "scores");
+  return HasFrameLabels(ProjectLayout(project).LabelsDir());
 }
 
 std::string FrameLabelSource::Describe() const {
@@ -39,7 +48,7 @@ std::string FrameLabelSource::Describe() const {
 FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& project,
                                     const Dataset& dataset) {
   FrameLabelSource source;
-  const fs::path labels_dir = project / "labels";
+  const fs::path labels_dir = ProjectLayout(project).LabelsDir();
   if (spec == "gt" || (spec == "auto" && !HasProjectLabels(project))) {
     if (!dataset.has_gt_labels()) {
       throw Error(dataset.root(), spec == "gt"
@@ -51,7 +60,7 @@ FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& pro
     return source;
   }
   source.dir = spec == "auto" || spec == "project" ? labels_dir : fs::path(spec);
-  if (!fs::is_directory(source.dir / "index") && !fs::is_directory(source.dir / "scores")) {
+  if (!HasFrameLabels(source.dir)) {
     throw Error(source.dir, "has no index/ or scores/ folder of frame labels");
   }
   return source;

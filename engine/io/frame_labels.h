@@ -26,6 +26,10 @@ std::filesystem::path LabelColorPath(const std::filesystem::path& labels_dir,
                                      const std::string& stem);
 std::filesystem::path ClassScoresPath(const std::filesystem::path& labels_dir,
                                       const std::string& stem);
+/// <labels_dir>/index, color and scores.
+std::filesystem::path LabelIndexDir(const std::filesystem::path& labels_dir);
+std::filesystem::path LabelColorDir(const std::filesystem::path& labels_dir);
+std::filesystem::path ClassScoresDir(const std::filesystem::path& labels_dir);
 
 /// Where the per-frame labels come from.
 struct FrameLabelSource {
@@ -37,7 +41,9 @@ struct FrameLabelSource {
   std::string Describe() const;
 };
 
-/// True when `project`/labels holds a labelling (index/ or scores/).
+/// True when `labels_dir` holds a labelling (index/ or scores/).
+bool HasFrameLabels(const std::filesystem::path& labels_dir);
+/// True when the project's labels stage folder holds a labelling.
 bool HasProjectLabels(const std::filesystem::path& project);
 
 /// Resolves a labels option: "gt" (the dataset's ground truth), "project" (PROJECT/labels, the

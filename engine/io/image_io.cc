@@ -102,4 +102,29 @@ std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& d
   return files;
 }
 
+std::map<std::string, std::filesystem::path> FilesByStem(
+    const std::filesystem::path& dir, const std::vector<std::string>& extensions) {
+  if (!std::filesystem::is_directory(dir)) throw Error(dir, "is not a folder");
+  std::map<std::string, std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::filesystem::path& p = entry.path();
+    if (!entry.is_regular_file() || p.filename().string().starts_with(".") ||
+        std::find(extensions.begin(), extensions.end(), p.extension().string()) ==
+            extensions.end()) {
+      continue;
+    }
+    const auto [it, inserted] = files.emplace(p.stem().string(), p);
+    if (!inserted) {
+      throw Error(p, "has the same file stem as " + it->second.filename().string() +
+                         "; frames are paired by stem, so keep one");
+    }
+  }
+  if (files.empty()) {
+    std::string list;
+    for (const std::string& e : extensions) list += (list.empty() ? "" : ", ") + e;
+    throw Error(dir, "holds no " + list + " files");
+  }
+  return files;
+}
+
 }  // namespace semap

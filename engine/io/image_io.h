@@ -1,7 +1,9 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <opencv2/core/mat.hpp>
+#include <string>
 #include <vector>
 
 namespace semap {
@@ -29,5 +31,12 @@ bool IsImageFile(const std::filesystem::path& path);
 /// Image files directly in `dir`, sorted by name; no image is opened. Throws semap::Error naming
 /// `dir` when it is missing or holds no images.
 std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
+
+/// The files directly in `dir` whose extension is one of `extensions` (".png", lower case), by
+/// file stem, for pairing folders frame by frame; hidden files (e.g. partial outputs) are
+/// skipped. Throws semap::Error naming `dir` when it is not a folder or holds none, or two files
+/// share a stem.
+std::map<std::string, std::filesystem::path> FilesByStem(
+    const std::filesystem::path& dir, const std::vector<std::string>& extensions);
 
 }  // namespace semap

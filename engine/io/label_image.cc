@@ -1,5 +1,6 @@
 #include "io/label_image.h"
 
+#include <opencv2/core.hpp>
 #include <sstream>
 
 #include "core/error.h"
@@ -101,6 +102,19 @@ cv::Mat ReadLabelIndexImage(const std::filesystem::path& path, const LabelSet& l
 cv::Mat ReadLabelColorImage(const std::filesystem::path& path, const LabelSet& labels,
                             UnknownColor policy) {
   return LabelsFromColors(ReadImage(path, ImageMode::kColor), labels, policy, path);
+}
+
+cv::Mat ReadLabelImage(const std::filesystem::path& path, const LabelSet& labels) {
+  cv::Mat image = ReadImage(path, ImageMode::kUnchanged);
+  // Decoding again costs ~1 ms but reuses the reader that checks every id against the set.
+  if (image.channels() == 1) return ReadLabelIndexImage(path, labels);
+  if (image.type() == CV_8UC4) {
+    cv::Mat bgr(image.size(), CV_8UC3);
+    const int from_to[] = {0, 0, 1, 1, 2, 2};
+    cv::mixChannels(&image, 1, &bgr, 1, from_to, 3);
+    image = bgr;
+  }
+  return LabelsFromColors(image, labels, UnknownColor::kError, path);
 }
 
 }  // namespace semap

@@ -24,5 +24,8 @@ cv::Mat ReadLabelIndexImage(const std::filesystem::path& path, const LabelSet& l
 /// Reads a colour-palette PNG into ids.
 cv::Mat ReadLabelColorImage(const std::filesystem::path& path, const LabelSet& labels,
                             UnknownColor policy = UnknownColor::kError);
+/// Reads either kind, told apart by the channel count: one channel is an index image (ids
+/// checked), three or four a colour image of the set's palette (an unknown colour is an error).
+cv::Mat ReadLabelImage(const std::filesystem::path& path, const LabelSet& labels);
 
 }  // namespace semap

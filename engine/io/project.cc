@@ -1,25 +1,68 @@
 #include "io/project.h"
 
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/dataset.h"
+#include "io/kitti.h"
 
 namespace semap {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
+namespace {
+
+std::string FrameFile(int frame, const char* extension) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d%s", frame, extension);
+  return name;
+}
+
+}  // namespace
+
+fs::path ProjectLayout::BadFrames() const {
+  return StageDir(stage_names::kCheck) / project_files::kBadFrames;
+}
+fs::path ProjectLayout::DepthMap(int frame) const { return DepthDir() / FrameFile(frame, ".pfm"); }
+fs::path ProjectLayout::OdometryPoses() const {
+  return StageDir(stage_names::kOdometry) / project_files::kPoses;
+}
+fs::path ProjectLayout::FusionMesh() const {
+  return StageDir(stage_names::kFusion) / project_files::kMesh;
+}
+fs::path ProjectLayout::FusionTiles() const {
+  return StageDir(stage_names::kFusion) / project_files::kTiles;
+}
+fs::path ProjectLayout::OctoMap() const {
+  return StageDir(stage_names::kOctree) / project_files::kOctoMap;
+}
+fs::path ProjectLayout::SemanticOctree() const {
+  return StageDir(stage_names::kOctree) / project_files::kSemanticOctree;
+}
+fs::path ProjectLayout::LabelledMesh() const {
+  return StageDir(stage_names::kSemantic3d) / project_files::kLabelledMesh;
+}
+fs::path ProjectLayout::GroundMapJson() const { return GroundMapDir() / project_files::kGroundMap; }
+
+std::string ProjectLayout::Relative(const fs::path& path) const {
+  return path.lexically_relative(dir_).generic_string();
+}
+
+bool Project::Exists(const fs::path& dir) { return fs::exists(ProjectLayout(dir).Manifest()); }
+
 Project Project::OpenOrCreate(const fs::path& dir) {
-  if (fs::exists(dir / "manifest.json")) return Open(dir);
+  if (Exists(dir)) return Open(dir);
   EnsureWritableDir(dir);
   Project project;
-  project.dir_ = dir;
+  project.layout_ = ProjectLayout(dir);
   return project;
 }
 
 Project Project::Open(const fs::path& dir) {
-  const fs::path path = dir / "manifest.json";
+  const fs::path path = ProjectLayout(dir).Manifest();
   Json j;
   try {
     j = Json::parse(ReadFileBytes(path));
@@ -27,7 +70,7 @@ Project Project::Open(const fs::path& dir) {
     throw Error(path, std::string("invalid JSON: ") + e.what());
   }
   Project project;
-  project.dir_ = dir;
+  project.layout_ = ProjectLayout(dir);
   try {
     if (j.at("format").get<std::string>() != "semap-project") {
       throw Error(path, "not a Semap project manifest");
@@ -59,7 +102,7 @@ Project Project::Open(const fs::path& dir) {
 }
 
 fs::path Project::StageDir(const std::string& stage) const {
-  const fs::path dir = dir_ / stage;
+  const fs::path dir = layout_.StageDir(stage);
   EnsureWritableDir(dir);
   return dir;
 }
@@ -94,6 +137,45 @@ std::string UtcTimestamp() {
   char buffer[32];
   std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &utc);
   return buffer;
+}
+
+std::vector<Pose> PoseSource::Resolve(const Project* project, const Dataset* dataset,
+                                      std::string* described) const {
+  auto from_dataset = [&](const std::string& why) {
+    if (dataset == nullptr) throw Error("no dataset to take poses from (" + why + ")");
+    if (!dataset->has_poses()) throw Error(dataset->root(), "has no poses (" + why + ")");
+    if (described != nullptr) *described = "dataset";
+    return dataset->poses();
+  };
+  auto from_odometry = [&] {
+    if (project == nullptr || !project->Has(stage_names::kOdometry)) {
+      throw Error(project != nullptr ? project->dir() : fs::path("the dataset"),
+                  "has no odometry output; run the odometry stage first");
+    }
+    if (described != nullptr) *described = "odometry";
+    return ReadKittiPoses(project->layout().OdometryPoses());
+  };
+  if (spec == "dataset") return from_dataset("poses: dataset");
+  if (spec == "odometry") return from_odometry();
+  if (spec != "project") {
+    if (described != nullptr) *described = spec;
+    return ReadKittiPoses(spec);
+  }
+  if (project != nullptr) {
+    for (const auto& [name, record] : project->stages()) {
+      const auto given = record.options.find(ProjectLayout::kGivenPosesKey);
+      if (given != record.options.end() && given->is_boolean() && given->get<bool>()) {
+        return from_dataset("stage " + name + " ran on the dataset's poses");
+      }
+    }
+    if (project->Has(stage_names::kOdometry)) return from_odometry();
+  }
+  if (dataset != nullptr && dataset->has_poses()) return from_dataset("");
+  throw Error(project != nullptr   ? project->dir()
+              : dataset != nullptr ? dataset->root()
+                                   : fs::path("."),
+              "has no poses: no odometry output and no poses in the dataset; run the odometry "
+              "stage or give a poses file");
 }
 
 }  // namespace semap

@@ -1,18 +1,98 @@
 #pragma once
-// The project folder: manifest.json (versioned, written atomically) plus one folder per stage.
+// The project folder: manifest.json (versioned, written atomically) plus one folder per stage,
+// and the one place that names every stage's outputs and the rules for where poses come from.
 //
 //   PROJECT/manifest.json   {"format": "semap-project", "version": 1, "dataset": {...},
 //                            "stages": {"<name>": StageRecord...}, "report": {...}}
-//   PROJECT/<stage>/...     the stage's outputs
+//   PROJECT/<stage>/...     the stage's outputs (ProjectLayout)
+//
+// Stages, commands, the viewer and the exporters find a project's files through ProjectLayout;
+// a test (tests/layout_test.cc) fails on a stage output path spelled out anywhere else.
 
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "core/pose.h"
+
 namespace semap {
+
+class Dataset;
+
+/// The stages' names: each is its folder in the project and its key in the manifest.
+namespace stage_names {
+inline constexpr char kCheck[] = "check";
+inline constexpr char kDepth[] = "depth";
+inline constexpr char kLabels[] = "labels";
+inline constexpr char kOdometry[] = "odometry";
+inline constexpr char kFusion[] = "fusion";
+inline constexpr char kOctree[] = "octree";
+inline constexpr char kSemantic3d[] = "semantic3d";
+inline constexpr char kGroundmap[] = "groundmap";
+inline constexpr char kRecursive[] = "recursive";
+}  // namespace stage_names
+
+/// File names inside the stages' folders, for the modules that write them.
+namespace project_files {
+inline constexpr char kManifest[] = "manifest.json";
+inline constexpr char kBadFrames[] = "bad_frames.json";
+inline constexpr char kPoses[] = "poses.txt";
+inline constexpr char kMesh[] = "mesh.ply";
+inline constexpr char kTiles[] = "tiles";
+inline constexpr char kOctoMap[] = "octree.ot";
+inline constexpr char kSemanticOctree[] = "octree.sot";
+inline constexpr char kLabelledVoxels[] = "labelled_voxels.ply";
+inline constexpr char kLabelledMesh[] = "labelled_mesh.ply";
+inline constexpr char kGroundMap[] = "map.json";
+inline constexpr char kSummary[] = "summary.json";
+inline constexpr char kEvaluation[] = "evaluation.json";
+}  // namespace project_files
+
+/// Where everything of a project lives. Pure path arithmetic: nothing is read or created.
+class ProjectLayout {
+ public:
+  explicit ProjectLayout(std::filesystem::path dir) : dir_(std::move(dir)) {}
+
+  const std::filesystem::path& dir() const { return dir_; }
+  std::filesystem::path Manifest() const { return dir_ / project_files::kManifest; }
+  /// PROJECT/<stage>.
+  std::filesystem::path StageDir(std::string_view stage) const { return dir_ / stage; }
+  /// `path` relative to the project folder, as a manifest's outputs list it ("fusion/mesh.ply").
+  std::string Relative(const std::filesystem::path& path) const;
+
+  /// check: the frames found unreadable.
+  std::filesystem::path BadFrames() const;
+  /// depth: PROJECT/depth/%06d.pfm (metres).
+  std::filesystem::path DepthDir() const { return StageDir(stage_names::kDepth); }
+  std::filesystem::path DepthMap(int frame) const;
+  /// labels: the frame-labels layout of io/frame_labels.h (index/, color/, scores/).
+  std::filesystem::path LabelsDir() const { return StageDir(stage_names::kLabels); }
+  /// odometry: KITTI poses of the reference camera.
+  std::filesystem::path OdometryPoses() const;
+  /// fusion: the merged mesh and the rolling grid's tiles.
+  std::filesystem::path FusionMesh() const;
+  std::filesystem::path FusionTiles() const;
+  /// octree: OctoMap's tree, Semap's semantic tree and its labelled leaves.
+  std::filesystem::path OctoMap() const;
+  std::filesystem::path SemanticOctree() const;
+  /// semantic3d: the labelled mesh.
+  std::filesystem::path LabelledMesh() const;
+  /// groundmap: map.json and the rasters beside it (groundmap/groundmap_file.h).
+  std::filesystem::path GroundMapDir() const { return StageDir(stage_names::kGroundmap); }
+  std::filesystem::path GroundMapJson() const;
+  /// recursive: the frame-labels layout of io/frame_labels.h.
+  std::filesystem::path RecursiveDir() const { return StageDir(stage_names::kRecursive); }
+
+  /// The key under which a stage records whether it used the dataset's own poses.
+  static constexpr char kGivenPosesKey[] = "given_poses";
+
+ private:
+  std::filesystem::path dir_;
+};
 
 /// What a finished stage left behind. `key` identifies the inputs and options it ran with, so a
 /// later run can tell whether it is still valid.
@@ -34,11 +114,16 @@ class Project {
   static Project OpenOrCreate(const std::filesystem::path& dir);
   /// Opens an existing project; throws semap::Error when there is none.
   static Project Open(const std::filesystem::path& dir);
+  /// Whether `dir` holds a project (a manifest.json).
+  static bool Exists(const std::filesystem::path& dir);
 
-  const std::filesystem::path& dir() const { return dir_; }
-  std::filesystem::path manifest_path() const { return dir_ / "manifest.json"; }
+  const std::filesystem::path& dir() const { return layout_.dir(); }
+  const ProjectLayout& layout() const { return layout_; }
+  std::filesystem::path manifest_path() const { return layout_.Manifest(); }
   /// PROJECT/<stage>, created on demand.
   std::filesystem::path StageDir(const std::string& stage) const;
+  /// Whether the stage ran to the end (it has a record).
+  bool Has(const std::string& stage) const { return FindStage(stage) != nullptr; }
 
   const nlohmann::json& dataset() const { return dataset_; }
   void SetDataset(nlohmann::json dataset) { dataset_ = std::move(dataset); }
@@ -55,7 +140,7 @@ class Project {
   void Save() const;
 
  private:
-  std::filesystem::path dir_;
+  ProjectLayout layout_{""};
   nlohmann::json dataset_ = nlohmann::json::object();
   std::map<std::string, StageRecord> stages_;
   nlohmann::json report_ = nlohmann::json::object();
@@ -63,5 +148,20 @@ class Project {
 
 /// Current UTC time as "YYYY-MM-DDTHH:MM:SSZ".
 std::string UtcTimestamp();
+
+/// Where camera poses come from. The one rule for every command, stage and view:
+///  - "dataset": the dataset's own poses (ground truth, GPS/INS);
+///  - "odometry": the project's odometry stage;
+///  - "project": the poses the project's stages ran on: the dataset's when they recorded
+///    given_poses, else the odometry's when it ran, else the dataset's;
+///  - any other text: a KITTI poses file.
+struct PoseSource {
+  std::string spec = "project";
+  /// The poses and what they are ("dataset", "odometry" or the file). `project` may be
+  /// null (a bare dataset), `dataset` null (a project whose dataset moved). Throws
+  /// semap::Error naming what is missing.
+  std::vector<Pose> Resolve(const Project* project, const Dataset* dataset,
+                            std::string* described = nullptr) const;
+};
 
 }  // namespace semap

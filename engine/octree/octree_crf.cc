@@ -33,13 +33,6 @@ void OctreeCrfOptions::Check() const {
   expansion.Check();
 }
 
-nlohmann::json OctreeCrfOptions::ToJson() const {
-  return {{"clique_depths", clique_depths},         {"gamma_per_leaf", gamma_per_leaf},
-          {"truncation_ratio", truncation_ratio},   {"score_weight", score_weight},
-          {"unlabelled_margin", unlabelled_margin}, {"score_prior", score_prior},
-          {"max_sweeps", expansion.max_sweeps}};
-}
-
 nlohmann::json OctreeCrfSummary::ToJson() const {
   return {{"variables", variables},
           {"cliques", cliques},

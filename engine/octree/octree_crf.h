@@ -40,7 +40,17 @@ struct OctreeCrfOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("clique_depths", self.clique_depths);
+    v("gamma_per_leaf", self.gamma_per_leaf);
+    v("truncation_ratio", self.truncation_ratio);
+    v("score_weight", self.score_weight);
+    v("unlabelled_margin", self.unlabelled_margin);
+    v("score_prior", self.score_prior);
+    v("expansion", self.expansion);
+  }
 };
 
 struct OctreeCrfSummary {

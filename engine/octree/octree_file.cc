@@ -109,9 +109,12 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// Progress is reported (and a cancel noticed) every this many nodes.
+constexpr std::uint64_t kNodesPerStep = 1 << 16;
+
 void ReadNodes(Reader& in, SemanticTree& tree, SemanticNode* node, int depth, int max_depth,
-               std::uint64_t& nodes) {
-  ++nodes;
+               std::uint64_t& nodes, Progress& progress) {
+  if (++nodes % kNodesPerStep == 0) progress.Advance(kNodesPerStep);
   const float log_odds = in.Get<float>("node occupancy");
   const auto mask = in.Get<std::uint8_t>("node child mask");
   const auto flags = in.Get<std::uint8_t>("node flags");
@@ -131,7 +134,7 @@ void ReadNodes(Reader& in, SemanticTree& tree, SemanticNode* node, int depth, in
   }
   for (unsigned int i = 0; i < 8; ++i) {
     if (mask & (1U << i)) {
-      ReadNodes(in, tree, tree.createNodeChild(node, i), depth + 1, max_depth, nodes);
+      ReadNodes(in, tree, tree.createNodeChild(node, i), depth + 1, max_depth, nodes, progress);
     }
   }
 }
@@ -174,7 +177,7 @@ void SemanticOctree::Write(const std::filesystem::path& path) const {
   });
 }
 
-SemanticOctree SemanticOctree::Read(const std::filesystem::path& path) {
+SemanticOctree SemanticOctree::Read(const std::filesystem::path& path, Progress& progress) {
   Reader in(path, ReadFileBytes(path));
   if (in.GetString(sizeof(kMagic), "header") != std::string(kMagic, sizeof(kMagic))) {
     throw Error(path, "not a Semap semantic octree (bad magic)");
@@ -204,10 +207,12 @@ SemanticOctree SemanticOctree::Read(const std::filesystem::path& path) {
   SemanticOctree octree(options, std::max(1, num_classes), label_set);
   if (num_classes < 1) in.Fail("no classes");
   std::uint64_t nodes = 0;
+  progress.BeginStage("read octree", static_cast<std::int64_t>(count));
   if (count > 0) {
     SemanticTree& tree = *octree.tree_;
-    ReadNodes(in, tree, tree.NewRoot(), 0, static_cast<int>(tree.getTreeDepth()), nodes);
+    ReadNodes(in, tree, tree.NewRoot(), 0, static_cast<int>(tree.getTreeDepth()), nodes, progress);
   }
+  progress.EndStage();
   if (nodes != count) {
     in.Fail("header promises " + std::to_string(count) + " nodes, the file holds " +
             std::to_string(nodes));

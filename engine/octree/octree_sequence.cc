@@ -10,6 +10,7 @@
 #include "io/kitti.h"
 #include "io/pfm.h"
 #include "io/ply.h"
+#include "io/project.h"
 #include "octree/octree_eval.h"
 #include "stereo/depth_sequence.h"
 
@@ -57,19 +58,6 @@ void OctreeSequenceOptions::Check() const {
   if (lidar && (scores_dir || gt_labels)) {
     throw Error("octree: LiDAR scans carry no class scores; drop scores / ground-truth labels");
   }
-}
-
-nlohmann::json OctreeSequenceOptions::ToJson() const {
-  nlohmann::json j = {{"octree", octree.ToJson()},
-                      {"crf", crf.ToJson()},
-                      {"run_crf", run_crf},
-                      {"stride", stride},
-                      {"max_depth_m", max_depth_m},
-                      {"gt_labels", gt_labels},
-                      {"lidar", lidar},
-                      {"eval_stride", eval_stride}};
-  if (scores_dir) j["scores_dir"] = scores_dir->string();
-  return j;
 }
 
 nlohmann::json OctreeSequenceSummary::ToJson() const {
@@ -220,10 +208,11 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
 
   std::vector<std::array<std::uint8_t, 3>> colors;
   for (const Label& label : label_set.classes()) colors.push_back(label.color);
-  octree.WriteOt(out_dir / "octree.ot");
-  octree.Write(out_dir / "octree.sot");
-  octree.WriteLabelledPly(out_dir / "labelled_voxels.ply", colors);
-  summary.outputs = {"octree.ot", "octree.sot", "labelled_voxels.ply"};
+  octree.WriteOt(out_dir / project_files::kOctoMap);
+  octree.Write(out_dir / project_files::kSemanticOctree);
+  octree.WriteLabelledPly(out_dir / project_files::kLabelledVoxels, colors);
+  summary.outputs = {project_files::kOctoMap, project_files::kSemanticOctree,
+                     project_files::kLabelledVoxels};
   return summary;
 }
 

@@ -58,7 +58,22 @@ struct OctreeSequenceOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  /// The options (not the wiring: depth_dir, scores_dir, skip).
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("octree", self.octree);
+    v("crf", self.crf);
+    v("run_crf", self.run_crf);
+    v("stride", self.stride);
+    v("max_depth_m", self.max_depth_m);
+    v("gt_labels", self.gt_labels);
+    v("lidar", self.lidar);
+    v("first_frame", self.first_frame);
+    v("end_frame", self.end_frame);
+    v("evaluate", self.evaluate);
+    v("eval_stride", self.eval_stride);
+  }
 };
 
 struct OctreeSequenceSummary {

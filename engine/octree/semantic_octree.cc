@@ -38,17 +38,6 @@ void OctreeOptions::Check() const {
   }
 }
 
-nlohmann::json OctreeOptions::ToJson() const {
-  return {{"resolution_m", resolution_m},
-          {"max_range_m", max_range_m},
-          {"prob_hit", prob_hit},
-          {"prob_miss", prob_miss},
-          {"clamp_min", clamp_min},
-          {"clamp_max", clamp_max},
-          {"occupied_threshold", occupied_threshold},
-          {"discretize", discretize}};
-}
-
 const char* SpaceStateName(SpaceState state) {
   switch (state) {
     case SpaceState::kFree:

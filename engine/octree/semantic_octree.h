@@ -20,6 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "core/progress.h"
+#include "io/json_fields.h"
+
 namespace semap {
 
 namespace octree_detail {
@@ -44,7 +47,18 @@ struct OctreeOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("resolution_m", self.resolution_m);
+    v("max_range_m", self.max_range_m);
+    v("prob_hit", self.prob_hit);
+    v("prob_miss", self.prob_miss);
+    v("clamp_min", self.clamp_min);
+    v("clamp_max", self.clamp_max);
+    v("occupied_threshold", self.occupied_threshold);
+    v("discretize", self.discretize);
+  }
 };
 
 enum class SpaceState { kUnknown, kFree, kOccupied };
@@ -133,8 +147,10 @@ class SemanticOctree {
   /// Semap's own versioned binary format with the scores and labels (docs/file-formats.md).
   void Write(const std::filesystem::path& path) const;
   /// Throws semap::Error naming the file when it is missing, not a Semap octree, of another
-  /// version, truncated or inconsistent.
-  static SemanticOctree Read(const std::filesystem::path& path);
+  /// version, truncated or inconsistent; reports stage "read octree" in nodes and throws
+  /// semap::Cancelled when `progress` is cancelled.
+  static SemanticOctree Read(const std::filesystem::path& path,
+                             Progress& progress = NullProgress());
   /// Centres of the occupied leaves with a label, coloured by `colors` (one RGB per class) and
   /// carrying the label, as a binary PLY point cloud.
   void WriteLabelledPly(const std::filesystem::path& path,

@@ -26,6 +26,12 @@ struct BundleOptions {
   int max_iterations = 8;
   double huber_px = 1.5;  ///< robust loss scale, pixels
   int threads = 1;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("max_iterations", self.max_iterations);
+    v("huber_px", self.huber_px);
+    v("threads", self.threads);
+  }
 };
 
 struct BundleSummary {

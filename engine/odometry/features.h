@@ -17,6 +17,16 @@ struct FeatureOptions {
   double stereo_uniqueness = 0.85;  ///< best SAD must be below this share of the second best
   double min_disparity_px = 2.0;    ///< matches nearer infinity are left without depth
   void Check() const;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("fast_threshold", self.fast_threshold);
+    v("bucket_size_px", self.bucket_size_px);
+    v("per_bucket", self.per_bucket);
+    v("max_disparity_px", self.max_disparity_px);
+    v("stereo_window", self.stereo_window);
+    v("stereo_uniqueness", self.stereo_uniqueness);
+    v("min_disparity_px", self.min_disparity_px);
+  }
 };
 
 /// One left-image feature of a frame, with its stereo match when one was found.

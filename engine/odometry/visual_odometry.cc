@@ -81,22 +81,6 @@ void OdometryOptions::Check() const {
   }
 }
 
-nlohmann::json OdometryOptions::ToJson() const {
-  return {{"bundle_adjustment", bundle_adjustment},
-          {"window", window},
-          {"ba_iterations", bundle.max_iterations},
-          {"huber_px", bundle.huber_px},
-          {"fast_threshold", features.fast_threshold},
-          {"bucket_size_px", features.bucket_size_px},
-          {"per_bucket", features.per_bucket},
-          {"ransac_reprojection_px", ransac_reprojection_px},
-          {"min_inliers", min_inliers},
-          {"match_radius_px", match_radius_px},
-          {"max_hamming", max_hamming},
-          {"ratio", ratio},
-          {"circular_ncc", circular_ncc}};
-}
-
 const char* ToString(TrackingStatus status) {
   switch (status) {
     case TrackingStatus::kInitialised:

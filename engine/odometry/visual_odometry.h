@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "io/json_fields.h"
 #include "odometry/bundle_adjustment.h"
 #include "odometry/features.h"
 
@@ -33,7 +34,24 @@ struct OdometryOptions {
   double ratio = 0.9;                   ///< best / second-best distance bound
   double circular_ncc = 0.6;            ///< right-image patch agreement closing the circle
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("features", self.features);
+    v("bundle_adjustment", self.bundle_adjustment);
+    v("window", self.window);
+    v("bundle", self.bundle);
+    v("ransac_reprojection_px", self.ransac_reprojection_px);
+    v("ransac_iterations", self.ransac_iterations);
+    v("min_inliers", self.min_inliers);
+    v("max_translation_m", self.max_translation_m);
+    v("max_rotation_deg", self.max_rotation_deg);
+    v("match_radius_px", self.match_radius_px);
+    v("reinit_match_radius_px", self.reinit_match_radius_px);
+    v("max_hamming", self.max_hamming);
+    v("ratio", self.ratio);
+    v("circular_ncc", self.circular_ncc);
+  }
 };
 
 enum class TrackingStatus { kInitialised, kTracked, kLost };

@@ -36,10 +36,11 @@ StageRecord CheckStage::Run(StageContext& context) {
   if (static_cast<int>(bad.size()) == n) {
     throw Error(dataset.root(), "no frame could be read; first problem: " + problems[0]);
   }
-  const auto dir = context.project.StageDir(name());
-  WriteTextFileAtomically(dir / "bad_frames.json", bad.dump(2) + "\n");
+  context.project.StageDir(name());
+  const ProjectLayout& layout = context.project.layout();
+  WriteTextFileAtomically(layout.BadFrames(), bad.dump(2) + "\n");
   StageRecord record;
-  record.outputs = {"check/bad_frames.json"};
+  record.outputs = {layout.Relative(layout.BadFrames())};
   record.summary = {{"frames", n}, {"bad_frames", bad.size()}};
   if (dataset.has_poses()) record.summary["path_m"] = std::round(PathLength(dataset.poses()));
   return record;
@@ -47,8 +48,8 @@ StageRecord CheckStage::Run(StageContext& context) {
 
 std::vector<int> BadFrames(const Project& project) {
   std::vector<int> frames;
-  if (project.FindStage("check") == nullptr) return frames;
-  const auto path = project.dir() / "check" / "bad_frames.json";
+  if (!project.Has(stage_names::kCheck)) return frames;
+  const auto path = project.layout().BadFrames();
   const auto j = nlohmann::json::parse(ReadFileBytes(path), nullptr, false);
   if (j.is_discarded()) throw Error(path, "invalid JSON");
   for (const auto& entry : j) frames.push_back(entry.at("frame").get<int>());

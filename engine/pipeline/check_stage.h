@@ -9,7 +9,7 @@ namespace semap {
 /// check/bad_frames.json and skipped by later stages; the run fails only when no frame is usable.
 class CheckStage : public Stage {
  public:
-  std::string name() const override { return "check"; }
+  std::string name() const override { return stage_names::kCheck; }
   std::string description() const override { return "read and validate every frame"; }
   nlohmann::json options() const override { return nlohmann::json::object(); }
   StageRecord Run(StageContext& context) override;

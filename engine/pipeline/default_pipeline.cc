@@ -12,25 +12,23 @@
 
 namespace semap {
 
-Pipeline MakeDefaultPipeline(const PipelineConfig& config) {
+Pipeline MakeDefaultPipeline(const PipelineConfig& requested) {
+  // Models by absolute path: the manifest records them, and a later run (the viewer's) may
+  // start in another folder.
+  PipelineConfig config = requested;
+  for (std::string* model : {&config.label_model, &config.recursive_model}) {
+    if (!model->empty()) *model = std::filesystem::absolute(*model).lexically_normal().string();
+  }
   Pipeline pipeline;
   pipeline.Add(std::make_unique<CheckStage>());
-  pipeline.Add(std::make_unique<DepthStage>(config.stereo));
-  if (!config.label_model.empty()) {
-    pipeline.Add(
-        std::make_unique<LabelsStage>(config.label_model, config.labelling, config.gt_depth));
-  }
-  pipeline.Add(std::make_unique<OdometryStage>(config.odometry));
-  pipeline.Add(std::make_unique<FusionStage>(config.fusion, config.given_poses, config.gt_depth));
-  pipeline.Add(std::make_unique<OctreeStage>(config.octree, config.given_poses, config.gt_depth));
-  pipeline.Add(
-      std::make_unique<Semantic3dStage>(config.semantic3d, config.mesh_labels, config.given_poses));
-  pipeline.Add(std::make_unique<GroundmapStage>(config.groundmap, config.groundmap_labels,
-                                                config.given_poses));
-  if (!config.recursive_model.empty()) {
-    pipeline.Add(std::make_unique<RecursiveStage>(config.recursive_model, config.recursive,
-                                                  config.given_poses, config.gt_depth));
-  }
+  pipeline.Add(std::make_unique<DepthStage>(config));
+  if (!config.label_model.empty()) pipeline.Add(std::make_unique<LabelsStage>(config));
+  pipeline.Add(std::make_unique<OdometryStage>(config));
+  pipeline.Add(std::make_unique<FusionStage>(config));
+  pipeline.Add(std::make_unique<OctreeStage>(config));
+  pipeline.Add(std::make_unique<Semantic3dStage>(config));
+  pipeline.Add(std::make_unique<GroundmapStage>(config));
+  if (!config.recursive_model.empty()) pipeline.Add(std::make_unique<RecursiveStage>(config));
   return pipeline;
 }
 

@@ -1,19 +1,19 @@
 #pragma once
 
-#include "pipeline/stage.h"
+#include "pipeline/pipeline_config.h"
 #include "stereo/depth_sequence.h"
 
 namespace semap {
 
 /// Stereo depth for every readable frame with a right image: PROJECT/depth/%06d.pfm (metres),
 /// evaluated against ground-truth depth when the dataset has it.
-class DepthStage : public Stage {
+class DepthStage : public ConfiguredStage {
  public:
-  explicit DepthStage(StereoOptions options) : options_(std::move(options)) {}
-  std::string name() const override { return "depth"; }
+  explicit DepthStage(const PipelineConfig& config)
+      : ConfiguredStage(config, {"stereo"}), options_(config.stereo) {}
+  std::string name() const override { return stage_names::kDepth; }
   std::string description() const override { return "disparity by SGBM, metric depth maps"; }
-  nlohmann::json options() const override { return options_.ToJson(); }
-  std::vector<std::string> inputs() const override { return {"check"}; }
+  std::vector<std::string> inputs() const override { return {stage_names::kCheck}; }
   StageRecord Run(StageContext& context) override;
 
  private:

@@ -7,18 +7,11 @@
 
 namespace semap {
 
-nlohmann::json FusionStage::options() const {
-  nlohmann::json j = options_.ToJson();
-  j["given_poses"] = given_poses_;
-  j["gt_depth"] = gt_depth_;
-  return j;
-}
-
 StageRecord FusionStage::Run(StageContext& context) {
   FusionSequenceOptions options;
   options.fusion = options_;
   options.skip = BadFrames(context.project);
-  if (!gt_depth_) options.depth_dir = context.project.dir() / "depth";
+  if (!gt_depth_) options.depth_dir = context.project.layout().DepthDir();
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const FusionSequenceSummary result = FuseSequence(
       context.dataset, poses, options, context.project.StageDir(name()), context.progress);

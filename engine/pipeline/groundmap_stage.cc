@@ -8,13 +8,6 @@
 
 namespace semap {
 
-nlohmann::json GroundmapStage::options() const {
-  nlohmann::json j = options_.ToJson();
-  j["labels"] = labels_;
-  j["given_poses"] = given_poses_;
-  return j;
-}
-
 StageRecord GroundmapStage::Run(StageContext& context) {
   StageRecord record;
   if (labels_ == "auto" && !HasProjectLabels(context.project.dir()) &&
@@ -27,7 +20,7 @@ StageRecord GroundmapStage::Run(StageContext& context) {
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   if (options.height == GroundMapSequenceOptions::Height::kStereo) {
-    options.depth_dir = context.project.dir() / "depth";
+    options.depth_dir = context.project.layout().DepthDir();
   }
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const GroundMapSequenceSummary result = BuildGroundMapSequence(

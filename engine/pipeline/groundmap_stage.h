@@ -3,28 +3,32 @@
 #include <string>
 
 #include "groundmap/groundmap_sequence.h"
-#include "pipeline/stage.h"
+#include "pipeline/pipeline_config.h"
 
 namespace semap {
 
-/// The overhead ground map: the frames' labels (ResolveLabelSource: the labels stage's
-/// folder, else the dataset's ground truth) voted onto the ground plane at the stage poses
-/// (StagePoses), then the map CRF: PROJECT/groundmap/map.png with its georeference, scored by
-/// back-projection when the dataset has ground-truth labels. Without any frame labels the stage
-/// records that it was skipped. The camera height "stereo" reads the depth stage's maps.
-class GroundmapStage : public Stage {
+/// The overhead ground map: the frames' labels (ResolveLabelSource with
+/// PipelineConfig::groundmap_labels: the labels stage's folder, else the dataset's ground
+/// truth) voted onto the ground plane at the stage poses (StagePoses), then the map CRF:
+/// PROJECT/groundmap/map.png with its georeference, scored by back-projection when the dataset
+/// has ground-truth labels. Without any frame labels the stage records that it was skipped. The
+/// camera height "stereo" reads the depth stage's maps.
+class GroundmapStage : public ConfiguredStage {
  public:
-  /// `labels`: "auto", "gt", "project" or a folder; `given_poses`: see StagePoses.
-  GroundmapStage(GroundMapSequenceOptions options, std::string labels, bool given_poses)
-      : options_(std::move(options)), labels_(std::move(labels)), given_poses_(given_poses) {}
-  std::string name() const override { return "groundmap"; }
+  explicit GroundmapStage(const PipelineConfig& config)
+      : ConfiguredStage(config, {"groundmap", "groundmap_labels", ProjectLayout::kGivenPosesKey}),
+        options_(config.groundmap),
+        labels_(config.groundmap_labels),
+        given_poses_(config.given_poses) {}
+  std::string name() const override { return stage_names::kGroundmap; }
   std::string description() const override {
     return "overhead semantic map of the ground plane: per-cell votes of the labelled pixels "
            "and a Potts CRF";
   }
-  nlohmann::json options() const override;
-  std::vector<std::string> inputs() const override { return {"depth", "odometry"}; }
-  std::vector<std::string> optional_inputs() const override { return {"labels"}; }
+  std::vector<std::string> inputs() const override {
+    return {stage_names::kDepth, stage_names::kOdometry};
+  }
+  std::vector<std::string> optional_inputs() const override { return {stage_names::kLabels}; }
   StageRecord Run(StageContext& context) override;
 
  private:

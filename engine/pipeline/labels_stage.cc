@@ -4,13 +4,6 @@
 
 namespace semap {
 
-nlohmann::json LabelsStage::options() const {
-  nlohmann::json j = options_.ToJson();
-  j["model"] = FileFingerprint(model_);
-  j["gt_depth"] = gt_depth_;
-  return j;
-}
-
 StageRecord LabelsStage::Run(StageContext& context) {
   const SegmentationModel model = SegmentationModel::Load(model_);
   LabelSequenceOptions options = options_;
@@ -18,7 +11,7 @@ StageRecord LabelsStage::Run(StageContext& context) {
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   if (model.uses_depth()) {
     options.gt_depth = gt_depth_;
-    if (!gt_depth_) options.depth_dir = context.project.dir() / "depth";
+    if (!gt_depth_) options.depth_dir = context.project.layout().DepthDir();
   }
   const LabelSequenceSummary s = LabelSequence(context.dataset, model, options,
                                                context.project.StageDir(name()), context.progress);

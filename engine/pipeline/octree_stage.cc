@@ -2,25 +2,20 @@
 
 #include <cmath>
 
+#include "io/frame_labels.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
 
 namespace semap {
 
-nlohmann::json OctreeStage::options() const {
-  nlohmann::json j = options_.ToJson();
-  j["given_poses"] = given_poses_;
-  j["gt_depth"] = gt_depth_;
-  return j;
-}
-
 StageRecord OctreeStage::Run(StageContext& context) {
   OctreeSequenceOptions options = options_;
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
-  if (!gt_depth_ && !options.lidar) options.depth_dir = context.project.dir() / "depth";
+  const ProjectLayout& layout = context.project.layout();
+  if (!gt_depth_ && !options.lidar) options.depth_dir = layout.DepthDir();
   // The labels stage's class scores: <dir>/%06d.npz, the layout scores_dir names.
-  const std::filesystem::path scores = context.project.dir() / "labels" / "scores";
+  const std::filesystem::path scores = ClassScoresDir(layout.LabelsDir());
   if (!options.gt_labels && !options.scores_dir && !options.lidar &&
       std::filesystem::is_directory(scores)) {
     options.scores_dir = scores;

@@ -11,10 +11,11 @@ StageRecord OdometryStage::Run(StageContext& context) {
   OdometrySequenceOptions options;
   options.odometry = options_;
   const OdometrySequenceSummary result = RunOdometry(context.dataset, options, context.progress);
-  const auto path = context.project.StageDir(name()) / "poses.txt";
-  WriteKittiPoses(path, result.world_from_cam);
+  context.project.StageDir(name());
+  const ProjectLayout& layout = context.project.layout();
+  WriteKittiPoses(layout.OdometryPoses(), result.world_from_cam);
   StageRecord record;
-  record.outputs = {name() + "/poses.txt"};
+  record.outputs = {layout.Relative(layout.OdometryPoses())};
   record.summary = {{"frames", result.frames},
                     {"lost", result.lost},
                     {"ms_per_frame", std::round(result.ms_per_frame)},
@@ -32,14 +33,7 @@ StageRecord OdometryStage::Run(StageContext& context) {
 }
 
 std::vector<Pose> StagePoses(const Project& project, const Dataset& dataset, bool given) {
-  if (given) {
-    if (!dataset.has_poses()) throw Error(dataset.root(), "has no poses to use (--given-poses)");
-    return dataset.poses();
-  }
-  if (project.FindStage("odometry") == nullptr) {
-    throw Error(project.dir(), "has no odometry output; run the odometry stage first");
-  }
-  return ReadKittiPoses(project.dir() / "odometry" / "poses.txt");
+  return PoseSource{given ? "dataset" : "odometry"}.Resolve(&project, &dataset);
 }
 
 }  // namespace semap

@@ -1,29 +1,29 @@
 #pragma once
 
 #include "odometry/odometry_sequence.h"
-#include "pipeline/stage.h"
+#include "pipeline/pipeline_config.h"
 
 namespace semap {
 
 /// Stereo visual odometry over the whole dataset: PROJECT/odometry/poses.txt (KITTI format,
 /// reference camera), scored against the dataset's poses when it has them.
-class OdometryStage : public Stage {
+class OdometryStage : public ConfiguredStage {
  public:
-  explicit OdometryStage(OdometryOptions options) : options_(std::move(options)) {}
-  std::string name() const override { return "odometry"; }
+  explicit OdometryStage(const PipelineConfig& config)
+      : ConfiguredStage(config, {"odometry"}), options_(config.odometry) {}
+  std::string name() const override { return stage_names::kOdometry; }
   std::string description() const override {
     return "stereo visual odometry with windowed bundle adjustment";
   }
-  nlohmann::json options() const override { return options_.ToJson(); }
-  std::vector<std::string> inputs() const override { return {"check"}; }
+  std::vector<std::string> inputs() const override { return {stage_names::kCheck}; }
   StageRecord Run(StageContext& context) override;
 
  private:
   OdometryOptions options_;
 };
 
-/// The poses later stages use: the dataset's own when `given` is true and it has them, else the
-/// odometry stage's estimate. Throws semap::Error when neither exists.
+/// The poses later stages use (PoseSource): the dataset's own when `given` is true, else the
+/// odometry stage's estimate. Throws semap::Error when that source has none.
 std::vector<Pose> StagePoses(const Project& project, const Dataset& dataset, bool given);
 
 }  // namespace semap

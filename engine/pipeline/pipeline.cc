@@ -93,6 +93,9 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
   PipelineSummary summary;
   for (const auto& stage : stages_) {
     std::string key_text = fingerprint + "|" + stage->name() + "|" + stage->options().dump();
+    if (const nlohmann::json stamp = stage->fingerprint(); !stamp.is_null()) {
+      key_text += "|" + stamp.dump();
+    }
     for (const std::string& input : stage->inputs()) {
       SEMAP_CHECK(keys.count(input)) << stage->name() << " needs " << input << " to run first";
       key_text += "|" + keys[input];

@@ -9,28 +9,12 @@
 
 namespace semap {
 
-nlohmann::json RecursiveStage::options() const {
-  return {{"model", FileFingerprint(model_)},
-          {"region_size_px", options_.superpixels.region_size_px},
-          {"downsample", options_.superpixels.downsample},
-          {"iterations", options_.superpixels.iterations},
-          {"compactness", options_.superpixels.compactness},
-          {"stride", options_.features.stride},
-          {"max_depth_m", options_.features.max_depth_m},
-          {"recursive", options_.recursive},
-          {"max_jump_m", options_.max_jump_m},
-          {"max_jump_deg", options_.max_jump_deg},
-          {"evidence_floor", options_.evidence_floor},
-          {"given_poses", given_poses_},
-          {"gt_depth", gt_depth_}};
-}
-
 StageRecord RecursiveStage::Run(StageContext& context) {
   const RecursiveModel model = RecursiveModel::Load(model_);
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   std::set<int> lost;
   if (!given_poses_) {
-    if (const StageRecord* odometry = context.project.FindStage("odometry")) {
+    if (const StageRecord* odometry = context.project.FindStage(stage_names::kOdometry)) {
       for (const nlohmann::json& failure :
            odometry->summary.value("failures", nlohmann::json::array())) {
         lost.insert(failure.at("frame").get<int>());
@@ -38,7 +22,7 @@ StageRecord RecursiveStage::Run(StageContext& context) {
     }
   }
   RecursiveDepthSource depth;
-  if (!gt_depth_) depth.dir = context.project.dir() / "depth";
+  if (!gt_depth_) depth.dir = context.project.layout().DepthDir();
   RecursiveRunOptions run;
   run.labeller = options_;
   const RecursiveRunSummary s =

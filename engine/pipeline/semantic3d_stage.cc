@@ -7,13 +7,6 @@
 
 namespace semap {
 
-nlohmann::json Semantic3dStage::options() const {
-  nlohmann::json j = options_.ToJson();
-  j["labels"] = labels_;
-  j["given_poses"] = given_poses_;
-  return j;
-}
-
 StageRecord Semantic3dStage::Run(StageContext& context) {
   Semantic3dOptions options = options_;
   const std::vector<int> bad = BadFrames(context.project);
@@ -22,8 +15,8 @@ StageRecord Semantic3dStage::Run(StageContext& context) {
       ResolveLabelSource(labels_, context.project.dir(), context.dataset);
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const Semantic3dSummary result =
-      LabelMeshSequence(context.dataset, poses, context.project.dir() / "fusion" / "mesh.ply",
-                        source, options, context.project.StageDir(name()), context.progress);
+      LabelMeshSequence(context.dataset, poses, context.project.layout().FusionMesh(), source,
+                        options, context.project.StageDir(name()), context.progress);
   StageRecord record;
   for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
   auto round2 = [](double v) { return std::round(v * 100) / 100; };

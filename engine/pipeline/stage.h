@@ -32,8 +32,13 @@ class Stage {
   virtual std::string name() const = 0;
   /// One line for `semap run --help` and the log.
   virtual std::string description() const = 0;
-  /// The options that change the outputs; part of the cache key.
+  /// The options that change the outputs: part of the cache key, and recorded in the manifest.
+  /// The default pipeline's stages record their part of PipelineConfig::ToJson() here, so that
+  /// PipelineConfig::FromProject can rebuild the config from the manifest.
   virtual nlohmann::json options() const = 0;
+  /// What else identifies the inputs the options name, e.g. a model file's FileFingerprint;
+  /// part of the cache key only.
+  virtual nlohmann::json fingerprint() const { return nullptr; }
   /// Names of the stages whose outputs this one reads.
   virtual std::vector<std::string> inputs() const { return {}; }
   /// Names of stages whose outputs this one reads when the pipeline has them (e.g. the labels

@@ -2,7 +2,6 @@
 # header-only kd-tree used only in knn_model.cc.
 semap_module(recursive
   SOURCES features.cc knn_model.cc recursive_labeller.cc recursive_sequence.cc spanning_tree.cc
-          superpixels.cc
-  PUBLIC_DEPS semap::io semap::eval semap::crf
+  PUBLIC_DEPS semap::io semap::eval semap::crf semap::segmentation
   PRIVATE_DEPS semap::stereo opencv_imgproc
   TEST_DEPS semap::synth)

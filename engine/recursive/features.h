@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/camera.h"
-#include "recursive/superpixels.h"
+#include "segmentation/superpixels.h"
 
 namespace semap {
 
@@ -36,6 +36,12 @@ struct NodeFeatureOptions {
   float max_depth_m = 30;  ///< depth beyond this is missing (the paper's 30 m range)
   int min_points = 3;      ///< 3D samples a superpixel needs to become a node, >= 1
   void Check() const;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("stride", self.stride);
+    v("max_depth_m", self.max_depth_m);
+    v("min_points", self.min_points);
+  }
 };
 
 /// The superpixels of one frame that have 3D points: the CRF nodes.

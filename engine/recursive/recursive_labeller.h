@@ -13,9 +13,10 @@
 
 #include "core/camera.h"
 #include "core/pose.h"
+#include "io/json_fields.h"
 #include "recursive/features.h"
 #include "recursive/knn_model.h"
-#include "recursive/superpixels.h"
+#include "segmentation/superpixels.h"
 
 namespace semap {
 
@@ -31,6 +32,16 @@ struct RecursiveOptions {
   float evidence_floor = 0.02F;
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("superpixels", self.superpixels);
+    v("features", self.features);
+    v("recursive", self.recursive);
+    v("max_jump_m", self.max_jump_m);
+    v("max_jump_deg", self.max_jump_deg);
+    v("evidence_floor", self.evidence_floor);
+  }
 };
 
 /// Milliseconds per stage of one frame.

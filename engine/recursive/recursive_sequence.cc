@@ -11,6 +11,7 @@
 #include "io/image_io.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
+#include "io/project.h"
 #include "stereo/depth_sequence.h"
 
 namespace semap {
@@ -328,9 +329,9 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
     summary.evaluation["recursive"] = RecursiveScores(recursive);
     if (options.compare_single) summary.evaluation["single"] = RecursiveScores(single);
   }
-  summary.outputs = {"index/", "color/", "summary.json"};
+  summary.outputs = {"index/", "color/", project_files::kSummary};
   if (options.write_marginals) summary.outputs.insert(summary.outputs.begin() + 2, "scores/");
-  WriteTextFileAtomically(out_dir / "summary.json", summary.ToJson().dump(2) + "\n");
+  WriteTextFileAtomically(out_dir / project_files::kSummary, summary.ToJson().dump(2) + "\n");
   return summary;
 }
 

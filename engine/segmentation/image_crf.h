@@ -11,21 +11,9 @@
 #include "core/progress.h"
 #include "crf/alpha_expansion.h"
 #include "io/class_scores.h"
+#include "segmentation/superpixels.h"
 
 namespace semap {
-
-/// One unsupervised segmentation: mean-shift filtering, then regions of similar filtered colour.
-struct MeanShiftParams {
-  double spatial_radius = 8.0;  ///< pixels
-  double colour_radius = 12.0;  ///< in 8-bit colour units
-  int min_segment_pixels = 40;  ///< smaller regions join their most similar neighbour
-  /// Segments on the image resized by this factor (radii and sizes scaled with it), ids
-  /// upsampled by nearest neighbour: 0.5 is several times faster, boundaries within ~2 px.
-  double scale = 0.5;
-};
-
-/// Segment ids (CV_32SC1, 0..count-1) of a mean-shift segmentation of a BGR image.
-cv::Mat MeanShiftSegments(const cv::Mat& bgr, const MeanShiftParams& params, int* count = nullptr);
 
 struct ImageCrfOptions {
   int neighbourhood = 8;          ///< 4 or 8; diagonal edges are weighted by 1/sqrt(2)
@@ -57,6 +45,22 @@ struct ImageCrfOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("neighbourhood", self.neighbourhood);
+    v("unary_weight", self.unary_weight);
+    v("min_probability", self.min_probability);
+    v("theta_p", self.theta_p);
+    v("theta_v", self.theta_v);
+    v("theta_beta", self.theta_beta);
+    v("segmentations", self.segmentations);
+    v("pn_size_exponent", self.pn_size_exponent);
+    v("pn_theta_p", self.pn_theta_p);
+    v("pn_theta_v", self.pn_theta_v);
+    v("pn_theta_beta", self.pn_theta_beta);
+    v("pn_truncation", self.pn_truncation);
+    v("expansion", self.expansion);
+  }
 };
 
 struct ImageCrfResult {

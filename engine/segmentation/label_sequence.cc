@@ -15,6 +15,7 @@
 #include "io/image_io.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
+#include "io/project.h"
 
 namespace semap {
 namespace fs = std::filesystem;
@@ -27,25 +28,6 @@ double ThreadSeconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-nlohmann::json ImageCrfJson(const ImageCrfOptions& o, bool with_segments) {
-  nlohmann::json j = {{"neighbourhood", o.neighbourhood},
-                      {"unary_weight", o.unary_weight},
-                      {"min_probability", o.min_probability},
-                      {"theta_p", o.theta_p},
-                      {"theta_v", o.theta_v},
-                      {"theta_beta", o.theta_beta},
-                      {"max_sweeps", o.expansion.max_sweeps}};
-  if (with_segments) {
-    nlohmann::json segmentations = nlohmann::json::array();
-    for (const MeanShiftParams& s : o.segmentations) {
-      segmentations.push_back({s.spatial_radius, s.colour_radius, s.min_segment_pixels, s.scale});
-    }
-    j["segmentations"] = segmentations;
-    j["pn"] = {o.pn_size_exponent, o.pn_theta_p, o.pn_theta_v, o.pn_theta_beta, o.pn_truncation};
-  }
-  return j;
 }
 
 nlohmann::json Headline(const ConfusionMatrix& m) {
@@ -65,15 +47,11 @@ struct Partial {
 }  // namespace
 
 LabelSequenceOptions::Crf ParseCrfMode(const std::string& name) {
-  if (name == "none") return LabelSequenceOptions::Crf::kNone;
-  if (name == "potts") return LabelSequenceOptions::Crf::kPotts;
-  if (name == "pn") return LabelSequenceOptions::Crf::kPn;
-  throw Error("unknown CRF '" + name + "' (none, potts or pn)");
+  return LabelSequenceOptions::kCrfNames.Parse(name, "unknown CRF");
 }
 
 const char* CrfModeName(LabelSequenceOptions::Crf mode) {
-  static const char* kNames[] = {"none", "potts", "pn"};
-  return kNames[static_cast<int>(mode)];
+  return LabelSequenceOptions::kCrfNames.Name(mode);
 }
 
 void LabelSequenceOptions::Check() const {
@@ -87,21 +65,6 @@ void LabelSequenceOptions::Check() const {
     throw Error("labelling: the P^N CRF needs at least one segmentation");
   }
   if (crf != Crf::kNone) image_crf.Check();
-}
-
-nlohmann::json LabelSequenceOptions::ToJson() const {
-  nlohmann::json j = {{"stride", stride},
-                      {"crf", CrfModeName(crf)},
-                      {"depth", gt_depth    ? "gt"
-                                : depth_dir ? depth_dir->string()
-                                            : ""},
-                      {"camera_height_m", camera_height_m},
-                      {"float_scores", scores_encoding == ScoresEncoding::kFloat32},
-                      {"skip", skip},
-                      {"first_frame", first_frame},
-                      {"end_frame", end_frame}};
-  if (crf != Crf::kNone) j["image_crf"] = ImageCrfJson(image_crf, crf == Crf::kPn);
-  return j;
 }
 
 nlohmann::json LabelSequenceSummary::ToJson() const {
@@ -179,7 +142,10 @@ LabelSequenceSummary LabelSequence(const Dataset& dataset, const SegmentationMod
     }
   }
   if (frames.empty()) throw Error(dataset.root(), "no frames to label");
-  for (const char* sub : {"index", "color", "scores"}) EnsureWritableDir(out_dir / sub);
+  for (const fs::path& dir :
+       {LabelIndexDir(out_dir), LabelColorDir(out_dir), ClassScoresDir(out_dir)}) {
+    EnsureWritableDir(dir);
+  }
 
   std::vector<Partial> per_thread(MaxParallelThreads());
   progress.BeginStage("labels", static_cast<int64_t>(frames.size()));
@@ -239,8 +205,8 @@ LabelSequenceSummary LabelSequence(const Dataset& dataset, const SegmentationMod
   if (evaluate) {
     summary.evaluation = {{"unary", unary.ToJson()}, {"crf", final_labels.ToJson()}};
     summary.scores = {{"unary", Headline(unary)}, {"crf", Headline(final_labels)}};
-    WriteTextFileAtomically(out_dir / "evaluation.json", summary.evaluation.dump(2));
-    summary.outputs.push_back("evaluation.json");
+    WriteTextFileAtomically(out_dir / project_files::kEvaluation, summary.evaluation.dump(2));
+    summary.outputs.push_back(project_files::kEvaluation);
   }
   return summary;
 }

@@ -13,6 +13,7 @@
 #include "core/progress.h"
 #include "io/class_scores.h"
 #include "io/dataset.h"
+#include "io/json_fields.h"
 #include "segmentation/image_crf.h"
 #include "segmentation/segmentation_model.h"
 
@@ -36,10 +37,25 @@ struct LabelSequenceOptions {
   int first_frame = 0;
   int end_frame = -1;  ///< one past the last; -1 = to the end
 
+  static constexpr json::Names kCrfNames{std::to_array<json::Named<Crf>>(
+      {{Crf::kNone, "none"}, {Crf::kPotts, "potts"}, {Crf::kPn, "pn"}})};
+  static constexpr json::Names kEncodingNames{std::to_array<json::Named<ScoresEncoding>>(
+      {{ScoresEncoding::kUint8, "uint8"}, {ScoresEncoding::kFloat32, "float32"}})};
+
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  /// The options that change the output, for cache keys and reports.
-  nlohmann::json ToJson() const;
+  /// The options (not the wiring: depth_dir, gt_depth, skip), for cache keys and reports.
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("stride", self.stride);
+    v("crf", self.crf, kCrfNames);
+    v("image_crf", self.image_crf);
+    v("camera_height_m", self.camera_height_m);
+    v("scores_encoding", self.scores_encoding, kEncodingNames);
+    v("first_frame", self.first_frame);
+    v("end_frame", self.end_frame);
+  }
 };
 
 /// "none" | "potts" | "pn"; throws semap::Error for anything else.

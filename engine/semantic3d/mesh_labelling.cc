@@ -51,33 +51,18 @@ float VoteShare(const MeshLabelAccumulator& acc, size_t f, int label) {
 }  // namespace
 
 MeshLabelMethod ParseMeshLabelMethod(const std::string& name) {
-  if (name == "vote") return MeshLabelMethod::kVote;
-  if (name == "crf") return MeshLabelMethod::kCrf;
-  throw Error("mesh labelling: unknown method '" + name + "' (vote or crf)");
+  return MeshLabellingOptions::kMethodNames.Parse(name, "mesh labelling: unknown method");
 }
 
 ScoreFusion ParseScoreFusion(const std::string& name) {
-  if (name == "max") return ScoreFusion::kMax;
-  if (name == "average") return ScoreFusion::kAverage;
-  if (name == "weighted") return ScoreFusion::kWeighted;
-  throw Error("mesh labelling: unknown score fusion '" + name + "' (max, average or weighted)");
+  return MeshLabellingOptions::kFusionNames.Parse(name, "mesh labelling: unknown score fusion");
 }
 
 std::string ToString(MeshLabelMethod method) {
-  return method == MeshLabelMethod::kVote ? "vote" : "crf";
+  return MeshLabellingOptions::kMethodNames.Name(method);
 }
 
-std::string ToString(ScoreFusion fusion) {
-  switch (fusion) {
-    case ScoreFusion::kMax:
-      return "max";
-    case ScoreFusion::kAverage:
-      return "average";
-    case ScoreFusion::kWeighted:
-      return "weighted";
-  }
-  return "?";
-}
+std::string ToString(ScoreFusion fusion) { return MeshLabellingOptions::kFusionNames.Name(fusion); }
 
 void MeshLabellingOptions::Check() const {
   if (!(max_depth_m > 0)) throw Error("mesh labelling options: maximum depth must be > 0 m");
@@ -89,13 +74,6 @@ void MeshLabellingOptions::Check() const {
     throw Error("mesh labelling options: minimum probability must be in (0, 1)");
   }
   expansion.Check();
-}
-
-nlohmann::json MeshLabellingOptions::ToJson() const {
-  return {{"method", ToString(method)},        {"fusion", ToString(fusion)},
-          {"max_depth_m", max_depth_m},        {"potts_weight", potts_weight},
-          {"potts_sigma_m", potts_sigma_m},    {"min_probability", min_probability},
-          {"max_sweeps", expansion.max_sweeps}};
 }
 
 MeshLabelAccumulator::MeshLabelAccumulator(const TriangleMesh& mesh, int num_labels)

@@ -26,6 +26,7 @@
 #include "crf/alpha_expansion.h"
 #include "crf/energy.h"
 #include "io/class_scores.h"
+#include "io/json_fields.h"
 #include "semantic3d/face_buffer.h"
 
 namespace semap {
@@ -50,9 +51,26 @@ struct MeshLabellingOptions {
   float min_probability = 1e-3F;  ///< scores are clamped here before the log, in (0, 1)
   crf::ExpansionOptions expansion;
 
+  static constexpr json::Names kMethodNames{std::to_array<json::Named<MeshLabelMethod>>(
+      {{MeshLabelMethod::kVote, "vote"}, {MeshLabelMethod::kCrf, "crf"}})};
+  static constexpr json::Names kFusionNames{
+      std::to_array<json::Named<ScoreFusion>>({{ScoreFusion::kMax, "max"},
+                                               {ScoreFusion::kAverage, "average"},
+                                               {ScoreFusion::kWeighted, "weighted"}})};
+
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("method", self.method, kMethodNames);
+    v("fusion", self.fusion, kFusionNames);
+    v("max_depth_m", self.max_depth_m);
+    v("potts_weight", self.potts_weight);
+    v("potts_sigma_m", self.potts_sigma_m);
+    v("min_probability", self.min_probability);
+    v("expansion", self.expansion);
+  }
 };
 
 /// Per-face vote histograms and per-vertex fused class scores of a mesh, accumulated frame by

@@ -16,6 +16,7 @@
 #include "io/image_io.h"
 #include "io/label_image.h"
 #include "io/ply.h"
+#include "io/project.h"
 #include "semantic3d/labelled_mesh_io.h"
 
 namespace semap {
@@ -252,19 +253,6 @@ void Semantic3dOptions::Check() const {
   }
 }
 
-nlohmann::json Semantic3dOptions::ToJson() const {
-  nlohmann::json j = labelling.ToJson();
-  j["frame_stride"] = frame_stride;
-  j["first_frame"] = first_frame;
-  j["end_frame"] = end_frame;
-  j["skip"] = skip;
-  j["label_set"] = label_set;
-  j["evaluate"] = evaluate;
-  j["eval_stride"] = eval_stride;
-  j["geometric_threshold_m"] = geometric_threshold_m;
-  return j;
-}
-
 nlohmann::json Semantic3dSummary::ToJson() const {
   return {{"frames", frames},
           {"faces", faces},
@@ -318,9 +306,9 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
   summary.label_s = SecondsSince(start);
   summary.unseen_faces = labelling.unseen_faces;
   summary.crf = labelling.crf;
-  WriteLabelledMesh(out_dir / "labelled_mesh.ply", mesh, labelling.face_labels,
+  WriteLabelledMesh(out_dir / project_files::kLabelledMesh, mesh, labelling.face_labels,
                     labelling.vertex_labels, labelling.face_confidence, labels);
-  summary.outputs.push_back("labelled_mesh.ply");
+  summary.outputs.push_back(project_files::kLabelledMesh);
 
   if (options.evaluate && dataset.has_gt_labels() && dataset.gt_label_set() == labels.name()) {
     const std::vector<int> eval_frames = SelectFrames(dataset, options, options.eval_stride);

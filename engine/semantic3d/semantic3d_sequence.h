@@ -77,7 +77,19 @@ struct Semantic3dOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  /// The options (not the wiring: skip).
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("labelling", self.labelling);
+    v("frame_stride", self.frame_stride);
+    v("first_frame", self.first_frame);
+    v("end_frame", self.end_frame);
+    v("label_set", self.label_set);
+    v("evaluate", self.evaluate);
+    v("eval_stride", self.eval_stride);
+    v("geometric_threshold_m", self.geometric_threshold_m);
+  }
 };
 
 struct Semantic3dSummary {

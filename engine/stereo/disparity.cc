@@ -25,23 +25,6 @@ void StereoOptions::Check() const {
   }
 }
 
-nlohmann::json StereoOptions::ToJson() const {
-  const char* modes[] = {"sgbm", "sgbm3way", "hh"};
-  return {{"min_disparity", min_disparity},
-          {"num_disparities", num_disparities},
-          {"block_size", block_size},
-          {"p1", p1},
-          {"p2", p2},
-          {"uniqueness_ratio", uniqueness_ratio},
-          {"speckle_window", speckle_window},
-          {"speckle_range", speckle_range},
-          {"pre_filter_cap", pre_filter_cap},
-          {"left_right_max_diff", left_right_max_diff},
-          {"mode", modes[static_cast<int>(mode)]},
-          {"min_depth_m", min_depth_m},
-          {"max_depth_m", max_depth_m}};
-}
-
 cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options) {
   SEMAP_CHECK(left.size() == right.size() && left.type() == right.type())
       << "left " << left.cols << "x" << left.rows << " right " << right.cols << "x" << right.rows;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/camera.h"
+#include "io/json_fields.h"
 
 namespace semap {
 
@@ -37,9 +38,29 @@ struct StereoOptions {
   double min_depth_m = 1.0;  ///< depths outside [min, max] are invalid
   double max_depth_m = 80.0;
 
+  static constexpr json::Names kModeNames{std::to_array<json::Named<Mode>>(
+      {{Mode::kSgbm, "sgbm"}, {Mode::kSgbm3Way, "sgbm3way"}, {Mode::kHh, "hh"}})};
+
   /// Throws semap::Error explaining the first invalid option.
   void Check() const;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const { return json::Write(*this); }
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("min_disparity", self.min_disparity);
+    v("num_disparities", self.num_disparities);
+    v("block_size", self.block_size);
+    v("p1", self.p1);
+    v("p2", self.p2);
+    v("uniqueness_ratio", self.uniqueness_ratio);
+    v("speckle_window", self.speckle_window);
+    v("speckle_range", self.speckle_range);
+    v("pre_filter_cap", self.pre_filter_cap);
+    v("left_right_max_diff", self.left_right_max_diff);
+    v("mode", self.mode, kModeNames);
+    v("pad_left_border", self.pad_left_border);
+    v("min_depth_m", self.min_depth_m);
+    v("max_depth_m", self.max_depth_m);
+  }
 };
 
 /// Sub-pixel (1/16 px) disparity of the left image, CV_32FC1 in pixels; invalid pixels are

@@ -327,4 +327,11 @@ SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesyst
   return summary;
 }
 
+bool SynthSequenceIsCurrent(const std::filesystem::path& dir, const SynthOptions& options) {
+  const std::filesystem::path manifest = dir / "synth.json";
+  if (!std::filesystem::exists(manifest)) return false;
+  const auto j = nlohmann::json::parse(ReadFileBytes(manifest), nullptr, false);
+  return j.is_object() && j.value("options", nlohmann::json()) == options.ToJson();
+}
+
 }  // namespace semap

@@ -116,4 +116,8 @@ class SynthSequence {
 SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesystem::path& out_dir,
                                 Progress& progress);
 
+/// Whether `dir` holds a complete sequence written with exactly `options` (its synth.json's
+/// options equal options.ToJson()), so that it can be reused instead of written again.
+bool SynthSequenceIsCurrent(const std::filesystem::path& dir, const SynthOptions& options);
+
 }  // namespace semap

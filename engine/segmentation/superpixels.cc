@@ -1,7 +1,8 @@
-#include "recursive/superpixels.h"
+#include "segmentation/superpixels.h"
 
 #include <algorithm>
 #include <limits>
+#include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -58,6 +59,33 @@ int EnforceConnectivity(cv::Mat& labels, int min_size) {
   }
   labels = out;
   return next;
+}
+
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int Find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void Join(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// Renumbers the roots of `sets` to 0..count-1 into `ids`; returns count.
+int CompactIds(DisjointSets& sets, cv::Mat& ids) {
+  std::vector<int> compact(sets.parent.size(), -1);
+  int count = 0;
+  auto* out = ids.ptr<int>();
+  for (std::size_t p = 0; p < sets.parent.size(); ++p) {
+    const int root = sets.Find(static_cast<int>(p));
+    if (compact[root] < 0) compact[root] = count++;
+    out[p] = compact[root];
+  }
+  return count;
 }
 
 }  // namespace
@@ -153,6 +181,97 @@ Superpixels ComputeSuperpixels(const cv::Mat& bgr, const SuperpixelOptions& opti
     result.labels = labels;
   }
   return result;
+}
+
+cv::Mat MeanShiftSegments(const cv::Mat& bgr, const MeanShiftParams& params, int* count) {
+  SEMAP_CHECK(bgr.type() == CV_8UC3 && !bgr.empty()) << "mean-shift segmentation needs BGR8";
+  if (params.scale != 1.0) {
+    cv::Mat small;
+    cv::resize(bgr, small, cv::Size(), params.scale, params.scale, cv::INTER_AREA);
+    MeanShiftParams scaled = params;
+    scaled.scale = 1.0;
+    scaled.spatial_radius = std::max(1.0, params.spatial_radius * params.scale);
+    scaled.min_segment_pixels =
+        std::max(1, static_cast<int>(params.min_segment_pixels * params.scale * params.scale));
+    cv::Mat ids;
+    cv::resize(MeanShiftSegments(small, scaled, count), ids, bgr.size(), 0, 0, cv::INTER_NEAREST);
+    return ids;
+  }
+  cv::Mat filtered;
+  cv::pyrMeanShiftFiltering(bgr, filtered, params.spatial_radius, params.colour_radius, 1);
+  const int w = bgr.cols;
+  const int h = bgr.rows;
+  const int join = static_cast<int>(params.colour_radius * params.colour_radius * 0.25);
+  DisjointSets sets(w * h);
+  for (int y = 0; y < h; ++y) {
+    const auto* row = filtered.ptr<cv::Vec3b>(y);
+    const auto* below = y + 1 < h ? filtered.ptr<cv::Vec3b>(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      if (x + 1 < w && ColourDistanceSquared(row[x], row[x + 1]) <= join) {
+        sets.Join(y * w + x, y * w + x + 1);
+      }
+      if (below != nullptr && ColourDistanceSquared(row[x], below[x]) <= join) {
+        sets.Join(y * w + x, (y + 1) * w + x);
+      }
+    }
+  }
+  cv::Mat ids(h, w, CV_32SC1);
+  int segments = CompactIds(sets, ids);
+
+  // Small regions join the neighbour of most similar mean colour; a few passes, since two small
+  // neighbours may merge into one that is still small.
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<int> size(segments, 0);
+    std::vector<cv::Vec3d> mean(segments, cv::Vec3d(0, 0, 0));
+    const auto* id = ids.ptr<int>();
+    for (int p = 0; p < w * h; ++p) {
+      ++size[id[p]];
+      const cv::Vec3b c = filtered.at<cv::Vec3b>(p / w, p % w);
+      mean[id[p]] += cv::Vec3d(c[0], c[1], c[2]);
+    }
+    bool any_small = false;
+    for (int s = 0; s < segments; ++s) {
+      mean[s] /= std::max(size[s], 1);
+      any_small = any_small || size[s] < params.min_segment_pixels;
+    }
+    if (!any_small) break;
+    std::vector<int> best(segments, -1);
+    std::vector<double> best_distance(segments, 1e30);
+    auto consider = [&](int a, int b) {
+      if (a == b) return;
+      const double d = cv::norm(mean[a] - mean[b], cv::NORM_L2SQR);
+      if (size[a] < params.min_segment_pixels && d < best_distance[a]) {
+        best_distance[a] = d;
+        best[a] = b;
+      }
+      if (size[b] < params.min_segment_pixels && d < best_distance[b]) {
+        best_distance[b] = d;
+        best[b] = a;
+      }
+    };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const int p = y * w + x;
+        if (x + 1 < w) consider(id[p], id[p + 1]);
+        if (y + 1 < h) consider(id[p], id[p + w]);
+      }
+    }
+    DisjointSets merge(segments);
+    for (int s = 0; s < segments; ++s) {
+      if (best[s] >= 0) merge.Join(s, best[s]);
+    }
+    std::vector<int> compact(segments, -1);
+    int merged = 0;
+    for (int s = 0; s < segments; ++s) {
+      const int root = merge.Find(s);
+      if (compact[root] < 0) compact[root] = merged++;
+    }
+    auto* out = ids.ptr<int>();
+    for (int p = 0; p < w * h; ++p) out[p] = compact[merge.Find(out[p])];
+    segments = merged;
+  }
+  if (count != nullptr) *count = segments;
+  return ids;
 }
 
 }  // namespace semap
