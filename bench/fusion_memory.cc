@@ -17,6 +17,7 @@
 
 #include "core/progress.h"
 #include "fusion/rolling_tsdf.h"
+#include "io/project.h"
 #include "synth/renderer.h"
 #include "synth/sequence.h"
 
@@ -97,8 +98,8 @@ int main(int argc, char** argv) {
       {"peak_blocks_mib", Mib(totals.peak_blocks * sizeof(semap::VoxelBlock))},
       {"tiles", totals.tiles},
       {"tile_writes", totals.tile_writes},
-      {"tile_mib_per_km", Mib(BytesOf(fs::path(out) / "tiles", ".tsdf")) / km},
-      {"mesh_mib_per_km", Mib(fs::file_size(fs::path(out) / "mesh.ply")) / km},
+      {"tile_mib_per_km", Mib(BytesOf(fs::path(out) / semap::project_files::kTiles, ".tsdf")) / km},
+      {"mesh_mib_per_km", Mib(fs::file_size(fs::path(out) / semap::project_files::kMesh)) / km},
       {"faces_per_km", totals.faces / km},
       {"integration_ms_per_frame", integrate_ms / frames},
       {"mesh_seconds", totals.mesh_seconds},

@@ -35,6 +35,7 @@
 
 #include "core/error.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "io/image_io.h"
 #include "io/ply.h"
 #include "segmentation/image_crf.h"
@@ -141,21 +142,21 @@ int Accuracy(const std::map<std::string, std::string>& args) {
     const Frame f = dataset.LoadFrame(frame, {true, false, true});
     const ClassScores scores =
         SimulateScores(f.gt_labels, labels.num_classes(), strength, noise, 1000 + frame);
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06d", frame);
-    WriteClassScores(work / "labels" / "scores" / (std::string(name) + ".npz"), scores);
+    const std::string name = FrameStem(frame);
+    const fs::path labels_dir = work / "simulated_labels";  // the frame-labels layout
+    WriteClassScores(ClassScoresPath(labels_dir, name), scores);
     cv::Mat unary(scores.height, scores.width, CV_8UC1);
     for (int i = 0; i < scores.width * scores.height; ++i) {
       const float* p = scores.p.data() + static_cast<size_t>(i) * scores.num_labels;
       unary.data[i] = static_cast<uint8_t>(std::max_element(p, p + scores.num_labels) - p);
     }
-    WriteImage(work / "labels" / "index" / (std::string(name) + ".png"), unary);
+    WriteImage(LabelIndexPath(labels_dir, name), unary);
     if (std::find(crf_frames.begin(), crf_frames.end(), frame) == crf_frames.end()) continue;
     const ImageCrfResult r = LabelImageCrf(scores, f.left, crf_options);
     segmentation_s += r.segmentation_seconds;
     image_build_s += r.build_seconds;
     image_inference_s += r.expansion.seconds;
-    WriteImage(work / "image_crf" / "index" / (std::string(name) + ".png"), r.labels);
+    WriteImage(LabelIndexPath(work / "image_crf", name), r.labels);
   }
   // Per frame, times every frame.
   const double per_frame = static_cast<double>(frames.size()) / crf_count;
@@ -165,7 +166,7 @@ int Accuracy(const std::map<std::string, std::string>& args) {
 
   // The mesh route: registration once, then one vote and one CRF per fusion.
   FrameLabelSource source;
-  source.dir = work / "labels";
+  source.dir = work / "simulated_labels";
   auto start = Clock::now();
   const MeshLabelAccumulator acc = AccumulateFrames(dataset, dataset.poses(), mesh, source, frames,
                                                     max_depth_m, labels, NullProgress());

@@ -9,13 +9,25 @@ semap_test_executable(semap_odometry_synth_tests
   DEPS semap::odometry semap::synth
   ONE_PROCESS)
 
+# One project layout (io/project.h): a stage output path spelled out elsewhere fails.
+semap_test_executable(semap_layout_tests SOURCES layout_test.cc DEPS)
+target_compile_definitions(semap_layout_tests PRIVATE SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 semap_test_executable(semap_cli_tests
   SOURCES cli_test.cc
   DEPS nlohmann_json::nlohmann_json opencv_imgcodecs)
 target_compile_definitions(semap_cli_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
 add_dependencies(semap_cli_tests semap)
 
-# Render tests of the viewer; they need an X server (xvfb-run, scripts/test.sh).
 if(SEMAP_BUILD_UI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  # The viewer's stage runner re-runs a demo project made on the command line: nothing runs.
+  semap_test_executable(semap_viewer_rerun_tests
+    SOURCES viewer_rerun_test.cc
+    DEPS semap_workspace Qt5::Test)
+  target_compile_definitions(semap_viewer_rerun_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
+  add_dependencies(semap_viewer_rerun_tests semap)
+
+  # Render tests of the viewer; they need an X server (xvfb-run, scripts/test.sh).
   add_subdirectory(render)
 endif()

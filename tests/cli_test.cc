@@ -2,9 +2,7 @@
 // problem, and a small demo run end to end.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -16,21 +14,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr
-};
+using Result = testing::CommandResult;
 
 Result Semap(const std::string& arguments) {
-  const std::string command = std::string(SEMAP_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  Result result;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
-    result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return testing::RunCommand(std::string(SEMAP_BINARY) + " " + arguments);
 }
 
 TEST(Cli, VersionHelpAndUsageErrors) {

@@ -7,12 +7,10 @@
 
 #include "core/error.h"
 #include "io/ply.h"
-#include "octree/semantic_octree.h"
-#include "ui/ground_map_layer.h"
 #include "ui/offscreen_window.h"
 #include "ui/render_command.h"
-#include "ui/scene_model.h"
 #include "ui/scene_setup.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::ui {
 namespace fs = std::filesystem;
@@ -77,51 +75,45 @@ void RunBenchView(const BenchViewRequest& request) {
   nlohmann::json result;
   Clock::time_point lap = Clock::now();
   const Clock::time_point start = lap;
-  std::optional<SceneModel> model;
-  LabelSet labels = LabelSet::Load("road13");
-  fs::path mesh_path = request.mesh;
-  if (!request.project.empty()) {
-    model = SceneModel::Open(request.project);
-    labels = model->labels();
-    const auto index = ChooseMesh(*model, "", MeshColoring::kLabel);
-    if (!index) throw Error(request.project, "has no mesh to open");
-    mesh_path = model->meshes()[*index].path;
-    result["project"] = request.project.string();
-    result["model_s"] = Lap(lap);
-  }
-  const TriangleMesh mesh = mesh_path.empty() ? GridSurface(request.faces) : ReadPlyMesh(mesh_path);
-  result["mesh"] = mesh_path.empty() ? "generated grid" : mesh_path.string();
-  result["read_s"] = Lap(lap);
-  const MeshColors colors = ColorMesh(mesh, BestColoring(mesh, MeshColoring::kLabel), labels);
-  result["colors_s"] = Lap(lap);
   SceneRenderer scene;
-  scene.SetMesh(mesh, colors);
-  result["vtk_arrays_s"] = Lap(lap);
-  std::optional<GroundMapLayer> map;
-  if (model) {
-    ShowTrajectory(*model, scene);
-    if (model->map_file()) {
-      map = GroundMapLayer::Load(model->map_file()->parent_path(), model->trajectory());
-      scene.SetGroundMap(&*map);
+  std::shared_ptr<const TriangleMesh> mesh;
+  Workspace workspace;
+  if (!request.project.empty()) {
+    // The viewer's own load sequence, timed by layer: the project, its mesh (read and
+    // coloured), ground map and octree (read and cut into cubes), then the VTK scene.
+    workspace.SetSynchronous(true);
+    workspace.Open(request.project);
+    if (workspace.mesh() == nullptr) throw Error(request.project, "has no mesh to open");
+    mesh = workspace.mesh()->mesh;
+    result["project"] = request.project.string();
+    result["mesh"] = workspace.mesh()->name;
+    result["workspace_open_s"] = Lap(lap);
+    for (const auto& [layer, seconds] : workspace.load_seconds()) {
+      result[layer + "_load_s"] = seconds;
     }
-    result["trajectory_and_map_s"] = Lap(lap);
-    if (model->octree_file()) {
-      const SemanticOctree octree = SemanticOctree::Read(*model->octree_file());
-      result["octree_read_s"] = Lap(lap);
-      const VoxelSet voxels = CollectVoxels(octree, VoxelLayerOptions());
-      scene.SetVoxels(voxels, LabelPalette(labels), false);
-      result["octree_cells_s"] = Lap(lap);
-      result["octree_cells"] = voxels.centres.size();
-    }
+    result["octree_cells"] = workspace.voxels().centres.size();
+    ShowWorkspace(workspace, scene);
+    result["vtk_scene_s"] = Lap(lap);
+  } else {
+    // A mesh alone: read (or generated), coloured by label, into the scene.
+    mesh = std::make_shared<const TriangleMesh>(request.mesh.empty() ? GridSurface(request.faces)
+                                                                     : ReadPlyMesh(request.mesh));
+    result["mesh"] = request.mesh.empty() ? "generated grid" : request.mesh.string();
+    result["read_s"] = Lap(lap);
+    const MeshColors colors =
+        ColorMesh(*mesh, BestColoring(*mesh, MeshColoring::kLabel), LabelSet::Load("road13"));
+    result["colors_s"] = Lap(lap);
+    scene.SetMesh(*mesh, colors);
+    result["vtk_arrays_s"] = Lap(lap);
   }
   scene.ResetCamera();
   OffscreenWindow window(scene, {request.width, request.height});
   window.Render();  // the first frame uploads everything to the GPU
   result["first_frame_s"] = Lap(lap);
   result["open_total_s"] = std::chrono::duration<double>(Clock::now() - start).count();
-  result["faces"] = mesh.num_faces();
-  result["vertices"] = mesh.num_vertices();
-  result["face_confidence"] = !mesh.face_quality.empty();
+  result["faces"] = mesh->num_faces();
+  result["vertices"] = mesh->num_vertices();
+  result["face_confidence"] = !mesh->face_quality.empty();
   result["size"] = std::to_string(request.width) + "x" + std::to_string(request.height);
   result["frames"] = request.frames;
   result["render_ms_per_frame"] = OrbitMs(scene, window, request.frames);

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "ui/ground_map_layer.h"
+#include "ui/workspace/ground_map_layer.h"
 
 namespace semap::ui {
 

@@ -2,13 +2,27 @@
 
 #include <QMouseEvent>
 #include <QPainter>
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 namespace semap::ui {
 
-ImageView::ImageView(QWidget* parent) : QWidget(parent) {
+ImageView::ImageView(Workspace& workspace, QWidget* parent)
+    : QWidget(parent), workspace_(workspace) {
   setMinimumSize(200, 80);
   setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+  SetImage({}, "no images");
+  connect(&workspace_, &Workspace::Opened, this, &ImageView::ShowFrame);
+  connect(&workspace_, &Workspace::FrameChanged, this, &ImageView::ShowFrame);
+  connect(&workspace_, &Workspace::ViewChanged, this, &ImageView::ShowFrame);
+}
+
+void ImageView::ShowFrame() {
+  if (workspace_.frame() == nullptr) {
+    SetImage({}, QString::fromStdString(workspace_.frame_error()));
+    return;
+  }
+  SetImage(workspace_.ComposedFrame(), "this dataset has no images");
 }
 
 void ImageView::SetImage(const cv::Mat& image, const QString& placeholder) {
@@ -43,12 +57,33 @@ void ImageView::paintEvent(QPaintEvent*) {
   painter.drawImage(TargetRect(), image_);
 }
 
-void ImageView::mousePressEvent(QMouseEvent* event) {
+void ImageView::Forward(QMouseEvent* event, ImageInput::Type type) {
   const QRect target = TargetRect();
-  if (!target.contains(event->pos())) return;
-  const double scale = static_cast<double>(image_.width()) / target.width();
-  emit PixelClicked(QPoint(static_cast<int>((event->pos().x() - target.x()) * scale),
-                           static_cast<int>((event->pos().y() - target.y()) * scale)));
+  if (!target.contains(event->pos()) && type == ImageInput::Type::kPress) return;
+  const double scale = static_cast<double>(image_.width()) / std::max(1, target.width());
+  const cv::Point composite(static_cast<int>((event->pos().x() - target.x()) * scale),
+                            static_cast<int>((event->pos().y() - target.y()) * scale));
+  const auto pixel = workspace_.FramePixelAt(composite);
+  if (!pixel) return;
+  ImageInput input;
+  input.type = type;
+  input.pixel = cv::Point2d(pixel->x, pixel->y);
+  input.left = (event->buttons() | event->button()) & Qt::LeftButton;
+  input.shift = event->modifiers() & Qt::ShiftModifier;
+  input.control = event->modifiers() & Qt::ControlModifier;
+  workspace_.tool().OnImage(input);
+}
+
+void ImageView::mousePressEvent(QMouseEvent* event) { Forward(event, ImageInput::Type::kPress); }
+
+void ImageView::mouseMoveEvent(QMouseEvent* event) { Forward(event, ImageInput::Type::kMove); }
+
+void ImageView::mouseReleaseEvent(QMouseEvent* event) {
+  Forward(event, ImageInput::Type::kRelease);
+}
+
+void ImageView::mouseDoubleClickEvent(QMouseEvent* event) {
+  Forward(event, ImageInput::Type::kDoubleClick);
 }
 
 }  // namespace semap::ui

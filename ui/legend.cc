@@ -2,7 +2,7 @@
 
 #include <QPixmap>
 
-#include "ui/mesh_coloring.h"
+#include "ui/workspace/mesh_coloring.h"
 
 namespace semap::ui {
 

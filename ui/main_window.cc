@@ -25,7 +25,6 @@
 #include <QStandardItemModel>
 #include <QStatusBar>
 #include <QTabWidget>
-#include <QThread>
 #include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
@@ -33,27 +32,30 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.h"
-#include "io/ply.h"
-#include "octree/semantic_octree.h"
+#include "pipeline/default_pipeline.h"
 #include "ui/image_view.h"
 #include "ui/legend.h"
 #include "ui/map_view.h"
-#include "ui/scene_setup.h"
-#include "ui/stage_runner.h"
 #include "ui/view3d.h"
+#include "ui/workspace/stage_runner.h"
 
 namespace semap::ui {
 
 namespace {
 
-// Stage names of `semap run`, in order, for the Pipeline menu.
-const QStringList kStages = {"check", "depth", "odometry", "fusion"};
-
-QComboBox* Combo(const QStringList& items, const QString& current) {
+template <class E, std::size_t N>
+QComboBox* NamesCombo(const json::Names<E, N>& names, E current) {
   auto* combo = new QComboBox;
-  combo->addItems(items);
-  combo->setCurrentText(current);
+  for (const QString& name : QString::fromStdString(names.Choices()).split(" | ")) {
+    combo->addItem(name);
+  }
+  combo->setCurrentText(names.Name(current));
   return combo;
+}
+
+template <class E, std::size_t N>
+E ComboValue(const QComboBox* combo, const json::Names<E, N>& names, E fallback) {
+  return names.Find(combo->currentText().toStdString()).value_or(fallback);
 }
 
 }  // namespace
@@ -63,46 +65,57 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setAcceptDrops(true);
   QSettings store("semap", "viewer");
   settings_ = ViewSettings::Load(store);
+  workspace_ = new Workspace(this);
+  workspace_->SetView(settings_.ToViewState());
   runner_ = new StageRunner(this);
   BuildViews();
   BuildDocks();
   BuildMenus();
-  ApplySettings();
+  ConnectWorkspace();
+  SyncViewControls();
   if (!restoreGeometry(settings_.window_geometry)) resize(1600, 950);
   restoreState(settings_.window_state);
   statusBar()->showMessage("File > Open a project folder or dataset, or drop one here");
 }
 
-MainWindow::~MainWindow() {
-  // A read in flight cannot be cancelled; its result must not arrive at a destroyed window.
-  if (octree_thread_ != nullptr) octree_thread_->wait();
+MainWindow::~MainWindow() = default;
+
+bool MainWindow::Loading() const { return workspace_->loading(); }
+
+void MainWindow::ChangeView(const std::function<void(ViewState&)>& change) {
+  ViewState view = workspace_->view();
+  change(view);
+  workspace_->SetView(view);
 }
 
-bool MainWindow::Loading() const { return octree_thread_ != nullptr; }
-
 void MainWindow::BuildViews() {
-  view3d_ = new View3D;
-  connect(view3d_, &View3D::Picked, this, &MainWindow::OnPick);
-  connect(view3d_, &View3D::CameraDoubleClicked, this, [this](int frame) { ShowFrame(frame); });
+  view3d_ = new View3D(*workspace_);
 
   // Image view with its controls above it.
-  image_view_ = new ImageView;
-  connect(image_view_, &ImageView::PixelClicked, this, &MainWindow::OnPixel);
-  side_combo_ = Combo({"left", "right"}, settings_.image_side);
-  overlay_combo_ = Combo({"none", "labels", "depth"}, settings_.overlay);
-  source_combo_ = Combo({"gt", "pred"}, settings_.overlay_source);
+  image_view_ = new ImageView(*workspace_);
+  const ImageViewOptions& image = workspace_->view().image;
+  side_combo_ = NamesCombo(kImageSideNames, image.side);
+  overlay_combo_ = NamesCombo(kImageOverlayNames, image.overlay);
+  source_combo_ = NamesCombo(kOverlaySourceNames, image.source);
   source_combo_->setToolTip("overlay from the ground truth or the prediction");
   opacity_slider_ = new QSlider(Qt::Horizontal);
   opacity_slider_->setRange(0, 100);
-  opacity_slider_->setValue(static_cast<int>(settings_.overlay_opacity * 100));
   opacity_slider_->setToolTip("overlay opacity");
   side_by_side_check_ = new QCheckBox("gt vs prediction");
-  side_by_side_check_->setChecked(settings_.side_by_side);
   for (QComboBox* combo : {side_combo_, overlay_combo_, source_combo_}) {
-    connect(combo, &QComboBox::currentTextChanged, this, [this] { UpdateImage(); });
+    connect(combo, &QComboBox::currentTextChanged, this, [this] {
+      ChangeView([this](ViewState& v) {
+        v.image.side = ComboValue(side_combo_, kImageSideNames, v.image.side);
+        v.image.overlay = ComboValue(overlay_combo_, kImageOverlayNames, v.image.overlay);
+        v.image.source = ComboValue(source_combo_, kOverlaySourceNames, v.image.source);
+      });
+    });
   }
-  connect(opacity_slider_, &QSlider::valueChanged, this, [this] { UpdateImage(); });
-  connect(side_by_side_check_, &QCheckBox::toggled, this, [this] { UpdateImage(); });
+  connect(opacity_slider_, &QSlider::valueChanged, this, [this](int value) {
+    ChangeView([value](ViewState& v) { v.image.opacity = value / 100.0; });
+  });
+  connect(side_by_side_check_, &QCheckBox::toggled, this,
+          [this](bool on) { ChangeView([on](ViewState& v) { v.image.side_by_side = on; }); });
   auto* controls = new QHBoxLayout;
   controls->addWidget(side_combo_);
   controls->addWidget(new QLabel("overlay"));
@@ -117,14 +130,7 @@ void MainWindow::BuildViews() {
   image_layout->addLayout(controls);
   image_layout->addWidget(image_view_, 1);
 
-  map_view_ = new MapView;
-  connect(map_view_, &MapView::FrameClicked, this, [this](int frame) { ShowFrame(frame); });
-  connect(map_view_, &MapView::GroundClicked, this, [this](double x, double z) {
-    if (!ground_map_) return;
-    if (const auto cell = ground_map_->CellAt(x, z)) {
-      Report(QString::fromStdString(DescribeMapCell(*cell, ground_map_->labels())));
-    }
-  });
+  map_view_ = new MapView(*workspace_);
   tabs_ = new QTabWidget;
   tabs_->addTab(image_panel, "Image");
   tabs_->addTab(map_view_, "Overhead");
@@ -147,11 +153,12 @@ void MainWindow::BuildViews() {
   play_timer_ = new QTimer(this);
   play_timer_->setInterval(100);
   connect(play_timer_, &QTimer::timeout, this, [this] {
-    if (!model_ || current_frame_ + 1 >= model_->num_frames()) {
+    const int next = workspace_->current_frame() + 1;
+    if (!workspace_->is_open() || next >= workspace_->model().num_frames()) {
       play_action_->setChecked(false);
       return;
     }
-    ShowFrame(current_frame_ + 1);
+    ShowFrame(next);
   });
   auto* timeline_row = new QHBoxLayout;
   auto* play_button = new QToolBar;
@@ -177,23 +184,30 @@ void MainWindow::BuildDocks() {
   auto* legend_panel = new QWidget;
   auto* legend_layout = new QVBoxLayout(legend_panel);
   mesh_combo_ = new QComboBox;
-  coloring_combo_ = Combo({"label", "rgb", "height", "confidence"}, settings_.mesh_coloring);
-  connect(mesh_combo_, &QComboBox::currentTextChanged, this, [this] { LoadMesh(); });
-  connect(coloring_combo_, &QComboBox::currentTextChanged, this, [this] { LoadMesh(); });
+  coloring_combo_ = new QComboBox;
+  coloring_combo_->addItems({"label", "rgb", "height", "confidence"});
+  connect(mesh_combo_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    ChangeView([name](ViewState& v) { v.mesh = name.toStdString(); });
+  });
+  connect(coloring_combo_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    ChangeView([name](ViewState& v) { v.coloring = ParseMeshColoring(name.toStdString()); });
+  });
   auto* form = new QFormLayout;
   form->addRow("mesh", mesh_combo_);
   form->addRow("colour by", coloring_combo_);
   octree_level_spin_ = new QSpinBox;
   octree_level_spin_->setRange(1, 16);
-  octree_level_spin_->setValue(settings_.octree_level);
   octree_level_spin_->setToolTip("finest octree level drawn (16: the leaves)");
   octree_free_check_ = new QCheckBox("free space");
-  octree_free_check_->setChecked(settings_.octree_free);
-  octree_coloring_combo_ = Combo({"label", "confidence"}, "label");
+  octree_coloring_combo_ = new QComboBox;
+  octree_coloring_combo_->addItems({"label", "confidence"});
   connect(octree_level_spin_, qOverload<int>(&QSpinBox::valueChanged), this,
-          [this] { UpdateVoxels(); });
-  connect(octree_free_check_, &QCheckBox::toggled, this, [this] { UpdateVoxels(); });
-  connect(octree_coloring_combo_, &QComboBox::currentTextChanged, this, [this] { UpdateVoxels(); });
+          [this](int level) { ChangeView([level](ViewState& v) { v.octree.max_level = level; }); });
+  connect(octree_free_check_, &QCheckBox::toggled, this,
+          [this](bool on) { ChangeView([on](ViewState& v) { v.octree.show_free = on; }); });
+  connect(octree_coloring_combo_, &QComboBox::currentTextChanged, this, [this](const QString& c) {
+    ChangeView([c](ViewState& v) { v.octree_by_confidence = c == "confidence"; });
+  });
   form->addRow("octree level", octree_level_spin_);
   form->addRow("octree colour", octree_coloring_combo_);
   form->addRow("", octree_free_check_);
@@ -239,7 +253,7 @@ void MainWindow::BuildDocks() {
     stage_menu_->setEnabled(true);
     log_->appendPlainText(message);
     if (!ok && message != "cancelled") QMessageBox::warning(this, "Pipeline failed", message);
-    if (model_) OpenPath(QString::fromStdString(model_->source().string()));  // new outputs
+    if (workspace_->is_open()) workspace_->Reload();  // the new outputs
   });
 }
 
@@ -252,7 +266,7 @@ void MainWindow::BuildMenus() {
   open->setShortcut(QKeySequence::Open);
   recent_menu_ = file->addMenu("Open &Recent");
   QAction* reload = file->addAction("&Reload", this, [this] {
-    if (model_) OpenPath(QString::fromStdString(model_->source().string()));
+    if (workspace_->is_open()) OpenPath(QString::fromStdString(workspace_->model().source()));
   });
   reload->setShortcut(QKeySequence::Refresh);
   file->addSeparator();
@@ -260,67 +274,143 @@ void MainWindow::BuildMenus() {
   quit->setShortcut(QKeySequence::Quit);
 
   QMenu* view = menuBar()->addMenu("&View");
-  const char* names[3] = {"&Mesh", "&Trajectory", "Camera &frustums"};
-  const bool shown[3] = {settings_.show_mesh, settings_.show_trajectory, settings_.show_frustums};
-  for (int i = 0; i < 3; ++i) {
+  const char* names[kNumSceneLayers] = {"&Mesh", "&Trajectory", "Camera &frustums",
+                                        "&Octree voxels", "Ground &map"};
+  for (int i = 0; i < kNumSceneLayers; ++i) {
+    const auto layer = static_cast<SceneLayer>(i);
     layer_actions_[i] = view->addAction(names[i]);
     layer_actions_[i]->setCheckable(true);
-    layer_actions_[i]->setChecked(shown[i]);
     layer_actions_[i]->setShortcut(QKeySequence(Qt::Key_1 + i));
-    connect(layer_actions_[i], &QAction::toggled, this, [this, i](bool on) {
-      view3d_->scene().SetLayerVisible(static_cast<SceneLayer>(i), on);
-      view3d_->Refresh();
-    });
+    connect(layer_actions_[i], &QAction::toggled, this,
+            [this, layer](bool on) { workspace_->SetLayerVisible(layer, on); });
   }
-  // Enabled once their stages' outputs exist; the viewer does not invent them.
-  octree_action_ = view->addAction("&Octree voxels");
-  octree_action_->setCheckable(true);
-  octree_action_->setChecked(settings_.show_octree);
-  octree_action_->setShortcut(QKeySequence(Qt::Key_4));
-  octree_action_->setEnabled(false);
-  connect(octree_action_, &QAction::toggled, this, [this](bool on) {
-    view3d_->scene().SetLayerVisible(SceneLayer::kOctree, on);
-    view3d_->Refresh();
-  });
-  map_action_ = view->addAction("Ground &map");
-  map_action_->setCheckable(true);
-  map_action_->setChecked(settings_.show_ground_map);
-  map_action_->setShortcut(QKeySequence(Qt::Key_5));
-  map_action_->setEnabled(false);
-  connect(map_action_, &QAction::toggled, this, [this](bool on) {
-    view3d_->scene().SetLayerVisible(SceneLayer::kGroundMap, on);
-    view3d_->Refresh();
-  });
   view->addSeparator();
   QAction* reset = view->addAction("&Reset camera", this, [this] {
     view3d_->scene().ResetCamera();
     view3d_->Refresh();
   });
   reset->setShortcut(QKeySequence(Qt::Key_R));
-  QAction* next = view->addAction("Next frame", this, [this] { ShowFrame(current_frame_ + 1); });
+  QAction* next =
+      view->addAction("Next frame", this, [this] { ShowFrame(workspace_->current_frame() + 1); });
   next->setShortcut(QKeySequence(Qt::Key_Right));
-  QAction* previous =
-      view->addAction("Previous frame", this, [this] { ShowFrame(current_frame_ - 1); });
+  QAction* previous = view->addAction("Previous frame", this,
+                                      [this] { ShowFrame(workspace_->current_frame() - 1); });
   previous->setShortcut(QKeySequence(Qt::Key_Left));
   view->addAction(play_action_);
 
   stage_menu_ = menuBar()->addMenu("&Pipeline");
-  QAction* run_all = stage_menu_->addAction("Run &all stages", this, [this] { RunStages({}); });
-  run_all->setShortcut(QKeySequence(QStringLiteral("Ctrl+R")));
-  stage_menu_->addSeparator();
-  for (const QString& stage : kStages) {
-    stage_menu_->addAction("Run " + stage, this, [this, stage] { RunStages({stage}); });
-  }
   UpdateRecentMenu();
 }
 
-void MainWindow::ApplySettings() {
-  SceneRenderer& scene = view3d_->scene();
-  scene.SetLayerVisible(SceneLayer::kMesh, settings_.show_mesh);
-  scene.SetLayerVisible(SceneLayer::kTrajectory, settings_.show_trajectory);
-  scene.SetLayerVisible(SceneLayer::kFrustums, settings_.show_frustums);
-  scene.SetLayerVisible(SceneLayer::kOctree, settings_.show_octree);
-  scene.SetLayerVisible(SceneLayer::kGroundMap, settings_.show_ground_map);
+void MainWindow::ConnectWorkspace() {
+  connect(workspace_, &Workspace::Opened, this, [this] {
+    SyncModelControls();
+    SyncViewControls();
+    const QString source = QString::fromStdString(workspace_->model().source().string());
+    setWindowTitle("Semap viewer - " + source);
+    statusBar()->showMessage(QString::fromStdString(workspace_->model().Describe()));
+  });
+  connect(workspace_, &Workspace::ViewChanged, this, &MainWindow::SyncViewControls);
+  connect(workspace_, &Workspace::MeshChanged, this, &MainWindow::SyncViewControls);
+  connect(workspace_, &Workspace::FrameChanged, this, [this](int frame) {
+    const QSignalBlocker block_timeline(timeline_), block_spin(frame_spin_);
+    timeline_->setValue(frame);
+    frame_spin_->setValue(frame);
+  });
+  connect(workspace_, &Workspace::Message, this, &MainWindow::Report);
+  connect(workspace_, &Workspace::LoadProgress, this,
+          [this](const QString& what, qint64 done, qint64 total) {
+            if (total > 0) {
+              statusBar()->showMessage(
+                  QString("reading the %1: %2 %").arg(what).arg(100 * done / total));
+            }
+          });
+  connect(workspace_, &Workspace::LoadFinished, this,
+          [this](const QString& what, const QString& error) {
+            if (!error.isEmpty() && error != "cancelled") {
+              QMessageBox::warning(this, "Cannot read the " + what, error);
+            } else if (workspace_->is_open() && !workspace_->loading()) {
+              statusBar()->showMessage(QString::fromStdString(workspace_->model().Describe()));
+            }
+            SyncViewControls();
+          });
+}
+
+void MainWindow::SyncModelControls() {
+  const SceneModel& model = workspace_->model();
+  legend_->SetLabels(model.labels());
+  {
+    const QSignalBlocker block(mesh_combo_);
+    mesh_combo_->clear();
+    for (const MeshSource& mesh : model.meshes()) {
+      mesh_combo_->addItem(QString::fromStdString(mesh.name));
+    }
+  }
+  const int last = std::max(0, model.num_frames() - 1);
+  const QSignalBlocker block_timeline(timeline_), block_spin(frame_spin_);
+  timeline_->setRange(0, last);
+  frame_spin_->setRange(0, last);
+  timeline_->setValue(workspace_->current_frame());
+  frame_spin_->setValue(workspace_->current_frame());
+  // Every stage of the pipeline this project runs with.
+  stage_menu_->clear();
+  QAction* run_all = stage_menu_->addAction("Run &all stages", this, [this] { RunStages({}); });
+  run_all->setShortcut(QKeySequence(QStringLiteral("Ctrl+R")));
+  stage_menu_->addSeparator();
+  try {
+    const auto project = model.project_dir();
+    const PipelineConfig config = project ? ProjectRunConfig(*project) : PipelineConfig{};
+    const Pipeline pipeline = MakeDefaultPipeline(config);
+    for (const auto& stage : pipeline.stages()) {
+      const QString name = QString::fromStdString(stage->name());
+      stage_menu_->addAction("Run " + name, this, [this, name] { RunStages({name}); });
+    }
+  } catch (const std::exception& e) {
+    stage_menu_->addAction(QString::fromStdString(e.what()))->setEnabled(false);
+  }
+}
+
+void MainWindow::SyncViewControls() {
+  const ViewState& view = workspace_->view();
+  const auto mesh = workspace_->mesh();
+  const QSignalBlocker b1(mesh_combo_), b2(coloring_combo_), b3(side_combo_), b4(overlay_combo_),
+      b5(source_combo_), b6(opacity_slider_), b7(side_by_side_check_), b8(octree_level_spin_),
+      b9(octree_free_check_), b10(octree_coloring_combo_);
+  if (mesh) mesh_combo_->setCurrentText(QString::fromStdString(mesh->name));
+  coloring_combo_->setCurrentText(MeshColoringName(view.coloring));
+  // "confidence" only for a mesh that carries one.
+  if (auto* items = qobject_cast<QStandardItemModel*>(coloring_combo_->model())) {
+    const int row = coloring_combo_->findText("confidence");
+    const bool has = mesh && !mesh->mesh->face_quality.empty();
+    items->item(row)->setEnabled(has);
+    items->item(row)->setToolTip(
+        has ? "per face: the share of its pixel votes for its label (semantic3d)"
+            : "this mesh has no per-face confidence (only the semantic3d stage's mesh has one)");
+  }
+  if (workspace_->is_open()) {
+    legend_->SetLabels(workspace_->model().labels(),
+                       mesh && mesh->coloring == MeshColoring::kConfidence);
+  }
+  side_combo_->setCurrentText(kImageSideNames.Name(view.image.side));
+  overlay_combo_->setCurrentText(kImageOverlayNames.Name(view.image.overlay));
+  source_combo_->setCurrentText(kOverlaySourceNames.Name(view.image.source));
+  opacity_slider_->setValue(static_cast<int>(view.image.opacity * 100));
+  side_by_side_check_->setChecked(view.image.side_by_side);
+  octree_level_spin_->setValue(view.octree.max_level);
+  octree_free_check_->setChecked(view.octree.show_free);
+  octree_coloring_combo_->setCurrentText(view.octree_by_confidence ? "confidence" : "label");
+  for (int i = 0; i < kNumSceneLayers; ++i) {
+    const QSignalBlocker block(layer_actions_[i]);
+    layer_actions_[i]->setChecked(view.layers[i]);
+  }
+  // The viewer does not invent layers: the octree and map only when their stages ran.
+  const bool open = workspace_->is_open();
+  QAction* octree = layer_actions_[static_cast<int>(SceneLayer::kOctree)];
+  octree->setEnabled(open && workspace_->model().octree_file());
+  octree->setToolTip(octree->isEnabled() ? "" : "no octree in this project yet");
+  QAction* map = layer_actions_[static_cast<int>(SceneLayer::kGroundMap)];
+  map->setEnabled(workspace_->ground_map() != nullptr);
+  map->setToolTip(map->isEnabled() ? "" : "no ground map in this project yet");
 }
 
 void MainWindow::UpdateRecentMenu() {
@@ -333,246 +423,17 @@ void MainWindow::UpdateRecentMenu() {
 
 bool MainWindow::OpenPath(const QString& path) {
   try {
-    SceneModel model = SceneModel::Open(path.toStdString());
-    const bool same = model_ && model_->source() == model.source();
-    model_ = std::move(model);
-    settings_.AddRecent(path);
-    UpdateRecentMenu();
-    legend_->SetLabels(model_->labels());
-    const QString previous_mesh = mesh_combo_->currentText();
-    {
-      const QSignalBlocker block(mesh_combo_);
-      mesh_combo_->clear();
-      for (const MeshSource& mesh : model_->meshes()) {
-        mesh_combo_->addItem(QString::fromStdString(mesh.name));
-      }
-      if (same) {
-        mesh_combo_->setCurrentText(previous_mesh);
-      } else if (const auto index =
-                     ChooseMesh(*model_, "",
-                                ParseMeshColoring(coloring_combo_->currentText().toStdString()))) {
-        mesh_combo_->setCurrentIndex(static_cast<int>(*index));
-      }
-    }
-    const int frames = model_->num_frames();
-    timeline_->blockSignals(true);
-    frame_spin_->blockSignals(true);
-    timeline_->setRange(0, std::max(0, frames - 1));
-    frame_spin_->setRange(0, std::max(0, frames - 1));
-    timeline_->blockSignals(false);
-    frame_spin_->blockSignals(false);
-    LoadOctree();
-    ShowTrajectory(*model_, view3d_->scene());
-    map_view_->SetTrajectory(model_->trajectory());
-    LoadGroundMap();
-    LoadMesh();
-    if (!same) view3d_->scene().ResetCamera();
-    ShowFrame(same ? std::min(current_frame_, frames - 1) : 0);
-    setWindowTitle("Semap viewer - " + path);
-    statusBar()->showMessage(QString::fromStdString(model_->Describe()));
-    return true;
+    workspace_->Open(path.toStdString());
   } catch (const std::exception& e) {
     QMessageBox::warning(this, "Cannot open", QString::fromStdString(e.what()));
     return false;
   }
+  settings_.AddRecent(path);
+  UpdateRecentMenu();
+  return true;
 }
 
-void MainWindow::LoadMesh() {
-  if (!model_) return;
-  SceneRenderer& scene = view3d_->scene();
-  mesh_ = TriangleMesh();
-  try {
-    const int index = mesh_combo_->currentIndex();
-    if (index >= 0 && index < static_cast<int>(model_->meshes().size())) {
-      mesh_ = ReadPlyMesh(model_->meshes()[index].path);
-    }
-    UpdateColoringChoices();
-    const MeshColoring requested = ParseMeshColoring(coloring_combo_->currentText().toStdString());
-    const MeshColoring used = BestColoring(mesh_, requested, mesh_.face_quality);
-    if (used != requested && !mesh_.faces.empty()) {
-      statusBar()->showMessage(QString("this mesh has no %1 colours; coloured by %2")
-                                   .arg(MeshColoringName(requested), MeshColoringName(used)));
-    }
-    legend_->SetLabels(model_->labels(), used == MeshColoring::kConfidence);
-    scene.SetMesh(mesh_, ColorMesh(mesh_, used, model_->labels(), mesh_.face_quality));
-  } catch (const std::exception& e) {
-    mesh_ = TriangleMesh();
-    scene.SetMesh(mesh_, {});
-    QMessageBox::warning(this, "Cannot read mesh", QString::fromStdString(e.what()));
-  }
-  view3d_->Refresh();
-}
-
-void MainWindow::UpdateColoringChoices() {
-  auto* items = qobject_cast<QStandardItemModel*>(coloring_combo_->model());
-  const int row = coloring_combo_->findText("confidence");
-  if (items == nullptr || row < 0) return;
-  const bool has = !mesh_.face_quality.empty();
-  items->item(row)->setEnabled(has);
-  items->item(row)->setToolTip(
-      has ? "per face: the share of its pixel votes for its label (semantic3d)"
-          : "this mesh has no per-face confidence (only the semantic3d stage's mesh has one)");
-}
-
-void MainWindow::LoadGroundMap() {
-  ground_map_.reset();
-  if (model_->map_file()) {
-    try {
-      ground_map_ = GroundMapLayer::Load(model_->map_file()->parent_path(), model_->trajectory());
-    } catch (const std::exception& e) {
-      QMessageBox::warning(this, "Cannot read ground map", QString::fromStdString(e.what()));
-    }
-  }
-  view3d_->scene().SetGroundMap(ground_map_ ? &*ground_map_ : nullptr);
-  map_view_->SetGroundMap(ground_map_ ? &*ground_map_ : nullptr);
-  map_action_->setEnabled(ground_map_.has_value());
-  map_action_->setToolTip(ground_map_ ? "" : "no ground map in this project yet");
-}
-
-void MainWindow::LoadOctree() {
-  octree_.reset();
-  octree_action_->setEnabled(false);
-  octree_action_->setToolTip("no octree in this project yet");
-  UpdateVoxels();
-  if (!model_->octree_file() || octree_thread_ != nullptr) {
-    // A read in flight reports to OnOctreeRead, which starts the newer one.
-    octree_pending_ = model_->octree_file().has_value() && octree_thread_ != nullptr;
-    return;
-  }
-  // Reading a large tree takes seconds (2.3 s for the demo's 4.9 M leaves): in the background,
-  // so that the window shows the mesh and the map at once and stays responsive.
-  const std::filesystem::path file = *model_->octree_file();
-  octree_action_->setToolTip("reading the octree...");
-  octree_thread_ = QThread::create([this, file] {
-    auto octree = std::make_shared<std::unique_ptr<SemanticOctree>>();
-    QString error;
-    try {
-      *octree = std::make_unique<SemanticOctree>(SemanticOctree::Read(file));
-    } catch (const std::exception& e) {
-      error = QString::fromStdString(e.what());
-    }
-    QMetaObject::invokeMethod(
-        this, [this, file, octree, error] { OnOctreeRead(file, std::move(*octree), error); },
-        Qt::QueuedConnection);
-  });
-  connect(octree_thread_, &QThread::finished, octree_thread_, &QObject::deleteLater);
-  octree_thread_->start();
-}
-
-void MainWindow::OnOctreeRead(const std::filesystem::path& file,
-                              std::unique_ptr<SemanticOctree> octree, const QString& error) {
-  octree_thread_->wait();  // finished: it only had to return
-  octree_thread_ = nullptr;
-  if (!model_ || !model_->octree_file() || *model_->octree_file() != file || octree_pending_) {
-    octree_pending_ = false;
-    if (model_) LoadOctree();  // another project (or a reload) was opened meanwhile
-    return;
-  }
-  if (!error.isEmpty()) QMessageBox::warning(this, "Cannot read octree", error);
-  octree_ = std::move(octree);
-  octree_action_->setEnabled(octree_ != nullptr);
-  octree_action_->setToolTip(octree_ ? "" : "the octree could not be read");
-  UpdateVoxels();
-}
-
-void MainWindow::UpdateVoxels() {
-  if (!model_) return;
-  VoxelSet voxels;
-  if (octree_) {
-    VoxelLayerOptions options;
-    options.max_level = octree_level_spin_->value();
-    options.show_free = octree_free_check_->isChecked();
-    voxels = CollectVoxels(*octree_, options);
-    if (voxels.level != options.max_level) {
-      statusBar()->showMessage(QString("octree: %1 cells at level %2 (coarsened to stay fluid)")
-                                   .arg(voxels.centres.size())
-                                   .arg(voxels.level));
-    }
-  }
-  view3d_->scene().SetVoxels(voxels, LabelPalette(model_->labels()),
-                             octree_coloring_combo_->currentText() == "confidence");
-  view3d_->Refresh();
-}
-
-void MainWindow::ShowFrame(int frame) {
-  if (!model_ || model_->num_frames() == 0) return;
-  frame = std::clamp(frame, 0, model_->num_frames() - 1);
-  current_frame_ = frame;
-  timeline_->blockSignals(true);
-  frame_spin_->blockSignals(true);
-  timeline_->setValue(frame);
-  frame_spin_->setValue(frame);
-  timeline_->blockSignals(false);
-  frame_spin_->blockSignals(false);
-  view3d_->scene().HighlightFrame(frame);
-  view3d_->Refresh();
-  map_view_->SetCurrentFrame(frame);
-  try {
-    frame_ = model_->LoadFrame(frame);
-  } catch (const std::exception& e) {
-    frame_.reset();
-    image_view_->SetImage({}, QString::fromStdString(e.what()));
-    return;
-  }
-  UpdateImage();
-}
-
-ImageViewOptions MainWindow::CurrentImageOptions() const {
-  ImageViewOptions options;
-  options.side = side_combo_->currentText() == "right" ? ImageSide::kRight : ImageSide::kLeft;
-  const QString overlay = overlay_combo_->currentText();
-  options.overlay = overlay == "none"     ? ImageOverlay::kNone
-                    : overlay == "labels" ? ImageOverlay::kLabels
-                                          : ImageOverlay::kDepth;
-  options.source = source_combo_->currentText() == "pred" ? OverlaySource::kPrediction
-                                                          : OverlaySource::kGroundTruth;
-  options.opacity = opacity_slider_->value() / 100.0;
-  options.side_by_side = side_by_side_check_->isChecked();
-  return options;
-}
-
-void MainWindow::UpdateImage() {
-  if (!model_ || !frame_) {
-    image_view_->SetImage({}, "no images");
-    return;
-  }
-  image_view_->SetImage(ComposeImage(*frame_, model_->labels(), CurrentImageOptions()),
-                        "this dataset has no images");
-}
-
-void MainWindow::OnPick(const ScenePick& pick) {
-  if (!model_) return;
-  switch (pick.kind) {
-    case ScenePick::Kind::kNothing:
-      Report("nothing under the cursor");
-      break;
-    case ScenePick::Kind::kMeshFace:
-      Report(QString::fromStdString(
-          mesh_combo_->currentText().toStdString() +
-          " mesh: " + DescribeFace(*model_, mesh_, pick.face, pick.point, mesh_.face_quality)));
-      break;
-    case ScenePick::Kind::kMapCell:
-      if (const auto cell =
-              ground_map_ ? ground_map_->CellAt(pick.point.x(), pick.point.z()) : std::nullopt) {
-        Report(QString::fromStdString(DescribeMapCell(*cell, ground_map_->labels())));
-      }
-      break;
-    case ScenePick::Kind::kVoxel:
-      Report(QString::fromStdString("octree " +
-                                    DescribeVoxel(*model_, view3d_->scene().voxels(), pick.voxel)));
-      break;
-    case ScenePick::Kind::kCamera:
-      Report(QString("camera of frame %1 (double-click to go there)").arg(pick.frame));
-      break;
-  }
-}
-
-void MainWindow::OnPixel(const QPoint& pixel) {
-  if (!model_ || !frame_ || frame_->left.empty()) return;
-  const auto uv = FramePixel({pixel.x(), pixel.y()}, frame_->left.size(), CurrentImageOptions());
-  if (!uv) return;
-  Report(QString::fromStdString(DescribePixel(*frame_, model_->labels(), *uv)));
-}
+void MainWindow::ShowFrame(int frame) { workspace_->SetFrame(frame); }
 
 void MainWindow::Report(const QString& text) {
   pick_label_->setText(text);
@@ -580,28 +441,36 @@ void MainWindow::Report(const QString& text) {
 }
 
 void MainWindow::RunStages(const QStringList& stages) {
-  if (!model_) {
+  if (!workspace_->is_open()) {
     QMessageBox::information(this, "Run", "Open a project or a dataset first.");
     return;
   }
+  const SceneModel& model = workspace_->model();
   QString dataset, project;
-  if (model_->project_dir()) {
-    project = QString::fromStdString(model_->project_dir()->string());
-    if (!model_->dataset()) {
+  if (model.project_dir()) {
+    project = QString::fromStdString(model.project_dir()->string());
+    if (!model.dataset()) {
       QMessageBox::warning(this, "Run", "The project's dataset is no longer where it was.");
       return;
     }
-    dataset = QString::fromStdString(model_->dataset()->root().string());
+    dataset = QString::fromStdString(model.dataset()->root().string());
   } else {
-    dataset = QString::fromStdString(model_->source().string());
+    dataset = QString::fromStdString(model.source().string());
     project = QFileDialog::getExistingDirectory(this, "Project folder to write");
     if (project.isEmpty()) return;
+  }
+  PipelineConfig config;
+  try {
+    config = ProjectRunConfig(project.toStdString());
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Run", QString::fromStdString(e.what()));
+    return;
   }
   log_->appendPlainText(QString("run %1").arg(stages.isEmpty() ? "all stages" : stages.join(", ")));
   progress_bar_->setVisible(true);
   cancel_button_->setVisible(true);
   stage_menu_->setEnabled(false);
-  runner_->Start(dataset, project, stages, model_->dataset()->has_poses());
+  runner_->Start(dataset, project, stages, config);
 }
 
 void MainWindow::ShowTab(const QString& name) {
@@ -629,19 +498,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     runner_->Cancel();
     log_->appendPlainText("cancelling the run before closing...");
   }
-  settings_.show_mesh = layer_actions_[0]->isChecked();
-  settings_.show_trajectory = layer_actions_[1]->isChecked();
-  settings_.show_frustums = layer_actions_[2]->isChecked();
-  settings_.show_octree = octree_action_->isChecked();
-  settings_.show_ground_map = map_action_->isChecked();
-  settings_.octree_level = octree_level_spin_->value();
-  settings_.octree_free = octree_free_check_->isChecked();
-  settings_.mesh_coloring = coloring_combo_->currentText();
-  settings_.image_side = side_combo_->currentText();
-  settings_.overlay = overlay_combo_->currentText();
-  settings_.overlay_source = source_combo_->currentText();
-  settings_.overlay_opacity = opacity_slider_->value() / 100.0;
-  settings_.side_by_side = side_by_side_check_->isChecked();
+  settings_.FromViewState(workspace_->view());
   settings_.window_geometry = saveGeometry();
   settings_.window_state = saveState();
   QSettings store("semap", "viewer");

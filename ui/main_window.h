@@ -1,16 +1,13 @@
 #pragma once
-// The viewer's main window: 3D view, image view and overhead view around a timeline, with the
-// legend, pick readout and the pipeline's log and progress in docks. Owns the SceneModel.
+// The viewer's main window: a shell that lays out the views (3D, image, overhead) around a
+// timeline, the legend with the view controls, the pick readout and the pipeline's log and
+// progress, and wires them to one Workspace, which holds all the state (ui/workspace/). The
+// controls write the workspace's view; its signals update the controls.
 
 #include <QMainWindow>
-#include <memory>
-#include <optional>
 
-#include "core/mesh.h"
-#include "ui/ground_map_layer.h"
-#include "ui/image_compose.h"
-#include "ui/scene_model.h"
-#include "ui/view_settings.h"
+#include "ui/workspace/view_settings.h"
+#include "ui/workspace/workspace.h"
 
 class QAction;
 class QCheckBox;
@@ -23,12 +20,7 @@ class QPushButton;
 class QSlider;
 class QSpinBox;
 class QTabWidget;
-class QThread;
 class QTimer;
-
-namespace semap {
-class SemanticOctree;
-}
 
 namespace semap::ui {
 
@@ -37,7 +29,6 @@ class Legend;
 class MapView;
 class StageRunner;
 class View3D;
-struct ScenePick;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -46,6 +37,7 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
+  Workspace& workspace() { return *workspace_; }
   /// Opens a project folder or dataset; an error becomes a message box, the previous scene
   /// stays. Returns whether it opened.
   bool OpenPath(const QString& path);
@@ -55,7 +47,7 @@ class MainWindow : public QMainWindow {
   void ShowTab(const QString& name);
   /// The whole window as a PNG, written atomically; false (and a message on stderr) on failure.
   bool SaveScreenshot(const QString& path);
-  /// Whether a layer is still being read in the background (the octree).
+  /// Whether a layer is still being read in the background.
   bool Loading() const;
 
  protected:
@@ -67,33 +59,18 @@ class MainWindow : public QMainWindow {
   void BuildViews();
   void BuildMenus();
   void BuildDocks();
-  void ApplySettings();
+  void ConnectWorkspace();
   void UpdateRecentMenu();
-  void LoadMesh();
-  /// Reads the octree in a background thread; OnOctreeRead shows it.
-  void LoadOctree();
-  void OnOctreeRead(const std::filesystem::path& file, std::unique_ptr<SemanticOctree> octree,
-                    const QString& error);
-  void LoadGroundMap();
-  /// Enables the "confidence" colouring only for a mesh that carries one.
-  void UpdateColoringChoices();
-  void UpdateVoxels();
-  void UpdateImage();
-  void OnPick(const ScenePick& pick);
-  void OnPixel(const QPoint& pixel);
+  /// The controls from the workspace's model and view (signals blocked while they change).
+  void SyncModelControls();
+  void SyncViewControls();
+  /// Applies one change to the workspace's view.
+  void ChangeView(const std::function<void(ViewState&)>& change);
   void RunStages(const QStringList& stages);
-  ImageViewOptions CurrentImageOptions() const;
   void Report(const QString& text);
 
+  Workspace* workspace_ = nullptr;
   ViewSettings settings_;
-  std::optional<SceneModel> model_;
-  TriangleMesh mesh_;  ///< with the semantic3d face confidence in face_quality, if any
-  std::optional<GroundMapLayer> ground_map_;
-  std::unique_ptr<SemanticOctree> octree_;
-  QThread* octree_thread_ = nullptr;  ///< the read in flight, if any
-  bool octree_pending_ = false;       ///< another project's octree to read after it
-  std::optional<FrameImages> frame_;
-  int current_frame_ = 0;
 
   View3D* view3d_ = nullptr;
   ImageView* image_view_ = nullptr;
@@ -115,9 +92,7 @@ class MainWindow : public QMainWindow {
   QSpinBox* frame_spin_ = nullptr;
   QTimer* play_timer_ = nullptr;
   QAction* play_action_ = nullptr;
-  QAction* layer_actions_[3] = {};
-  QAction* octree_action_ = nullptr;
-  QAction* map_action_ = nullptr;  ///< enabled when the project has a ground map
+  QAction* layer_actions_[kNumSceneLayers] = {};
   QMenu* recent_menu_ = nullptr;
   QMenu* stage_menu_ = nullptr;
   QPlainTextEdit* log_ = nullptr;

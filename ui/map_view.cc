@@ -8,7 +8,16 @@
 
 namespace semap::ui {
 
-MapView::MapView(QWidget* parent) : QWidget(parent) { setMinimumSize(160, 160); }
+MapView::MapView(Workspace& workspace, QWidget* parent) : QWidget(parent), workspace_(workspace) {
+  setMinimumSize(160, 160);
+  connect(&workspace_, &Workspace::Opened, this, [this] {
+    SetTrajectory(workspace_.model().trajectory());
+    SetCurrentFrame(workspace_.current_frame());
+  });
+  connect(&workspace_, &Workspace::GroundMapChanged, this,
+          [this] { SetGroundMap(workspace_.ground_map()); });
+  connect(&workspace_, &Workspace::FrameChanged, this, &MapView::SetCurrentFrame);
+}
 
 void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam) {
   poses_ = world_from_cam;
@@ -111,8 +120,11 @@ void MapView::paintEvent(QPaintEvent*) {
 void MapView::mousePressEvent(QMouseEvent* event) {
   const double scale = Scale();
   const double cx = 0.5 * (min_x_ + max_x_), cz = 0.5 * (min_z_ + max_z_);
-  emit GroundClicked(cx + (event->pos().x() - width() / 2.0) / scale,
-                     cz - (event->pos().y() - height() / 2.0) / scale);
+  ScenePick ground;
+  ground.kind = ScenePick::Kind::kMapCell;
+  ground.point = Vec3(cx + (event->pos().x() - width() / 2.0) / scale, 0,
+                      cz - (event->pos().y() - height() / 2.0) / scale);
+  if (workspace_.ground_map() != nullptr) workspace_.tool().OnScenePick(ground);
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < poses_.size(); ++i) {
@@ -120,7 +132,7 @@ void MapView::mousePressEvent(QMouseEvent* event) {
     const double dist = QPointF::dotProduct(d, d);
     if (dist < best_d) best_d = dist, best = static_cast<int>(i);
   }
-  if (best >= 0 && best_d < 400) emit FrameClicked(best);  // within 20 px
+  if (best >= 0 && best_d < 400) workspace_.SetFrame(best);  // within 20 px
 }
 
 }  // namespace semap::ui

@@ -1,14 +1,16 @@
 #pragma once
-// The overhead view (2D): the ground map stage's raster seen from above (world x to the right,
-// z up the screen, as map.png) with the trajectory and the vehicle's position and heading at the
-// current frame on top.
+// The overhead view (2D): the workspace's ground map seen from above (world x to the right, z up
+// the screen, as map.png) with the trajectory and the vehicle's position and heading at the
+// current frame on top. A click near the trajectory moves to that frame; every click hands the
+// ground point to the workspace's tool (a map cell pick).
 
 #include <QImage>
 #include <QWidget>
 #include <vector>
 
 #include "core/pose.h"
-#include "ui/ground_map_layer.h"
+#include "ui/workspace/ground_map_layer.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::ui {
 
@@ -16,17 +18,11 @@ class MapView : public QWidget {
   Q_OBJECT
 
  public:
-  explicit MapView(QWidget* parent = nullptr);
+  explicit MapView(Workspace& workspace, QWidget* parent = nullptr);
   void SetTrajectory(const std::vector<Pose>& world_from_cam);
   /// The map drawn beneath the trajectory (nullptr: none); the view keeps no pointer to it.
   void SetGroundMap(const GroundMapLayer* layer);
   void SetCurrentFrame(int frame);
-
- signals:
-  /// The frame whose camera centre is nearest a click, when one lies within 20 pixels.
-  void FrameClicked(int frame);
-  /// World (x, z) under every click, for the map cell's readout.
-  void GroundClicked(double x, double z);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
@@ -38,6 +34,7 @@ class MapView : public QWidget {
   double Scale() const;
   void UpdateBounds();
 
+  Workspace& workspace_;
   std::vector<Pose> poses_;
   QImage map_;  ///< ARGB, unobserved cells transparent
   MapGeoreference map_grid_;

@@ -6,7 +6,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "ui/scene_renderer.h"
-#include "ui/view_camera.h"
+#include "ui/workspace/view_camera.h"
 
 namespace semap::ui {
 

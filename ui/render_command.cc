@@ -7,13 +7,9 @@
 
 #include "core/error.h"
 #include "io/image_io.h"
-#include "io/ply.h"
-#include "octree/semantic_octree.h"
-#include "ui/ground_map_layer.h"
-#include "ui/image_compose.h"
 #include "ui/offscreen_window.h"
-#include "ui/scene_model.h"
 #include "ui/scene_setup.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::ui {
 namespace fs = std::filesystem;
@@ -38,19 +34,20 @@ void CheckFrame(const SceneModel& model, int frame, int count, const char* what)
   }
 }
 
-void RenderImageView(const SceneModel& model, const RenderRequest& request) {
+void RenderImageView(Workspace& workspace, const RenderRequest& request) {
+  const SceneModel& model = workspace.model();
   if (!model.dataset()) throw Error(model.source(), "has no readable dataset: no images to show");
-  ImageViewOptions options;
-  options.overlay = request.overlay == "none"     ? ImageOverlay::kNone
-                    : request.overlay == "labels" ? ImageOverlay::kLabels
-                                                  : ImageOverlay::kDepth;
-  options.source =
-      request.source == "gt" ? OverlaySource::kGroundTruth : OverlaySource::kPrediction;
-  options.opacity = request.opacity;
-  options.side_by_side = request.side_by_side;
+  ViewState view = workspace.view();
+  view.image.overlay = kImageOverlayNames.Parse(request.overlay, "--overlay");
+  view.image.source = kOverlaySourceNames.Parse(request.source, "--source");
+  view.image.opacity = request.opacity;
+  view.image.side_by_side = request.side_by_side;
+  workspace.SetView(view);
   const auto render = [&](int frame) {
     CheckFrame(model, frame, model.num_frames(), "frames");
-    return ComposeImage(model.LoadFrame(frame), model.labels(), options);
+    workspace.SetFrame(frame);
+    if (workspace.frame() == nullptr) throw Error(workspace.frame_error());
+    return workspace.ComposedFrame();
   };
   if (request.camera_path) {
     for (int frame : CameraPathFrames(model.num_frames(), request.step)) {
@@ -87,41 +84,44 @@ void WriteShots(const SceneModel& model, const RenderRequest& request, SceneRend
 
 // The mesh view (mesh, ground map, trajectory, frustums) or the octree view (voxels,
 // trajectory, frustums).
-void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
-  SceneRenderer scene;
-  std::optional<GroundMapLayer> map;
-  if (request.view == "octree") {
+void RenderSceneView(Workspace& workspace, const RenderRequest& request) {
+  const SceneModel& model = workspace.model();
+  ViewState view = workspace.view();
+  const bool octree = request.view == "octree";
+  view.set_visible(SceneLayer::kMesh, !octree);
+  view.set_visible(SceneLayer::kGroundMap, !octree);
+  view.set_visible(SceneLayer::kOctree, octree);
+  if (octree) {
     if (!model.octree_file()) {
       throw Error(model.source(), "has no octree output yet (no \"octree\" stage in the manifest)");
     }
     if (request.coloring != "label" && request.coloring != "confidence") {
       throw Error("--color for the octree view must be label or confidence");
     }
-    VoxelLayerOptions options;
-    options.max_level = request.octree_level;
-    options.show_free = request.show_free;
-    const VoxelSet voxels = CollectVoxels(SemanticOctree::Read(*model.octree_file()), options);
-    scene.SetVoxels(voxels, LabelPalette(model.labels()), request.coloring == "confidence");
-    std::printf("octree: %zu cells at level %d\n", voxels.centres.size(), voxels.level);
+    view.octree.max_level = request.octree_level;
+    view.octree.show_free = request.show_free;
+    view.octree_by_confidence = request.coloring == "confidence";
   } else {
-    const MeshColoring requested = ParseMeshColoring(request.coloring);
-    if (const auto index = ChooseMesh(model, request.mesh, requested)) {
-      const TriangleMesh mesh = ReadPlyMesh(model.meshes()[*index].path);
-      const MeshColoring used = BestColoring(mesh, requested, mesh.face_quality);
-      if (used != requested) {
-        std::printf("mesh %s has no %s colours; coloured by %s\n",
-                    model.meshes()[*index].name.c_str(), MeshColoringName(requested),
-                    MeshColoringName(used));
-      }
-      scene.SetMesh(mesh, ColorMesh(mesh, used, model.labels(), mesh.face_quality));
-    }
-    // The ground beyond the mesh, as the viewer's 3D view shows it.
-    if (model.map_file()) {
-      map.emplace(GroundMapLayer::Load(model.map_file()->parent_path(), model.trajectory()));
-      scene.SetGroundMap(&*map);
-    }
+    view.mesh = request.mesh;
+    view.coloring = ParseMeshColoring(request.coloring);
   }
-  ShowTrajectory(model, scene);
+  workspace.SetView(view);
+  if (octree) {
+    std::printf("octree: %zu cells at level %d\n", workspace.voxels().centres.size(),
+                workspace.voxels().level);
+  } else if (const auto mesh = workspace.mesh(); mesh && mesh->unavailable) {
+    std::printf("mesh %s has no %s colours; coloured by %s\n", mesh->name.c_str(),
+                MeshColoringName(*mesh->unavailable), MeshColoringName(mesh->coloring));
+  }
+  SceneRenderer scene;
+  ShowLayerVisibility(workspace, scene);
+  if (octree) {
+    ShowVoxels(workspace, scene);
+  } else {
+    ShowMesh(workspace, scene);
+    ShowGroundMap(workspace, scene);  // the ground beyond the mesh, as the 3D view shows it
+  }
+  ShowTrajectory(workspace, scene);
   if (!scene.HasLayer(SceneLayer::kMesh) && !scene.HasLayer(SceneLayer::kOctree) &&
       !scene.HasLayer(SceneLayer::kTrajectory)) {
     throw Error(model.source(), "has nothing to render in the " + request.view + " view");
@@ -146,17 +146,17 @@ void RenderSceneView(const SceneModel& model, const RenderRequest& request) {
 
 // The ground map from straight above, orthographic, with the trajectory and the cameras: the
 // whole map, or `map_extent_m` around a frame's camera.
-void RenderMapView(const SceneModel& model, const RenderRequest& request) {
-  if (!model.map_file()) {
+void RenderMapView(Workspace& workspace, const RenderRequest& request) {
+  const SceneModel& model = workspace.model();
+  if (workspace.ground_map() == nullptr) {
     throw Error(model.source(),
                 "has no ground map yet (no \"groundmap\" stage with map.json in the manifest)");
   }
   if (request.first_person) throw Error("--first-person does not apply to the map view");
-  const GroundMapLayer layer =
-      GroundMapLayer::Load(model.map_file()->parent_path(), model.trajectory());
+  const GroundMapLayer& layer = *workspace.ground_map();
   SceneRenderer scene;
-  scene.SetGroundMap(&layer);
-  ShowTrajectory(model, scene);
+  ShowGroundMap(workspace, scene);
+  ShowTrajectory(workspace, scene);
   const auto& poses = model.trajectory();
   const MapGeoreference& grid = layer.cell_grid();
   WriteShots(
@@ -184,12 +184,8 @@ void RenderRequest::Check() const {
   if (camera_path && (frame || camera_file)) {
     throw Error("--camera-path follows the trajectory: give neither --frame nor --camera");
   }
-  if (overlay != "none" && overlay != "labels" && overlay != "depth") {
-    throw Error("--overlay must be none, labels or depth, got \"" + overlay + "\"");
-  }
-  if (source != "gt" && source != "pred") {
-    throw Error("--source must be gt or pred, got \"" + source + "\"");
-  }
+  kImageOverlayNames.Parse(overlay, "--overlay");
+  kOverlaySourceNames.Parse(source, "--source");
   if (!(opacity >= 0 && opacity <= 1)) throw Error("--opacity must be in [0, 1]");
   if (step < 1) throw Error("--step must be at least 1");
   if (!(map_extent_m > 0)) throw Error("--extent must be positive");
@@ -197,10 +193,17 @@ void RenderRequest::Check() const {
 
 void RunRender(const RenderRequest& request) {
   request.Check();
-  const SceneModel model = SceneModel::Open(request.project);
-  if (request.view == "image") return RenderImageView(model, request);
-  if (request.view == "map") return RenderMapView(model, request);
-  RenderSceneView(model, request);
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  // Only the layers the view draws are read.
+  ViewState view;
+  view.set_visible(SceneLayer::kMesh, request.view == "mesh");
+  view.set_visible(SceneLayer::kOctree, request.view == "octree");
+  workspace.SetView(view);
+  workspace.Open(request.project);
+  if (request.view == "image") return RenderImageView(workspace, request);
+  if (request.view == "map") return RenderMapView(workspace, request);
+  RenderSceneView(workspace, request);
 }
 
 }  // namespace semap::ui

@@ -24,7 +24,7 @@
 
 #include "core/error.h"
 #include "ui/ground_map_actor.h"
-#include "ui/mesh_lod.h"
+#include "ui/workspace/mesh_lod.h"
 
 namespace semap::ui {
 

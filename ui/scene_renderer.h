@@ -11,26 +11,16 @@
 #include "core/camera.h"
 #include "core/mesh.h"
 #include "core/pose.h"
-#include "ui/ground_map_layer.h"
-#include "ui/mesh_coloring.h"
-#include "ui/view_camera.h"
-#include "ui/voxel_layer.h"
+#include "ui/workspace/ground_map_layer.h"
+#include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/pick.h"
+#include "ui/workspace/view_camera.h"
+#include "ui/workspace/view_state.h"
+#include "ui/workspace/voxel_layer.h"
 
 class vtkRenderer;
 
 namespace semap::ui {
-
-enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap };
-
-/// What is under a display pixel.
-struct ScenePick {
-  enum class Kind { kNothing, kMeshFace, kCamera, kVoxel, kMapCell } kind = Kind::kNothing;
-  Vec3 point = Vec3::Zero();  ///< world coordinates of the hit
-  int face = -1;              ///< kMeshFace: face index
-  int frame = -1;             ///< kCamera: frame of the frustum hit
-  int voxel = -1;             ///< kVoxel: index into the VoxelSet shown
-  // kMapCell: `point` lies on the ground map; GroundMapLayer::CellAt(x, z) says which cell.
-};
 
 class SceneRenderer {
  public:
@@ -68,7 +58,7 @@ class SceneRenderer {
   /// Looks at everything shown from above and behind the trajectory's start.
   void ResetCamera();
 
-  /// Display coordinates (pixels, origin bottom-left as VTK has them).
+  /// What is under display pixel (x, y) (origin bottom-left as VTK has it).
   ScenePick Pick(int x, int y);
 
  private:

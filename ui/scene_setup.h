@@ -1,34 +1,21 @@
 #pragma once
-// Fills a SceneRenderer from a SceneModel: the chosen mesh and the trajectory with frustums.
+// Draws a workspace's layers into a VTK scene: the one place the sequence "mesh and its
+// colours, ground map, octree voxels, trajectory and frustums, layer visibility" is written.
+// The 3D view, `semap render` and the view benchmark all use it.
 
-#include <optional>
-#include <string>
-
-#include "core/mesh.h"
-#include "ui/mesh_coloring.h"
-#include "ui/scene_model.h"
 #include "ui/scene_renderer.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::ui {
 
-/// Index into model.meshes() of the mesh named `name` (empty: the first that supports
-/// `coloring`, else the first); nullopt when the model has no mesh. Throws semap::Error
-/// listing the meshes when `name` is not one of them.
-std::optional<size_t> ChooseMesh(const SceneModel& model, const std::string& name,
-                                 MeshColoring coloring);
-
-/// Frustum spacing that keeps at most ~150 frustums on screen.
-int FrustumStride(int num_frames);
-
-/// Trajectory and frustums of `model` (nothing when it has no trajectory).
-void ShowTrajectory(const SceneModel& model, SceneRenderer& scene);
-
-/// What a picked voxel is: class, confidence, size and centre.
-std::string DescribeVoxel(const SceneModel& model, const VoxelSet& voxels, int voxel);
-
-/// What a picked mesh face is: class, confidence (when `face_confidence` has one per face),
-/// coordinates and the nearest frame's camera.
-std::string DescribeFace(const SceneModel& model, const TriangleMesh& mesh, int face,
-                         const Vec3& point, const std::vector<float>& face_confidence = {});
+void ShowMesh(const Workspace& workspace, SceneRenderer& scene);
+void ShowVoxels(const Workspace& workspace, SceneRenderer& scene);
+void ShowGroundMap(const Workspace& workspace, SceneRenderer& scene);
+/// Trajectory and frustums (nothing when the model has none).
+void ShowTrajectory(const Workspace& workspace, SceneRenderer& scene);
+/// Each layer's visibility from the workspace's view.
+void ShowLayerVisibility(const Workspace& workspace, SceneRenderer& scene);
+/// All of the above.
+void ShowWorkspace(const Workspace& workspace, SceneRenderer& scene);
 
 }  // namespace semap::ui

@@ -9,9 +9,12 @@
 
 #include <QMouseEvent>
 
+#include "ui/scene_setup.h"
+
 namespace semap::ui {
 
-View3D::View3D(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
+View3D::View3D(Workspace& workspace, QWidget* parent)
+    : QVTKOpenGLNativeWidget(parent), workspace_(workspace) {
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   setRenderWindow(window);
   window->AddRenderer(scene_.renderer());
@@ -25,6 +28,40 @@ View3D::View3D(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
   still_timer_.setInterval(300);
   connect(&still_timer_, &QTimer::timeout, this, [this] {
     scene_.SetInteractive(false);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::Opened, this, [this] {
+    ShowWorkspace(workspace_, scene_);
+    scene_.HighlightFrame(workspace_.current_frame());
+    voxels_by_confidence_ = workspace_.view().octree_by_confidence;
+    if (workspace_.model().source() != shown_source_) {
+      shown_source_ = workspace_.model().source();
+      scene_.ResetCamera();
+    }
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::MeshChanged, this, [this] {
+    ShowMesh(workspace_, scene_);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::VoxelsChanged, this, [this] {
+    ShowVoxels(workspace_, scene_);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::GroundMapChanged, this, [this] {
+    ShowGroundMap(workspace_, scene_);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::FrameChanged, this, [this](int frame) {
+    scene_.HighlightFrame(frame);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::ViewChanged, this, [this] {
+    ShowLayerVisibility(workspace_, scene_);
+    if (workspace_.view().octree_by_confidence != voxels_by_confidence_) {
+      voxels_by_confidence_ = workspace_.view().octree_by_confidence;
+      ShowVoxels(workspace_, scene_);
+    }
     Refresh();
   });
 }
@@ -57,14 +94,14 @@ void View3D::mouseReleaseEvent(QMouseEvent* event) {
   // A release far from the press ends a rotation, not a click.
   if (event->button() == Qt::LeftButton &&
       (event->pos() - press_position_).manhattanLength() <= 3) {
-    emit Picked(PickAt(event->pos()));
+    workspace_.tool().OnScenePick(PickAt(event->pos()));
   }
 }
 
 void View3D::mouseDoubleClickEvent(QMouseEvent* event) {
   const ScenePick pick = PickAt(event->pos());
   if (pick.kind == ScenePick::Kind::kCamera) {
-    emit CameraDoubleClicked(pick.frame);
+    workspace_.SetFrame(pick.frame);
     return;
   }
   QVTKOpenGLNativeWidget::mouseDoubleClickEvent(event);

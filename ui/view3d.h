@@ -1,8 +1,9 @@
 #pragma once
-// The interactive 3D view: a QVTKOpenGLNativeWidget showing a SceneRenderer. A click (without
-// dragging) picks what is under the cursor; a double-click on a camera frustum asks to jump to
-// that frame. While the camera moves a large mesh is drawn through its level-of-detail proxy,
-// and in full again 300 ms after it stops (SceneRenderer::SetInteractive).
+// The interactive 3D view: a QVTKOpenGLNativeWidget drawing the workspace's layers through a
+// SceneRenderer (ui/scene_setup.h) as they change. A click (without dragging) picks what is
+// under the cursor and hands it to the workspace's tool; a double-click on a camera frustum
+// moves the workspace to that frame. While the camera moves a large mesh is drawn through its
+// level-of-detail proxy, and in full again 300 ms after it stops.
 
 #include <QVTKOpenGLNativeWidget.h>
 
@@ -11,6 +12,7 @@
 #include <memory>
 
 #include "ui/scene_renderer.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::ui {
 
@@ -18,16 +20,12 @@ class View3D : public QVTKOpenGLNativeWidget {
   Q_OBJECT
 
  public:
-  explicit View3D(QWidget* parent = nullptr);
+  explicit View3D(Workspace& workspace, QWidget* parent = nullptr);
   ~View3D() override;
 
   SceneRenderer& scene() { return scene_; }
   /// Redraws after the scene changed.
   void Refresh();
-
- signals:
-  void Picked(const semap::ui::ScenePick& pick);
-  void CameraDoubleClicked(int frame);
 
  protected:
   void mousePressEvent(QMouseEvent* event) override;
@@ -39,7 +37,10 @@ class View3D : public QVTKOpenGLNativeWidget {
   void StartInteraction();
   void EndInteraction();
 
+  Workspace& workspace_;
   SceneRenderer scene_;
+  std::filesystem::path shown_source_;  ///< the camera is reset when another source opens
+  bool voxels_by_confidence_ = false;
   QPoint press_position_;
   QTimer still_timer_;
 };

@@ -22,9 +22,9 @@ LabelFolderScores EvaluateLabelFolders(const fs::path& gt_dir, const fs::path& p
                                        bool allow_missing, Progress& progress) {
   std::optional<LabelMapping> mapping;
   if (pred_labels.name() != gt_labels.name()) mapping = LabelMapping::Load(pred_labels, gt_labels);
-  const std::vector<std::string> kLabelImages = {".png", ".pgm", ".ppm"};
-  const auto gt_files = FilesByStem(gt_dir, kLabelImages);
-  const auto pred_files = FilesByStem(pred_dir, kLabelImages);
+  const std::vector<std::string> label_images = {".png", ".pgm", ".ppm"};
+  const auto gt_files = FilesByStem(gt_dir, label_images);
+  const auto pred_files = FilesByStem(pred_dir, label_images);
   LabelFolderScores scores{ConfusionMatrix(gt_labels), {}, 0};
   for (const auto& [stem, path] : gt_files) {
     if (!pred_files.contains(stem)) scores.missing.push_back(stem);

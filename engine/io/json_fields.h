@@ -108,9 +108,7 @@ nlohmann::json Encode(const T& value);
 
 template <class T>
 nlohmann::json EncodeValue(const T& value) {
-  if constexpr (std::is_same_v<T, bool>) {
-    return value;
-  } else if constexpr (std::is_integral_v<T>) {
+  if constexpr (std::is_integral_v<T>) {  // bool included
     return value;
   } else if constexpr (std::is_floating_point_v<T>) {
     return Number(static_cast<double>(value));
@@ -131,7 +129,7 @@ nlohmann::json EncodeValue(const T& value) {
     for (const auto& item : value) array.push_back(Encode(item));
     return array;
   } else {
-    static_assert(Described<T>, "a field type json_fields.h cannot write");
+    static_assert(!sizeof(T*), "a field type json_fields.h cannot write");
     return {};
   }
 }
@@ -143,7 +141,7 @@ class Writer {
  public:
   template <class T>
   void operator()(const char* key, const T& value) {
-    out[key] = detail::EncodeValue(value);
+    out[key] = detail::Encode(value);
   }
   template <class E, std::size_t N>
   void operator()(const char* key, const E& value, const Names<E, N>& names) {

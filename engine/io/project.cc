@@ -102,7 +102,7 @@ Project Project::Open(const fs::path& dir) {
 }
 
 fs::path Project::StageDir(const std::string& stage) const {
-  const fs::path dir = layout_.StageDir(stage);
+  fs::path dir = layout_.StageDir(stage);
   EnsureWritableDir(dir);
   return dir;
 }

@@ -91,11 +91,11 @@ nlohmann::json CrfImageFolder(const fs::path& images_dir, const fs::path& scores
   progress.EndStage();
   double expansion_s = 0.0;
   for (const auto& f : frames) expansion_s += f["expansion_s"].get<double>();
-  const nlohmann::json summary = {{"images", pairs.size()},
-                                  {"label_set", labels.name()},
-                                  {"crf", options.segmentations.empty() ? "potts" : "pn"},
-                                  {"expansion_s_per_image", expansion_s / pairs.size()},
-                                  {"frames", frames}};
+  nlohmann::json summary = {{"images", pairs.size()},
+                            {"label_set", labels.name()},
+                            {"crf", options.segmentations.empty() ? "potts" : "pn"},
+                            {"expansion_s_per_image", expansion_s / pairs.size()},
+                            {"frames", frames}};
   WriteTextFileAtomically(out / "crf.json", summary.dump(2));
   return summary;
 }

@@ -11,11 +11,11 @@
 #include "groundmap/groundmap_sequence.h"
 #include "image_compare.h"
 #include "testing.h"
-#include "ui/ground_map_layer.h"
-#include "ui/image_compose.h"
-#include "ui/mesh_coloring.h"
 #include "ui/offscreen_window.h"
 #include "ui/scene_renderer.h"
+#include "ui/workspace/ground_map_layer.h"
+#include "ui/workspace/image_compose.h"
+#include "ui/workspace/mesh_coloring.h"
 
 namespace semap::render_testing {
 namespace {

@@ -1,11 +1,15 @@
 #include "testing.h"
 
-#include "core/error.h"
+#include <sys/wait.h>
 
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
+
+#include "core/error.h"
 
 namespace semap::testing {
 
@@ -38,6 +42,19 @@ std::string ErrorOf(const std::function<void()>& f) {
     return e.what();
   }
   return "no error";
+}
+
+CommandResult RunCommand(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  CommandResult result;
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  while (const size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) {
+    result.output.append(buffer.data(), n);
+  }
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
 }
 
 void WriteFile(const std::filesystem::path& path, const std::string& bytes) {

@@ -38,6 +38,13 @@ class ScratchDir {
 /// The message of the semap::Error that `f` throws, or "no error" when it throws none.
 std::string ErrorOf(const std::function<void()>& f);
 
+/// What a shell command printed (stdout and stderr) and its exit code (-1 when it did not exit).
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;
+};
+CommandResult RunCommand(const std::string& command);
+
 /// Writes `bytes` to `path` (creating parent folders).
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);
 std::string ReadFile(const std::filesystem::path& path);

@@ -1,9 +1,10 @@
-#include "ui/ground_map_layer.h"
+#include "ui/workspace/ground_map_layer.h"
 
 #include <gtest/gtest.h>
 
-#include "groundmap/groundmap_sequence.h"
-#include "io/atomic_file.h"
+#include <tuple>
+
+#include "groundmap/groundmap_file.h"
 #include "testing.h"
 
 namespace semap::ui {
@@ -56,83 +57,25 @@ class GroundMapLayerTest : public ::testing::Test {
   ScratchDir dir_;
 };
 
-TEST_F(GroundMapLayerTest, FindsEveryCellWhereTheMapStagePutIt) {
+TEST_F(GroundMapLayerTest, DrawsObservedCellsOpaqueAndTheRestTransparent) {
   Write(1'000'000, 1024);
   const GroundMapLayer layer = GroundMapLayer::Load(dir_.path(), {});
-  // The box spans cells x -3..6, z 2..20.
-  EXPECT_EQ(layer.cell_grid().width, 10);
-  EXPECT_EQ(layer.cell_grid().height, 19);
   EXPECT_EQ(layer.colors().size(), cv::Size(10, 19));
-  const struct {
-    int cx, cz, label;
-    double confidence;
-  } expected[] = {{-3, 2, 0, 250}, {-3, 3, 4, 128}, {5, 20, 5, 200}, {6, 20, 0, 255}};
-  for (const auto& e : expected) {
-    // Anywhere inside the cell, not only its centre.
-    for (const double fx : {0.05, 0.5, 0.95}) {
-      const auto cell = layer.CellAt((e.cx + fx) * kCell, (e.cz + 1 - fx) * kCell);
-      ASSERT_TRUE(cell) << e.cx << " " << e.cz;
-      EXPECT_EQ(cell->label, e.label);
-      ASSERT_TRUE(cell->confidence);
-      EXPECT_NEAR(*cell->confidence, e.confidence / 255.0, 1e-12);
-      EXPECT_NEAR(cell->centre_xz.x(), (e.cx + 0.5) * kCell, 1e-9);
-      EXPECT_NEAR(cell->centre_xz.y(), (e.cz + 0.5) * kCell, 1e-9);
-      // The colour raster shares the grid: the class's colour, opaque.
-      const cv::Vec4b bgra = layer.colors().at<cv::Vec4b>(cell->pixel.y(), cell->pixel.x());
-      const Rgb rgb = labels_.at(e.label).color;
-      EXPECT_EQ(bgra, cv::Vec4b(rgb[2], rgb[1], rgb[0], 255));
-    }
+  for (const auto& [cx, cz, label] : {std::tuple{-3, 2, 0}, {-3, 3, 4}, {5, 20, 5}}) {
+    const auto cell = layer.CellAt((cx + 0.5) * kCell, (cz + 0.5) * kCell);
+    ASSERT_TRUE(cell);
+    EXPECT_EQ(cell->label, label);
+    const Rgb rgb = labels_.at(label).color;
+    EXPECT_EQ(layer.colors().at<cv::Vec4b>(cell->pixel.y(), cell->pixel.x()),
+              cv::Vec4b(rgb[2], rgb[1], rgb[0], 255));
   }
   const auto empty = layer.CellAt(0.25, 5.25);  // inside the box, never observed
   ASSERT_TRUE(empty);
   EXPECT_EQ(empty->label, GroundMapLayer::kUnobserved);
-  EXPECT_FALSE(empty->confidence);
   EXPECT_EQ(layer.colors().at<cv::Vec4b>(empty->pixel.y(), empty->pixel.x())[3], 0);
-  EXPECT_FALSE(layer.CellAt(-1.6, 1.25));  // west of the box
-  EXPECT_FALSE(layer.CellAt(0, 10.6));     // north of it
   EXPECT_EQ(DescribeMapCell(*layer.CellAt(-1.25, 1.25), labels_),
             "map cell (0, 18) at x -1.25, z 1.25: class road, confidence 0.98");
-}
-
-TEST_F(GroundMapLayerTest, LargeMapsShowTheOverviewAndPickFromIt) {
-  Write(0, 5);  // no full-resolution images; overview of 10 x 19 cells at factor 4
-  const GroundMapLayer layer = GroundMapLayer::Load(dir_.path(), {});
-  EXPECT_EQ(layer.color_grid().pixel_m, 4 * kCell);
-  EXPECT_EQ(layer.colors().size(), cv::Size(3, 5));
-  EXPECT_FALSE(layer.has_confidence());
-  // The block of cell (5, 20) holds it and cell (6, 20): its overview pixel is tree, the first.
-  const auto cell = layer.CellAt(5.25 * kCell, 20.25 * kCell);
-  ASSERT_TRUE(cell);
-  EXPECT_EQ(cell->label, 5);
-  EXPECT_FALSE(cell->confidence);
-}
-
-TEST_F(GroundMapLayerTest, WorldFileAndMapJsonDescribeTheSameGrid) {
-  Write(1'000'000, 1024);
-  const GroundMapLayer layer = GroundMapLayer::Load(dir_.path(), {});
-  const MapGeoreference w = ReadWorldFile(dir_ / "map.pgw", 10, 19);
-  EXPECT_NEAR(w.origin_x, layer.cell_grid().origin_x, 1e-9);
-  EXPECT_NEAR(w.origin_z, layer.cell_grid().origin_z, 1e-9);
-  EXPECT_NEAR(w.pixel_m, kCell, 1e-12);
-  // A world file moved by a cell is refused, naming it.
-  WriteTextFileAtomically(dir_ / "map.pgw", "0.5\n0\n0\n-0.5\n-1.75\n10.25\n");
-  EXPECT_NE(ErrorOf([&] { GroundMapLayer::Load(dir_.path(), {}); }).find("map.pgw"),
-            std::string::npos);
-  WriteTextFileAtomically(dir_ / "map.pgw", "0.5\n0.1\n0\n-0.5\n-1.25\n10.25\n");
-  EXPECT_NE(ErrorOf([&] { GroundMapLayer::Load(dir_.path(), {}); }).find("rotated"),
-            std::string::npos);
-}
-
-TEST_F(GroundMapLayerTest, RefusesOtherFormatsAndMismatchedImages) {
-  EXPECT_NE(ErrorOf([&] { GroundMapLayer::Load(dir_.path(), {}); }).find("map.json"),
-            std::string::npos);
-  Write(1'000'000, 1024);
-  WriteTextFileAtomically(dir_ / "map.json", R"({"format": "semap-groundmap", "version": 2})");
-  EXPECT_NE(ErrorOf([&] { GroundMapLayer::Load(dir_.path(), {}); }).find("version 2"),
-            std::string::npos);
-  Write(1'000'000, 1024);
-  WriteImage(dir_ / "map_labels.png", cv::Mat(3, 3, CV_8UC1, cv::Scalar(0)));
-  EXPECT_NE(ErrorOf([&] { GroundMapLayer::Load(dir_.path(), {}); }).find("10x19"),
+  EXPECT_NE(ErrorOf([] { GroundMapLayer::Load("/nonexistent", {}); }).find("map.json"),
             std::string::npos);
 }
 

@@ -1,4 +1,4 @@
-#include "ui/image_compose.h"
+#include "ui/workspace/image_compose.h"
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>

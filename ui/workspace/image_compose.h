@@ -8,13 +8,24 @@
 #include <string>
 
 #include "core/label_set.h"
-#include "ui/scene_model.h"
+#include "io/json_fields.h"
+#include "ui/workspace/scene_model.h"
 
 namespace semap::ui {
 
 enum class ImageSide { kLeft, kRight };
 enum class ImageOverlay { kNone, kLabels, kDepth };
 enum class OverlaySource { kGroundTruth, kPrediction };
+
+/// The names the command line, the settings and the view's menus use.
+inline constexpr json::Names kImageSideNames{std::to_array<json::Named<ImageSide>>(
+    {{ImageSide::kLeft, "left"}, {ImageSide::kRight, "right"}})};
+inline constexpr json::Names kImageOverlayNames{
+    std::to_array<json::Named<ImageOverlay>>({{ImageOverlay::kNone, "none"},
+                                              {ImageOverlay::kLabels, "labels"},
+                                              {ImageOverlay::kDepth, "depth"}})};
+inline constexpr json::Names kOverlaySourceNames{std::to_array<json::Named<OverlaySource>>(
+    {{OverlaySource::kGroundTruth, "gt"}, {OverlaySource::kPrediction, "pred"}})};
 
 struct ImageViewOptions {
   ImageSide side = ImageSide::kLeft;

@@ -1,8 +1,8 @@
-#include "ui/image_compose.h"
+#include "ui/workspace/image_compose.h"
 
 #include <gtest/gtest.h>
 
-#include "ui/mesh_coloring.h"
+#include "ui/workspace/mesh_coloring.h"
 
 namespace semap::ui {
 namespace {

@@ -1,4 +1,4 @@
-#include "ui/mesh_coloring.h"
+#include "ui/workspace/mesh_coloring.h"
 
 #include <algorithm>
 #include <opencv2/imgproc.hpp>

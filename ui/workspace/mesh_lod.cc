@@ -1,4 +1,4 @@
-#include "ui/mesh_lod.h"
+#include "ui/workspace/mesh_lod.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

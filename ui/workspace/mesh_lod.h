@@ -6,7 +6,7 @@
 #include <cstddef>
 
 #include "core/mesh.h"
-#include "ui/mesh_coloring.h"
+#include "ui/workspace/mesh_coloring.h"
 
 namespace semap::ui {
 

@@ -1,11 +1,11 @@
-#include "ui/scene_model.h"
+#include "ui/workspace/scene_model.h"
 
 #include <cstdio>
 #include <sstream>
 
 #include "core/error.h"
+#include "io/frame_labels.h"
 #include "io/image_io.h"
-#include "io/kitti.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
 #include "io/project.h"
@@ -14,12 +14,6 @@ namespace semap::ui {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string FrameName(int index, const char* extension) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06d%s", index, extension);
-  return name;
-}
 
 bool EndsWith(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
@@ -32,24 +26,25 @@ bool IsMeshOutput(const std::string& relative_path) {
   const fs::path path(relative_path);
   const std::string name = path.filename().string();
   if (path.parent_path().filename() == "tiles") return false;
-  return name == "mesh.ply" || EndsWith(name, "_mesh.ply");
+  return name == project_files::kMesh || EndsWith(name, "_mesh.ply");
 }
 
 SceneModel SceneModel::Open(const fs::path& path) {
   SceneModel model;
   model.source_ = path;
   if (!fs::exists(path)) throw Error(path, "does not exist");
-  if (fs::is_directory(path) && fs::exists(path / "manifest.json")) {
+  std::optional<Project> project;
+  if (fs::is_directory(path) && Project::Exists(path)) {
     model.project_dir_ = path;
-    const Project project = Project::Open(path);
-    for (const auto& [name, record] : project.stages()) model.stages_.push_back(name);
+    project = Project::Open(path);
+    for (const auto& [name, record] : project->stages()) model.stages_.push_back(name);
     // The dataset may have moved since the run; the project's own outputs still show.
-    const auto dataset_path = project.dataset().find("path");
-    if (dataset_path != project.dataset().end() && dataset_path->is_string() &&
+    const auto dataset_path = project->dataset().find("path");
+    if (dataset_path != project->dataset().end() && dataset_path->is_string() &&
         fs::exists(dataset_path->get<std::string>())) {
       model.dataset_ = Dataset::Open(dataset_path->get<std::string>());
     }
-    model.FindProjectOutputs();
+    model.FindProjectOutputs(*project);
   } else {
     model.dataset_ = Dataset::Open(path);
   }
@@ -58,9 +53,14 @@ SceneModel SceneModel::Open(const fs::path& path) {
   } else {
     model.labels_ = LabelSet::Load("road13");  // the classes the semantic stages predict
   }
-  if (model.trajectory_.empty() && model.dataset_ && model.dataset_->has_poses()) {
-    model.trajectory_ = model.dataset_->poses();
-    model.trajectory_source_ = "dataset";
+  // The poses the project's stages ran on (io/project.h PoseSource); none is not an error here.
+  try {
+    model.trajectory_ = PoseSource{"project"}.Resolve(project ? &*project : nullptr,
+                                                      model.dataset_ ? &*model.dataset_ : nullptr,
+                                                      &model.trajectory_source_);
+  } catch (const Error&) {
+    model.trajectory_.clear();
+    model.trajectory_source_.clear();
   }
   if (model.dataset_ && model.dataset_->world_mesh() && fs::exists(*model.dataset_->world_mesh())) {
     model.meshes_.push_back({"world", *model.dataset_->world_mesh()});
@@ -68,32 +68,23 @@ SceneModel SceneModel::Open(const fs::path& path) {
   return model;
 }
 
-void SceneModel::FindProjectOutputs() {
-  const Project project = Project::Open(*project_dir_);
+void SceneModel::FindProjectOutputs(const Project& project) {
+  const ProjectLayout& layout = project.layout();
   // The labels stage's predictions (io/frame_labels.h).
-  if (fs::is_directory(*project_dir_ / "labels" / "index")) {
-    labels_dir_ = *project_dir_ / "labels" / "index";
-  }
+  if (fs::is_directory(LabelIndexDir(layout.LabelsDir()))) labels_dir_ = layout.LabelsDir();
   for (const auto& [stage, record] : project.stages()) {
     for (const std::string& output : record.outputs) {
-      const fs::path file = *project_dir_ / output;
-      if (!fs::exists(file)) continue;
-      if (IsMeshOutput(output)) meshes_.push_back({stage, file});
-    }
-    for (const std::string& output : record.outputs) {
-      const fs::path file = *project_dir_ / output;
-      if (stage == "octree" && file.extension() == ".sot" && fs::exists(file)) octree_file_ = file;
-      if (stage == "groundmap" && file.filename() == "map.json" && fs::exists(file)) {
-        map_file_ = file;
-      }
+      const fs::path file = layout.dir() / output;
+      if (IsMeshOutput(output) && fs::exists(file)) meshes_.push_back({stage, file});
     }
   }
-  if (project.FindStage("depth") != nullptr) depth_dir_ = *project_dir_ / "depth";
-  const fs::path odometry = *project_dir_ / "odometry" / "poses.txt";
-  if (project.FindStage("odometry") != nullptr && fs::exists(odometry)) {
-    trajectory_ = ReadKittiPoses(odometry);
-    trajectory_source_ = "odometry";
+  if (project.Has(stage_names::kOctree) && fs::exists(layout.SemanticOctree())) {
+    octree_file_ = layout.SemanticOctree();
   }
+  if (project.Has(stage_names::kGroundmap) && fs::exists(layout.GroundMapJson())) {
+    map_file_ = layout.GroundMapJson();
+  }
+  if (project.Has(stage_names::kDepth)) layout_ = layout;
 }
 
 int SceneModel::num_frames() const {
@@ -113,12 +104,12 @@ FrameImages SceneModel::LoadFrame(int index) const {
     }
     if (paths.gt_depth && fs::exists(*paths.gt_depth)) images.gt_depth = ReadPfm(*paths.gt_depth);
   }
-  if (depth_dir_) {
-    const fs::path file = *depth_dir_ / FrameName(index, ".pfm");
+  if (layout_) {
+    const fs::path file = layout_->DepthMap(index);
     if (fs::exists(file)) images.pred_depth = ReadPfm(file);
   }
   if (labels_dir_) {
-    const fs::path file = *labels_dir_ / FrameName(index, ".png");
+    const fs::path file = LabelIndexPath(*labels_dir_, FrameStem(index));
     if (fs::exists(file)) images.pred_labels = ReadLabelIndexImage(file, labels_);
   }
   return images;
@@ -136,5 +127,32 @@ std::string SceneModel::Describe() const {
   out << "; map: " << (map_file_ ? "yes" : "none");
   return out.str();
 }
+
+std::optional<size_t> ChooseMesh(const SceneModel& model, const std::string& name,
+                                 MeshColoring coloring) {
+  const auto& meshes = model.meshes();
+  if (!name.empty()) {
+    std::string known;
+    for (size_t i = 0; i < meshes.size(); ++i) {
+      if (meshes[i].name == name) return i;
+      known += (known.empty() ? "" : ", ") + meshes[i].name;
+    }
+    throw Error(model.source(),
+                "has no mesh \"" + name + "\" (meshes: " + (known.empty() ? "none" : known) + ")");
+  }
+  if (meshes.empty()) return std::nullopt;
+  // Face labels: the world's and the semantic stages' meshes; confidence: semantic3d's; the
+  // fusion mesh carries RGB.
+  if (coloring == MeshColoring::kLabel || coloring == MeshColoring::kConfidence) {
+    for (size_t i = 0; i < meshes.size(); ++i) {
+      if (meshes[i].name == "world" || meshes[i].name.find("semantic") != std::string::npos) {
+        return i;
+      }
+    }
+  }
+  return 0;
+}
+
+int FrustumStride(int num_frames) { return std::max(1, (num_frames + 149) / 150); }
 
 }  // namespace semap::ui

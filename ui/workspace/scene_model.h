@@ -11,6 +11,8 @@
 #include "core/label_set.h"
 #include "core/pose.h"
 #include "io/dataset.h"
+#include "io/project.h"
+#include "ui/workspace/mesh_coloring.h"
 
 namespace semap::ui {
 
@@ -43,8 +45,9 @@ class SceneModel {
   const LabelSet& labels() const { return labels_; }
   int num_frames() const;
 
-  /// Camera trajectory (world_from_cam of the reference camera): the project's odometry when it
-  /// ran, else the dataset's poses; empty when neither exists.
+  /// Camera trajectory (world_from_cam of the reference camera): the poses the project's stages
+  /// ran on (PoseSource "project": the dataset's with given_poses, else the odometry's, else the
+  /// dataset's); empty when there are none. trajectory_source() says which.
   const std::vector<Pose>& trajectory() const { return trajectory_; }
   const std::string& trajectory_source() const { return trajectory_source_; }
   /// Meshes in display priority order (stage outputs first, then the world's ground truth).
@@ -56,8 +59,8 @@ class SceneModel {
   /// Stage names recorded in the project's manifest.
   const std::vector<std::string>& stages() const { return stages_; }
 
-  /// Reads what exists of frame `index`: dataset images and ground truth, predicted depth
-  /// (PROJECT/depth/%06d.pfm) and predicted labels (a stage output <stage>/labels/%06d.png).
+  /// Reads what exists of frame `index`: dataset images and ground truth, predicted depth (the
+  /// depth stage's) and predicted labels (the labels stage's index images).
   /// Throws semap::Error naming a file that exists but cannot be read.
   FrameImages LoadFrame(int index) const;
 
@@ -65,7 +68,7 @@ class SceneModel {
   std::string Describe() const;
 
  private:
-  void FindProjectOutputs();
+  void FindProjectOutputs(const Project& project);
 
   std::filesystem::path source_;
   std::optional<std::filesystem::path> project_dir_;
@@ -75,11 +78,21 @@ class SceneModel {
   std::string trajectory_source_;
   std::vector<MeshSource> meshes_;
   std::optional<std::filesystem::path> octree_file_, map_file_;
-  std::optional<std::filesystem::path> depth_dir_, labels_dir_;
+  std::optional<ProjectLayout> layout_;  ///< when the project has depth maps
+  std::optional<std::filesystem::path> labels_dir_;
   std::vector<std::string> stages_;
 };
 
 /// Mesh-like stage outputs: "<stage>/mesh.ply" or "<stage>/<name>_mesh.ply" (tiles excluded).
 bool IsMeshOutput(const std::string& relative_path);
+
+/// Index into model.meshes() of the mesh named `name` (empty: the first that supports
+/// `coloring`, else the first); nullopt when the model has no mesh. Throws semap::Error
+/// listing the meshes when `name` is not one of them.
+std::optional<size_t> ChooseMesh(const SceneModel& model, const std::string& name,
+                                 MeshColoring coloring);
+
+/// Frustum spacing that keeps at most ~150 frustums on screen.
+int FrustumStride(int num_frames);
 
 }  // namespace semap::ui

@@ -1,4 +1,4 @@
-#include "ui/scene_model.h"
+#include "ui/workspace/scene_model.h"
 
 #include <gtest/gtest.h>
 

@@ -1,18 +1,24 @@
 #pragma once
 // Runs pipeline stages in a background thread for the GUI: progress, log lines and the outcome
 // arrive as queued signals, Cancel() stops the run at the next progress step. Errors become a
-// message in Finished(), never an exception in the GUI thread.
+// message in Finished(), never an exception in the GUI thread. A project is re-run with the
+// options its stages recorded (PipelineConfig::FromProject), so nothing it holds is redone or
+// replaced by results made with other options.
 
 #include <QObject>
 #include <QString>
 #include <QStringList>
 #include <memory>
+#include <optional>
+
+#include "pipeline/pipeline.h"
 
 class QThread;
 
 namespace semap {
 class Progress;
-}
+struct PipelineConfig;
+}  // namespace semap
 
 namespace semap::ui {
 
@@ -25,11 +31,15 @@ class StageRunner : public QObject {
   ~StageRunner() override;
 
   bool running() const;
-  /// Runs `stages` (empty: all) of `semap run`'s default pipeline on `dataset` into `project`.
-  /// Ignored while a run is in progress.
+  /// Runs `stages` (empty: all) of the default pipeline on `dataset` into `project`, with
+  /// `config`; ignored while a run is in progress.
   void Start(const QString& dataset, const QString& project, const QStringList& stages,
-             bool given_poses);
+             const PipelineConfig& config);
   void Cancel();
+  /// Waits for the run to end (tests, closing).
+  void Wait();
+  /// The last finished run's summary (which stages ran and which were reused).
+  const std::optional<PipelineSummary>& summary() const { return summary_; }
 
  signals:
   void ProgressChanged(const QString& stage, qint64 done, qint64 total);
@@ -40,6 +50,11 @@ class StageRunner : public QObject {
  private:
   QThread* thread_ = nullptr;
   std::shared_ptr<Progress> progress_;
+  std::optional<PipelineSummary> summary_;
 };
+
+/// The config to run `project` with: its recorded one when it is a project, else the defaults.
+/// Throws semap::Error naming the manifest when the recorded options disagree.
+PipelineConfig ProjectRunConfig(const std::filesystem::path& project);
 
 }  // namespace semap::ui

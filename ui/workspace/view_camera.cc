@@ -1,4 +1,4 @@
-#include "ui/view_camera.h"
+#include "ui/workspace/view_camera.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-#include "ui/view_settings.h"
+#include "ui/workspace/view_settings.h"
 
 #include <QSettings>
 #include <algorithm>
@@ -58,6 +58,42 @@ void ViewSettings::Save(QSettings& settings) const {
   settings.setValue("window/geometry", window_geometry);
   settings.setValue("window/state", window_state);
   settings.sync();
+}
+
+ViewState ViewSettings::ToViewState() const {
+  ViewState view;
+  view.set_visible(SceneLayer::kMesh, show_mesh);
+  view.set_visible(SceneLayer::kTrajectory, show_trajectory);
+  view.set_visible(SceneLayer::kFrustums, show_frustums);
+  view.set_visible(SceneLayer::kOctree, show_octree);
+  view.set_visible(SceneLayer::kGroundMap, show_ground_map);
+  view.octree.max_level = octree_level;
+  view.octree.show_free = octree_free;
+  view.coloring = ParseMeshColoring(mesh_coloring.toStdString());
+  // Load() kept only known names; the defaults stand for anything else.
+  view.image.side = kImageSideNames.Find(image_side.toStdString()).value_or(view.image.side);
+  view.image.overlay = kImageOverlayNames.Find(overlay.toStdString()).value_or(view.image.overlay);
+  view.image.source =
+      kOverlaySourceNames.Find(overlay_source.toStdString()).value_or(view.image.source);
+  view.image.opacity = overlay_opacity;
+  view.image.side_by_side = side_by_side;
+  return view;
+}
+
+void ViewSettings::FromViewState(const ViewState& view) {
+  show_mesh = view.visible(SceneLayer::kMesh);
+  show_trajectory = view.visible(SceneLayer::kTrajectory);
+  show_frustums = view.visible(SceneLayer::kFrustums);
+  show_octree = view.visible(SceneLayer::kOctree);
+  show_ground_map = view.visible(SceneLayer::kGroundMap);
+  octree_level = view.octree.max_level;
+  octree_free = view.octree.show_free;
+  mesh_coloring = MeshColoringName(view.coloring);
+  image_side = kImageSideNames.Name(view.image.side);
+  overlay = kImageOverlayNames.Name(view.image.overlay);
+  overlay_source = kOverlaySourceNames.Name(view.image.source);
+  overlay_opacity = view.image.opacity;
+  side_by_side = view.image.side_by_side;
 }
 
 void ViewSettings::AddRecent(const QString& path) {

@@ -6,6 +6,8 @@
 #include <QString>
 #include <QStringList>
 
+#include "ui/workspace/view_state.h"
+
 class QSettings;
 
 namespace semap::ui {
@@ -35,6 +37,10 @@ struct ViewSettings {
   void Save(QSettings& settings) const;
   /// Moves `path` to the front of recent_projects, without duplicates, at most kMaxRecent.
   void AddRecent(const QString& path);
+
+  /// The workspace's view these settings describe, and back.
+  ViewState ToViewState() const;
+  void FromViewState(const ViewState& view);
 };
 
 }  // namespace semap::ui

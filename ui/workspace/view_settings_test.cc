@@ -1,4 +1,4 @@
-#include "ui/view_settings.h"
+#include "ui/workspace/view_settings.h"
 
 #include <gtest/gtest.h>
 

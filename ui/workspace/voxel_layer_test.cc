@@ -1,4 +1,4 @@
-#include "ui/voxel_layer.h"
+#include "ui/workspace/voxel_layer.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,6 @@
+# Editing operations on the project's data (label images now; meshes and scenes later). Each
+# operation returns a compact patch of what it changed; the viewer's workspace applies patches
+# as undoable commands, scripts apply them directly.
+semap_module(edit
+  SOURCES image_patch.cc
+  PUBLIC_DEPS semap::core)

@@ -1,0 +1,54 @@
+#pragma once
+// Tools turn input into workspace changes. The views forward input to the workspace's active
+// tool in the workspace's own coordinates (frame pixels, 3D picks) and draw what the workspace
+// holds; a tool never touches a widget, so it is tested without a display.
+
+#include <opencv2/core/types.hpp>
+#include <string>
+
+#include "ui/workspace/pick.h"
+
+namespace semap::ui {
+
+class Workspace;
+
+/// A pointer event in the image view, at a pixel of the current frame (x right, y down; the
+/// centre of pixel (u, v) is at (u, v)).
+struct ImageInput {
+  enum class Type { kPress, kMove, kRelease, kDoubleClick } type = Type::kPress;
+  cv::Point2d pixel;
+  bool left = true;  ///< the left button (else the right one)
+  bool shift = false, control = false;
+};
+
+class Tool {
+ public:
+  explicit Tool(Workspace& workspace) : workspace_(workspace) {}
+  virtual ~Tool() = default;
+  /// "inspect", "brush"...
+  virtual std::string name() const = 0;
+  /// Input in the image view; returns whether the tool used it.
+  virtual bool OnImage(const ImageInput& input) {
+    (void)input;
+    return false;
+  }
+  /// A click in the 3D view; returns whether the tool used it.
+  virtual bool OnScenePick(const ScenePick& pick) {
+    (void)pick;
+    return false;
+  }
+
+ protected:
+  Workspace& workspace_;
+};
+
+/// The default tool: a click reports what is under it (class, confidence, depth, coordinates).
+class InspectTool : public Tool {
+ public:
+  using Tool::Tool;
+  std::string name() const override { return "inspect"; }
+  bool OnImage(const ImageInput& input) override;
+  bool OnScenePick(const ScenePick& pick) override;
+};
+
+}  // namespace semap::ui

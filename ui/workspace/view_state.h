@@ -1,0 +1,30 @@
+#pragma once
+// What the user chose to see: layers, the mesh and its colouring, the octree cut, the image
+// view's composition. The workspace holds it (widgets show it, ViewSettings persists it).
+
+#include <array>
+#include <string>
+
+#include "ui/workspace/image_compose.h"
+#include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/voxel_layer.h"
+
+namespace semap::ui {
+
+enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap };
+inline constexpr int kNumSceneLayers = 5;
+
+struct ViewState {
+  std::array<bool, kNumSceneLayers> layers = {true, true, true, true, true};
+  /// The mesh shown, by SceneModel::meshes() name; "" = ChooseMesh's pick for the colouring.
+  std::string mesh;
+  MeshColoring coloring = MeshColoring::kLabel;
+  VoxelLayerOptions octree;
+  bool octree_by_confidence = false;
+  ImageViewOptions image;
+
+  bool visible(SceneLayer layer) const { return layers[static_cast<int>(layer)]; }
+  void set_visible(SceneLayer layer, bool on) { layers[static_cast<int>(layer)] = on; }
+};
+
+}  // namespace semap::ui

@@ -1,0 +1,292 @@
+#include "ui/workspace/workspace.h"
+
+#include <QMetaObject>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <map>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/ply.h"
+#include "octree/semantic_octree.h"
+
+namespace semap::ui {
+
+struct Workspace::Job {
+  std::string what;
+  std::uint64_t serial = 0;
+  std::shared_ptr<Progress> progress;
+  std::thread thread;
+  std::atomic<bool> finished{false};
+};
+
+Workspace::Workspace(QObject* parent)
+    : QObject(parent), tool_(std::make_unique<InspectTool>(*this)) {}
+
+Workspace::~Workspace() {
+  CancelLoads();
+  for (const auto& job : jobs_) {
+    if (job->thread.joinable()) job->thread.join();
+  }
+}
+
+bool Workspace::loading() const {
+  return std::any_of(jobs_.begin(), jobs_.end(), [](const auto& job) { return !job->finished; });
+}
+
+void Workspace::CancelLoads() {
+  for (const auto& job : jobs_) job->progress->Cancel();
+}
+
+void Workspace::ReapJobs() {
+  for (auto it = jobs_.begin(); it != jobs_.end();) {
+    if ((*it)->finished) {
+      if ((*it)->thread.joinable()) (*it)->thread.join();
+      it = jobs_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+template <class Result>
+void Workspace::RunJob(const std::string& what, std::function<Result(Progress&)> work,
+                       std::function<void(Result)> done) {
+  // A newer load of the same layer replaces the one in flight.
+  for (const auto& job : jobs_) {
+    if (job->what == what) job->progress->Cancel();
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  if (synchronous_) {
+    Result result = work(NullProgress());
+    load_seconds_[what] = seconds();
+    done(std::move(result));
+    return;
+  }
+  auto job = std::make_shared<Job>();
+  job->what = what;
+  job->serial = ++job_serial_;
+  const QString name = QString::fromStdString(what);
+  job->progress = std::make_shared<Progress>([this, name](const ProgressEvent& e) {
+    emit LoadProgress(name, e.done, e.total);  // queued to the receivers' thread
+  });
+  Job* raw = job.get();
+  job->thread =
+      std::thread([this, raw, name, what, seconds, work = std::move(work), done = std::move(done)] {
+        auto result = std::make_shared<std::optional<Result>>();
+        QString error;
+        double took = 0;
+        try {
+          result->emplace(work(*raw->progress));
+          took = seconds();
+        } catch (const Cancelled&) {
+          error = "cancelled";
+        } catch (const std::exception& e) {  // Error, InternalError, bad_alloc: all reported
+          error = QString::fromStdString(e.what());
+        }
+        QMetaObject::invokeMethod(
+            this,
+            [this, raw, name, what, took, result, error, done] {
+              raw->finished = true;
+              const bool replaced = raw->progress->cancelled();
+              if (!replaced && result->has_value()) {
+                load_seconds_[what] = took;
+                done(std::move(**result));
+              }
+              emit LoadFinished(name, replaced && error.isEmpty() ? QString("cancelled") : error);
+              ReapJobs();
+            },
+            Qt::QueuedConnection);
+      });
+  jobs_.push_back(std::move(job));
+}
+
+void Workspace::Open(const std::filesystem::path& path) {
+  SceneModel model = SceneModel::Open(path);  // throws; the previous state stays
+  const bool same = model_ && model_->source() == model.source();
+  CancelLoads();
+  model_ = std::move(model);
+  commands_.Clear();
+  if (!same) {
+    view_.mesh.clear();
+    frame_index_ = 0;
+    mesh_.reset();
+  }
+  octree_.reset();
+  octree_path_.clear();
+  voxels_ = VoxelSet();
+  LoadGroundMap();
+  LoadMesh();
+  LoadOctree();
+  SetFrame(frame_index_);
+  emit Opened();
+}
+
+void Workspace::Reload() {
+  if (model_) Open(model_->source());
+}
+
+void Workspace::SetView(const ViewState& view) {
+  const ViewState old = view_;
+  view_ = view;
+  const bool mesh_shown = view_.visible(SceneLayer::kMesh);
+  if (model_ && mesh_shown &&
+      (old.mesh != view_.mesh || old.coloring != view_.coloring || mesh_ == nullptr ||
+       !old.visible(SceneLayer::kMesh))) {
+    LoadMesh();
+  }
+  if (model_ && view_.visible(SceneLayer::kOctree)) {
+    if (octree_ == nullptr) {
+      LoadOctree();
+    } else if (old.octree.max_level != view_.octree.max_level ||
+               old.octree.show_free != view_.octree.show_free ||
+               old.octree.max_voxels != view_.octree.max_voxels ||
+               old.octree_by_confidence != view_.octree_by_confidence) {
+      UpdateVoxels();
+    }
+  }
+  emit ViewChanged();
+}
+
+void Workspace::SetLayerVisible(SceneLayer layer, bool visible) {
+  ViewState view = view_;
+  view.set_visible(layer, visible);
+  SetView(view);
+}
+
+void Workspace::LoadMesh() {
+  if (!model_ || !view_.visible(SceneLayer::kMesh)) return;
+  std::optional<size_t> index;
+  try {
+    index = ChooseMesh(*model_, view_.mesh, view_.coloring);
+  } catch (const Error& e) {
+    if (synchronous_) throw;
+    emit LoadFinished("mesh", QString::fromStdString(e.what()));
+    return;
+  }
+  if (!index) {
+    mesh_.reset();
+    emit MeshChanged();
+    return;
+  }
+  const MeshSource source = model_->meshes()[*index];
+  // Recolouring the mesh already loaded does not read it again.
+  std::shared_ptr<const TriangleMesh> loaded;
+  if (mesh_ && mesh_->name == source.name) loaded = mesh_->mesh;
+  const MeshColoring requested = view_.coloring;
+  const LabelSet labels = model_->labels();
+  RunJob<std::shared_ptr<const MeshLayer>>(
+      "mesh",
+      [source, loaded, requested, labels](Progress&) {
+        auto layer = std::make_shared<MeshLayer>();
+        layer->name = source.name;
+        layer->mesh = loaded ? loaded : std::make_shared<TriangleMesh>(ReadPlyMesh(source.path));
+        const TriangleMesh& mesh = *layer->mesh;
+        layer->coloring = BestColoring(mesh, requested, mesh.face_quality);
+        if (layer->coloring != requested && !mesh.faces.empty()) layer->unavailable = requested;
+        layer->colors = ColorMesh(mesh, layer->coloring, labels, mesh.face_quality);
+        return std::shared_ptr<const MeshLayer>(std::move(layer));
+      },
+      [this](std::shared_ptr<const MeshLayer> layer) {
+        mesh_ = std::move(layer);
+        if (mesh_->unavailable) {
+          Report(std::string("this mesh has no ") + MeshColoringName(*mesh_->unavailable) +
+                 " colours; coloured by " + MeshColoringName(mesh_->coloring));
+        }
+        emit MeshChanged();
+      });
+}
+
+void Workspace::LoadOctree() {
+  if (!model_ || !view_.visible(SceneLayer::kOctree) || !model_->octree_file()) {
+    if (model_ && !model_->octree_file()) {
+      octree_.reset();
+      UpdateVoxels();
+    }
+    return;
+  }
+  const std::filesystem::path file = *model_->octree_file();
+  if (octree_ && octree_path_ == file) return;
+  octree_path_ = file;
+  // Reading a large tree takes seconds (2.3 s for the demo's 4.9 M leaves): in the background,
+  // so that the mesh and the map show at once and the window stays responsive.
+  RunJob<std::shared_ptr<const SemanticOctree>>(
+      "octree",
+      [file](Progress& progress) {
+        return std::make_shared<const SemanticOctree>(SemanticOctree::Read(file, progress));
+      },
+      [this](std::shared_ptr<const SemanticOctree> octree) {
+        octree_ = std::move(octree);
+        UpdateVoxels();
+      });
+}
+
+void Workspace::UpdateVoxels() {
+  voxels_ = octree_ ? CollectVoxels(*octree_, view_.octree) : VoxelSet();
+  if (octree_ && voxels_.level != view_.octree.max_level) {
+    Report("octree: " + std::to_string(voxels_.centres.size()) + " cells at level " +
+           std::to_string(voxels_.level) + " (coarsened to stay fluid)");
+  }
+  emit VoxelsChanged();
+}
+
+void Workspace::LoadGroundMap() {
+  ground_map_.reset();
+  if (model_ && model_->map_file()) {
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      ground_map_ = GroundMapLayer::Load(model_->map_file()->parent_path(), model_->trajectory());
+      load_seconds_["ground map"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    } catch (const Error& e) {
+      if (synchronous_) throw;
+      emit LoadFinished("ground map", QString::fromStdString(e.what()));
+    }
+  }
+  emit GroundMapChanged();
+}
+
+void Workspace::SetFrame(int frame) {
+  if (!model_) return;
+  const int frames = model_->num_frames();
+  frame_index_ = frames > 0 ? std::clamp(frame, 0, frames - 1) : 0;
+  ReadFrame();
+  emit FrameChanged(frame_index_);
+}
+
+void Workspace::ReadFrame() {
+  frame_.reset();
+  frame_error_.clear();
+  if (!model_ || model_->num_frames() == 0) {
+    frame_error_ = "no frames";
+    return;
+  }
+  try {
+    frame_ = model_->LoadFrame(frame_index_);
+  } catch (const Error& e) {
+    frame_error_ = e.what();
+  }
+}
+
+cv::Mat Workspace::ComposedFrame() const {
+  if (!model_ || !frame_) return {};
+  return ComposeImage(*frame_, model_->labels(), view_.image);
+}
+
+std::optional<cv::Point> Workspace::FramePixelAt(const cv::Point& composite) const {
+  if (!frame_ || frame_->left.empty()) return std::nullopt;
+  return FramePixel(composite, frame_->left.size(), view_.image);
+}
+
+void Workspace::SetTool(std::unique_ptr<Tool> tool) {
+  SEMAP_CHECK(tool != nullptr);
+  tool_ = std::move(tool);
+}
+
+void Workspace::Report(const std::string& text) { emit Message(QString::fromStdString(text)); }
+
+}  // namespace semap::ui

@@ -1,0 +1,153 @@
+#pragma once
+// The viewer's state with no widget and no VTK: the open project or dataset (SceneModel), its
+// loaded layers (mesh, octree, ground map, trajectory, the current frame's images), what the
+// user chose to see (ViewState), the active tool and the command stack. Slow layers load in
+// the background with progress and cancel; every change is announced by a signal, on the
+// thread that owns the workspace. The main window, `semap render` and the view benchmark all
+// load through it (synchronously for the latter two), so the load sequence exists once.
+
+#include <QObject>
+#include <QString>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/mesh.h"
+#include "ui/workspace/command_stack.h"
+#include "ui/workspace/ground_map_layer.h"
+#include "ui/workspace/image_compose.h"
+#include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/scene_model.h"
+#include "ui/workspace/tool.h"
+#include "ui/workspace/view_state.h"
+#include "ui/workspace/voxel_layer.h"
+
+namespace semap {
+class Progress;
+class SemanticOctree;
+}  // namespace semap
+
+namespace semap::ui {
+
+/// A mesh as the 3D view draws it.
+struct MeshLayer {
+  std::string name;  ///< SceneModel::meshes() name
+  /// With the semantic3d face confidence in face_quality, if any; shared by the colourings.
+  std::shared_ptr<const TriangleMesh> mesh;
+  MeshColors colors;
+  MeshColoring coloring = MeshColoring::kLabel;  ///< the colouring used
+  /// The colouring asked for, when the mesh could not give it (coloring says what it got).
+  std::optional<MeshColoring> unavailable;
+};
+
+class Workspace : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit Workspace(QObject* parent = nullptr);
+  /// Cancels the background loads and waits for them.
+  ~Workspace() override;
+
+  /// Loads run on the calling thread and are done when the call returns (offscreen rendering,
+  /// benchmarks, tests); errors are thrown instead of reported.
+  void SetSynchronous(bool synchronous) { synchronous_ = synchronous; }
+
+  /// Opens a project folder or dataset and loads its visible layers (the ground map at once,
+  /// the mesh and the octree in the background). Throws semap::Error naming the path; the
+  /// previous state then stays.
+  void Open(const std::filesystem::path& path);
+  /// Re-reads the open project (e.g. after a pipeline run), keeping the frame and the view.
+  void Reload();
+  bool is_open() const { return model_.has_value(); }
+  /// Requires is_open().
+  const SceneModel& model() const { return *model_; }
+
+  const ViewState& view() const { return view_; }
+  /// Applies a new view: reloads or recolours the mesh, cuts the octree again, recomposes the
+  /// frame, loads a layer that became visible. A mesh name the model lacks is an error
+  /// (thrown when synchronous, reported otherwise).
+  void SetView(const ViewState& view);
+  void SetLayerVisible(SceneLayer layer, bool visible);
+
+  /// The mesh shown (null: none, or still loading).
+  std::shared_ptr<const MeshLayer> mesh() const { return mesh_; }
+  /// The octree (null: none, not loaded, or still loading) and its cubes at the view's cut.
+  const SemanticOctree* octree() const { return octree_.get(); }
+  const VoxelSet& voxels() const { return voxels_; }
+  const GroundMapLayer* ground_map() const { return ground_map_ ? &*ground_map_ : nullptr; }
+  /// Whether a layer is still loading in the background.
+  bool loading() const;
+  /// Stops the background loads; their layers stay as they were before.
+  void CancelLoads();
+  /// Seconds the last finished load of each layer ("mesh", "octree", "ground map") took.
+  const std::map<std::string, double>& load_seconds() const { return load_seconds_; }
+
+  int current_frame() const { return frame_index_; }
+  /// Moves to `frame` (clamped to the frames) and reads its images.
+  void SetFrame(int frame);
+  /// The current frame's images; null when it could not be read (frame_error() says why).
+  const FrameImages* frame() const { return frame_ ? &*frame_ : nullptr; }
+  const std::string& frame_error() const { return frame_error_; }
+  /// The image view's pixels for the current frame and view (empty without images).
+  cv::Mat ComposedFrame() const;
+  /// The frame pixel under pixel `composite` of ComposedFrame() (side by side, two images are
+  /// stacked); nullopt outside the frame or without one.
+  std::optional<cv::Point> FramePixelAt(const cv::Point& composite) const;
+
+  CommandStack& commands() { return commands_; }
+  Tool& tool() { return *tool_; }
+  void SetTool(std::unique_ptr<Tool> tool);
+  /// A line for the user (pick readouts, notices): emits Message.
+  void Report(const std::string& text);
+
+ signals:
+  /// A project or dataset was opened (or reloaded): everything may have changed.
+  void Opened();
+  void MeshChanged();
+  void VoxelsChanged();
+  void GroundMapChanged();
+  void FrameChanged(int frame);
+  /// The view state changed (layer visibility, colourings, image options).
+  void ViewChanged();
+  void LoadProgress(const QString& what, qint64 done, qint64 total);
+  /// A background load ended: `error` is empty on success, "cancelled", or the problem.
+  void LoadFinished(const QString& what, const QString& error);
+  void Message(const QString& text);
+
+ private:
+  struct Job;
+  void LoadMesh();
+  void LoadOctree();
+  void LoadGroundMap();
+  void UpdateVoxels();
+  void ReadFrame();
+  /// Runs `work` in the background (or inline when synchronous) and hands its result to
+  /// `done` on the workspace's thread, unless a newer job of the same `what` replaced it.
+  template <class Result>
+  void RunJob(const std::string& what, std::function<Result(Progress&)> work,
+              std::function<void(Result)> done);
+  void ReapJobs();
+
+  bool synchronous_ = false;
+  std::optional<SceneModel> model_;
+  ViewState view_;
+  std::shared_ptr<const MeshLayer> mesh_;
+  std::shared_ptr<const SemanticOctree> octree_;
+  std::filesystem::path octree_path_;  ///< of octree_, or the one loading
+  VoxelSet voxels_;
+  std::optional<GroundMapLayer> ground_map_;
+  int frame_index_ = 0;
+  std::optional<FrameImages> frame_;
+  std::string frame_error_;
+  CommandStack commands_;
+  std::unique_ptr<Tool> tool_;
+  std::vector<std::shared_ptr<Job>> jobs_;
+  std::map<std::string, double> load_seconds_;
+  std::uint64_t job_serial_ = 0;
+};
+
+}  // namespace semap::ui

@@ -1,0 +1,182 @@
+// The workspace on a real (small) project, without a display: opening it, its layers, frames,
+// the inspect tool, background loading and cancelling. One process (ONE_PROCESS): the fixture
+// runs the pipeline once for all cases.
+#include "ui/workspace/workspace.h"
+
+#include <gtest/gtest.h>
+
+#include <QCoreApplication>
+#include <QSignalSpy>
+
+#include "core/progress.h"
+#include "octree/semantic_octree.h"
+#include "pipeline/default_pipeline.h"
+#include "synth/sequence.h"
+#include "testing.h"
+#include "ui/workspace/stage_runner.h"
+
+namespace semap::ui {
+namespace {
+
+namespace fs = std::filesystem;
+using semap::testing::ScratchDir;
+
+QCoreApplication& App() {
+  static int argc = 1;
+  static char name[] = "semap_workspace_tests";
+  static char* argv[] = {name, nullptr};
+  static QCoreApplication app(argc, argv);
+  return app;
+}
+
+class WorkspaceTest : public ::testing::Test {
+ protected:
+  // An 8-frame synthetic street at a quarter of KITTI's size through every stage that needs no
+  // model (the semantic stages label from the ground truth), on the dataset's poses.
+  static void SetUpTestSuite() {
+    App();
+    dir_ = new ScratchDir;
+    SynthOptions synth;
+    synth.frames = 8;
+    synth.ShrinkImages(4);
+    WriteSynthSequence(synth, *dir_ / "dataset", NullProgress());
+    PipelineConfig config;
+    config.given_poses = true;
+    config.octree.max_depth_m = 12;
+    MakeDefaultPipeline(config).Run(Dataset::Open(*dir_ / "dataset"), project(), {},
+                                    NullProgress());
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path project() { return *dir_ / "project"; }
+
+  static ScratchDir* dir_;
+};
+
+ScratchDir* WorkspaceTest::dir_ = nullptr;
+
+TEST_F(WorkspaceTest, OpensTheProjectWithItsLayers) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  QSignalSpy opened(&workspace, &Workspace::Opened);
+  QSignalSpy meshes(&workspace, &Workspace::MeshChanged);
+  workspace.Open(project());
+  EXPECT_EQ(opened.count(), 1);
+  EXPECT_EQ(meshes.count(), 1);
+  const SceneModel& model = workspace.model();
+  EXPECT_EQ(model.num_frames(), 8);
+  EXPECT_EQ(model.trajectory_source(), "dataset");  // the stages ran on the given poses
+  // Label colouring shows the labelled mesh: fusion, semantic3d, world are offered.
+  ASSERT_EQ(model.meshes().size(), 3u);
+  ASSERT_NE(workspace.mesh(), nullptr);
+  EXPECT_EQ(workspace.mesh()->name, "semantic3d");
+  EXPECT_EQ(workspace.mesh()->coloring, MeshColoring::kLabel);
+  EXPECT_GT(workspace.mesh()->mesh->num_faces(), 1000u);
+  EXPECT_EQ(workspace.mesh()->colors.colors.size(), workspace.mesh()->mesh->num_faces());
+  ASSERT_NE(workspace.ground_map(), nullptr);
+  ASSERT_NE(workspace.octree(), nullptr);
+  EXPECT_GT(workspace.voxels().centres.size(), 100u);
+  EXPECT_FALSE(workspace.loading());
+  EXPECT_EQ(workspace.load_seconds().count("octree"), 1u);
+
+  // The fused mesh by RGB: recoloured per vertex.
+  ViewState view = workspace.view();
+  view.mesh = "fusion";
+  view.coloring = MeshColoring::kRgb;
+  workspace.SetView(view);
+  EXPECT_EQ(workspace.mesh()->name, "fusion");
+  EXPECT_FALSE(workspace.mesh()->colors.per_face);
+  EXPECT_EQ(workspace.mesh()->colors.colors.size(), workspace.mesh()->mesh->num_vertices());
+  // A mesh the project does not have is an error naming the ones it has.
+  view.mesh = "octree";
+  EXPECT_NE(semap::testing::ErrorOf([&] { workspace.SetView(view); }).find("fusion"),
+            std::string::npos);
+
+  // Opening what is not there keeps the project open.
+  EXPECT_THROW(workspace.Open(*dir_ / "nowhere"), Error);
+  EXPECT_EQ(workspace.model().source(), project());
+}
+
+TEST_F(WorkspaceTest, SwitchesFramesAndComposesTheImageView) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(project());
+  QSignalSpy frames(&workspace, &Workspace::FrameChanged);
+  workspace.SetFrame(3);
+  ASSERT_NE(workspace.frame(), nullptr);
+  EXPECT_EQ(workspace.frame()->index, 3);
+  EXPECT_EQ(workspace.frame()->left.size(), cv::Size(310, 94));
+  EXPECT_FALSE(workspace.frame()->pred_depth.empty());  // the depth stage's map
+  EXPECT_FALSE(workspace.frame()->gt_labels.empty());
+  EXPECT_EQ(workspace.ComposedFrame().size(), cv::Size(310, 94));
+  workspace.SetFrame(100);  // clamped to the last frame
+  EXPECT_EQ(workspace.current_frame(), 7);
+  ASSERT_EQ(frames.count(), 2);
+  EXPECT_EQ(frames.at(1).at(0).toInt(), 7);
+  // Ground truth above the prediction: two images stacked, and the lower one maps back.
+  ViewState view = workspace.view();
+  view.image.side_by_side = true;
+  workspace.SetView(view);
+  EXPECT_EQ(workspace.ComposedFrame().rows, 2 * 94);
+  EXPECT_EQ(workspace.FramePixelAt({10, 94 + 20}), cv::Point(10, 20));
+
+  // The inspect tool reports the pixel under a click.
+  QSignalSpy messages(&workspace, &Workspace::Message);
+  ImageInput click;
+  click.pixel = {155, 80};
+  EXPECT_TRUE(workspace.tool().OnImage(click));
+  ASSERT_EQ(messages.count(), 1);
+  EXPECT_TRUE(messages.at(0).at(0).toString().contains("ground truth: "))
+      << messages.at(0).at(0).toString().toStdString();
+}
+
+TEST_F(WorkspaceTest, LoadsTheOctreeInTheBackgroundAndCancels) {
+  Workspace workspace;
+  QSignalSpy finished(&workspace, &Workspace::LoadFinished);
+  workspace.Open(project());  // the mesh and the octree load in the background
+  EXPECT_TRUE(workspace.loading());
+  EXPECT_EQ(workspace.octree(), nullptr);
+  workspace.CancelLoads();
+  while (workspace.loading()) ASSERT_TRUE(finished.wait(20000));
+  ASSERT_EQ(finished.count(), 2);
+  for (const auto& call : finished) EXPECT_EQ(call.at(1).toString(), "cancelled");
+  EXPECT_EQ(workspace.octree(), nullptr);  // a cancelled load leaves the layer as it was
+  EXPECT_EQ(workspace.mesh(), nullptr);
+
+  // Loading again finishes, in the background, with progress.
+  QSignalSpy voxels(&workspace, &Workspace::VoxelsChanged);
+  finished.clear();
+  workspace.Reload();
+  while (workspace.loading()) ASSERT_TRUE(finished.wait(20000));
+  for (const auto& call : finished)
+    EXPECT_EQ(call.at(1).toString(), "") << call.at(0).toString().toStdString();
+  ASSERT_NE(workspace.octree(), nullptr);
+  EXPECT_GE(voxels.count(), 1);
+  EXPECT_GT(workspace.voxels().centres.size(), 100u);
+  ASSERT_NE(workspace.mesh(), nullptr);
+
+  // A cancelled read stops inside the file, not after it.
+  Progress cancelled;
+  cancelled.Cancel();
+  if (workspace.octree()->Stats()["leaves"].get<std::int64_t>() > (1 << 16)) {
+    EXPECT_THROW(SemanticOctree::Read(*workspace.model().octree_file(), cancelled), Cancelled);
+  }
+}
+
+TEST_F(WorkspaceTest, TheStageRunnerRerunsNothingWithTheProjectsOwnOptions) {
+  const PipelineConfig config = ProjectRunConfig(project());
+  EXPECT_TRUE(config.given_poses);
+  EXPECT_EQ(config.octree.max_depth_m, 12);
+  StageRunner runner;
+  QSignalSpy finished(&runner, &StageRunner::Finished);
+  runner.Start(QString::fromStdString((*dir_ / "dataset").string()),
+               QString::fromStdString(project().string()), {}, config);
+  ASSERT_TRUE(finished.wait(60000));
+  ASSERT_TRUE(finished.at(0).at(0).toBool()) << finished.at(0).at(1).toString().toStdString();
+  ASSERT_TRUE(runner.summary());
+  for (const StageOutcome& stage : runner.summary()->stages) {
+    EXPECT_TRUE(stage.reused) << stage.name << " ran again";
+  }
+}
+
+}  // namespace
+}  // namespace semap::ui
