@@ -12,6 +12,12 @@ namespace {
 
 bool Same(const cv::Mat& a, const cv::Mat& b) { return cv::countNonZero(a != b) == 0; }
 
+std::unique_ptr<Command> Edit(const std::string& name, cv::Mat& image, ImagePatch patch,
+                              std::uint64_t merge_key = 0) {
+  return std::make_unique<PatchCommand>(name, std::vector<PatchCommand::Part>{{&image, patch}},
+                                        merge_key);
+}
+
 // A random edit of a label image: a rectangle or a scatter of pixels set to one value.
 ImagePatch RandomEdit(const cv::Mat& image, std::mt19937& rng) {
   std::vector<std::int32_t> pixels;
@@ -54,7 +60,7 @@ TEST(CommandStackTest, RandomDoUndoRedoEqualsReplayingTheSurvivingSteps) {
         const bool merge = last_was_push && stroke != 0 && rng() % 2 == 0;
         if (!merge) stroke = rng() % 3 == 0 ? 0 : rng() | 1;
         ImagePatch patch = RandomEdit(image, rng);
-        stack.Push(std::make_unique<ImagePatchCommand>("edit", &image, patch, stroke));
+        stack.Push(Edit("edit", image, patch, stroke));
         timeline.resize(position);  // the undone steps are gone
         // Merged when the stack's history did not grow.
         if (stack.undo_count() + stack.dropped() == position && position > 0) {
@@ -87,7 +93,9 @@ TEST(CommandStackTest, RandomDoUndoRedoEqualsReplayingTheSurvivingSteps) {
         for (const ImagePatch& part : timeline[i]) part.Apply(replay);
       }
       ASSERT_TRUE(Same(replay, image)) << "sequence " << sequence << ", op " << op;
-      if (stack.IsClean()) ASSERT_TRUE(saved && Same(*saved, image));
+      if (stack.IsClean()) {
+        ASSERT_TRUE(saved && Same(*saved, image));
+      }
     }
     // Undoing everything the stack still holds returns to the state before its oldest step.
     while (stack.CanUndo()) stack.Undo();
@@ -106,7 +114,7 @@ TEST(CommandStackTest, MemoryCapDropsTheOldestStepsFirst) {
   for (int i = 0; i < 100; ++i) row.push_back(i);
   for (int r = 0; r < 100; ++r) {
     for (std::int32_t& p : row) p = r * 100 + p % 100;
-    stack.Push(std::make_unique<ImagePatchCommand>("row", &image, ImagePatch::Fill(image, row, 1)));
+    stack.Push(Edit("row", image, ImagePatch::Fill(image, row, 1)));
     ASSERT_LE(stack.bytes(), stack.max_bytes());
   }
   EXPECT_GT(stack.dropped(), 0u);
@@ -123,7 +131,7 @@ TEST(CommandStackTest, CleanStateFollowsSavingUndoAndRedo) {
   int changes = 0;
   stack.on_changed = [&] { ++changes; };
   EXPECT_TRUE(stack.IsClean());
-  stack.Push(std::make_unique<ImagePatchCommand>("a", &image, ImagePatch::Fill(image, {0}, 1)));
+  stack.Push(Edit("a", image, ImagePatch::Fill(image, {0}, 1)));
   EXPECT_FALSE(stack.IsClean());
   stack.SetClean();
   EXPECT_TRUE(stack.IsClean());
@@ -134,7 +142,7 @@ TEST(CommandStackTest, CleanStateFollowsSavingUndoAndRedo) {
   EXPECT_EQ(stack.UndoName(), "a");
   // Undo, then a new edit: the saved state can no longer be reached.
   stack.Undo();
-  stack.Push(std::make_unique<ImagePatchCommand>("b", &image, ImagePatch::Fill(image, {1}, 2)));
+  stack.Push(Edit("b", image, ImagePatch::Fill(image, {1}, 2)));
   EXPECT_FALSE(stack.IsClean());
   stack.Undo();
   EXPECT_FALSE(stack.IsClean());
@@ -145,8 +153,7 @@ TEST(CommandStackTest, OneStrokeIsOneStep) {
   cv::Mat image(10, 10, CV_8UC1, cv::Scalar(0));
   CommandStack stack;
   for (int i = 0; i < 10; ++i) {
-    stack.Push(std::make_unique<ImagePatchCommand>("brush", &image,
-                                                   ImagePatch::Fill(image, {i * 10 + i}, 3), 42));
+    stack.Push(Edit("brush", image, ImagePatch::Fill(image, {i * 10 + i}, 3), 42));
   }
   EXPECT_EQ(stack.undo_count(), 1u);
   EXPECT_EQ(cv::countNonZero(image), 10);

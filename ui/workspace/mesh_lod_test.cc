@@ -62,8 +62,12 @@ TEST(MeshLodTest, ClusteringKeepsTheShapeAndTheColours) {
   EXPECT_GT(max_x, 99.5f);
   for (size_t f = 0; f < proxy.mesh.num_faces(); ++f) {
     const float x = proxy.mesh.vertices[proxy.mesh.faces[f][0]].x();
-    if (x < 45) EXPECT_EQ(proxy.colors.colors[f], (Rgb{255, 0, 0}));
-    if (x > 55) EXPECT_EQ(proxy.colors.colors[f], (Rgb{0, 0, 255}));
+    if (x < 45) {
+      EXPECT_EQ(proxy.colors.colors[f], (Rgb{255, 0, 0}));
+    }
+    if (x > 55) {
+      EXPECT_EQ(proxy.colors.colors[f], (Rgb{0, 0, 255}));
+    }
   }
   // Per-vertex colours are averaged per bin.
   MeshColors by_vertex{.per_face = false,
