@@ -38,6 +38,71 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
     if (code != 0) throw Error("the viewer exited with code " + std::to_string(code));
   });
 
+  auto* annotate = app.add_subcommand(
+      "annotate",
+      "Hand-label ground truth: opens the viewer in labelling mode on a project, a dataset or a "
+      "plain image folder (brush, polygon, superpixel, flood, take-from tools, undo, autosave); "
+      "with --script, runs an annotation script with no window (docs/annotation.md)");
+  auto source = std::make_shared<std::string>();
+  auto script = std::make_shared<std::string>();
+  auto script_out = std::make_shared<std::string>();
+  auto label = std::make_shared<ui::ViewerOptions>();
+  label->labelling.on = true;
+  annotate->add_option("SOURCE", *source, "project folder, dataset or folder of images")
+      ->required();
+  annotate->add_option("--labelset", label->labelling.labelset,
+                       "label set (resources/labels); default: the dataset's ground truth's, or "
+                       "the one the labels were made with; an image folder needs one");
+  annotate
+      ->add_option("--from", label->labelling.from,
+                   "frames without labels start from: prediction | gt | empty")
+      ->check(CLI::IsMember({"prediction", "gt", "empty"}))
+      ->capture_default_str();
+  annotate->add_option("--project", label->labelling.project,
+                       "where the labels are kept (default: the project itself; for a dataset or "
+                       "an image folder ./<name>-labels)");
+  annotate
+      ->add_option("--gt", label->labelling.ground_truth,
+                   "image folder: its ground-truth label images (by stem)")
+      ->check(CLI::ExistingDirectory);
+  annotate
+      ->add_option("--prediction", label->labelling.prediction,
+                   "image folder: predicted label images or a `semap label` output folder")
+      ->check(CLI::ExistingDirectory);
+  annotate->add_option("--frame", label->frame, "frame to label first");
+  annotate
+      ->add_option("--script", *script,
+                   "run this annotation script with no window instead of opening one")
+      ->check(CLI::ExistingFile);
+  annotate->add_option("--out", *script_out,
+                       "with --script: write DIR/index, color, instances/<stem>.png instead of "
+                       "keeping the labels in the project");
+  annotate->add_option("--screenshot", label->screenshot,
+                       "save the window to this PNG once drawn and quit");
+  annotate->callback([label, source, script, script_out, argc, argv] {
+    if (!script->empty()) {
+      ui::RunAnnotationScriptCommand(*source, label->labelling, *script, *script_out);
+      return;
+    }
+    if (!script_out->empty()) throw Error("--out goes with --script");
+    label->path = *source;
+    const int code = ui::RunViewer(argc, argv, *label);
+    if (code != 0) throw Error("the viewer exited with code " + std::to_string(code));
+  });
+
+  auto* export_labels = app.add_subcommand(
+      "export-labels",
+      "Export a project's hand labels: OUT/index/<stem>.png (class ids), OUT/color/<stem>.png, "
+      "OUT/instances/<stem>.png (16-bit) and OUT/frames.json (each frame's status)");
+  auto export_project = std::make_shared<std::string>();
+  auto export_out = std::make_shared<std::string>();
+  export_labels->add_option("PROJECT", *export_project, "project (or labels folder of `annotate`)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  export_labels->add_option("--out", *export_out, "folder to write")->required();
+  export_labels->callback(
+      [export_project, export_out] { ui::RunExportLabels(*export_project, *export_out); });
+
   auto* render = app.add_subcommand(
       "render",
       "Render a view of a project offscreen into PNG (run under xvfb-run -a): one shot from a "

@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* const kStages =
-    "check|depth|labels|odometry|fusion|octree|semantic3d|groundmap|recursive";
+    "check|depth|labels|odometry|fusion|octree|semantic3d|groundmap|recursive|annotations";
 
 // `dir / "fusion"`, "fusion/mesh.ply", "octree.sot"...
 const std::regex& StagePathJoin() {

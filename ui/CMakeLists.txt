@@ -27,7 +27,8 @@ add_library(semap_ui STATIC
   ground_map_actor.cc scene_renderer.cc scene_setup.cc offscreen_window.cc render_command.cc
   bench_view.cc
   # Qt views and the window
-  view3d.cc image_view.cc map_view.cc legend.cc main_window.cc viewer.cc)
+  view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
+  viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)
 target_include_directories(semap_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semap_ui PUBLIC semap_workspace Qt5::Widgets PRIVATE ${VTK_LIBRARIES})

@@ -11,6 +11,7 @@
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
+#include <QInputDialog>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -22,6 +23,7 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStackedWidget>
 #include <QStandardItemModel>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -34,6 +36,8 @@
 #include "io/image_io.h"
 #include "pipeline/default_pipeline.h"
 #include "ui/image_view.h"
+#include "ui/label_panel.h"
+#include "ui/label_view.h"
 #include "ui/legend.h"
 #include "ui/map_view.h"
 #include "ui/view3d.h"
@@ -124,15 +128,20 @@ void MainWindow::BuildViews() {
   controls->addWidget(new QLabel("opacity"));
   controls->addWidget(opacity_slider_, 1);
   controls->addWidget(side_by_side_check_);
-  auto* image_panel = new QWidget;
-  auto* image_layout = new QVBoxLayout(image_panel);
+  image_panel_ = new QWidget;
+  auto* image_layout = new QVBoxLayout(image_panel_);
   image_layout->setContentsMargins(0, 0, 0, 0);
   image_layout->addLayout(controls);
   image_layout->addWidget(image_view_, 1);
+  label_view_ = new LabelView(*workspace_);
+  auto* image_stack = new QStackedWidget;
+  image_stack->setObjectName("image_stack");
+  image_stack->addWidget(image_panel_);
+  image_stack->addWidget(label_view_);
 
   map_view_ = new MapView(*workspace_);
   tabs_ = new QTabWidget;
-  tabs_->addTab(image_panel, "Image");
+  tabs_->addTab(image_stack, "Image");
   tabs_->addTab(map_view_, "Overhead");
 
   auto* splitter = new QSplitter(Qt::Vertical);
@@ -172,10 +181,12 @@ void MainWindow::BuildViews() {
   timeline_row->addWidget(frame_spin_);
   timeline_row->addWidget(timeline_, 1);
 
+  status_strip_ = new StatusStrip(*workspace_);
   auto* central = new QWidget;
   auto* layout = new QVBoxLayout(central);
   layout->addWidget(splitter, 1);
   layout->addLayout(timeline_row);
+  layout->addWidget(status_strip_);
   setCentralWidget(central);
 }
 
@@ -218,10 +229,18 @@ void MainWindow::BuildDocks() {
   pick_label_->setWordWrap(true);
   pick_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   legend_layout->addWidget(pick_label_);
-  auto* legend_dock = new QDockWidget("Legend", this);
-  legend_dock->setObjectName("legend");
-  legend_dock->setWidget(legend_panel);
-  addDockWidget(Qt::LeftDockWidgetArea, legend_dock);
+  legend_dock_ = new QDockWidget("Legend", this);
+  legend_dock_->setObjectName("legend");
+  legend_dock_->setWidget(legend_panel);
+  addDockWidget(Qt::LeftDockWidgetArea, legend_dock_);
+
+  // The labelling tools, palette and settings: shown while labelling.
+  label_panel_ = new LabelPanel(*workspace_, *label_view_);
+  label_dock_ = new QDockWidget("Labels", this);
+  label_dock_->setObjectName("labels");
+  label_dock_->setWidget(label_panel_);
+  addDockWidget(Qt::RightDockWidgetArea, label_dock_);
+  label_dock_->setVisible(false);
 
   // Log and progress of background runs.
   log_ = new QPlainTextEdit;
@@ -299,7 +318,158 @@ void MainWindow::BuildMenus() {
   view->addAction(play_action_);
 
   stage_menu_ = menuBar()->addMenu("&Pipeline");
+  BuildLabelMenu();
   UpdateRecentMenu();
+}
+
+void MainWindow::BuildLabelMenu() {
+  label_menu_ = menuBar()->addMenu("&Label");
+  label_menu_->addAction("Label these &frames...", this, [this] {
+    if (!workspace_->is_open()) {
+      QMessageBox::information(this, "Label",
+                               "Open a project, a dataset or an image folder first.");
+      return;
+    }
+    const SceneModel& model = workspace_->model();
+    QString labelset;
+    if (!model.dataset() || !model.dataset()->gt_label_set()) {
+      const QStringList sets = {"road13", "camvid11", "kitti10", "object4"};
+      bool ok = false;
+      labelset =
+          QInputDialog::getItem(this, "Label set", "Classes to label with", sets, 0, false, &ok);
+      if (!ok) return;
+    }
+    const QString from =
+        QInputDialog::getItem(this, "Start from", "Frames without labels start from",
+                              {"prediction", "gt", "empty"}, 0, false);
+    if (from.isEmpty()) return;
+    try {
+      StartLabelling(MakeAnnotationSetup(model.project_dir().value_or(model.source()),
+                                         labelset.toStdString(), from.toStdString(), {}));
+    } catch (const std::exception& e) {
+      QMessageBox::warning(this, "Cannot label", QString::fromStdString(e.what()));
+    }
+  });
+  QAction* stop =
+      label_menu_->addAction("&Stop labelling", this, [this] { workspace_->StopAnnotation(); });
+  label_menu_->addSeparator();
+  const auto session_action = [this](const QString& name, const QKeySequence& key,
+                                     const std::function<void(AnnotationSession&)>& act) {
+    QAction* action = label_menu_->addAction(name, this, [this, act] {
+      if (AnnotationSession* s = workspace_->annotation()) act(*s);
+    });
+    action->setShortcut(key);
+    return action;
+  };
+  session_action("&Undo", QKeySequence::Undo, [](AnnotationSession& s) { s.Undo(); });
+  session_action("&Redo", QKeySequence("Ctrl+Shift+Z"), [](AnnotationSession& s) { s.Redo(); });
+  session_action("&Save frame", QKeySequence::Save, [](AnnotationSession& s) { s.Save(); });
+  session_action("Frame &done", QKeySequence(Qt::Key_D), [](AnnotationSession& s) {
+    s.SetStatus(s.index(), s.status(s.index()) == FrameStatus::kDone ? FrameStatus::kInProgress
+                                                                     : FrameStatus::kDone);
+  });
+  session_action("&Next unfinished frame", QKeySequence("Ctrl+N"), [this](AnnotationSession& s) {
+    const int next = s.NextUnfinished(s.index());
+    if (next < 0) {
+      Report("every frame is done");
+    } else {
+      ShowFrame(next);
+    }
+  });
+  session_action("New &instance", QKeySequence(Qt::Key_N), [this](AnnotationSession& s) {
+    Report(QString("new instance %1").arg(s.NewInstance()));
+  });
+  session_action("Keyboard &help", QKeySequence(Qt::Key_F1),
+                 [this](AnnotationSession&) { label_view_->ShowHelp(!label_view_->help_shown()); });
+  // The palette's hotkeys: 1-9 then 0 for the tenth class.
+  for (int id = 0; id < 10; ++id) {
+    QAction* action = new QAction(this);
+    action->setShortcut(QKeySequence(id < 9 ? Qt::Key_1 + id : Qt::Key_0));
+    connect(action, &QAction::triggered, this, [this, id] {
+      if (AnnotationSession* s = workspace_->annotation()) s->SetLabel(id);
+    });
+    action->setEnabled(false);
+    addAction(action);
+    class_actions_.push_back(action);
+  }
+  for (QAction* a : label_menu_->actions()) {
+    if (a != label_menu_->actions().front()) a->setEnabled(false);
+  }
+  (void)stop;
+}
+
+bool MainWindow::StartLabelling(AnnotationSetup setup) {
+  try {
+    workspace_->StartAnnotation(std::move(setup));
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Cannot label", QString::fromStdString(e.what()));
+    return false;
+  }
+  return true;
+}
+
+void MainWindow::OnAnnotationChanged() {
+  AnnotationSession* session = workspace_->annotation();
+  const bool labelling = session != nullptr;
+  auto* stack = findChild<QStackedWidget*>("image_stack");
+  stack->setCurrentIndex(labelling ? 1 : 0);
+  label_dock_->setVisible(labelling);
+  // Labelling wants the image large: the 3D view and the legend (the palette replaces it) make
+  // room, and come back when labelling stops.
+  view3d_->setVisible(!labelling);
+  legend_dock_->setVisible(!labelling);
+  if (labelling) {
+    tabs_->setCurrentIndex(0);
+    label_view_->setFocus();
+  }
+  // While labelling, 1-9 and 0 pick classes and N starts an instance: the layers keep Alt+N.
+  for (int i = 0; i < kNumSceneLayers; ++i) {
+    layer_actions_[i]->setShortcut(labelling ? QKeySequence(Qt::ALT | (Qt::Key_1 + i))
+                                             : QKeySequence(Qt::Key_1 + i));
+  }
+  for (QAction* a : class_actions_) a->setEnabled(labelling);
+  for (QAction* a : label_menu_->actions()) {
+    if (a != label_menu_->actions().front()) a->setEnabled(labelling);
+  }
+  if (!labelling) return;
+  connect(session, &AnnotationSession::SaveFailed, this, [this](const QString& why) {
+    Report("the labels are NOT saved (they stay in memory and in the journal): " + why);
+    log_->appendPlainText("save failed: " + why);
+  });
+  connect(session, &AnnotationSession::Saved, this, [this, session](int index) {
+    statusBar()->showMessage(
+        QString("saved %1").arg(QString::fromStdString(session->frame_info(index).stem)), 3000);
+  });
+  connect(session, &AnnotationSession::Recovered, this, [this, session](int index, int ops) {
+    Report(QString("recovered %1 unsaved operations of frame %2 from its journal")
+               .arg(ops)
+               .arg(QString::fromStdString(session->frame_info(index).stem)));
+  });
+  Report(QString("labelling %1 frames with %2 into %3")
+             .arg(session->num_frames())
+             .arg(QString::fromStdString(session->labels().name()),
+                  QString::fromStdString(session->store().layout().AnnotationsDir().string())));
+}
+
+bool MainWindow::ConfirmUnsavedLabels() {
+  AnnotationSession* s = workspace_->annotation();
+  if (s == nullptr || !s->dirty()) return true;
+  const auto answer = QMessageBox::question(
+      this, "Unsaved labels",
+      QString("Frame %1 has unsaved labels. Save them?")
+          .arg(QString::fromStdString(s->frame_info(s->index()).stem)),
+      QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+  if (answer == QMessageBox::Cancel) return false;
+  if (answer == QMessageBox::Save) {
+    std::string error;
+    if (!s->Save(&error)) {
+      QMessageBox::warning(this, "Cannot save", QString::fromStdString(error));
+      return false;
+    }
+  } else {
+    s->DiscardChanges();
+  }
+  return true;
 }
 
 void MainWindow::ConnectWorkspace() {
@@ -318,6 +488,7 @@ void MainWindow::ConnectWorkspace() {
     frame_spin_->setValue(frame);
   });
   connect(workspace_, &Workspace::Message, this, &MainWindow::Report);
+  connect(workspace_, &Workspace::AnnotationChanged, this, &MainWindow::OnAnnotationChanged);
   connect(workspace_, &Workspace::LoadProgress, this,
           [this](const QString& what, qint64 done, qint64 total) {
             if (total > 0) {
@@ -494,6 +665,11 @@ bool MainWindow::SaveScreenshot(const QString& path) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  if (!ConfirmUnsavedLabels()) {
+    event->ignore();
+    return;
+  }
+  workspace_->StopAnnotation();
   if (runner_->running()) {
     runner_->Cancel();
     log_->appendPlainText("cancelling the run before closing...");

@@ -12,6 +12,7 @@
 class QAction;
 class QCheckBox;
 class QComboBox;
+class QDockWidget;
 class QLabel;
 class QMenu;
 class QPlainTextEdit;
@@ -25,7 +26,10 @@ class QTimer;
 namespace semap::ui {
 
 class ImageView;
+class LabelPanel;
+class LabelView;
 class Legend;
+class StatusStrip;
 class MapView;
 class StageRunner;
 class View3D;
@@ -49,6 +53,11 @@ class MainWindow : public QMainWindow {
   bool SaveScreenshot(const QString& path);
   /// Whether a layer is still being read in the background.
   bool Loading() const;
+  /// Labelling mode on the open frames (`semap annotate`, Label > Label frames); an error
+  /// becomes a message box. Returns whether it started.
+  bool StartLabelling(AnnotationSetup setup);
+  LabelView* label_view() const { return label_view_; }
+  LabelPanel* label_panel() const { return label_panel_; }
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -67,6 +76,11 @@ class MainWindow : public QMainWindow {
   /// Applies one change to the workspace's view.
   void ChangeView(const std::function<void(ViewState&)>& change);
   void RunStages(const QStringList& stages);
+  void BuildLabelMenu();
+  /// Switches the image tab, the dock and the keys between viewing and labelling.
+  void OnAnnotationChanged();
+  /// Asks before unsaved labels are lost; false: the user cancelled.
+  bool ConfirmUnsavedLabels();
   void Report(const QString& text);
 
   Workspace* workspace_ = nullptr;
@@ -74,6 +88,14 @@ class MainWindow : public QMainWindow {
 
   View3D* view3d_ = nullptr;
   ImageView* image_view_ = nullptr;
+  LabelView* label_view_ = nullptr;
+  LabelPanel* label_panel_ = nullptr;
+  QDockWidget* label_dock_ = nullptr;
+  QDockWidget* legend_dock_ = nullptr;
+  StatusStrip* status_strip_ = nullptr;
+  QWidget* image_panel_ = nullptr;
+  QMenu* label_menu_ = nullptr;
+  QList<QAction*> class_actions_;  ///< 1-9, 0 while labelling
   MapView* map_view_ = nullptr;
   QTabWidget* tabs_ = nullptr;
   Legend* legend_ = nullptr;

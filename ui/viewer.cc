@@ -5,8 +5,13 @@
 #include <QApplication>
 #include <QSurfaceFormat>
 #include <QTimer>
+#include <cstdio>
+#include <random>
 
+#include "core/error.h"
+#include "io/atomic_file.h"
 #include "ui/main_window.h"
+#include "ui/workspace/annotation_script.h"
 
 namespace semap::ui {
 
@@ -20,6 +25,18 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   if (!options.path.empty() && !window.OpenPath(QString::fromStdString(options.path)) &&
       !options.screenshot.empty()) {
     return 1;
+  }
+  if (options.labelling.on && !options.path.empty()) {
+    try {
+      const LabellingOptions& l = options.labelling;
+      if (!window.StartLabelling(MakeAnnotationSetup(options.path, l.labelset, l.from, l.project,
+                                                     l.ground_truth, l.prediction))) {
+        return 1;
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "semap: error: %s\n", e.what());
+      return 1;
+    }
   }
   if (options.frame >= 0) window.ShowFrame(options.frame);
   if (!options.tab.empty()) window.ShowTab(QString::fromStdString(options.tab));
@@ -38,6 +55,50 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
     poll->start(1000);
   }
   return QApplication::exec();
+}
+
+void RunAnnotationScriptCommand(const std::string& source, const LabellingOptions& labelling,
+                                const std::string& script, const std::string& out) {
+  namespace fs = std::filesystem;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileBytes(script));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error(script, std::string("not valid JSON: ") + e.what());
+  }
+  // With --out the results go there and the labels kept for SOURCE stay as they are: the
+  // session works in a scratch project.
+  fs::path scratch;
+  if (!out.empty()) {
+    scratch =
+        fs::temp_directory_path() / ("semap-annotate-" + std::to_string(std::random_device{}()));
+  }
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } cleanup{scratch};
+  AnnotationSetup setup =
+      MakeAnnotationSetup(source, labelling.labelset, labelling.from,
+                          scratch.empty() ? fs::path(labelling.project) : scratch,
+                          labelling.ground_truth, labelling.prediction);
+  setup.autosave_ms = 0;
+  AnnotationSession session(std::move(setup));
+  const std::vector<ScriptFrame> frames = ParseAnnotationScript(j, session, script);
+  const int done = RunAnnotationScript(frames, session, out);
+  std::printf("%d frames labelled by %s into %s\n", done, script.c_str(),
+              out.empty() ? session.store().layout().AnnotationsDir().c_str() : out.c_str());
+}
+
+void RunExportLabels(const std::string& project, const std::string& out) {
+  const AnnotationSetup setup = MakeAnnotationSetup(project, "", "empty", project);
+  const AnnotationStore store(ProjectLayout(project), setup.labels);
+  std::vector<std::string> stems;
+  for (const AnnotatedFrame& frame : setup.frames) stems.push_back(frame.stem);
+  const int written = store.Export(stems, out);
+  std::printf("%d labelled frames of %zu exported to %s\n", written, stems.size(), out.c_str());
 }
 
 }  // namespace semap::ui

@@ -40,6 +40,7 @@ Label ParseLabel(const Json& j, const std::filesystem::path& path) {
       label.color[c] = static_cast<uint8_t>(color[c]);
     }
     label.is_void = j.value("void", false);
+    label.countable = j.value("countable", false);
   } catch (const Json::exception& e) {
     throw Error(path, std::string("malformed label entry: ") + e.what());
   }

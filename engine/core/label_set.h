@@ -18,6 +18,9 @@ struct Label {
   std::string name;
   Rgb color{};
   bool is_void = false;  ///< excluded from training and scores
+  /// Objects of the class are counted one by one (vehicles, people): hand labels give each its
+  /// own instance id.
+  bool countable = false;
 };
 
 /// A set of classes with ids 0..num_classes()-1 and at most one void label (any other id,

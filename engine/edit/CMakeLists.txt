@@ -2,5 +2,5 @@
 # operation returns a compact patch of what it changed; the viewer's workspace applies patches
 # as undoable commands, scripts apply them directly.
 semap_module(edit
-  SOURCES image_patch.cc
-  PUBLIC_DEPS semap::core)
+  SOURCES annotation_store.cc image_patch.cc label_ops.cc label_tools.cc
+  PUBLIC_DEPS semap::io semap::segmentation)

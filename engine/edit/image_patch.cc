@@ -151,6 +151,26 @@ std::size_t ImagePatch::bytes() const {
          (before_.capacity() + after_.capacity()) * sizeof(std::uint16_t);
 }
 
+cv::Rect ImagePatch::Bounds() const {
+  if (runs_.empty()) return {};
+  const int w = size_.width;
+  int x0 = w, x1 = -1;
+  for (const Run& run : runs_) {
+    const int x = run.offset % w;
+    // A run may wrap past the end of a row: then it spans every column.
+    if (x + run.length > w) {
+      x0 = 0;
+      x1 = w - 1;
+      break;
+    }
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x + run.length - 1);
+  }
+  const int y0 = runs_.front().offset / w;
+  const int y1 = (runs_.back().offset + runs_.back().length - 1) / w;
+  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
 std::vector<std::int32_t> ImagePatch::Offsets() const {
   std::vector<std::int32_t> offsets;
   offsets.reserve(pixels());

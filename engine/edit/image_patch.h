@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 #include <vector>
 
 namespace semap {
@@ -43,6 +44,8 @@ class ImagePatch {
   int type() const { return type_; }
   /// Row-major offsets of the changed pixels, ascending.
   std::vector<std::int32_t> Offsets() const;
+  /// The smallest rectangle holding the changed pixels (empty for an empty patch).
+  cv::Rect Bounds() const;
 
   struct Run {
     std::int32_t offset = 0;  ///< row-major index of the first pixel

@@ -47,6 +47,18 @@ fs::path ProjectLayout::LabelledMesh() const {
 }
 fs::path ProjectLayout::GroundMapJson() const { return GroundMapDir() / project_files::kGroundMap; }
 
+fs::path ProjectLayout::AnnotationLabelsDir() const { return AnnotationsDir() / "labels"; }
+fs::path ProjectLayout::AnnotationLabels(const std::string& stem) const {
+  return AnnotationLabelsDir() / (stem + ".png");
+}
+fs::path ProjectLayout::AnnotationInstances(const std::string& stem) const {
+  return AnnotationsDir() / "instances" / (stem + ".png");
+}
+fs::path ProjectLayout::AnnotationStatus() const { return AnnotationsDir() / "status.json"; }
+fs::path ProjectLayout::AnnotationJournal(const std::string& stem) const {
+  return AnnotationsDir() / "journal" / (stem + ".jsonl");
+}
+
 std::string ProjectLayout::Relative(const fs::path& path) const {
   return path.lexically_relative(dir_).generic_string();
 }

@@ -34,6 +34,9 @@ inline constexpr char kOctree[] = "octree";
 inline constexpr char kSemantic3d[] = "semantic3d";
 inline constexpr char kGroundmap[] = "groundmap";
 inline constexpr char kRecursive[] = "recursive";
+/// Not a stage: the hand labels of the project (`semap annotate`), a label source like the
+/// labels stage.
+inline constexpr char kAnnotations[] = "annotations";
 }  // namespace stage_names
 
 /// File names inside the stages' folders, for the modules that write them.
@@ -86,6 +89,14 @@ class ProjectLayout {
   std::filesystem::path GroundMapJson() const;
   /// recursive: the frame-labels layout of io/frame_labels.h.
   std::filesystem::path RecursiveDir() const { return StageDir(stage_names::kRecursive); }
+  /// annotations: hand labels (edit/annotation_store.h): labels/<stem>.png (class ids),
+  /// instances/<stem>.png (16-bit instance ids), status.json, journal/<stem>.jsonl.
+  std::filesystem::path AnnotationsDir() const { return StageDir(stage_names::kAnnotations); }
+  std::filesystem::path AnnotationLabelsDir() const;
+  std::filesystem::path AnnotationLabels(const std::string& stem) const;
+  std::filesystem::path AnnotationInstances(const std::string& stem) const;
+  std::filesystem::path AnnotationStatus() const;
+  std::filesystem::path AnnotationJournal(const std::string& stem) const;
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

@@ -42,9 +42,16 @@ SceneModel SceneModel::Open(const fs::path& path) {
     const auto dataset_path = project->dataset().find("path");
     if (dataset_path != project->dataset().end() && dataset_path->is_string() &&
         fs::exists(dataset_path->get<std::string>())) {
-      model.dataset_ = Dataset::Open(dataset_path->get<std::string>());
+      const fs::path source = dataset_path->get<std::string>();
+      if (IsPlainImageFolder(source)) {
+        model.images_ = ListImageFiles(source);  // a labelling project of an image folder
+      } else {
+        model.dataset_ = Dataset::Open(source);
+      }
     }
     model.FindProjectOutputs(*project);
+  } else if (IsPlainImageFolder(path)) {
+    model.images_ = ListImageFiles(path);
   } else {
     model.dataset_ = Dataset::Open(path);
   }
@@ -87,14 +94,23 @@ void SceneModel::FindProjectOutputs(const Project& project) {
   if (project.Has(stage_names::kDepth)) layout_ = layout;
 }
 
+std::string SceneModel::FrameStem(int index) const {
+  if (!images_.empty()) return images_.at(index).stem().string();
+  return semap::FrameStem(index);
+}
+
 int SceneModel::num_frames() const {
   if (dataset_) return dataset_->size();
+  if (!images_.empty()) return static_cast<int>(images_.size());
   return static_cast<int>(trajectory_.size());
 }
 
 FrameImages SceneModel::LoadFrame(int index) const {
   FrameImages images;
   images.index = index;
+  if (index >= 0 && index < static_cast<int>(images_.size())) {
+    images.left = ReadImage(images_[index], ImageMode::kColor);
+  }
   if (dataset_ && index >= 0 && index < dataset_->size()) {
     const FramePaths& paths = dataset_->frames()[index];
     images.left = ReadImage(paths.left);
@@ -117,7 +133,11 @@ FrameImages SceneModel::LoadFrame(int index) const {
 
 std::string SceneModel::Describe() const {
   std::ostringstream out;
-  out << (project_dir_ ? "project " : "dataset ") << source_.string();
+  out << (project_dir_      ? "project "
+          : images_.empty() ? "dataset "
+                            : "image folder ")
+      << source_.string();
+  if (!images_.empty()) out << " (" << images_.size() << " images)";
   if (dataset_) out << " (" << dataset_->kind() << ", " << dataset_->size() << " frames)";
   out << "; meshes:";
   if (meshes_.empty()) out << " none";

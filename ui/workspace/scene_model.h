@@ -33,8 +33,9 @@ struct FrameImages {
 class SceneModel {
  public:
   /// Opens a project folder (it has manifest.json; its dataset is opened from the manifest's
-  /// path when that still exists) or a dataset (anything Dataset::Open takes). Throws
-  /// semap::Error naming the path when it is neither.
+  /// path when that still exists), a dataset (anything Dataset::Open takes) or a plain folder
+  /// of images (io/dataset.h IsPlainImageFolder: images only, e.g. CamVid). Throws
+  /// semap::Error naming the path when it is none of them.
   static SceneModel Open(const std::filesystem::path& path);
 
   /// Project folder, or nullopt when a bare dataset was opened.
@@ -44,6 +45,11 @@ class SceneModel {
   const std::filesystem::path& source() const { return source_; }
   const LabelSet& labels() const { return labels_; }
   int num_frames() const;
+  /// The file stem of frame `index`'s labels: "%06d" for a dataset, the image's own stem for an
+  /// image folder.
+  std::string FrameStem(int index) const;
+  /// The images of a plain image folder (empty otherwise).
+  const std::vector<std::filesystem::path>& images() const { return images_; }
 
   /// Camera trajectory (world_from_cam of the reference camera): the poses the project's stages
   /// ran on (PoseSource "project": the dataset's with given_poses, else the odometry's, else the
@@ -73,6 +79,7 @@ class SceneModel {
   std::filesystem::path source_;
   std::optional<std::filesystem::path> project_dir_;
   std::optional<Dataset> dataset_;
+  std::vector<std::filesystem::path> images_;
   LabelSet labels_;
   std::vector<Pose> trajectory_;
   std::string trajectory_source_;

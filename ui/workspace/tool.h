@@ -4,7 +4,9 @@
 // holds; a tool never touches a widget, so it is tested without a display.
 
 #include <opencv2/core/types.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "ui/workspace/pick.h"
 
@@ -17,8 +19,16 @@ class Workspace;
 struct ImageInput {
   enum class Type { kPress, kMove, kRelease, kDoubleClick } type = Type::kPress;
   cv::Point2d pixel;
-  bool left = true;  ///< the left button (else the right one)
+  bool left = true;  ///< the left button (else the right one); kMove: held down
   bool shift = false, control = false;
+};
+
+/// What a tool wants drawn over the image while it works, in frame pixels.
+struct ToolPreview {
+  std::vector<cv::Point2d> path;  ///< polygon vertices placed so far
+  bool closed = false;            ///< draw `path` as a closed polygon
+  std::optional<cv::Point2d> cursor;
+  double radius = 0;  ///< > 0: a brush circle around the cursor
 };
 
 class Tool {
@@ -37,6 +47,12 @@ class Tool {
     (void)pick;
     return false;
   }
+  /// A key (Qt::Key values); returns whether the tool used it.
+  virtual bool OnKey(int key) {
+    (void)key;
+    return false;
+  }
+  virtual ToolPreview Preview() const { return {}; }
 
  protected:
   Workspace& workspace_;

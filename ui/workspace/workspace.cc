@@ -253,7 +253,17 @@ void Workspace::LoadGroundMap() {
 void Workspace::SetFrame(int frame) {
   if (!model_) return;
   const int frames = model_->num_frames();
-  frame_index_ = frames > 0 ? std::clamp(frame, 0, frames - 1) : 0;
+  frame = frames > 0 ? std::clamp(frame, 0, frames - 1) : 0;
+  if (annotation_) {
+    try {
+      if (!annotation_->Open(frame)) return;  // the open frame could not be saved: stay
+    } catch (const Error& e) {
+      if (synchronous_) throw;
+      Report(e.what());
+      return;
+    }
+  }
+  frame_index_ = frame;
   ReadFrame();
   emit FrameChanged(frame_index_);
 }
@@ -280,6 +290,35 @@ cv::Mat Workspace::ComposedFrame() const {
 std::optional<cv::Point> Workspace::FramePixelAt(const cv::Point& composite) const {
   if (!frame_ || frame_->left.empty()) return std::nullopt;
   return FramePixel(composite, frame_->left.size(), view_.image);
+}
+
+void Workspace::StartAnnotation(AnnotationSetup setup) {
+  SEMAP_CHECK(model_.has_value()) << "open a project before labelling it";
+  if (static_cast<int>(setup.frames.size()) != model_->num_frames()) {
+    throw Error(setup.project, "labels " + std::to_string(setup.frames.size()) + " frames, but " +
+                                   model_->source().string() + " has " +
+                                   std::to_string(model_->num_frames()));
+  }
+  StopAnnotation();
+  annotation_ = std::make_unique<AnnotationSession>(std::move(setup));
+  connect(annotation_.get(), &AnnotationSession::Message, this, &Workspace::Message);
+  const int start = annotation_->status(frame_index_) == FrameStatus::kDone
+                        ? std::max(0, annotation_->NextUnfinished(frame_index_))
+                        : frame_index_;
+  annotation_->Open(start);
+  frame_index_ = start;
+  ReadFrame();
+  emit AnnotationChanged();
+  emit FrameChanged(frame_index_);
+}
+
+void Workspace::StopAnnotation() {
+  if (!annotation_) return;
+  std::string error;
+  if (annotation_->dirty() && !annotation_->Save(&error)) Report(error);
+  annotation_.reset();
+  SetTool(std::make_unique<InspectTool>(*this));
+  emit AnnotationChanged();
 }
 
 void Workspace::SetTool(std::unique_ptr<Tool> tool) {

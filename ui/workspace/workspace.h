@@ -17,9 +17,11 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "ui/workspace/annotation_session.h"
 #include "ui/workspace/command_stack.h"
 #include "ui/workspace/ground_map_layer.h"
 #include "ui/workspace/image_compose.h"
+#include "ui/workspace/label_tools.h"
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/scene_model.h"
 #include "ui/workspace/tool.h"
@@ -98,6 +100,17 @@ class Workspace : public QObject {
   /// stacked); nullopt outside the frame or without one.
   std::optional<cv::Point> FramePixelAt(const cv::Point& composite) const;
 
+  /// Hand labelling (ui/workspace/annotation_session.h): StartAnnotation begins a session on
+  /// the open frames (its frames must be the model's), moving to its first unfinished frame;
+  /// the frame then follows the workspace's. StopAnnotation saves and ends it.
+  void StartAnnotation(AnnotationSetup setup);
+  void StopAnnotation();
+  /// The session, or null when not labelling.
+  AnnotationSession* annotation() { return annotation_.get(); }
+  const AnnotationSession* annotation() const { return annotation_.get(); }
+  LabelToolSettings& label_tools() { return label_tools_; }
+  const LabelToolSettings& label_tools() const { return label_tools_; }
+
   CommandStack& commands() { return commands_; }
   Tool& tool() { return *tool_; }
   void SetTool(std::unique_ptr<Tool> tool);
@@ -117,6 +130,8 @@ class Workspace : public QObject {
   /// A background load ended: `error` is empty on success, "cancelled", or the problem.
   void LoadFinished(const QString& what, const QString& error);
   void Message(const QString& text);
+  /// Labelling started or stopped.
+  void AnnotationChanged();
 
  private:
   struct Job;
@@ -144,6 +159,8 @@ class Workspace : public QObject {
   std::optional<FrameImages> frame_;
   std::string frame_error_;
   CommandStack commands_;
+  std::unique_ptr<AnnotationSession> annotation_;
+  LabelToolSettings label_tools_;
   std::unique_ptr<Tool> tool_;
   std::vector<std::shared_ptr<Job>> jobs_;
   std::map<std::string, double> load_seconds_;
