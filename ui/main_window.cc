@@ -82,7 +82,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   statusBar()->showMessage("File > Open a project folder or dataset, or drop one here");
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+  // The session saves on its way out and says so to the window: while the window is whole.
+  workspace_->StopAnnotation();
+}
 
 bool MainWindow::Loading() const { return workspace_->loading(); }
 

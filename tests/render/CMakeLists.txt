@@ -4,3 +4,10 @@ semap_test_executable(semap_render_tests
   DEPS semap_ui)
 target_compile_definitions(semap_render_tests PRIVATE
   SEMAP_RENDER_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baseline")
+
+# The labelling GUI driven with QTest events (needs an X server too).
+semap_test_executable(semap_gui_tests
+  SOURCES label_gui_test.cc image_compare.cc
+  DEPS semap_ui Qt5::Test)
+target_compile_definitions(semap_gui_tests PRIVATE
+  SEMAP_RENDER_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baseline")

@@ -28,8 +28,9 @@ QCoreApplication& App() {
   static int argc = 1;
   static char name[] = "semap_workspace_tests";
   static char* argv[] = {name, nullptr};
-  static QCoreApplication app(argc, argv);
-  return app;
+  // Never destroyed: Qt tears down its own statics at exit first.
+  static auto* app = new QCoreApplication(argc, argv);
+  return *app;
 }
 
 // Three 96x64 street-like images (sky, buildings, road with a car) and their ground truth in
@@ -60,8 +61,8 @@ class AnnotationTest : public ::testing::Test {
   }
 
   AnnotationSetup Setup(const std::string& from = "empty", int autosave_ms = 0) const {
-    AnnotationSetup setup = MakeAnnotationSetup(dir_ / "images", "camvid11", from,
-                                                dir_ / "project", dir_ / "gt");
+    AnnotationSetup setup =
+        MakeAnnotationSetup(dir_ / "images", "camvid11", from, dir_ / "project", dir_ / "gt");
     setup.autosave_ms = autosave_ms;
     return setup;
   }
@@ -123,8 +124,7 @@ TEST_F(AnnotationTest, AStrokeIsOneStepAndOneJournalLine) {
   }
   session.FinishStroke(whole);
   EXPECT_EQ(session.history().undo_count(), 1u);
-  const std::vector<LabelOp> journal =
-      session.store().ReadJournal(session.frame_info(0).stem);
+  const std::vector<LabelOp> journal = session.store().ReadJournal(session.frame_info(0).stem);
   ASSERT_EQ(journal.size(), 1u);
   EXPECT_EQ(journal[0].points.size(), 3u);
   session.Undo();
@@ -213,10 +213,8 @@ TEST_F(AnnotationTest, RandomOperationsEqualAReplayOfTheSurvivingOnes) {
 // A process killed after its edits were journalled but before a save: the next session
 // replays the journal and has every edit.
 TEST_F(AnnotationTest, AKilledProcessLosesNothingJournalled) {
-  const std::vector<LabelOp> ops = {Brush({{10, 10}, {40, 12}}, 3, 1),
-                                    Brush({{50, 50}}, 5, 8),
-                                    LabelOp{.kind = LabelOp::Kind::kUndo},
-                                    Brush({{70, 30}}, 4, 2)};
+  const std::vector<LabelOp> ops = {Brush({{10, 10}, {40, 12}}, 3, 1), Brush({{50, 50}}, 5, 8),
+                                    LabelOp{.kind = LabelOp::Kind::kUndo}, Brush({{70, 30}}, 4, 2)};
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
@@ -279,7 +277,8 @@ TEST_F(AnnotationTest, ScriptsAreCheckedWholeAndDoWhatTheToolsDo) {
   AnnotationSetup setup = Setup();
   AnnotationSession session(std::move(setup));
   const auto error = [&](const char* text) {
-    return ErrorOf([&] { ParseAnnotationScript(nlohmann::json::parse(text), session, "ops.json"); });
+    return ErrorOf(
+        [&] { ParseAnnotationScript(nlohmann::json::parse(text), session, "ops.json"); });
   };
   EXPECT_NE(error(R"({"format": "semap-annotation-script", "version": 1, "frames": [
       {"frame": "0001TP_001000", "ops": [{"op": "flood", "x": 1, "y": 1, "label": 0},
@@ -323,7 +322,8 @@ TEST_F(AnnotationTest, ScriptsAreCheckedWholeAndDoWhatTheToolsDo) {
   workspace.StartAnnotation(std::move(gui));
   AnnotationSession& s = *workspace.annotation();
   ASSERT_EQ(s.index(), 0);
-  const auto click = [&](Tool& tool, cv::Point2d p, ImageInput::Type type = ImageInput::Type::kPress) {
+  const auto click = [&](Tool& tool, cv::Point2d p,
+                         ImageInput::Type type = ImageInput::Type::kPress) {
     ImageInput input;
     input.type = type;
     input.pixel = p;

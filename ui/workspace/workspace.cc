@@ -25,6 +25,9 @@ Workspace::Workspace(QObject* parent)
     : QObject(parent), tool_(std::make_unique<InspectTool>(*this)) {}
 
 Workspace::~Workspace() {
+  // The session saves on its way out and says so: while every other member is still alive
+  // (and annotation() already null for whoever listens).
+  annotation_.reset();
   CancelLoads();
   for (const auto& job : jobs_) {
     if (job->thread.joinable()) job->thread.join();

@@ -25,8 +25,9 @@ QCoreApplication& App() {
   static int argc = 1;
   static char name[] = "semap_workspace_tests";
   static char* argv[] = {name, nullptr};
-  static QCoreApplication app(argc, argv);
-  return app;
+  // Never destroyed: Qt tears down its own statics at exit first.
+  static auto* app = new QCoreApplication(argc, argv);
+  return *app;
 }
 
 class WorkspaceTest : public ::testing::Test {
