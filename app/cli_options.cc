@@ -82,8 +82,8 @@ void AddSemantic3dOptions(CLI::App& cmd, Semantic3dOptions& options, std::string
                           const std::string& prefix) {
   const std::string p = "--" + prefix;
   cmd.add_option(prefix.empty() ? "--labels" : "--mesh-labels", labels,
-                 "frame labels for the mesh: auto | gt | project | a folder with index/ and/or "
-                 "scores/")
+                 "frame labels for the mesh: auto | gt | project | annotations (hand labels) | a "
+                 "folder with index/ and/or scores/")
       ->capture_default_str();
   AddChoice(cmd, p + "method", options.labelling.method, MeshLabellingOptions::kMethodNames,
             "face vote, or a CRF on the mesh vertices");
@@ -109,7 +109,8 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
   const std::string p = "--" + prefix;
   GroundMapOptions& map = options.map;
   cmd.add_option(p + "labels", labels,
-                 "frame labels: auto | gt | project | a folder with index/%06d.png")
+                 "frame labels: auto | gt | project | annotations (hand labels) | a folder with "
+                 "index/%06d.png")
       ->capture_default_str();
   cmd.add_option(p + "cell", map.cell_m, "map cell side, metres")->capture_default_str();
   cmd.add_option(p + "far", map.patch_far_m, "frontal patch: forward extent, metres")

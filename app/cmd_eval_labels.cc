@@ -6,6 +6,9 @@
 #include "core/label_set.h"
 #include "eval/label_folders.h"
 #include "io/atomic_file.h"
+#include "io/dataset.h"
+#include "io/frame_labels.h"
+#include "io/project.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
@@ -17,17 +20,22 @@ void AddEvalLabelsCommand(CLI::App& app) {
       "confusion matrix, per-class recall/precision/IoU, global accuracy, class-average recall "
       "and mean IoU (void ground truth ignored)");
   struct Args {
-    std::string gt, pred, labelset, pred_labelset, out;
+    std::string gt, pred, labelset, pred_labelset, out, project;
     bool allow_missing = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--gt", args->gt,
                   "folder of ground-truth label images: index PNGs (8-bit class ids) or colour "
-                  "PNGs of the label set's palette")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--pred", args->pred, "folder of predicted label images (index or colour)")
-      ->required()
+                  "PNGs of the label set's palette; with --project also annotations | labels | "
+                  "recursive | gt")
+      ->required();
+  cmd->add_option("--pred", args->pred,
+                  "folder of predicted label images (index or colour); with --project also "
+                  "annotations | labels | recursive | gt")
+      ->required();
+  cmd->add_option("--project", args->project,
+                  "a project whose label sources --gt and --pred may name, e.g. --gt "
+                  "annotations --pred labels (hand labels against the labels stage)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--labelset", args->labelset, "label set of the ground truth, e.g. camvid11")
       ->required();
@@ -41,9 +49,17 @@ void AddEvalLabelsCommand(CLI::App& app) {
     const LabelSet gt_set = LabelSet::Load(args->labelset);
     const LabelSet pred_set =
         args->pred_labelset.empty() ? gt_set : LabelSet::Load(args->pred_labelset);
+    std::filesystem::path gt = args->gt, pred = args->pred;
+    if (!args->project.empty()) {
+      std::optional<Dataset> dataset;
+      const auto path = Project::Open(args->project).dataset().value("path", "");
+      if (!path.empty() && !IsPlainImageFolder(path)) dataset = Dataset::Open(path);
+      gt = LabelImageFolder(args->gt, args->project, dataset ? &*dataset : nullptr);
+      pred = LabelImageFolder(args->pred, args->project, dataset ? &*dataset : nullptr);
+    }
     TerminalProgress progress;
     const LabelFolderScores scores =
-        EvaluateLabelFolders(args->gt, args->pred, gt_set, pred_set, args->allow_missing, progress);
+        EvaluateLabelFolders(gt, pred, gt_set, pred_set, args->allow_missing, progress);
     std::printf("%s", scores.matrix.ToTable().c_str());
     if (!scores.missing.empty()) {
       std::printf("%zu ground-truth frames without a prediction were skipped\n",
@@ -54,8 +70,8 @@ void AddEvalLabelsCommand(CLI::App& app) {
     }
     if (!args->out.empty()) {
       nlohmann::json j = scores.matrix.ToJson();
-      j["gt_dir"] = args->gt;
-      j["pred_dir"] = args->pred;
+      j["gt_dir"] = gt.string();
+      j["pred_dir"] = pred.string();
       j["pred_label_set"] = pred_set.name();
       j["missing_predictions"] = scores.missing;
       j["unmatched_predictions"] = scores.unmatched;

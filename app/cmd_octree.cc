@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "io/project.h"
 #include "octree/octree_sequence.h"
 #include "terminal_progress.h"
@@ -44,7 +45,7 @@ void AddOctreeCommand(CLI::App& app) {
       "CRF: PROJECT/octree/octree.ot (OctoMap), octree.sot, labelled_voxels.ply");
   struct Args {
     ProjectArgs in;
-    std::string depth, scores;
+    std::string depth, scores, labels;
     bool gt_depth = false;
     OctreeSequenceOptions options;
   };
@@ -59,6 +60,9 @@ void AddOctreeCommand(CLI::App& app) {
   cmd->add_option("--scores", args->scores,
                   "folder of per-pixel class scores %06d.npz / .npy (io/class_scores.h)")
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--labels", args->labels,
+                  "label points from a frame-label source: gt | project | annotations (hand "
+                  "labels: frames without insert occupancy only) | a labels folder");
   AddOctreeOptions(*cmd, args->options);
   cmd->callback([args] {
     const fs::path project = args->in.project;
@@ -68,6 +72,9 @@ void AddOctreeCommand(CLI::App& app) {
     const int sources = !args->depth.empty() + args->gt_depth + args->options.lidar;
     if (sources > 1) throw Error("give one of --depth, --gt-depth and --lidar");
     if (!args->scores.empty()) args->options.scores_dir = args->scores;
+    if (!args->labels.empty()) {
+      args->options.labels = ResolveLabelSource(args->labels, project, dataset);
+    }
     if (!args->depth.empty()) {
       args->options.depth_dir = args->depth;
     } else if (sources == 0) {

@@ -6,7 +6,10 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "edit/annotation_store.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
+#include "io/project.h"
 #include "segmentation/image_folder.h"
 #include "segmentation/label_sequence.h"
 #include "segmentation/segmentation_model.h"
@@ -43,7 +46,8 @@ void AddTrainCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "train",
       "Train the unary pixel classifier (textons + randomised forest) on labelled images "
-      "(--images/--labels) or on a Semap dataset with ground-truth labels (--dataset)");
+      "(--images/--labels), on a Semap dataset with ground-truth labels (--dataset), or on a "
+      "project's hand labels (--dataset PROJECT --labels annotations)");
   struct Args {
     std::string images, labels, dataset, labelset, out, frames = "0:";
     int frame_step = 1;
@@ -55,9 +59,11 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("--images", args->images, "folder of training images")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--labels", args->labels,
-                  "folder of label PNGs named like the images (index or palette colours)")
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--dataset", args->dataset, "Semap dataset with ground-truth labels");
+                  "with --images: folder of label PNGs named like the images (index or palette "
+                  "colours); with --dataset: the labels to train on, gt (default) | annotations "
+                  "(the project's hand labels) | project (its labels stage) | a labels folder");
+  cmd->add_option("--dataset", args->dataset,
+                  "Semap dataset with ground-truth labels, or a project (its dataset)");
   cmd->add_option("--labelset", args->labelset,
                   "label set (resources/labels); default for --dataset: its ground truth's");
   cmd->add_option("--out", args->out, "model file to write")->required();
@@ -72,27 +78,45 @@ void AddTrainCommand(CLI::App& app) {
       ->capture_default_str();
   AddSegmentationOptions(*cmd, args->options);
   cmd->callback([args] {
-    const bool folders = !args->images.empty() || !args->labels.empty();
+    const bool folders = !args->images.empty();
     if (folders == !args->dataset.empty()) {
       throw Error("give either --images DIR --labels DIR or --dataset DIR");
     }
-    if (folders && (args->images.empty() || args->labels.empty())) {
-      throw Error("--images and --labels go together");
-    }
+    if (folders && args->labels.empty()) throw Error("--images and --labels go together");
     std::optional<Dataset> dataset;
     TrainingSet set;
     std::optional<LabelSet> labels;
-    if (folders) {
+    // A project: its dataset (or image folder), and its own label sources.
+    std::optional<ProjectLayout> project;
+    fs::path source = args->dataset;
+    if (!folders && Project::Exists(args->dataset)) {
+      project = ProjectLayout(args->dataset);
+      source = Project::Open(args->dataset).dataset().value("path", "");
+    }
+    const bool hand_labels = project && args->labels == "annotations";
+    if (hand_labels && IsPlainImageFolder(source)) {
+      // An image folder's hand labels: its images paired with the labelled ones.
+      const auto kept = AnnotationLabelSet(*project);
+      labels = LabelSet::Load(!args->labelset.empty() ? args->labelset : kept.value_or(""));
+      set = TrainingSetFromFolders(source, project->AnnotationLabelsDir(), *labels, true);
+    } else if (folders) {
       if (args->labelset.empty()) throw Error("--labelset NAME is required with --images");
       labels = LabelSet::Load(args->labelset);
       set = TrainingSetFromFolders(args->images, args->labels, *labels);
     } else {
-      dataset = Dataset::Open(args->dataset);
-      if (args->labelset.empty() && !dataset->gt_label_set()) {
-        throw Error(dataset->root(), "has no ground-truth labels to train on");
-      }
-      labels = LabelSet::Load(args->labelset.empty() ? *dataset->gt_label_set() : args->labelset);
+      dataset = Dataset::Open(source);
+      // The label set: given, else the hand labels', else the ground truth's.
+      std::optional<std::string> set_name;
+      if (!args->labelset.empty()) set_name = args->labelset;
+      if (!set_name && hand_labels) set_name = AnnotationLabelSet(*project);
+      if (!set_name) set_name = dataset->gt_label_set();
+      if (!set_name) throw Error(dataset->root(), "has no ground-truth labels to train on");
+      labels = LabelSet::Load(*set_name);
       DatasetTrainingOptions o;
+      if (!args->labels.empty() && args->labels != "gt") {
+        o.labels =
+            ResolveLabelSource(args->labels, project ? project->dir() : fs::path(), *dataset);
+      }
       o.use_depth = args->gt_depth;
       o.camera_height_m = args->camera_height_m;
       o.frame_step = args->frame_step;

@@ -44,7 +44,9 @@ TEST(Cli, VersionHelpAndUsageErrors) {
                               "train-recursive",
                               "recursive",
                               "view",
-                              "render"}) {
+                              "render",
+                              "annotate",
+                              "export-labels"}) {
     EXPECT_NE(help.output.find(command), std::string::npos) << command;
     EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
   }
@@ -115,6 +117,82 @@ TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir / "p/fusion/mesh.ply"));
   EXPECT_NE(ok.output.find("completeness_pct"), std::string::npos);
+}
+
+// Hand labels end to end on the command line: a script labels two frames of a synthetic street
+// into a project, they are exported, scored against the ground truth, used by the ground map
+// and to train a classifier; a bad script writes nothing and names the frame and the op.
+TEST(Cli, AnnotateScriptsExportAndHandLabelsAsALabelSource) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string(), project = (dir / "labels").string();
+  ASSERT_EQ(Semap("synth --frames 3 --out " + world).exit_code, 0);
+  // Frame 0 from the ground truth with the sky painted over as road; frame 2 a polygon.
+  testing::WriteFile(dir / "ops.json", R"({"format": "semap-annotation-script", "version": 1,
+    "frames": [{"frame": 0, "from": "gt",
+                "ops": [{"op": "polygon",
+                         "points": [[-0.5, -0.5], [1240.5, -0.5], [1240.5, 19.5], [-0.5, 19.5]],
+                         "label": 0}]},
+               {"frame": "000002", "from": "empty",
+                "ops": [{"op": "polygon",
+                         "points": [[-0.5, 199.5], [1240.5, 199.5], [1240.5, 375.5], [-0.5, 375.5]],
+                         "label": 0}, {"op": "undo"}, {"op": "redo"}]}]})");
+  const Result run = Semap("annotate " + world + " --project " + project + " --script " +
+                           (dir / "ops.json").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const cv::Mat frame0 =
+      cv::imread(project + "/annotations/labels/000000.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat gt0 =
+      cv::imread(world + "/sequences/00/gt_labels/000000.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(frame0.empty());
+  ASSERT_FALSE(gt0.empty());
+  // The top 20 rows became road (0); everything else is the ground truth.
+  EXPECT_EQ(cv::countNonZero(frame0.rowRange(0, 20) != 0), 0);
+  EXPECT_EQ(cv::countNonZero(frame0.rowRange(20, 376) != gt0.rowRange(20, 376)), 0);
+  EXPECT_FALSE(fs::exists(project + "/annotations/labels/000001.png"));  // not labelled
+
+  const Result exported = Semap("export-labels " + project + " --out " + (dir / "export").string());
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
+  EXPECT_EQ(cv::imread((dir / "export/index/000002.png").string(), cv::IMREAD_UNCHANGED)
+                .at<uint8_t>(300, 600),
+            0);
+  EXPECT_EQ(cv::imread((dir / "export/instances/000000.png").string(), cv::IMREAD_UNCHANGED).type(),
+            CV_16UC1);
+  const auto frames = nlohmann::json::parse(testing::ReadFile(dir / "export/frames.json"));
+  EXPECT_EQ(frames["frames"].size(), 2u);
+
+  // Hand labels against the ground truth: frame 0 differs exactly in the sky rows.
+  const Result scored = Semap("eval-labels --project " + project +
+                              " --gt gt --pred annotations --labelset road13 --allow-missing");
+  ASSERT_EQ(scored.exit_code, 0) << scored.output;
+  EXPECT_NE(scored.output.find("skipped"), std::string::npos);  // frame 1 has no hand labels
+  const Result map = Semap("groundmap " + project + " --poses dataset --labels annotations");
+  ASSERT_EQ(map.exit_code, 0) << map.output;
+  EXPECT_NE(map.output.find("\"frames\": 2"), std::string::npos) << map.output;
+  const Result octree =
+      Semap("octree " + project +
+            " --gt-depth --poses dataset --labels "
+            "annotations --octree-resolution 0.4 --octree-stride 8 --octree-no-crf");
+  ASSERT_EQ(octree.exit_code, 0) << octree.output;
+  const auto tree = nlohmann::json::parse(octree.output.substr(octree.output.find("{\n")));
+  EXPECT_EQ(tree["frames"], 3);  // frame 1 inserts occupancy only
+  EXPECT_GT(tree["labelled_points"].get<int>(), 0);
+  EXPECT_LT(tree["labelled_points"].get<int>(), tree["points"].get<int>());
+  const Result trained = Semap("train --dataset " + project + " --labels annotations --out " +
+                               (dir / "m.semapseg").string() +
+                               " --textons 8 --trees 2 --max-depth 6 --pixels-per-image 500");
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  EXPECT_NE(trained.output.find("\"images\": 2"), std::string::npos) << trained.output;
+
+  // A bad script: nothing is written, the message names the frame and the op.
+  testing::WriteFile(dir / "bad.json", R"({"format": "semap-annotation-script", "version": 1,
+    "frames": [{"frame": 1, "ops": [{"op": "flood", "x": 10, "y": 10, "label": 1},
+                                    {"op": "flood", "x": 10, "y": 10, "label": 99}]}]})");
+  const Result bad = Semap("annotate " + world + " --script " + (dir / "bad.json").string() +
+                           " --out " + (dir / "bad").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("frame 000001, op 1: label 99 is not a class"), std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 TEST(Cli, EvalLabelsOnCamvidGroundTruth) {

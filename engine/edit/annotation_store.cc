@@ -171,6 +171,16 @@ void WriteLabelExport(const FrameAnnotation& annotation, const LabelSet& labels,
   WriteImage(out / "instances" / (stem + ".png"), annotation.instances);
 }
 
+std::optional<std::string> AnnotationLabelSet(const ProjectLayout& layout) {
+  const fs::path path = layout.AnnotationStatus();
+  if (!fs::exists(path)) return std::nullopt;
+  const auto j = nlohmann::json::parse(ReadFileBytes(path), nullptr, false);
+  if (!j.is_object() || !j.contains("label_set") || !j["label_set"].is_string()) {
+    throw Error(path, "names no label set");
+  }
+  return j["label_set"].get<std::string>();
+}
+
 int AnnotationStore::Export(const std::vector<std::string>& stems, const fs::path& out) const {
   const std::map<std::string, FrameStatus> status = ReadStatus();
   nlohmann::json frames = nlohmann::json::array();

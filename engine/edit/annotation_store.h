@@ -30,6 +30,9 @@ namespace semap {
 void WriteLabelExport(const FrameAnnotation& annotation, const LabelSet& labels,
                       const std::filesystem::path& out, const std::string& stem);
 
+/// The label set a project's hand labels were made with (status.json), nullopt without any.
+std::optional<std::string> AnnotationLabelSet(const ProjectLayout& layout);
+
 class AnnotationStore {
  public:
   AnnotationStore(ProjectLayout layout, LabelSet labels)

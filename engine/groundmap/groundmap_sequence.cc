@@ -147,7 +147,8 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     }
     frames.push_back(k);
   }
-  if (frames.empty()) throw Error(dataset.root(), "no frames to map");
+  frames = options.labels.Available(frames);
+  if (frames.empty()) throw Error(dataset.root(), "no frames (with labels) to map");
   EnsureWritableDir(out_dir);
   // Vote tiles of an earlier run would be mistaken for this run's.
   fs::remove_all(out_dir / "tiles");

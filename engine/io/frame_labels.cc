@@ -42,13 +42,31 @@ bool HasProjectLabels(const fs::path& project) {
 }
 
 std::string FrameLabelSource::Describe() const {
+  if (annotations) return "hand labels " + dir.string();
   return ground_truth ? std::string("ground truth") : dir.string();
+}
+
+std::vector<int> FrameLabelSource::Available(const std::vector<int>& frames) const {
+  if (!annotations) return frames;
+  std::vector<int> labelled;
+  for (const int frame : frames) {
+    if (fs::exists(dir / (FrameStem(frame) + ".png"))) labelled.push_back(frame);
+  }
+  return labelled;
 }
 
 FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& project,
                                     const Dataset& dataset) {
   FrameLabelSource source;
   const fs::path labels_dir = ProjectLayout(project).LabelsDir();
+  if (spec == "annotations") {
+    source.annotations = true;
+    source.dir = ProjectLayout(project).AnnotationLabelsDir();
+    if (!fs::is_directory(source.dir)) {
+      throw Error(project, "has no hand labels yet (semap annotate " + project.string() + ")");
+    }
+    return source;
+  }
   if (spec == "gt" || (spec == "auto" && !HasProjectLabels(project))) {
     if (!dataset.has_gt_labels()) {
       throw Error(dataset.root(), spec == "gt"
@@ -64,6 +82,23 @@ FrameLabelSource ResolveLabelSource(const std::string& spec, const fs::path& pro
     throw Error(source.dir, "has no index/ or scores/ folder of frame labels");
   }
   return source;
+}
+
+fs::path LabelImageFolder(const std::string& spec, const fs::path& project,
+                          const Dataset* dataset) {
+  const ProjectLayout layout(project);
+  fs::path dir = spec;
+  if (spec == "annotations") dir = layout.AnnotationLabelsDir();
+  if (spec == "labels" || spec == "project") dir = LabelIndexDir(layout.LabelsDir());
+  if (spec == "recursive") dir = LabelIndexDir(layout.RecursiveDir());
+  if (spec == "gt") {
+    if (dataset == nullptr || !dataset->has_gt_labels()) {
+      throw Error(project, "'s dataset has no ground-truth labels");
+    }
+    dir = dataset->frames().front().gt_labels->parent_path();
+  }
+  if (!fs::is_directory(dir)) throw Error(dir, "is not a folder of label images");
+  return dir;
 }
 
 FrameLabels LoadFrameLabels(const Dataset& dataset, const FrameLabelSource& source, int frame,
@@ -82,7 +117,8 @@ FrameLabels LoadFrameLabels(const Dataset& dataset, const FrameLabelSource& sour
     out.labels = dataset.LoadFrame(frame, {false, false, true}).gt_labels;
     return out;
   }
-  const fs::path index = LabelIndexPath(source.dir, FrameStem(frame));
+  const fs::path index = source.annotations ? source.dir / (FrameStem(frame) + ".png")
+                                            : LabelIndexPath(source.dir, FrameStem(frame));
   const fs::path scores = ClassScoresPath(source.dir, FrameStem(frame));
   const bool has_index = fs::exists(index);
   const bool has_scores = fs::exists(scores) && (with_scores || !has_index);

@@ -9,6 +9,7 @@
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/label_set.h"
 #include "io/class_scores.h"
@@ -38,7 +39,13 @@ struct FrameLabelSource {
   /// A labels folder holding index/ and/or scores/. With scores only, the labels are their
   /// argmax; with index images only, the scores are one-hot.
   std::filesystem::path dir;
+  /// Hand labels (a project's annotations): `dir` holds the index images <stem>.png directly,
+  /// and only the frames someone labelled have one.
+  bool annotations = false;
   std::string Describe() const;
+  /// The frames of `frames` that have labels: all of them, except for hand labels (the frames
+  /// without a file are left out).
+  std::vector<int> Available(const std::vector<int>& frames) const;
 };
 
 /// True when `labels_dir` holds a labelling (index/ or scores/).
@@ -47,10 +54,19 @@ bool HasFrameLabels(const std::filesystem::path& labels_dir);
 bool HasProjectLabels(const std::filesystem::path& project);
 
 /// Resolves a labels option: "gt" (the dataset's ground truth), "project" (PROJECT/labels, the
-/// labels stage), "auto" (the project's labels when HasProjectLabels, else the ground truth when
-/// the dataset has some) or a labels folder. Throws semap::Error when the source does not exist.
+/// labels stage), "annotations" (the project's hand labels, `semap annotate`), "auto" (the
+/// project's labels when HasProjectLabels, else the ground truth when the dataset has some) or
+/// a labels folder. Throws semap::Error when the source does not exist.
 FrameLabelSource ResolveLabelSource(const std::string& spec, const std::filesystem::path& project,
                                     const Dataset& dataset);
+
+/// The folder of index images of a project's label source, for tools that pair label images
+/// by stem: "annotations" (hand labels), "labels" (the labels stage), "recursive", "gt" (the
+/// dataset's ground truth, when it keeps them in one folder); anything else is a folder itself.
+/// Throws semap::Error when the source has no such folder.
+std::filesystem::path LabelImageFolder(const std::string& spec,
+                                       const std::filesystem::path& project,
+                                       const Dataset* dataset);
 
 struct FrameLabels {
   cv::Mat labels;                     ///< CV_8UC1

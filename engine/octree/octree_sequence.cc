@@ -55,7 +55,10 @@ void OctreeSequenceOptions::Check() const {
   if (stride < 1) throw Error("octree: stride must be >= 1");
   if (!(max_depth_m > 0)) throw Error("octree: max_depth_m must be > 0");
   if (eval_stride < 1) throw Error("octree: eval_stride must be >= 1");
-  if (lidar && (scores_dir || gt_labels)) {
+  if (labels && (scores_dir || gt_labels)) {
+    throw Error("octree: label points by a label source or by scores / ground truth, not both");
+  }
+  if (lidar && (scores_dir || gt_labels || labels)) {
     throw Error("octree: LiDAR scans carry no class scores; drop scores / ground-truth labels");
   }
 }
@@ -154,14 +157,19 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
                     "depth map of frame " + std::to_string(i) + " does not match the images");
       }
       std::optional<ClassScores> frame_scores;
-      if (options.scores_dir) {
+      cv::Mat frame_labels = options.gt_labels ? frame.gt_labels : cv::Mat();
+      if (options.labels && !options.labels->Available({i}).empty()) {
+        FrameLabels loaded = LoadFrameLabels(dataset, *options.labels, i, label_set);
+        frame_scores = std::move(loaded.scores);
+        if (!frame_scores) frame_labels = loaded.labels;
+      } else if (options.scores_dir) {
         const std::filesystem::path path = ScoresPath(*options.scores_dir, i);
         frame_scores = ReadClassScores(path, k);
         if (frame_scores->width != depth.cols || frame_scores->height != depth.rows) {
           throw Error(path, "class scores are not the size of the images");
         }
       }
-      const cv::Mat frame_labels = options.gt_labels && !frame_scores ? frame.gt_labels : cv::Mat();
+      if (frame_scores) frame_labels = cv::Mat();
       const Pose world_from_left = world_from_ref[i] * dataset.rig().reference_from_left;
       points.clear();
       labels.clear();

@@ -16,6 +16,7 @@
 #include "core/progress.h"
 #include "io/class_scores.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "octree/octree_crf.h"
 #include "octree/semantic_octree.h"
 
@@ -46,6 +47,9 @@ struct OctreeSequenceOptions {
   std::optional<std::filesystem::path> scores_dir;
   /// Label points by the dataset's ground-truth labels (one-hot) when there are no scores.
   bool gt_labels = false;
+  /// Or by a frame-label source (io/frame_labels.h: a labels folder, hand labels...): its
+  /// scores, else one-hot of its labels; frames it has no labels for insert occupancy only.
+  std::optional<FrameLabelSource> labels;
   /// Insert the dataset's velodyne scans (KITTI "Tr" calibration) instead of depth maps.
   bool lidar = false;
   std::vector<int> skip;  ///< frames to leave out
@@ -58,7 +62,7 @@ struct OctreeSequenceOptions {
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
-  /// The options (not the wiring: depth_dir, scores_dir, skip).
+  /// The options (not the wiring: depth_dir, scores_dir, labels, skip).
   nlohmann::json ToJson() const { return json::Write(*this); }
   template <class Self, class Visitor>
   static void Fields(Self& self, Visitor& v) {

@@ -10,31 +10,28 @@
 namespace semap {
 namespace fs = std::filesystem;
 
-cv::Mat ReadLabelPng(const fs::path& path, const LabelSet& labels) {
-  const cv::Mat raw = ReadImage(path, ImageMode::kUnchanged);
-  if (raw.channels() == 1) return ReadLabelIndexImage(path, labels);
-  return ReadLabelColorImage(path, labels, UnknownColor::kError);
-}
-
 TrainingSet TrainingSetFromFolders(const fs::path& image_dir, const fs::path& label_dir,
-                                   const LabelSet& labels) {
+                                   const LabelSet& labels, bool labelled_only) {
   if (!fs::is_directory(label_dir)) throw Error(label_dir, "is not a folder");
-  auto images = std::make_shared<std::vector<fs::path>>(ListImageFiles(image_dir));
+  auto images = std::make_shared<std::vector<fs::path>>();
   auto label_files = std::make_shared<std::vector<fs::path>>();
-  for (const fs::path& image : *images) {
+  for (const fs::path& image : ListImageFiles(image_dir)) {
     fs::path label = label_dir / (image.stem().string() + ".png");
     if (!fs::exists(label)) {
+      if (labelled_only) continue;
       throw Error(image, "has no label image " + label.string() + " (same name, .png)");
     }
+    images->push_back(image);
     label_files->push_back(std::move(label));
   }
+  if (images->empty()) throw Error(label_dir, "labels none of the images of " + image_dir.string());
   TrainingSet set;
   set.size = static_cast<int>(images->size());
   set.load = [images, label_files, labels](int i) {
     TrainingImage t;
     t.source = (*images)[i].string();
     t.image = ReadImage((*images)[i], ImageMode::kColor);
-    t.labels = ReadLabelPng((*label_files)[i], labels);
+    t.labels = ReadLabelImage((*label_files)[i], labels);
     if (t.labels.size() != t.image.size()) {
       throw Error((*label_files)[i], "label image of " + std::to_string(t.labels.cols) + "x" +
                                          std::to_string(t.labels.rows) + " does not match the " +
@@ -48,7 +45,7 @@ TrainingSet TrainingSetFromFolders(const fs::path& image_dir, const fs::path& la
 
 TrainingSet TrainingSetFromDataset(const Dataset& dataset, const LabelSet& labels,
                                    const DatasetTrainingOptions& options) {
-  if (!dataset.has_gt_labels() || !dataset.gt_label_set()) {
+  if (!options.labels && (!dataset.has_gt_labels() || !dataset.gt_label_set())) {
     throw Error(dataset.root(), "has no ground-truth labels to train on");
   }
   if (options.use_depth && !dataset.has_gt_depth()) {
@@ -56,7 +53,7 @@ TrainingSet TrainingSetFromDataset(const Dataset& dataset, const LabelSet& label
   }
   if (options.frame_step < 1) throw Error("frame step must be at least 1");
   std::optional<LabelMapping> mapping;
-  if (*dataset.gt_label_set() != labels.name()) {
+  if (!options.labels && *dataset.gt_label_set() != labels.name()) {
     const LabelSet from = LabelSet::Load(*dataset.gt_label_set());
     try {
       mapping = LabelMapping::Load(from, labels);
@@ -72,19 +69,26 @@ TrainingSet TrainingSetFromDataset(const Dataset& dataset, const LabelSet& label
   for (int i = std::max(options.first_frame, 0); i < end; i += options.frame_step) {
     frames->push_back(i);
   }
-  if (frames->empty()) throw Error(dataset.root(), "the frame range selects no frames");
+  if (options.labels) *frames = options.labels->Available(*frames);
+  if (frames->empty()) {
+    throw Error(dataset.root(), "the frame range selects no frames with labels");
+  }
   TrainingSet set;
   set.size = static_cast<int>(frames->size());
-  set.load = [&dataset, frames, mapping, options](int i) {
+  set.load = [&dataset, frames, mapping, options, labels](int i) {
     const int index = (*frames)[i];
     FrameParts parts;
     parts.right = false;
-    parts.ground_truth = true;
+    parts.ground_truth = !options.labels || options.use_depth;
     Frame f = dataset.LoadFrame(index, parts);
     TrainingImage t;
     t.source = dataset.frames()[index].left.string();
     t.image = f.left;
-    t.labels = mapping ? mapping->Apply(f.gt_labels) : f.gt_labels;
+    if (options.labels) {
+      t.labels = LoadFrameLabels(dataset, *options.labels, index, labels, false).labels;
+    } else {
+      t.labels = mapping ? mapping->Apply(f.gt_labels) : f.gt_labels;
+    }
     if (options.use_depth) {
       DepthCues cues;
       cues.depth_m = f.gt_depth;

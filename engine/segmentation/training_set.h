@@ -9,25 +9,28 @@
 
 #include "core/label_set.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "segmentation/segmentation_model.h"
 
 namespace semap {
 
-/// Reads a label PNG of `labels`: a single-channel index image (ids must be classes or the void
-/// id) or a colour image through the palette (an unknown colour is an error naming the file).
-cv::Mat ReadLabelPng(const std::filesystem::path& path, const LabelSet& labels);
-
-/// Images of `image_dir`, each paired with the label PNG of the same stem in `label_dir`.
-/// Throws semap::Error naming the image when its label file is missing; sizes are checked when
-/// an image is loaded.
+/// Images of `image_dir`, each paired with the label PNG of the same stem in `label_dir` (index
+/// or palette colours, io/label_image.h ReadLabelImage). Throws semap::Error naming the image
+/// when its label file is missing, unless `labelled_only` (hand labels of some frames): then
+/// the images without one are left out, and it is an error only when none has one. Sizes are
+/// checked when an image is loaded.
 TrainingSet TrainingSetFromFolders(const std::filesystem::path& image_dir,
-                                   const std::filesystem::path& label_dir, const LabelSet& labels);
+                                   const std::filesystem::path& label_dir, const LabelSet& labels,
+                                   bool labelled_only = false);
 
 struct DatasetTrainingOptions {
   bool use_depth = false;  ///< 3D cues from the ground-truth depth
   double camera_height_m = 1.65;
   int first_frame = 0, end_frame = -1;  ///< half-open range; -1 = to the last frame
   int frame_step = 1;
+  /// Train on these frame labels (e.g. a project's hand labels: ResolveLabelSource
+  /// "annotations") instead of the ground truth; frames without are left out.
+  std::optional<FrameLabelSource> labels;
 };
 
 /// Frames of `dataset` with their ground-truth labels, mapped into `labels` through

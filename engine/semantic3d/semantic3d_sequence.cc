@@ -286,8 +286,10 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
   EnsureWritableDir(out_dir);
   const TriangleMesh mesh = ReadPlyMesh(mesh_path);
   if (mesh.faces.empty()) throw Error(mesh_path, "mesh has no faces to label");
-  const std::vector<int> frames = SelectFrames(dataset, options, options.frame_stride);
-  if (frames.empty()) throw Error(dataset.root(), "no frames selected to label the mesh");
+  const std::vector<int> frames =
+      source.Available(SelectFrames(dataset, options, options.frame_stride));
+  if (frames.empty())
+    throw Error(dataset.root(), "no frames selected (with labels) to label the mesh");
 
   Semantic3dSummary summary;
   summary.frames = static_cast<int>(frames.size());
@@ -311,7 +313,8 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
   summary.outputs.push_back(project_files::kLabelledMesh);
 
   if (options.evaluate && dataset.has_gt_labels() && dataset.gt_label_set() == labels.name()) {
-    const std::vector<int> eval_frames = SelectFrames(dataset, options, options.eval_stride);
+    const std::vector<int> eval_frames =
+        source.Available(SelectFrames(dataset, options, options.eval_stride));
     progress.BeginStage("semantic3d-eval", static_cast<int64_t>(eval_frames.size()));
     const LabelEvaluation e =
         EvaluateReprojection(dataset, world_from_ref, mesh, {labelling.face_labels}, source,

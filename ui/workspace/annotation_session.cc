@@ -118,12 +118,8 @@ AnnotationSetup MakeAnnotationSetup(const fs::path& source, const std::string& l
     project = fs::path(fs::absolute(source).lexically_normal().filename().string() + "-labels");
   }
   // Labels already kept there say their set.
-  const fs::path status = ProjectLayout(project).AnnotationStatus();
-  if (labelset.empty() && fs::exists(status)) {
-    const auto j = nlohmann::json::parse(ReadFileBytes(status), nullptr, false);
-    if (j.is_object() && j.contains("label_set") && j["label_set"].is_string()) {
-      dataset_labels = j["label_set"].get<std::string>();
-    }
+  if (labelset.empty()) {
+    if (auto kept = AnnotationLabelSet(ProjectLayout(project))) dataset_labels = kept;
   }
   if (labelset.empty() && !dataset_labels) {
     throw Error(source, folder ? "is a plain image folder: give its label set (--labelset NAME)"
