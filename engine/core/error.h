@@ -41,8 +41,11 @@ namespace detail {
 
 }  // namespace semap
 
-/// SEMAP_CHECK(cond) << "context"; the streamed context is only built on failure.
-#define SEMAP_CHECK(condition)                                                                  \
-  for (std::ostringstream semap_check_stream_; !(condition);                                    \
-       ::semap::detail::CheckFailed(#condition, __FILE__, __LINE__, semap_check_stream_.str())) \
+/// SEMAP_CHECK(cond) << "context"; the streamed context is only built on failure. A check that
+/// holds costs one test of `cond` (the stream is made only when it fails), so checks may sit in
+/// per-pixel loops.
+#define SEMAP_CHECK(condition)                                                                    \
+  for (bool semap_check_ok_ = static_cast<bool>(condition); !semap_check_ok_;)                    \
+    for (std::ostringstream semap_check_stream_;;                                                 \
+         ::semap::detail::CheckFailed(#condition, __FILE__, __LINE__, semap_check_stream_.str())) \
   semap_check_stream_ << ""

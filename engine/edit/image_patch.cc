@@ -19,7 +19,8 @@ std::uint16_t Get(const cv::Mat& image, std::int32_t offset) {
 }
 
 void SortUnique(std::vector<std::int32_t>& pixels) {
-  std::sort(pixels.begin(), pixels.end());
+  // The tools' sets come sorted: then only the repeats go.
+  if (!std::is_sorted(pixels.begin(), pixels.end())) std::sort(pixels.begin(), pixels.end());
   pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
 }
 
@@ -58,11 +59,16 @@ ImagePatch ImagePatch::Set(const cv::Mat& image, std::vector<std::int32_t> pixel
   patch.size_ = image.size();
   patch.type_ = image.type();
   const auto n = static_cast<std::int32_t>(image.total());
+  SEMAP_CHECK(pixels.empty() || (pixels.front() >= 0 && pixels.back() < n))
+      << "pixels " << pixels.front() << ".." << pixels.back() << " outside an image of " << n;
+  patch.before_.reserve(pixels.size());
+  patch.after_.reserve(pixels.size());
   for (const std::int32_t p : pixels) {
-    SEMAP_CHECK(p >= 0 && p < n) << "pixel " << p << " outside an image of " << n;
     const std::uint16_t old = Get(image, p), value = value_of(p);
     if (old != value) patch.Add(p, old, value);
   }
+  patch.before_.shrink_to_fit();  // the patch's memory is what changed
+  patch.after_.shrink_to_fit();
   return patch;
 }
 

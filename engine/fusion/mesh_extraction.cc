@@ -224,8 +224,8 @@ ExtractedMesh ExtractMesh(const BlockSource& source, const std::vector<BlockKey>
   std::unordered_map<EdgeKey, int, EdgeKeyHash> index;
   index.reserve(triangles);  // about half as many vertices as faces on a closed surface
   mesh.faces.reserve(triangles);
-  for (const auto& triangles : per_block) {
-    for (const Triangle& t : triangles) {
+  for (const auto& block : per_block) {
+    for (const Triangle& t : block) {
       Eigen::Vector3i face;
       for (int i = 0; i < 3; ++i) {
         const auto [it, added] = index.try_emplace(t[i].key, static_cast<int>(index.size()));

@@ -199,9 +199,9 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
           // Behind the surface the observation is less certain (thin objects, grazing rays
           // near silhouettes): the weight falls linearly from one voxel to the truncation.
           if (sdf < -voxel) w *= (trunc + sdf) / (trunc - voxel);
-          Voxel& voxel = block.voxels[VoxelBlock::Index(x, y, z)];
-          const float total = voxel.weight + w;
-          voxel.tsdf = (voxel.tsdf * voxel.weight + tsdf * w) / total;
+          Voxel& cell = block.voxels[VoxelBlock::Index(x, y, z)];
+          const float total = cell.weight + w;
+          cell.tsdf = (cell.tsdf * cell.weight + tsdf * w) / total;
           std::array<uint8_t, 3> rgb = {128, 128, 128};
           if (color.type() == CV_8UC3) {
             const auto& bgr = color.at<cv::Vec3b>(v, u);
@@ -210,10 +210,10 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
             rgb.fill(color.at<uint8_t>(v, u));
           }
           for (int c = 0; c < 3; ++c) {
-            voxel.rgb[c] =
-                static_cast<uint8_t>((voxel.rgb[c] * voxel.weight + rgb[c] * w) / total + 0.5f);
+            cell.rgb[c] =
+                static_cast<uint8_t>((cell.rgb[c] * cell.weight + rgb[c] * w) / total + 0.5f);
           }
-          voxel.weight = std::min(total, max_weight);
+          cell.weight = std::min(total, max_weight);
         }
       }
     }
