@@ -59,6 +59,12 @@ target_link_libraries(semap_bench_groundmap PRIVATE semap::groundmap opencv_imgp
 if(SEMAP_BUILD_UI)
   add_executable(semap_bench_view view_bench.cc)
   target_link_libraries(semap_bench_view PRIVATE semap_ui)
+  # Hand labelling: tool to screen, fills, undo, save, history memory (docs/annotation.md).
+  add_executable(semap_bench_annotation annotation_bench.cc)
+  target_link_libraries(semap_bench_annotation PRIVATE semap_ui)
+  # The simulated annotator on CamVid val: agreement against clicks (docs/annotation.md).
+  add_executable(semap_bench_annotator annotator_bench.cc)
+  target_link_libraries(semap_bench_annotator PRIVATE semap_workspace)
 endif()
 
 # Recursive labeller: per-stage time per 1241x376 frame on one core; ximgproc SLIC as baseline.

@@ -191,7 +191,8 @@ void LabelPanel::Rebuild() {
     palette_->addItem(item);
   }
   connect(s, &AnnotationSession::LabelChanged, this, &LabelPanel::Refresh);
-  connect(s, &AnnotationSession::Changed, this, &LabelPanel::Refresh);
+  // Queued: Changed comes from inside an edit, before the undo history counts it.
+  connect(s, &AnnotationSession::Changed, this, &LabelPanel::Refresh, Qt::QueuedConnection);
   connect(s, &AnnotationSession::StatusChanged, this, &LabelPanel::Refresh);
   connect(s, &AnnotationSession::Saved, this, &LabelPanel::Refresh);
   SelectTool("brush");

@@ -117,27 +117,29 @@ void LabelView::Recompose(const QRect& changed) {
     const auto* src = reinterpret_cast<const QRgb*>(image_.constScanLine(y));
     auto* dst = reinterpret_cast<QRgb*>(composed_.scanLine(y));
     const std::uint8_t* row = labels.ptr<std::uint8_t>(y);
+    const std::uint8_t* below = y + 1 < h ? labels.ptr<std::uint8_t>(y + 1) : nullptr;
     const std::uint16_t* inst = instances.ptr<std::uint16_t>(y);
+    const std::uint16_t* inst_below = y + 1 < h ? instances.ptr<std::uint16_t>(y + 1) : nullptr;
+    const std::uint8_t* predicted =
+        prediction != nullptr ? prediction->ptr<std::uint8_t>(y) : nullptr;
     for (int x = rect.left(); x <= rect.right(); ++x) {
       const int id = row[x];
       QRgb out = src[x];
       if (id != void_id) {
-        const QRgb c = options_.instances ? (inst[x] != 0 ? InstanceColor(inst[x]) : palette[id])
-                                          : palette[id];
+        const QRgb c = options_.instances && inst[x] != 0 ? InstanceColor(inst[x]) : palette[id];
         out = qRgb((qRed(c) * a + qRed(out) * (256 - a)) >> 8,
                    (qGreen(c) * a + qGreen(out) * (256 - a)) >> 8,
                    (qBlue(c) * a + qBlue(out) * (256 - a)) >> 8);
       }
       if (options_.outline) {
-        const bool edge = (x + 1 < w && row[x + 1] != id) ||
-                          (y + 1 < h && labels.at<std::uint8_t>(y + 1, x) != id) ||
-                          (options_.instances &&
-                           ((x + 1 < w && inst[x + 1] != inst[x]) ||
-                            (y + 1 < h && instances.at<std::uint16_t>(y + 1, x) != inst[x])));
+        bool edge = (x + 1 < w && row[x + 1] != id) || (below != nullptr && below[x] != id);
+        if (options_.instances) {
+          edge = edge || (x + 1 < w && inst[x + 1] != inst[x]) ||
+                 (inst_below != nullptr && inst_below[x] != inst[x]);
+        }
         if (edge) out = qRgb(255, 255, 255);
       }
-      if (options_.disagreement && prediction != nullptr && id != void_id &&
-          prediction->at<std::uint8_t>(y, x) != id) {
+      if (options_.disagreement && predicted != nullptr && id != void_id && predicted[x] != id) {
         out = qRgb((qRed(out) + 255) / 2, qGreen(out) / 2, (qBlue(out) + 255) / 2);
       }
       dst[x] = out;

@@ -75,6 +75,14 @@ class LabelGuiTest : public ::testing::Test {
   }
 
   AnnotationSession& session() { return *window_->workspace().annotation(); }
+  // With SEMAP_SCREENSHOT_DIR set, the window as it is now goes to <dir>/<name>.png (the
+  // screenshots of docs/annotation.md).
+  void Screenshot(const std::string& name) {
+    if (const char* dir = std::getenv("SEMAP_SCREENSHOT_DIR")) {
+      QApplication::processEvents();
+      window_->SaveScreenshot(QString::fromStdString((fs::path(dir) / (name + ".png")).string()));
+    }
+  }
   QPoint At(double x, double y) const { return view_->ToScreen({x, y}).toPoint(); }
   int LabelAt(int x, int y) { return session().annotation().labels.at<uint8_t>(y, x); }
   void Key(Qt::Key key, Qt::KeyboardModifiers modifiers = Qt::NoModifier) {
@@ -121,6 +129,11 @@ TEST_F(LabelGuiTest, PaintAPolygonASuperpixelThenUndo) {
   const int id = ids.at<int>(10, 80);
   EXPECT_EQ(cv::countNonZero((ids == id) & (session().annotation().labels != 0)), 0);
   EXPECT_EQ(session().history().undo_count(), 3u);
+
+  Screenshot("annotation_tools");
+  view_->ShowHelp(true);
+  Screenshot("annotation_help");
+  view_->ShowHelp(false);
 
   // Ctrl+Z undoes the superpixel, then the polygon.
   Key(Qt::Key_Z, Qt::ControlModifier);
