@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "core/error.h"
 #include "ui/ground_map_actor.h"
@@ -463,18 +464,37 @@ void SceneRenderer::ResetCamera() {
 ScenePick SceneRenderer::Pick(int x, int y) {
   ScenePick pick;
   SetInteractive(false);  // face ids are the full mesh's
+  // The cubes are glyphs, which VTK's picker sees only as their centre points: the ray from
+  // the eye through the pixel is tested against them directly.
+  vtkRenderer* r = impl_->renderer;
+  const auto world_at = [r, x, y](double depth) {
+    r->SetDisplayPoint(x, y, depth);
+    r->DisplayToWorld();
+    const double* w = r->GetWorldPoint();
+    return Eigen::Vector3d(w[0] / w[3], w[1] / w[3], w[2] / w[3]);
+  };
+  const Eigen::Vector3d near = world_at(0), ray = world_at(1) - near;
+  double voxel_t = std::numeric_limits<double>::infinity();
+  const bool cubes = impl_->visible[static_cast<int>(SceneLayer::kOctree)];
+  const int voxel = cubes ? FirstVoxelOnRay(impl_->voxels, near, ray, false, &voxel_t) : -1;
   vtkNew<vtkCellPicker> picker;
   picker->SetTolerance(0.005);
-  if (!picker->Pick(x, y, 0, impl_->renderer)) return pick;
+  const bool hit = picker->Pick(x, y, 0, impl_->renderer) != 0;
+  const double hit_t =
+      hit ? (Eigen::Vector3d(picker->GetPickPosition()) - near).dot(ray) / ray.squaredNorm()
+          : std::numeric_limits<double>::infinity();
+  if (voxel >= 0 && voxel_t <= hit_t) {
+    pick.kind = ScenePick::Kind::kVoxel;
+    pick.voxel = voxel;
+    pick.point = near + voxel_t * ray;
+    return pick;
+  }
+  if (!hit) return pick;
   picker->GetPickPosition(pick.point.data());
   vtkActor* actor = picker->GetActor();
   if (actor != nullptr && actor == impl_->mesh_actor.Get()) {
     pick.kind = ScenePick::Kind::kMeshFace;
     pick.face = static_cast<int>(picker->GetCellId());
-  } else if (actor != nullptr && actor == impl_->voxel_actor.Get()) {
-    // Glyph mappers do not report which glyph was hit: find the cube around the hit point.
-    pick.voxel = FindVoxel(impl_->voxels, pick.point.cast<float>());
-    if (pick.voxel >= 0) pick.kind = ScenePick::Kind::kVoxel;
   } else if (actor != nullptr && std::find(impl_->map_actors.begin(), impl_->map_actors.end(),
                                            actor) != impl_->map_actors.end()) {
     pick.kind = ScenePick::Kind::kMapCell;

@@ -123,6 +123,43 @@ TEST(RenderTest, PickingFindsTheFaceAndTheCameraUnderAPixel) {
   EXPECT_EQ(camera.frame, 2);
 }
 
+// Issue B2: with the mesh hidden, a click on an octree cube reports that cube (its class), not
+// the ground map cell or the mesh behind it.
+TEST(RenderTest, PickingFindsTheVoxelInFrontOfTheMap) {
+  SEMAP_REQUIRE_DISPLAY();
+  const TriangleMesh mesh = Street();
+  ui::SceneRenderer scene;
+  scene.SetMesh(mesh, ui::ColorMesh(mesh, MeshColoring::kLabel, LabelSet::Load("road13")));
+  ui::VoxelSet voxels;
+  for (int i = 0; i < 5; ++i) {  // a column of 0.5 m cubes standing on the road at z = 10
+    voxels.centres.emplace_back(0.0f, -0.25f - 0.5f * i, 10.0f);
+    voxels.sizes.push_back(0.5f);
+    voxels.labels.push_back(2);
+    voxels.confidence.push_back(0.8f);
+    voxels.free.push_back(0);
+  }
+  scene.SetVoxels(voxels, ui::LabelPalette(LabelSet::Load("road13")), false);
+  ui::OffscreenWindow window(scene, {320, 240});
+  ui::ViewCamera top;
+  top.position = {0, -30, 10};
+  top.focal_point = {0, 0, 10};
+  top.view_up = {0, 0, 1};
+  window.Render(top);
+  ui::ScenePick pick = scene.Pick(160, 120);
+  ASSERT_EQ(pick.kind, ui::ScenePick::Kind::kVoxel);
+  EXPECT_EQ(pick.voxel, 4);  // the top cube, nearest the camera
+  EXPECT_NEAR(pick.point.y(), -2.5, 0.05);
+  scene.SetLayerVisible(ui::SceneLayer::kMesh, false);
+  window.Render(top);
+  pick = scene.Pick(160, 120);
+  ASSERT_EQ(pick.kind, ui::ScenePick::Kind::kVoxel);
+  EXPECT_EQ(pick.voxel, 4);
+  // Hidden cubes are not picked.
+  scene.SetLayerVisible(ui::SceneLayer::kOctree, false);
+  window.Render(top);
+  EXPECT_NE(scene.Pick(160, 120).kind, ui::ScenePick::Kind::kVoxel);
+}
+
 // The street's ground as the map stage writes it: 0.25 m cells in 16 m tiles over x -10..10,
 // z -5..45, road between pavements, grass beyond, the car's footprint, and a never-observed
 // corner (x > 7, z > 20) that must stay transparent.

@@ -103,14 +103,30 @@ VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& op
   return out;
 }
 
-int FindVoxel(const VoxelSet& voxels, const Eigen::Vector3f& point) {
+int FirstVoxelOnRay(const VoxelSet& voxels, const Eigen::Vector3d& origin,
+                    const Eigen::Vector3d& direction, bool include_free, double* t) {
   int best = -1;
-  float best_d = std::numeric_limits<float>::infinity();
+  double best_t = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d inv = direction.cwiseInverse();
   for (size_t i = 0; i < voxels.centres.size(); ++i) {
-    const float d = (voxels.centres[i] - point).cwiseAbs().maxCoeff();
-    // Picks land on a cube's surface: allow a little beyond the half side.
-    if (d <= 0.51f * voxels.sizes[i] + 1e-3f && d < best_d) best_d = d, best = static_cast<int>(i);
+    if (voxels.free[i] != 0 && !include_free) continue;
+    const Eigen::Vector3d c = voxels.centres[i].cast<double>();
+    const double h = 0.5 * voxels.sizes[i];
+    // Slab test: the entry is the latest of the three slabs' entries.
+    double enter = 0, leave = best_t;
+    for (int a = 0; a < 3; ++a) {
+      double t0 = (c[a] - h - origin[a]) * inv[a], t1 = (c[a] + h - origin[a]) * inv[a];
+      if (t0 > t1) std::swap(t0, t1);
+      enter = std::max(enter, t0);
+      leave = std::min(leave, t1);
+      if (!(enter <= leave)) break;
+    }
+    if (enter <= leave && enter < best_t) {
+      best_t = enter;
+      best = static_cast<int>(i);
+    }
   }
+  if (t != nullptr) *t = best_t;
   return best;
 }
 

@@ -34,7 +34,10 @@ struct VoxelSet {
 /// Cells of `octree` at `options`. Throws semap::Error for a level outside 1..16.
 VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& options);
 
-/// Index of the cell containing `point`, or -1.
-int FindVoxel(const VoxelSet& voxels, const Eigen::Vector3f& point);
+/// The first cube the ray origin + t * direction (t > 0) enters, or -1: what a click on the
+/// octree layer hits. Free cells count only with `include_free`. `t` (when given) receives the
+/// distance along the ray in units of |direction|.
+int FirstVoxelOnRay(const VoxelSet& voxels, const Eigen::Vector3d& origin,
+                    const Eigen::Vector3d& direction, bool include_free, double* t = nullptr);
 
 }  // namespace semap::ui

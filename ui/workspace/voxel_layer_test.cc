@@ -40,10 +40,14 @@ TEST(VoxelLayerTest, LeavesAreTheOccupiedCellsWithTheirClass) {
     road += voxels.labels[i] == 0;
   }
   EXPECT_EQ(road, 200);
-  const int hit = FindVoxel(voxels, {-0.95f, -0.95f, 5.0f});  // on a cube's front face
+  // A ray from the origin enters the cube at (-0.95, -0.95) through its front face, z = 5.
+  double t = 0;
+  const int hit = FirstVoxelOnRay(voxels, Eigen::Vector3d::Zero(), {-0.95, -0.95, 5.0}, false, &t);
   ASSERT_GE(hit, 0);
   EXPECT_EQ(voxels.labels[hit], 0);
-  EXPECT_EQ(FindVoxel(voxels, {0, 0, 3}), -1);
+  EXPECT_NEAR(t, 1.0, 1e-6);
+  EXPECT_EQ(FirstVoxelOnRay(voxels, Eigen::Vector3d::Zero(), {0, 0, -1}, false), -1);  // behind
+  EXPECT_EQ(FirstVoxelOnRay(voxels, Eigen::Vector3d::Zero(), {2, 0, 5}, false), -1);   // beside
 }
 
 TEST(VoxelLayerTest, LevelCutOffAndLevelOfDetailMergeIntoCoarserCells) {
