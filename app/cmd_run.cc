@@ -22,7 +22,8 @@ void AddRunCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("DATASET", args->dataset, "dataset to process (see 'semap info')")->required();
   cmd->add_option("--out", args->out, "project folder to write")->required();
-  cmd->add_option("--only", args->options.only, "run only these stages (others must be cached)")
+  cmd->add_option("--only", args->options.only,
+                  "run only these stages and the ones they need (not the stages after them)")
       ->delimiter(',');
   cmd->add_flag("--force", args->options.force, "re-run stages even when their output is cached");
   cmd->add_flag("--given-poses", args->config.given_poses,

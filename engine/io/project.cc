@@ -60,7 +60,9 @@ fs::path ProjectLayout::AnnotationJournal(const std::string& stem) const {
 }
 
 std::string ProjectLayout::Relative(const fs::path& path) const {
-  return path.lexically_relative(dir_).generic_string();
+  const std::string relative = path.lexically_relative(dir_).generic_string();
+  const std::string staging = std::string(kStaging) + "/";
+  return relative.starts_with(staging) ? relative.substr(staging.size()) : relative;
 }
 
 bool Project::Exists(const fs::path& dir) { return fs::exists(ProjectLayout(dir).Manifest()); }
@@ -126,6 +128,42 @@ const StageRecord* Project::FindStage(const std::string& stage) const {
 
 void Project::RecordStage(const std::string& stage, StageRecord record) {
   stages_[stage] = std::move(record);
+}
+
+void Project::BeginStage(const std::string& stage) {
+  SEMAP_CHECK(layout_.staged_.empty()) << "stage " << layout_.staged_ << " is still running";
+  const fs::path staging = layout_.StagingDir(stage);
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  if (ec) throw Error(staging, "cannot remove the leftovers of an earlier run: " + ec.message());
+  layout_.staged_ = stage;
+}
+
+void Project::CommitStage(const std::string& stage, StageRecord record) {
+  SEMAP_CHECK(layout_.staged_ == stage) << stage << " is not the stage running";
+  layout_.staged_.clear();
+  const fs::path staging = layout_.StagingDir(stage), target = layout_.StageDir(stage);
+  const fs::path old = layout_.StagingDir(stage + ".old");
+  std::error_code ec;
+  fs::remove_all(old, ec);
+  if (fs::exists(target)) fs::rename(target, old, ec);
+  if (ec) throw Error(target, "cannot move the previous outputs aside: " + ec.message());
+  if (fs::exists(staging)) fs::rename(staging, target, ec);
+  if (ec) {
+    fs::rename(old, target);  // put the previous outputs back
+    throw Error(target, "cannot put the new outputs in place: " + ec.message());
+  }
+  RecordStage(stage, std::move(record));
+  fs::remove_all(old, ec);                                  // a leftover goes with the next commit
+  fs::remove(layout_.dir() / ProjectLayout::kStaging, ec);  // only when empty
+}
+
+void Project::AbortStage() {
+  if (layout_.staged_.empty()) return;
+  std::error_code ec;
+  fs::remove_all(layout_.StagingDir(layout_.staged_), ec);
+  fs::remove(layout_.dir() / ProjectLayout::kStaging, ec);  // only when empty
+  layout_.staged_.clear();
 }
 
 void Project::Save() const {

@@ -62,9 +62,15 @@ class ProjectLayout {
 
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path Manifest() const { return dir_ / project_files::kManifest; }
-  /// PROJECT/<stage>.
-  std::filesystem::path StageDir(std::string_view stage) const { return dir_ / stage; }
-  /// `path` relative to the project folder, as a manifest's outputs list it ("fusion/mesh.ply").
+  /// PROJECT/<stage>; while that stage runs (Project::BeginStage), its staging folder.
+  std::filesystem::path StageDir(std::string_view stage) const {
+    return stage == staged_ ? StagingDir(stage) : dir_ / stage;
+  }
+  /// PROJECT/.staging/<stage>: where a running stage writes, so that the outputs of its last
+  /// finished run stay in place, with their manifest record, until the new ones are complete.
+  std::filesystem::path StagingDir(std::string_view stage) const { return dir_ / kStaging / stage; }
+  /// `path` relative to the project folder, as a manifest's outputs list it ("fusion/mesh.ply"),
+  /// also for a path in a stage's staging folder.
   std::string Relative(const std::filesystem::path& path) const;
 
   /// check: the frames found unreadable.
@@ -100,9 +106,12 @@ class ProjectLayout {
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";
+  static constexpr char kStaging[] = ".staging";
 
  private:
+  friend class Project;
   std::filesystem::path dir_;
+  std::string staged_;  ///< the stage writing into its staging folder, if any
 };
 
 /// What a finished stage left behind. `key` identifies the inputs and options it ran with, so a
@@ -142,7 +151,15 @@ class Project {
   const std::map<std::string, StageRecord>& stages() const { return stages_; }
   const StageRecord* FindStage(const std::string& stage) const;
   void RecordStage(const std::string& stage, StageRecord record);
-  void ForgetStage(const std::string& stage) { stages_.erase(stage); }
+
+  /// A stage run as a transaction. BeginStage sends the stage's writes to its staging folder
+  /// (emptied first: a killed run leaves one behind); CommitStage puts the new folder in place
+  /// of the old one and records the stage; AbortStage (a failure or a cancel) removes the
+  /// staging folder, and the previous outputs and their record stay as they were. Save the
+  /// manifest after CommitStage.
+  void BeginStage(const std::string& stage);
+  void CommitStage(const std::string& stage, StageRecord record);
+  void AbortStage();
 
   const nlohmann::json& report() const { return report_; }
   void SetReport(nlohmann::json report) { report_ = std::move(report); }

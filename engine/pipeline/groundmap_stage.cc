@@ -9,12 +9,8 @@
 namespace semap {
 
 StageRecord GroundmapStage::Run(StageContext& context) {
+  if (auto skipped = SkipWithoutFrameLabels(name(), labels_, context)) return *skipped;
   StageRecord record;
-  if (labels_ == "auto" && !HasProjectLabels(context.project.dir()) &&
-      !context.dataset.has_gt_labels()) {
-    record.summary = {{"skipped", "no frame labels: no labels stage output, no ground truth"}};
-    return record;
-  }
   GroundMapSequenceOptions options = options_;
   options.labels = ResolveLabelSource(labels_, context.project.dir(), context.dataset);
   const std::vector<int> bad = BadFrames(context.project);

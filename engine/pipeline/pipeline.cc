@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "io/frame_labels.h"
 
 namespace semap {
 namespace fs = std::filesystem;
@@ -44,12 +46,32 @@ nlohmann::json FileFingerprint(const fs::path& path) {
   return {{"path", path.string()}, {"bytes", ec ? 0 : size}, {"time", ec ? 0 : time}};
 }
 
+std::optional<StageRecord> SkipWithoutFrameLabels(const std::string& stage, const std::string& spec,
+                                                  const StageContext& context) {
+  if (spec != "auto" || HasProjectLabels(context.project.dir()) ||
+      context.dataset.has_gt_labels()) {
+    return std::nullopt;
+  }
+  const char* why =
+      "no frame labels: the project has no labels stage output and the dataset "
+      "no ground truth";
+  LogWarning(stage + " skipped, " + why +
+             ". To get labels, train a model (semap train) and run with it "
+             "(semap run --label-model MODEL), or label frames by hand (semap annotate).");
+  StageRecord record;
+  record.summary = {{"skipped", why}};
+  return record;
+}
+
 std::string DatasetFingerprint(const Dataset& dataset) {
-  std::string text = fs::absolute(dataset.root()).string() + "|" + std::to_string(dataset.size());
-  for (const FramePaths& f : dataset.frames()) text += "|" + f.left.filename().string();
-  text += "|" + FileStamp(dataset.frames().front().left) + "|" +
-          FileStamp(dataset.frames().back().left);
-  if (dataset.poses_path()) text += "|" + FileStamp(*dataset.poses_path());
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "|" + string chains here.
+  std::string text = fs::absolute(dataset.root()).string();
+  const auto field = [&text](const std::string& value) { text.append("|").append(value); };
+  field(std::to_string(dataset.size()));
+  for (const FramePaths& f : dataset.frames()) field(f.left.filename().string());
+  field(FileStamp(dataset.frames().front().left));
+  field(FileStamp(dataset.frames().back().left));
+  if (dataset.poses_path()) field(FileStamp(*dataset.poses_path()));
   return Hex(Fnv1a(text));
 }
 
@@ -78,62 +100,111 @@ void Pipeline::Add(std::unique_ptr<Stage> stage) {
   stages_.push_back(std::move(stage));
 }
 
-PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_dir,
-                              const PipelineOptions& options, Progress& progress) const {
-  for (const std::string& name : options.only) {
+std::set<std::string> Pipeline::Selected(const std::vector<std::string>& only) const {
+  std::set<std::string> selected;
+  for (const auto& stage : stages_) {
+    if (only.empty()) selected.insert(stage->name());
+  }
+  for (const std::string& name : only) {
     const bool known = std::any_of(stages_.begin(), stages_.end(),
                                    [&](const auto& s) { return s->name() == name; });
     if (!known) throw Error("unknown stage '" + name + "'");
+    selected.insert(name);
   }
+  // Inputs come before their consumers: one pass from the back closes the set.
+  for (auto it = stages_.rbegin(); it != stages_.rend(); ++it) {
+    if (!selected.count((*it)->name())) continue;
+    for (const std::string& input : (*it)->inputs()) selected.insert(input);
+  }
+  return selected;
+}
+
+std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* project,
+                                      const PipelineOptions& options) const {
+  const std::set<std::string> selected = Selected(options.only);
+  const auto named = [&](const std::string& name) {
+    return options.only.empty() ||
+           std::find(options.only.begin(), options.only.end(), name) != options.only.end();
+  };
+  const std::string fingerprint = DatasetFingerprint(dataset);
+  std::map<std::string, std::string> keys;  // of the stages valid or to run
+  std::vector<StagePlan> plan;
+  for (const auto& stage : stages_) {
+    StagePlan& step = plan.emplace_back();
+    step.name = stage->name();
+    std::string key_text = fingerprint;
+    const auto field = [&key_text](const std::string& value) {
+      key_text.append("|").append(value);  // not "|" + value: GCC 12's false -Wrestrict
+    };
+    field(stage->name());
+    field(stage->options().dump());
+    if (const nlohmann::json stamp = stage->fingerprint(); !stamp.is_null()) field(stamp.dump());
+    bool inputs_ready = true;
+    for (const std::string& input : stage->inputs()) {
+      inputs_ready = inputs_ready && keys.count(input) > 0;
+      if (inputs_ready) field(keys[input]);
+    }
+    // An input neither valid nor run: the stage was not asked for (Selected holds the inputs).
+    SEMAP_CHECK(inputs_ready || !selected.count(stage->name()))
+        << stage->name() << " needs a stage that runs after it";
+    if (!inputs_ready) continue;  // kNotRun
+    for (const std::string& input : stage->optional_inputs()) {
+      if (keys.count(input)) field(input + ":" + keys[input]);
+    }
+    step.key = Hex(Fnv1a(key_text));
+    const StageRecord* cached = project ? project->FindStage(stage->name()) : nullptr;
+    if (cached != nullptr && cached->key == step.key && !(options.force && named(step.name))) {
+      step.action = StagePlan::Action::kReuse;
+    } else if (selected.count(stage->name())) {
+      step.action = StagePlan::Action::kRun;
+      step.replaces = cached != nullptr;
+    } else {
+      continue;  // kNotRun: not asked for, and not needed
+    }
+    keys[stage->name()] = step.key;
+  }
+  return plan;
+}
+
+PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_dir,
+                              const PipelineOptions& options, Progress& progress) const {
+  Selected(options.only);  // unknown stages are an error before the project is touched
   const auto start = std::chrono::steady_clock::now();
+  const bool is_new = !Project::Exists(project_dir);
   Project project = Project::OpenOrCreate(project_dir);
   project.SetDataset(DescribeDataset(dataset));
-  const std::string fingerprint = DatasetFingerprint(dataset);
-  std::map<std::string, std::string> keys;
+  if (is_new) project.Save();  // a project from the start, even if its first stage is cancelled
+  const std::vector<StagePlan> plan = Plan(dataset, &project, options);
   PipelineSummary summary;
-  for (const auto& stage : stages_) {
-    std::string key_text = fingerprint + "|" + stage->name() + "|" + stage->options().dump();
-    if (const nlohmann::json stamp = stage->fingerprint(); !stamp.is_null()) {
-      key_text += "|" + stamp.dump();
-    }
-    for (const std::string& input : stage->inputs()) {
-      SEMAP_CHECK(keys.count(input)) << stage->name() << " needs " << input << " to run first";
-      key_text += "|" + keys[input];
-    }
-    for (const std::string& input : stage->optional_inputs()) {
-      if (keys.count(input)) key_text += "|" + input + ":" + keys[input];
-    }
-    const std::string key = Hex(Fnv1a(key_text));
-    keys[stage->name()] = key;
-    const bool selected =
-        options.only.empty() ||
-        std::find(options.only.begin(), options.only.end(), stage->name()) != options.only.end();
-    const StageRecord* cached = project.FindStage(stage->name());
-    const bool valid = cached != nullptr && cached->key == key;
-    if (valid && !(options.force && selected)) {
-      summary.stages.push_back({stage->name(), true, cached->seconds, cached->summary});
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    const Stage& stage = *stages_[i];
+    const StagePlan& step = plan[i];
+    if (step.action == StagePlan::Action::kNotRun) continue;
+    if (step.action == StagePlan::Action::kReuse) {
+      const StageRecord* cached = project.FindStage(step.name);
+      summary.stages.push_back({step.name, true, cached->seconds, cached->summary});
       continue;
     }
-    if (!selected) {
-      throw Error("stage '" + stage->name() +
-                  "' has no valid output for this dataset and options;"
-                  " run it too (or drop --only)");
-    }
-    LogInfo("stage " + stage->name() + ": " + stage->description());
-    project.ForgetStage(stage->name());
-    project.Save();
+    LogInfo("stage " + step.name + ": " + stage.description());
     const auto stage_start = std::chrono::steady_clock::now();
-    StageContext context{dataset, project, progress};
-    StageRecord record = stage->Run(context);
-    record.key = key;
-    record.options = stage->options();
+    project.BeginStage(step.name);
+    StageRecord record;
+    try {
+      StageContext context{dataset, project, progress};
+      record = stages_[i]->Run(context);
+    } catch (...) {
+      project.AbortStage();  // the previous outputs and their record stay
+      throw;
+    }
+    record.key = step.key;
+    record.options = stage.options();
     record.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count();
     record.finished_at = UtcTimestamp();
-    summary.stages.push_back({stage->name(), false, record.seconds, record.summary});
-    project.RecordStage(stage->name(), std::move(record));
+    summary.stages.push_back({step.name, false, record.seconds, record.summary});
+    project.CommitStage(step.name, std::move(record));
     nlohmann::json report = project.report();
-    report[stage->name()] = summary.stages.back().summary;
+    report[step.name] = summary.stages.back().summary;
     project.SetReport(report);
     project.Save();
   }

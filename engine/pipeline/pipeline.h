@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -28,17 +29,39 @@ struct PipelineSummary {
   std::string BriefReport() const;
 };
 
+/// What a run would do with one stage (Pipeline::Plan).
+struct StagePlan {
+  enum class Action {
+    kNotRun,  ///< not asked for (--only) and not needed by a stage that is
+    kReuse,   ///< its recorded output is valid for this dataset and these options
+    kRun,
+  };
+  std::string name;
+  Action action = Action::kNotRun;
+  std::string key;        ///< the cache key it runs or is valid under (empty: not run)
+  bool replaces = false;  ///< kRun over outputs recorded with other inputs or options
+};
+
 class Pipeline {
  public:
   void Add(std::unique_ptr<Stage> stage);
   const std::vector<std::unique_ptr<Stage>>& stages() const { return stages_; }
 
   /// Runs the stages in order into the project folder `project_dir` (created when missing).
-  /// Records every finished stage in the manifest as soon as it finishes, so a cancelled or
-  /// failed run resumes where it stopped. Throws semap::Error naming an unknown stage in
-  /// options.only.
+  /// With options.only, runs the named stages and the inputs they need that have no valid
+  /// output, and nothing after them. A stage writes into its staging folder and replaces its
+  /// previous outputs and manifest record only when it finishes (Project::BeginStage), so a
+  /// cancelled or failed run keeps the last good outputs and resumes where it stopped. Throws
+  /// semap::Error naming an unknown stage in options.only.
   PipelineSummary Run(const Dataset& dataset, const std::filesystem::path& project_dir,
                       const PipelineOptions& options, Progress& progress) const;
+  /// What Run would do with each stage, in order, without running anything; `project` holds
+  /// the records (null: a project not made yet).
+  std::vector<StagePlan> Plan(const Dataset& dataset, const Project* project,
+                              const PipelineOptions& options) const;
+  /// The stages a run with `only` may run: the named ones (all when empty) and their inputs,
+  /// transitively. Throws semap::Error naming an unknown stage.
+  std::set<std::string> Selected(const std::vector<std::string>& only) const;
 
  private:
   std::vector<std::unique_ptr<Stage>> stages_;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <optional>
+#include <set>
 
 #include "core/error.h"
 #include "io/image_io.h"
@@ -137,6 +138,129 @@ TEST(Pipeline, CancelLeavesNoRecordOfTheStage) {
   int runs = 0;
   EXPECT_THROW(MakePipeline(&runs, 1).Run(dataset, dir / "proj", {}, progress), Cancelled);
   EXPECT_EQ(Project::Open(dir / "proj").FindStage("check"), nullptr);
+}
+
+// Stages in a chain after "check": each needs the one before it.
+class ChainStage : public Stage {
+ public:
+  ChainStage(std::string name, std::string input, std::vector<std::string>* ran)
+      : name_(std::move(name)), input_(std::move(input)), ran_(ran) {}
+  std::string name() const override { return name_; }
+  std::string description() const override { return "a link"; }
+  nlohmann::json options() const override { return nlohmann::json::object(); }
+  std::vector<std::string> inputs() const override { return {input_}; }
+  StageRecord Run(StageContext&) override {
+    ran_->push_back(name_);
+    return {};
+  }
+
+ private:
+  std::string name_, input_;
+  std::vector<std::string>* ran_;
+};
+
+// Issue 21 / 23 B5: --only runs the named stages and what they need, never what comes after.
+TEST(Pipeline, OnlyRunsTheNamedStagesAndTheInputsTheyNeed) {
+  testing::ScratchDir dir;
+  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  std::vector<std::string> ran;
+  Pipeline p;
+  p.Add(std::make_unique<CheckStage>());
+  p.Add(std::make_unique<ChainStage>("a", "check", &ran));
+  p.Add(std::make_unique<ChainStage>("b", "a", &ran));
+  p.Add(std::make_unique<ChainStage>("side", "check", &ran));
+  p.Add(std::make_unique<ChainStage>("c", "b", &ran));
+  EXPECT_EQ(p.Selected({"b"}), (std::set<std::string>{"check", "a", "b"}));
+  const PipelineSummary first = p.Run(dataset, dir / "proj", {.only = {"b"}}, NullProgress());
+  EXPECT_EQ(ran, (std::vector<std::string>{"a", "b"}));
+  ASSERT_EQ(first.stages.size(), 3u);  // check, a, b; nothing of side or c
+  EXPECT_EQ(first.stages.back().name, "b");
+  const Project project = Project::Open(dir / "proj");
+  EXPECT_EQ(project.FindStage("c"), nullptr);
+  // Asking for c later runs only c: a and b are valid. The plan says so before the run.
+  using Action = StagePlan::Action;
+  std::vector<Action> actions;
+  for (const StagePlan& step : p.Plan(dataset, &project, {.only = {"c"}})) {
+    actions.push_back(step.action);
+  }
+  EXPECT_EQ(actions, (std::vector<Action>{Action::kReuse, Action::kReuse, Action::kReuse,
+                                          Action::kNotRun, Action::kRun}));
+  ran.clear();
+  p.Run(dataset, dir / "proj", {.only = {"c"}}, NullProgress());
+  EXPECT_EQ(ran, std::vector<std::string>{"c"});
+  // A full run then adds what is missing.
+  ran.clear();
+  p.Run(dataset, dir / "proj", {}, NullProgress());
+  EXPECT_EQ(ran, std::vector<std::string>{"side"});
+}
+
+// Writes out.txt = its option into its folder, then cancels or fails when asked to.
+class WritingStage : public Stage {
+ public:
+  enum class End { kFinish, kCancel, kFail };
+  WritingStage(std::string text, End end) : text_(std::move(text)), end_(end) {}
+  std::string name() const override { return "write"; }
+  std::string description() const override { return "writes"; }
+  nlohmann::json options() const override { return {{"text", text_}}; }
+  std::vector<std::string> inputs() const override { return {"check"}; }
+  StageRecord Run(StageContext& context) override {
+    testing::WriteFile(context.project.StageDir(name()) / "out.txt", text_);
+    if (end_ == End::kCancel) {
+      context.progress.Cancel();
+      context.progress.ThrowIfCancelled();
+    }
+    if (end_ == End::kFail) throw Error("the stage failed");
+    StageRecord r;
+    r.outputs = {context.project.layout().Relative(context.project.StageDir(name()) / "out.txt")};
+    return r;
+  }
+
+ private:
+  std::string text_;
+  End end_;
+};
+
+// Issue 23 B4: a cancelled or failed re-run keeps the previous outputs and their record.
+TEST(Pipeline, CancelOrFailureKeepsThePreviousOutputsAndRecord) {
+  testing::ScratchDir dir;
+  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  const auto run = [&](const std::string& text, WritingStage::End end) {
+    Pipeline p;
+    p.Add(std::make_unique<CheckStage>());
+    p.Add(std::make_unique<WritingStage>(text, end));
+    Progress progress;
+    p.Run(dataset, dir / "proj", {}, progress);
+  };
+  run("first", WritingStage::End::kFinish);
+  const Project before = Project::Open(dir / "proj");
+  ASSERT_NE(before.FindStage("write"), nullptr);
+  EXPECT_EQ(before.FindStage("write")->outputs, std::vector<std::string>{"write/out.txt"});
+  EXPECT_THROW(run("second", WritingStage::End::kCancel), Cancelled);
+  EXPECT_THROW(run("third", WritingStage::End::kFail), Error);
+  const Project after = Project::Open(dir / "proj");
+  ASSERT_NE(after.FindStage("write"), nullptr);
+  EXPECT_EQ(after.FindStage("write")->key, before.FindStage("write")->key);
+  EXPECT_EQ(testing::ReadFile(dir / "proj/write/out.txt"), "first");
+  EXPECT_FALSE(fs::exists(dir / "proj" / ProjectLayout::kStaging));
+  // A finished re-run replaces them.
+  run("fourth", WritingStage::End::kFinish);
+  EXPECT_EQ(testing::ReadFile(dir / "proj/write/out.txt"), "fourth");
+  EXPECT_NE(Project::Open(dir / "proj").FindStage("write")->key, before.FindStage("write")->key);
+  EXPECT_FALSE(fs::exists(dir / "proj" / ProjectLayout::kStaging));
+}
+
+// A killed run leaves its staging folder; the next run of the stage starts from an empty one.
+TEST(Pipeline, LeftoversOfAKilledRunAreRemoved) {
+  testing::ScratchDir dir;
+  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  testing::WriteFile(dir / "proj" / ProjectLayout::kStaging / "write" / ".out.txt.partial-1", "x");
+  Pipeline p;
+  p.Add(std::make_unique<CheckStage>());
+  p.Add(std::make_unique<WritingStage>("text", WritingStage::End::kFinish));
+  p.Run(dataset, dir / "proj", {}, NullProgress());
+  EXPECT_FALSE(fs::exists(dir / "proj" / ProjectLayout::kStaging));
+  EXPECT_FALSE(fs::exists(dir / "proj/write/.out.txt.partial-1"));
+  EXPECT_TRUE(fs::exists(dir / "proj/write/out.txt"));
 }
 
 }  // namespace

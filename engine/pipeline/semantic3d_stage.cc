@@ -8,6 +8,7 @@
 namespace semap {
 
 StageRecord Semantic3dStage::Run(StageContext& context) {
+  if (auto skipped = SkipWithoutFrameLabels(name(), labels_, context)) return *skipped;
   Semantic3dOptions options = options_;
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());

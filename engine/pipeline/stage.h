@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,12 @@ struct StageContext {
 /// A file's path, size and modification time: stands for its content in a stage's options
 /// (e.g. a model file), so that replacing the file invalidates the stage's cache.
 nlohmann::json FileFingerprint(const std::filesystem::path& path);
+
+/// For a stage that needs frame labels under the label source `spec` ("auto": the labels
+/// stage's, else the ground truth): when there are none, the record of a skipped run, with one
+/// warning line on how to get labels. nullopt when the stage can run.
+std::optional<StageRecord> SkipWithoutFrameLabels(const std::string& stage, const std::string& spec,
+                                                  const StageContext& context);
 
 class Stage {
  public:
