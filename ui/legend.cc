@@ -11,12 +11,12 @@ Legend::Legend(QWidget* parent) : QListWidget(parent) {
   setIconSize(QSize(18, 18));
 }
 
-void Legend::SetLabels(const LabelSet& labels, bool confidence_ramp) {
+void Legend::SetLabels(const LabelSet& labels, const QString& ramp) {
   clear();
-  if (confidence_ramp) {
-    addItem("mesh confidence (vote share):");
+  if (!ramp.isEmpty()) {
+    addItem(ramp);
     for (int i = 10; i >= 0; i -= 2) {
-      const Rgb c = TurboColor(i / 10.0);
+      const Rgb c = ConfidenceColor(i / 10.0);
       QPixmap swatch(18, 18);
       swatch.fill(QColor(c[0], c[1], c[2]));
       addItem(new QListWidgetItem(QIcon(swatch), QString("%1").arg(i / 10.0, 0, 'f', 1)));

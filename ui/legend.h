@@ -13,7 +13,9 @@ class Legend : public QListWidget {
 
  public:
   explicit Legend(QWidget* parent = nullptr);
-  void SetLabels(const LabelSet& labels, bool confidence_ramp = false);
+  /// The classes' swatches, below the confidence ramp (ConfidenceColor) titled `ramp` when it
+  /// is not empty.
+  void SetLabels(const LabelSet& labels, const QString& ramp = {});
 };
 
 }  // namespace semap::ui

@@ -173,7 +173,7 @@ vtkSmartPointer<vtkActor> VoxelActor(const VoxelSet& voxels, bool free,
     // Occupied but unlabelled (no class scores reached the leaf): light grey, not void black.
     const bool unlabelled = voxels.labels[i] == 255;
     colors.push_back(free || unlabelled ? Rgb{175, 182, 190}
-                     : by_confidence    ? TurboColor(voxels.confidence[i])
+                     : by_confidence    ? ConfidenceColor(voxels.confidence[i])
                                         : palette[voxels.labels[i]]);
   }
   if (colors.empty()) return nullptr;

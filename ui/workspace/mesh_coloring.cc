@@ -54,17 +54,35 @@ MeshColoring BestColoring(const TriangleMesh& mesh, MeshColoring requested,
   return MeshColoring::kHeight;
 }
 
+namespace {
+
+// One colour per value 0..255 of an OpenCV colour map, as RGB.
+std::vector<Rgb> ColorMapTable(int map) {
+  cv::Mat ramp(1, 256, CV_8UC1), colored;
+  for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
+  cv::applyColorMap(ramp, colored, map);
+  std::vector<Rgb> table(256);
+  for (int i = 0; i < 256; ++i) {
+    const cv::Vec3b bgr = colored.at<cv::Vec3b>(i);
+    table[i] = {bgr[2], bgr[1], bgr[0]};
+  }
+  return table;
+}
+
+Rgb Sample(const std::vector<Rgb>& table, double t) {
+  return table[std::clamp(static_cast<int>(t * 255 + 0.5), 0, 255)];
+}
+
+}  // namespace
+
 Rgb TurboColor(double t) {
-  static const cv::Mat lut = [] {
-    cv::Mat ramp(1, 256, CV_8UC1);
-    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
-    cv::Mat colored;
-    cv::applyColorMap(ramp, colored, cv::COLORMAP_TURBO);
-    return colored;
-  }();
-  const int i = std::clamp(static_cast<int>(t * 255 + 0.5), 0, 255);
-  const cv::Vec3b bgr = lut.at<cv::Vec3b>(i);
-  return {bgr[2], bgr[1], bgr[0]};
+  static const std::vector<Rgb> table = ColorMapTable(cv::COLORMAP_TURBO);
+  return Sample(table, t);
+}
+
+Rgb ConfidenceColor(double t) {
+  static const std::vector<Rgb> table = ColorMapTable(cv::COLORMAP_PLASMA);
+  return Sample(table, t);
 }
 
 std::vector<Rgb> LabelPalette(const LabelSet& labels) {
@@ -111,7 +129,7 @@ MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const Labe
     case MeshColoring::kConfidence:
       out.per_face = true;
       out.colors.reserve(face_confidence.size());
-      for (float c : face_confidence) out.colors.push_back(TurboColor(c));
+      for (float c : face_confidence) out.colors.push_back(ConfidenceColor(c));
       break;
   }
   return out;

@@ -39,7 +39,11 @@ MeshColors ColorMesh(const TriangleMesh& mesh, MeshColoring coloring, const Labe
 /// One colour per label id 0..255: the classes' colours, the void colour (or grey) elsewhere.
 std::vector<Rgb> LabelPalette(const LabelSet& labels);
 
-/// Turbo colour of t in [0, 1] (clamped).
+/// Turbo colour of t in [0, 1] (clamped): heights.
 Rgb TurboColor(double t);
+/// The confidence ramp (plasma: deep blue at 0, yellow at 1) of t in [0, 1] (clamped), for the
+/// mesh's vote share and the octree's class probability. Chosen to stay clear of every class
+/// colour in resources/labels, where turbo's 1.0 is camvid's "building".
+Rgb ConfidenceColor(double t);
 
 }  // namespace semap::ui

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "testing.h"
 
 namespace semap::ui {
@@ -62,7 +64,25 @@ TEST(MeshColoringTest, ConfidenceColoursFacesOnlyWhenEveryFaceHasOne) {
   const MeshColors colors =
       ColorMesh(mesh, MeshColoring::kConfidence, LabelSet::Load("road13"), confidence);
   EXPECT_TRUE(colors.per_face);
-  EXPECT_EQ(colors.colors, (std::vector<Rgb>{TurboColor(0), TurboColor(1)}));
+  EXPECT_EQ(colors.colors, (std::vector<Rgb>{ConfidenceColor(0), ConfidenceColor(1)}));
+}
+
+// Issue 23 B9: turbo's 1.0 was camvid's "building". The confidence ramp keeps at least 25 (RGB
+// distance) from every class colour of every label set, and its 1.0 (most faces: confident)
+// at least 100: plasma's measured minimum is 29 (at 0.1, near camvid's car), 121 at 1.0.
+TEST(MeshColoringTest, ConfidenceRampStaysClearOfEveryClassColour) {
+  for (const char* name : {"road13", "camvid11", "kitti10", "object4"}) {
+    const LabelSet labels = LabelSet::Load(name);
+    for (int i = 0; i <= 20; ++i) {
+      const Rgb c = ConfidenceColor(i / 20.0);
+      for (const Label& label : labels.classes()) {
+        const double d =
+            std::hypot(c[0] - label.color[0], c[1] - label.color[1], c[2] - label.color[2]);
+        EXPECT_GE(d, i == 20 ? 100 : 25) << name << " " << label.name << " at " << i / 20.0;
+      }
+    }
+  }
+  EXPECT_NE(ConfidenceColor(0), ConfidenceColor(1));
 }
 
 }  // namespace

@@ -26,6 +26,8 @@ ViewSettings ViewSettings::Load(QSettings& settings) {
   const int level = settings.value("layers/octree_level", s.octree_level).toInt(&ok);
   if (ok && level >= 1 && level <= 16) s.octree_level = level;
   s.octree_free = settings.value("layers/octree_free", s.octree_free).toBool();
+  s.octree_coloring =
+      OneOf(settings, "layers/octree_coloring", {"label", "confidence"}, s.octree_coloring);
   s.mesh_coloring = OneOf(settings, "layers/mesh_coloring",
                           {"label", "rgb", "height", "confidence"}, s.mesh_coloring);
   s.image_side = OneOf(settings, "image/side", {"left", "right"}, s.image_side);
@@ -48,6 +50,7 @@ void ViewSettings::Save(QSettings& settings) const {
   settings.setValue("layers/ground_map", show_ground_map);
   settings.setValue("layers/octree_level", octree_level);
   settings.setValue("layers/octree_free", octree_free);
+  settings.setValue("layers/octree_coloring", octree_coloring);
   settings.setValue("layers/mesh_coloring", mesh_coloring);
   settings.setValue("image/side", image_side);
   settings.setValue("image/overlay", overlay);
@@ -69,6 +72,7 @@ ViewState ViewSettings::ToViewState() const {
   view.set_visible(SceneLayer::kGroundMap, show_ground_map);
   view.octree.max_level = octree_level;
   view.octree.show_free = octree_free;
+  view.octree_by_confidence = octree_coloring == "confidence";
   view.coloring = ParseMeshColoring(mesh_coloring.toStdString());
   // Load() kept only known names; the defaults stand for anything else.
   view.image.side = kImageSideNames.Find(image_side.toStdString()).value_or(view.image.side);
@@ -88,6 +92,7 @@ void ViewSettings::FromViewState(const ViewState& view) {
   show_ground_map = view.visible(SceneLayer::kGroundMap);
   octree_level = view.octree.max_level;
   octree_free = view.octree.show_free;
+  octree_coloring = view.octree_by_confidence ? "confidence" : "label";
   mesh_coloring = MeshColoringName(view.coloring);
   image_side = kImageSideNames.Name(view.image.side);
   overlay = kImageOverlayNames.Name(view.image.overlay);

@@ -18,12 +18,13 @@ struct ViewSettings {
   bool show_frustums = true;
   bool show_octree = true;
   bool show_ground_map = true;
-  int octree_level = 16;            ///< finest octree level drawn, 1..16
-  bool octree_free = false;         ///< draw free space
-  QString mesh_coloring = "label";  ///< label | rgb | height | confidence (MeshColoring names)
-  QString image_side = "left";      ///< left | right
-  QString overlay = "labels";       ///< none | labels | depth
-  QString overlay_source = "gt";    ///< gt | pred
+  int octree_level = 16;              ///< finest octree level drawn, 1..16
+  bool octree_free = false;           ///< draw free space
+  QString octree_coloring = "label";  ///< label | confidence
+  QString mesh_coloring = "label";    ///< label | rgb | height | confidence (MeshColoring names)
+  QString image_side = "left";        ///< left | right
+  QString overlay = "labels";         ///< none | labels | depth
+  QString overlay_source = "gt";      ///< gt | pred
   double overlay_opacity = 0.5;
   bool side_by_side = false;
   QStringList recent_projects;  ///< most recent first

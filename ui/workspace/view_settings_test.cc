@@ -20,6 +20,7 @@ TEST(ViewSettingsTest, RoundTripsThroughQSettings) {
   s.show_frustums = false;
   s.octree_level = 12;
   s.octree_free = true;
+  s.octree_coloring = "confidence";  // issue 23 B9: it was not saved
   s.mesh_coloring = "confidence";
   s.show_ground_map = false;
   s.image_side = "right";
@@ -41,6 +42,8 @@ TEST(ViewSettingsTest, RoundTripsThroughQSettings) {
   EXPECT_FALSE(read.show_ground_map);
   EXPECT_EQ(read.octree_level, 12);
   EXPECT_TRUE(read.octree_free);
+  EXPECT_EQ(read.octree_coloring, "confidence");
+  EXPECT_TRUE(read.ToViewState().octree_by_confidence);
   EXPECT_EQ(read.mesh_coloring, "confidence");
   EXPECT_EQ(read.image_side, "right");
   EXPECT_EQ(read.overlay, "depth");
@@ -59,6 +62,7 @@ TEST(ViewSettingsTest, MalformedValuesKeepTheDefaults) {
     store.setValue("image/overlay", 3);
     store.setValue("image/opacity", 7.5);
     store.setValue("layers/octree_level", 17);
+    store.setValue("layers/octree_coloring", "rainbow");
   }
   QSettings store(IniPath(dir), QSettings::IniFormat);
   const ViewSettings read = ViewSettings::Load(store);
@@ -67,6 +71,7 @@ TEST(ViewSettingsTest, MalformedValuesKeepTheDefaults) {
   EXPECT_EQ(read.overlay, defaults.overlay);
   EXPECT_EQ(read.overlay_opacity, defaults.overlay_opacity);
   EXPECT_EQ(read.octree_level, defaults.octree_level);
+  EXPECT_EQ(read.octree_coloring, defaults.octree_coloring);
 }
 
 TEST(ViewSettingsTest, RecentProjectsAreMostRecentFirstWithoutDuplicatesAndCapped) {
