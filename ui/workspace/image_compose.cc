@@ -69,14 +69,28 @@ cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m) {
 cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
                      const ImageViewOptions& options) {
   if (frame.left.empty()) return {};
-  if (!options.side_by_side) return Panel(frame, labels, options, options.source);
-  cv::Mat top = Panel(frame, labels, options, OverlaySource::kGroundTruth);
-  cv::Mat bottom = Panel(frame, labels, options, OverlaySource::kPrediction);
+  const bool right = options.side == ImageSide::kRight && !frame.right.empty();
+  if (!options.side_by_side) {
+    cv::Mat out = Panel(frame, labels, options, options.source);
+    // The overlays are of the left camera: say so rather than drop them silently.
+    if (right && options.overlay != ImageOverlay::kNone) {
+      Caption(out, std::string("right camera: the ") + kImageOverlayNames.Name(options.overlay) +
+                       " overlay is of the left camera");
+    }
+    return out;
+  }
+  // A comparison of ground truth and prediction is of the left camera, whichever side is
+  // chosen.
+  ImageViewOptions left = options;
+  left.side = ImageSide::kLeft;
+  cv::Mat top = Panel(frame, labels, left, OverlaySource::kGroundTruth);
+  cv::Mat bottom = Panel(frame, labels, left, OverlaySource::kPrediction);
   const bool labels_overlay = options.overlay == ImageOverlay::kLabels;
   const bool has_prediction = options.overlay != ImageOverlay::kNone &&
                               !(labels_overlay ? frame.pred_labels : frame.pred_depth).empty();
-  Caption(top, "ground truth");
-  Caption(bottom, has_prediction ? "prediction" : "prediction (none for this frame)");
+  const std::string camera = right ? " (left camera)" : "";
+  Caption(top, "ground truth" + camera);
+  Caption(bottom, (has_prediction ? "prediction" : "prediction (none for this frame)") + camera);
   cv::Mat out;
   cv::vconcat(top, bottom, out);
   return out;

@@ -43,7 +43,9 @@ struct ImageViewOptions {
 cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m);
 
 /// Composes the view. Overlays exist for the left image only (labels and depth are of the left
-/// camera); a missing overlay leaves the image as it is.
+/// camera): the right image with an overlay chosen carries a caption saying so, and the ground
+/// truth / prediction comparison always shows the left image. A missing overlay leaves the
+/// image as it is.
 cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
                      const ImageViewOptions& options);
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+
 #include "ui/workspace/mesh_coloring.h"
 
 namespace semap::ui {
@@ -85,6 +87,38 @@ TEST(ImageComposeTest, DescribePixelNamesClassesAndDepth) {
   EXPECT_NE(text.find("depth (ground truth): 10 m"), std::string::npos);
   EXPECT_NE(DescribePixel(MakeFrame(), LabelSet::Load("road13"), {3, 1}).find("void"),
             std::string::npos);
+}
+
+// Issue 23 B7: with the right image chosen, the overlay no longer vanishes silently (a caption
+// says it is of the left camera), and "gt vs prediction" compares on the left image, not the
+// same raw right image twice.
+TEST(ImageComposeTest, TheRightImageSaysWhereTheOverlayWentAndTheComparisonStaysLeft) {
+  const LabelSet labels = LabelSet::Load("road13");
+  FrameImages frame;
+  frame.left = cv::Mat(60, 400, CV_8UC1, cv::Scalar(100));
+  frame.right = cv::Mat(60, 400, CV_8UC1, cv::Scalar(200));
+  frame.gt_labels = cv::Mat(60, 400, CV_8UC1, cv::Scalar(0));
+  frame.pred_labels = cv::Mat(60, 400, CV_8UC1, cv::Scalar(1));
+  ImageViewOptions options;
+  options.side = ImageSide::kRight;
+  const cv::Mat right = ComposeImage(frame, labels, options);
+  const cv::Mat plain(60, 400, CV_8UC3, cv::Scalar(200, 200, 200));
+  EXPECT_GT(cv::norm(right.rowRange(0, 30), plain.rowRange(0, 30), cv::NORM_L1), 0);  // caption
+  EXPECT_EQ(cv::norm(right.rowRange(40, 60), plain.rowRange(40, 60), cv::NORM_L1), 0);
+  options.overlay = ImageOverlay::kNone;  // nothing to explain
+  EXPECT_EQ(cv::norm(ComposeImage(frame, labels, options), plain, cv::NORM_L1), 0);
+
+  options.overlay = ImageOverlay::kLabels;
+  options.side_by_side = true;
+  const cv::Mat both = ComposeImage(frame, labels, options);
+  ASSERT_EQ(both.size(), cv::Size(400, 120));
+  const cv::Vec3b top = both.at<cv::Vec3b>(50, 390), bottom = both.at<cv::Vec3b>(110, 390);
+  EXPECT_NE(top, bottom);  // ground truth road over prediction class 1
+  EXPECT_NE(top, cv::Vec3b(200, 200, 200));
+  options.side = ImageSide::kLeft;
+  const cv::Mat left = ComposeImage(frame, labels, options);
+  EXPECT_EQ(left.at<cv::Vec3b>(50, 390), top);
+  EXPECT_EQ(left.at<cv::Vec3b>(110, 390), bottom);
 }
 
 }  // namespace
