@@ -28,6 +28,7 @@ add_library(semap_ui STATIC
   bench_view.cc
   # Qt views and the window
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
+  run_dialog.cc
   viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)
 target_include_directories(semap_ui PUBLIC ${PROJECT_SOURCE_DIR})

@@ -13,6 +13,7 @@
 #include <QHBoxLayout>
 #include <QInputDialog>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -32,6 +33,7 @@
 #include <QVBoxLayout>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "io/image_io.h"
 #include "pipeline/default_pipeline.h"
@@ -40,7 +42,9 @@
 #include "ui/label_view.h"
 #include "ui/legend.h"
 #include "ui/map_view.h"
+#include "ui/run_dialog.h"
 #include "ui/view3d.h"
+#include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/stage_runner.h"
 
 namespace semap::ui {
@@ -211,7 +215,13 @@ void MainWindow::BuildDocks() {
   form->addRow("colour by", coloring_combo_);
   octree_level_spin_ = new QSpinBox;
   octree_level_spin_->setRange(1, 16);
-  octree_level_spin_->setToolTip("finest octree level drawn (16: the leaves)");
+  octree_level_spin_->setToolTip("finest octree level drawn (16: the leaves); Enter applies it");
+  // Typing "12" must not build level 1 on the way (issue 23 B1): the level applies on Enter,
+  // the arrows or leaving the box, and Enter hands the keys back to the views so that the
+  // layer shortcuts (1-5) work again.
+  octree_level_spin_->setKeyboardTracking(false);
+  connect(octree_level_spin_->findChild<QLineEdit*>(), &QLineEdit::returnPressed, this,
+          [this] { view3d_->setFocus(); });
   octree_free_check_ = new QCheckBox("free space");
   octree_coloring_combo_ = new QComboBox;
   octree_coloring_combo_->addItems({"label", "confidence"});
@@ -275,7 +285,12 @@ void MainWindow::BuildDocks() {
     stage_menu_->setEnabled(true);
     log_->appendPlainText(message);
     if (!ok && message != "cancelled") QMessageBox::warning(this, "Pipeline failed", message);
-    if (workspace_->is_open()) workspace_->Reload();  // the new outputs
+    const QString made = std::exchange(open_after_run_, QString());
+    if (!made.isEmpty() && Project::Exists(made.toStdString())) {
+      OpenPath(made);  // the project the run made from a bare dataset
+    } else if (workspace_->is_open()) {
+      workspace_->Reload();  // the new outputs
+    }
   });
 }
 
@@ -550,20 +565,38 @@ void MainWindow::SyncViewControls() {
   const QSignalBlocker b1(mesh_combo_), b2(coloring_combo_), b3(side_combo_), b4(overlay_combo_),
       b5(source_combo_), b6(opacity_slider_), b7(side_by_side_check_), b8(octree_level_spin_),
       b9(octree_free_check_), b10(octree_coloring_combo_);
-  if (mesh) mesh_combo_->setCurrentText(QString::fromStdString(mesh->name));
-  coloring_combo_->setCurrentText(MeshColoringName(view.coloring));
-  // "confidence" only for a mesh that carries one.
+  // The mesh asked for, while it loads; else the one shown.
+  if (!view.mesh.empty()) {
+    mesh_combo_->setCurrentText(QString::fromStdString(view.mesh));
+  } else if (mesh) {
+    mesh_combo_->setCurrentText(QString::fromStdString(mesh->name));
+  }
+  // The colouring the mesh is drawn with (the one asked for may not exist for this mesh), and
+  // only the colourings this mesh carries.
+  coloring_combo_->setCurrentText(MeshColoringName(mesh ? mesh->coloring : view.coloring));
   if (auto* items = qobject_cast<QStandardItemModel*>(coloring_combo_->model())) {
-    const int row = coloring_combo_->findText("confidence");
-    const bool has = mesh && !mesh->mesh->face_quality.empty();
-    items->item(row)->setEnabled(has);
-    items->item(row)->setToolTip(
-        has ? "per face: the share of its pixel votes for its label (semantic3d)"
-            : "this mesh has no per-face confidence (only the semantic3d stage's mesh has one)");
+    static const std::pair<MeshColoring, const char*> kWhat[] = {
+        {MeshColoring::kLabel, "per face: its class"},
+        {MeshColoring::kRgb, "per vertex: the fused image colour"},
+        {MeshColoring::kHeight, "per vertex: height above the lowest point"},
+        {MeshColoring::kConfidence,
+         "per face: the share of its pixel votes for its label (semantic3d)"}};
+    for (const auto& [coloring, what] : kWhat) {
+      const int row = coloring_combo_->findText(MeshColoringName(coloring));
+      const bool has = !mesh || CanColor(*mesh->mesh, coloring, mesh->mesh->face_quality);
+      items->item(row)->setEnabled(has);
+      items->item(row)->setToolTip(
+          has ? what : QString("this mesh has no %1 colours").arg(MeshColoringName(coloring)));
+    }
   }
   if (workspace_->is_open()) {
+    QStringList ramp;
+    if (mesh && mesh->coloring == MeshColoring::kConfidence) ramp << "mesh: vote share";
+    if (view.octree_by_confidence && view.visible(SceneLayer::kOctree)) {
+      ramp << "octree: class probability";
+    }
     legend_->SetLabels(workspace_->model().labels(),
-                       mesh && mesh->coloring == MeshColoring::kConfidence);
+                       ramp.isEmpty() ? QString() : "confidence (" + ramp.join(", ") + "):");
   }
   side_combo_->setCurrentText(kImageSideNames.Name(view.image.side));
   overlay_combo_->setCurrentText(kImageOverlayNames.Name(view.image.overlay));
@@ -620,31 +653,26 @@ void MainWindow::RunStages(const QStringList& stages) {
     return;
   }
   const SceneModel& model = workspace_->model();
-  QString dataset, project;
-  if (model.project_dir()) {
-    project = QString::fromStdString(model.project_dir()->string());
-    if (!model.dataset()) {
-      QMessageBox::warning(this, "Run", "The project's dataset is no longer where it was.");
-      return;
-    }
-    dataset = QString::fromStdString(model.dataset()->root().string());
-  } else {
-    dataset = QString::fromStdString(model.source().string());
-    project = QFileDialog::getExistingDirectory(this, "Project folder to write");
-    if (project.isEmpty()) return;
-  }
-  PipelineConfig config;
-  try {
-    config = ProjectRunConfig(project.toStdString());
-  } catch (const std::exception& e) {
-    QMessageBox::warning(this, "Run", QString::fromStdString(e.what()));
+  if (model.project_dir() && !model.dataset()) {
+    QMessageBox::warning(this, "Run", "The project's dataset is no longer where it was.");
     return;
   }
+  const std::filesystem::path dataset =
+      model.project_dir() ? model.dataset()->root() : model.source();
+  std::vector<std::string> names;
+  for (const QString& s : stages) names.push_back(s.toStdString());
+  RunDialog dialog(dataset, model.project_dir(), names, this);
+  if (dialog.exec() != QDialog::Accepted || !dialog.preview()) return;
+  const RunPreview& preview = *dialog.preview();
+  // A run from a bare dataset opens the project it made.
+  open_after_run_ =
+      model.project_dir() ? QString() : QString::fromStdString(preview.project.string());
   log_->appendPlainText(QString("run %1").arg(stages.isEmpty() ? "all stages" : stages.join(", ")));
+  log_->appendPlainText(QString::fromStdString(preview.Describe()).trimmed());
   progress_bar_->setVisible(true);
   cancel_button_->setVisible(true);
   stage_menu_->setEnabled(false);
-  runner_->Start(dataset, project, stages, config);
+  runner_->Start(preview);
 }
 
 void MainWindow::ShowTab(const QString& name) {

@@ -121,6 +121,7 @@ class MainWindow : public QMainWindow {
   QProgressBar* progress_bar_ = nullptr;
   QPushButton* cancel_button_ = nullptr;
   StageRunner* runner_ = nullptr;
+  QString open_after_run_;  ///< the project a run from a bare dataset is making
 };
 
 }  // namespace semap::ui

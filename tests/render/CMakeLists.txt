@@ -11,3 +11,13 @@ semap_test_executable(semap_gui_tests
   DEPS semap_ui Qt5::Test)
 target_compile_definitions(semap_gui_tests PRIVATE
   SEMAP_RENDER_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baseline")
+
+# The viewer's windows and dialogs driven with QTest events (issue 23's bugs), on a project
+# made with the semap command.
+# One process: the suite makes its project once.
+semap_test_executable(semap_viewer_gui_tests
+  SOURCES viewer_gui_test.cc
+  DEPS semap_ui Qt5::Test
+  ONE_PROCESS)
+target_compile_definitions(semap_viewer_gui_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
+add_dependencies(semap_viewer_gui_tests semap)

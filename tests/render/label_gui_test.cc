@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "gui_testing.h"
 #include "image_compare.h"
 #include "io/image_io.h"
 #include "testing.h"
@@ -24,26 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 using ui::AnnotationSession;
 
-#define SEMAP_REQUIRE_DISPLAY()                                                     \
-  do {                                                                              \
-    if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no X server (DISPLAY)"; \
-  } while (0)
-
-QApplication& App() {
-  static int argc = 1;
-  static char name[] = "semap_gui_tests";
-  static char* argv[] = {name, nullptr};
-  // Never destroyed: Qt tears down its own statics at exit first.
-  static auto* app = new QApplication(argc, argv);
-  return *app;
-}
-
 // Two 160x100 images of a street (sky, building, road, a car) with ground truth in camvid11.
 class LabelGuiTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (std::getenv("DISPLAY") == nullptr) return;
-    App();
+    TestApp();
     for (int i = 0; i < 2; ++i) {
       cv::Mat image(100, 160, CV_8UC3), gt(100, 160, CV_8UC1);
       image.rowRange(0, 30).setTo(cv::Scalar(210, 190, 170));

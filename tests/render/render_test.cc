@@ -9,6 +9,7 @@
 
 #include "core/label_set.h"
 #include "groundmap/groundmap_sequence.h"
+#include "gui_testing.h"
 #include "image_compare.h"
 #include "testing.h"
 #include "ui/offscreen_window.h"
@@ -21,11 +22,6 @@ namespace semap::render_testing {
 namespace {
 
 using ui::MeshColoring;
-
-#define SEMAP_REQUIRE_DISPLAY()                                                     \
-  do {                                                                              \
-    if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no X server (DISPLAY)"; \
-  } while (0)
 
 // Appends an axis-aligned box [lo, hi] with every face labelled `label`.
 void AddBox(TriangleMesh& mesh, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,

@@ -88,7 +88,10 @@ void SceneModel::FindProjectOutputs(const Project& project) {
   if (project.Has(stage_names::kOctree) && fs::exists(layout.SemanticOctree())) {
     octree_file_ = layout.SemanticOctree();
   }
-  if (project.Has(stage_names::kGroundmap) && fs::exists(layout.GroundMapJson())) {
+  // A map with no observed cell (no usable frame) is no layer.
+  if (const StageRecord* map = project.FindStage(stage_names::kGroundmap);
+      map != nullptr && map->summary.value("observed_cells", 1) > 0 &&
+      fs::exists(layout.GroundMapJson())) {
     map_file_ = layout.GroundMapJson();
   }
   if (project.Has(stage_names::kDepth)) layout_ = layout;

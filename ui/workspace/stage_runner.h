@@ -12,15 +12,17 @@
 #include <optional>
 
 #include "pipeline/pipeline.h"
+#include "pipeline/pipeline_config.h"
 
 class QThread;
 
 namespace semap {
 class Progress;
-struct PipelineConfig;
 }  // namespace semap
 
 namespace semap::ui {
+
+struct RunPreview;
 
 class StageRunner : public QObject {
   Q_OBJECT
@@ -35,6 +37,8 @@ class StageRunner : public QObject {
   /// `config`; ignored while a run is in progress.
   void Start(const QString& dataset, const QString& project, const QStringList& stages,
              const PipelineConfig& config);
+  /// Runs what `preview` shows.
+  void Start(const RunPreview& preview);
   void Cancel();
   /// Waits for the run to end (tests, closing).
   void Wait();
@@ -49,6 +53,9 @@ class StageRunner : public QObject {
 
  private:
   QThread* thread_ = nullptr;
+  void Launch(const std::string& dataset, const std::string& project, PipelineOptions options,
+              PipelineConfig config);
+
   std::shared_ptr<Progress> progress_;
   std::optional<PipelineSummary> summary_;
 };
@@ -56,5 +63,29 @@ class StageRunner : public QObject {
 /// The config to run `project` with: its recorded one when it is a project, else the defaults.
 /// Throws semap::Error naming the manifest when the recorded options disagree.
 PipelineConfig ProjectRunConfig(const std::filesystem::path& project);
+
+/// What a run from the viewer will do, shown to the user before it starts: the options it runs
+/// with and each stage's fate (run, reuse, replace, not run).
+struct RunPreview {
+  std::filesystem::path dataset, project;
+  PipelineConfig config;
+  bool recorded = false;  ///< `config` is the project's recorded one (else the defaults)
+  PipelineOptions options;
+  std::vector<StagePlan> plan;
+
+  /// The headline options and one line per stage.
+  std::string Describe() const;
+  /// Stages that will run over outputs made with other inputs or options.
+  std::vector<std::string> Replaced() const;
+  bool NothingToRun() const;
+};
+
+/// The preview of running `stages` (empty: all) of `dataset` into `project` (a project, or a
+/// folder to create) with the project's recorded options; `label_model` (when not empty) adds
+/// the labels stage to a project that has none, `force` re-runs the named stages. Throws
+/// semap::Error naming the file (dataset, manifest, model) or the unknown stage.
+RunPreview PreviewRun(const std::filesystem::path& dataset, const std::filesystem::path& project,
+                      const std::vector<std::string>& stages, bool force,
+                      const std::string& label_model = {});
 
 }  // namespace semap::ui

@@ -1,0 +1,323 @@
+// The viewer's bugs found by a new user (issue 23), each reproduced with QTest mouse and key
+// events on the real main window under Xvfb (the tests skip without an X server). The scene is
+// a small synthetic street made with `semap synth` and `semap run`.
+
+#include <gtest/gtest.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QPushButton>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QStandardPaths>
+#include <QTest>
+#include <QTimer>
+#include <algorithm>
+#include <cstdlib>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "gui_testing.h"
+#include "io/project.h"
+#include "testing.h"
+#include "ui/legend.h"
+#include "ui/main_window.h"
+#include "ui/run_dialog.h"
+#include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/stage_runner.h"
+#include "ui/workspace/view_settings.h"
+
+namespace semap {
+namespace {
+
+namespace fs = std::filesystem;
+
+void Semap(const std::string& arguments) {
+  const testing::CommandResult r = testing::RunCommand(std::string(SEMAP_BINARY) + " " + arguments);
+  ASSERT_EQ(r.exit_code, 0) << arguments << "\n" << r.output;
+}
+
+// A synthetic street of 5 frames and a project of it made on the command line, once for the
+// suite; a test that changes them works on a copy.
+class ViewerGuiTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (std::getenv("DISPLAY") == nullptr) return;
+    shared_ = new testing::ScratchDir;
+    Semap("synth --frames 5 --out " + (*shared_ / "street").string());
+    Semap("run " + (*shared_ / "street").string() + " --out " + (*shared_ / "project").string());
+  }
+  static void TearDownTestSuite() {
+    delete shared_;
+    shared_ = nullptr;
+  }
+
+  void SetUp() override {
+    if (std::getenv("DISPLAY") == nullptr) return;
+    render_testing::TestApp();
+    QSettings("semap", "viewer").clear();
+    window_ = std::make_unique<ui::MainWindow>();
+    window_->resize(1400, 900);
+    window_->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(window_.get()));
+    // Xvfb has no window manager to activate the window, and shortcuts need an active one.
+    QApplication::setActiveWindow(window_.get());
+  }
+
+  static fs::path dataset() { return *shared_ / "street"; }
+  static fs::path project() { return *shared_ / "project"; }
+  // A copy of the project (its manifest still names the shared dataset).
+  fs::path ProjectCopy() {
+    fs::copy(project(), dir_ / "project", fs::copy_options::recursive);
+    return dir_ / "project";
+  }
+  ui::Workspace& workspace() { return window_->workspace(); }
+
+  void Open(const fs::path& path) {
+    ASSERT_TRUE(window_->OpenPath(QString::fromStdString(path.string())));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !window_->Loading(); }, 30000));
+  }
+
+  // The window's widget of type W that `match` accepts.
+  template <class W>
+  W* Find(const std::function<bool(W*)>& match) {
+    for (W* w : window_->findChildren<W*>()) {
+      if (match(w)) return w;
+    }
+    ADD_FAILURE() << "no such widget";
+    return nullptr;
+  }
+  // With SEMAP_SCREENSHOT_DIR set, `widget` as it is now goes to <dir>/<name>.png (the
+  // screenshots of docs/viewer.md).
+  static void Screenshot(QWidget& widget, const std::string& name) {
+    if (const char* dir = std::getenv("SEMAP_SCREENSHOT_DIR")) {
+      widget.grab().save(QString::fromStdString((fs::path(dir) / (name + ".png")).string()));
+    }
+  }
+  // A check box reacts to clicks on its box and text, not the stretch beside them.
+  static void ClickBox(QCheckBox* box) {
+    QTest::mouseClick(box, Qt::LeftButton, {}, QPoint(8, box->height() / 2));
+  }
+  QAction* Action(const QString& text) {
+    return Find<QAction>([&](QAction* a) { return a->text().remove('&') == text; });
+  }
+  QComboBox* ComboWith(const QString& item) {
+    return Find<QComboBox>([&](QComboBox* c) { return c->findText(item) >= 0; });
+  }
+
+  // Triggers `action`, which opens the run dialog, and hands the dialog to `use` (which
+  // accepts or rejects it).
+  void WithRunDialog(QAction* action, const std::function<void(ui::RunDialog&)>& use) {
+    bool seen = false;
+    QTimer::singleShot(0, [&] {
+      auto* dialog = qobject_cast<ui::RunDialog*>(QApplication::activeModalWidget());
+      ASSERT_NE(dialog, nullptr) << "no run dialog";
+      seen = true;
+      EXPECT_TRUE(QTest::qWaitForWindowExposed(dialog));
+      QApplication::setActiveWindow(dialog);
+      use(*dialog);
+      if (dialog->isVisible()) dialog->reject();
+    });
+    action->trigger();
+    EXPECT_TRUE(seen);
+  }
+
+  // Waits for the run started from the dialog, then for the reload after it.
+  QList<QVariant> WaitForRun(QSignalSpy& finished) {
+    EXPECT_TRUE(finished.count() > 0 || finished.wait(120000));
+    EXPECT_TRUE(QTest::qWaitFor([&] { return !window_->Loading(); }, 30000));
+    return finished.isEmpty() ? QList<QVariant>{} : finished.takeFirst();
+  }
+
+  static testing::ScratchDir* shared_;
+  testing::ScratchDir dir_;
+  std::unique_ptr<ui::MainWindow> window_;
+};
+
+testing::ScratchDir* ViewerGuiTest::shared_ = nullptr;
+
+// B1: type 12 in the octree-level box, press Enter, then 4: the level is 12 (and never 1 on the
+// way), and 4 toggles the octree layer instead of editing the box.
+TEST_F(ViewerGuiTest, OctreeLevelAppliesOnEnterAndTheLayerKeysWorkAfterIt) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  std::vector<int> levels;
+  QObject::connect(&workspace(), &ui::Workspace::ViewChanged,
+                   [&] { levels.push_back(workspace().view().octree.max_level); });
+  auto* spin = Find<QSpinBox>([](QSpinBox* s) { return s->toolTip().startsWith("finest octree"); });
+  ASSERT_NE(spin, nullptr);
+  spin->setFocus();
+  spin->selectAll();
+  QTest::keyClicks(spin, "12");
+  EXPECT_EQ(workspace().view().octree.max_level, 16);  // nothing applied while typing
+  QTest::keyClick(spin, Qt::Key_Return);
+  EXPECT_EQ(workspace().view().octree.max_level, 12);
+  EXPECT_EQ(std::count(levels.begin(), levels.end(), 1), 0) << "built level 1 on the way";
+  const bool shown = workspace().view().visible(ui::SceneLayer::kOctree);
+  QWidget* focus = QApplication::focusWidget();
+  ASSERT_NE(focus, nullptr);
+  EXPECT_NE(focus, spin);
+  QTest::keyClick(focus, Qt::Key_4);
+  EXPECT_NE(workspace().view().visible(ui::SceneLayer::kOctree), shown);
+  EXPECT_EQ(workspace().view().octree.max_level, 12);
+}
+
+// B3: the run dialog shows the project's recorded options before anything runs, and a run of
+// an up-to-date project has nothing to do (it cannot replace results made with other options).
+TEST_F(ViewerGuiTest, RunShowsTheProjectsOwnOptionsAndReplacesNothing) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  WithRunDialog(Action("Run all stages"), [](ui::RunDialog& dialog) {
+    const QString text = dialog.text();
+    EXPECT_TRUE(text.contains("the options this project was made with")) << text.toStdString();
+    EXPECT_TRUE(text.contains("trajectory: visual odometry")) << text.toStdString();
+    EXPECT_FALSE(text.contains("REPLACING")) << text.toStdString();
+    EXPECT_TRUE(text.contains("nothing to run")) << text.toStdString();
+    EXPECT_FALSE(dialog.run_button()->isEnabled());
+    EXPECT_TRUE(dialog.folder_edit()->isReadOnly());
+  });
+  // Forcing one stage says what it replaces.
+  WithRunDialog(Action("Run fusion"), [](ui::RunDialog& dialog) {
+    ClickBox(dialog.force_check());
+    ASSERT_TRUE(dialog.force_check()->isChecked());
+    Screenshot(dialog, "viewer_run_dialog");
+    EXPECT_TRUE(dialog.run_button()->isEnabled());
+    EXPECT_TRUE(dialog.text().contains("fusion: runs")) << dialog.text().toStdString();
+  });
+}
+
+// B4: cancelling a re-run of the octree keeps the octree on screen and in the manifest.
+TEST_F(ViewerGuiTest, CancelKeepsThePreviousOutputsAndTheirLayer) {
+  SEMAP_REQUIRE_DISPLAY();
+  const fs::path copy = ProjectCopy();
+  Open(copy);
+  const std::string key = Project::Open(copy).FindStage("octree")->key;
+  auto* runner = window_->findChild<ui::StageRunner*>();
+  ASSERT_NE(runner, nullptr);
+  QSignalSpy finished(runner, &ui::StageRunner::Finished);
+  WithRunDialog(Action("Run octree"), [](ui::RunDialog& dialog) {
+    ClickBox(dialog.force_check());
+    QTest::mouseClick(dialog.run_button(), Qt::LeftButton);
+  });
+  QTest::mouseClick(Find<QPushButton>([](QPushButton* b) { return b->text() == "Cancel"; }),
+                    Qt::LeftButton);
+  const QList<QVariant> outcome = WaitForRun(finished);
+  ASSERT_EQ(outcome.size(), 2);
+  EXPECT_EQ(outcome.at(1).toString(), "cancelled");
+  ASSERT_TRUE(workspace().model().octree_file());
+  EXPECT_TRUE(Action("Octree voxels")->isEnabled());
+  ASSERT_NE(Project::Open(copy).FindStage("octree"), nullptr);
+  EXPECT_EQ(Project::Open(copy).FindStage("octree")->key, key);
+  EXPECT_FALSE(fs::exists(copy / ProjectLayout::kStaging));
+}
+
+// B6: "Run all stages" on a bare dataset without labels takes a new folder name, finishes
+// (skipping what needs labels) and opens the project it made.
+TEST_F(ViewerGuiTest, RunAllOnABareDatasetMakesAndOpensTheProject) {
+  SEMAP_REQUIRE_DISPLAY();
+  const fs::path street = dir_ / "street";
+  fs::copy(dataset(), street, fs::copy_options::recursive);
+  fs::remove_all(street / "sequences/00/gt_labels");
+  fs::remove_all(street / "sequences/00/gt_labels_color");
+  Open(street);
+  auto* runner = window_->findChild<ui::StageRunner*>();
+  QSignalSpy finished(runner, &ui::StageRunner::Finished);
+  const fs::path made = dir_ / "new" / "folder";
+  WithRunDialog(Action("Run all stages"), [&](ui::RunDialog& dialog) {
+    EXPECT_FALSE(dialog.folder_edit()->isReadOnly());
+    dialog.folder_edit()->selectAll();
+    QTest::keyClicks(dialog.folder_edit(), QString::fromStdString(made.string()));
+    EXPECT_TRUE(dialog.text().contains("A new project")) << dialog.text().toStdString();
+    EXPECT_TRUE(dialog.run_button()->isEnabled()) << dialog.text().toStdString();
+    QTest::mouseClick(dialog.run_button(), Qt::LeftButton);
+  });
+  const QList<QVariant> outcome = WaitForRun(finished);
+  ASSERT_EQ(outcome.size(), 2);
+  EXPECT_TRUE(outcome.at(0).toBool()) << outcome.at(1).toString().toStdString();
+  ASSERT_TRUE(workspace().model().project_dir());
+  EXPECT_EQ(fs::canonical(*workspace().model().project_dir()), fs::canonical(made));
+  const Project project = Project::Open(made);
+  ASSERT_NE(project.FindStage("semantic3d"), nullptr);
+  EXPECT_TRUE(project.FindStage("semantic3d")->summary.contains("skipped"));
+  EXPECT_TRUE(project.FindStage("octree") != nullptr);
+}
+
+// B7: with the right image chosen the labels overlay does not vanish silently: the view says it
+// is of the left camera.
+TEST_F(ViewerGuiTest, TheRightImageSaysWhereTheOverlayWent) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  ASSERT_TRUE(QTest::qWaitFor([&] { return workspace().frame() != nullptr; }, 10000));
+  QComboBox* side = ComboWith("right");
+  ASSERT_NE(side, nullptr);
+  side->setFocus();
+  QTest::keyClick(side, Qt::Key_Down);
+  ASSERT_EQ(side->currentText(), "right");
+  ASSERT_EQ(workspace().view().image.side, ui::ImageSide::kRight);
+  const cv::Mat shown = workspace().ComposedFrame();
+  cv::Mat right = workspace().frame()->right;
+  ASSERT_FALSE(right.empty());
+  if (right.channels() == 1) cv::cvtColor(right, right, cv::COLOR_GRAY2BGR);
+  ASSERT_EQ(shown.size(), right.size());
+  const int band = std::min(shown.rows, 40);
+  EXPECT_GT(cv::norm(shown.rowRange(0, band), right.rowRange(0, band), cv::NORM_L1), 0)
+      << "no notice over the right image";
+  EXPECT_EQ(
+      cv::norm(shown.rowRange(band, shown.rows), right.rowRange(band, shown.rows), cv::NORM_L1), 0);
+}
+
+// B8: choosing a mesh without labels shows the colouring it is drawn with, not "label".
+TEST_F(ViewerGuiTest, TheColourBoxShowsTheColouringTheMeshIsDrawnWith) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QComboBox* mesh = ComboWith("fusion");
+  ASSERT_NE(mesh, nullptr);
+  QComboBox* coloring = ComboWith("confidence");
+  ASSERT_NE(coloring, nullptr);
+  mesh->setFocus();
+  QTest::keyClick(mesh, Qt::Key_Home);
+  for (int i = 0; i < mesh->count() && mesh->currentText() != "fusion"; ++i) {
+    QTest::keyClick(mesh, Qt::Key_Down);
+  }
+  ASSERT_EQ(mesh->currentText(), "fusion");
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] {
+        return !window_->Loading() && workspace().mesh() && workspace().mesh()->name == "fusion";
+      },
+      20000));
+  EXPECT_EQ(coloring->currentText().toStdString(), MeshColoringName(workspace().mesh()->coloring));
+  EXPECT_NE(coloring->currentText(), "label");
+}
+
+// B9: the octree's confidence colouring has its ramp in the legend and is remembered.
+TEST_F(ViewerGuiTest, OctreeConfidenceHasARampAndIsSaved) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QComboBox* octree_coloring = Find<QComboBox>([](QComboBox* c) {
+    return c->count() == 2 && c->itemText(0) == "label" && c->itemText(1) == "confidence";
+  });
+  ASSERT_NE(octree_coloring, nullptr);
+  if (!workspace().view().visible(ui::SceneLayer::kOctree)) Action("Octree voxels")->trigger();
+  octree_coloring->setFocus();
+  QTest::keyClick(octree_coloring, Qt::Key_Down);
+  ASSERT_TRUE(workspace().view().octree_by_confidence);
+  auto* legend = window_->findChild<ui::Legend*>();
+  ASSERT_NE(legend, nullptr);
+  ASSERT_GT(legend->count(), 0);
+  EXPECT_TRUE(legend->item(0)->text().startsWith("confidence ("))
+      << legend->item(0)->text().toStdString();
+  EXPECT_TRUE(legend->item(0)->text().contains("octree"));
+  ASSERT_TRUE(QTest::qWaitFor([&] { return !window_->Loading(); }, 30000));
+  Screenshot(*window_, "viewer_octree_confidence");
+  window_->close();
+  QSettings store("semap", "viewer");
+  EXPECT_EQ(ui::ViewSettings::Load(store).octree_coloring, "confidence");
+}
+
+}  // namespace
+}  // namespace semap
