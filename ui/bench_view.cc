@@ -120,11 +120,29 @@ void RunBenchView(const BenchViewRequest& request) {
   lap = Clock::now();
   scene.SetInteractive(true);
   result["proxy_build_s"] = Lap(lap);
-  if (scene.proxy_faces() > 0) {
+  if (scene.proxy_faces() > 0 || scene.proxy_cubes() > 0) {
     result["proxy_faces"] = scene.proxy_faces();
+    result["proxy_cubes"] = scene.proxy_cubes();
     window.Render();  // uploads the proxy
     result["proxy_first_frame_s"] = Lap(lap);
     result["interactive_ms_per_frame"] = OrbitMs(scene, window, request.frames);
+  }
+  if (workspace.is_open() && workspace.model().num_frames() > 1) {
+    // Stepping the timeline as the viewer does: read the frame, compose the image view, move
+    // the highlight and redraw the 3D view, through the proxy (the view draws the full scene
+    // again once stepping pauses) and in full.
+    const int steps = std::min(request.frames, workspace.model().num_frames() - 1);
+    for (const bool interactive : {true, false}) {
+      scene.SetInteractive(interactive);
+      Clock::time_point step_start = Clock::now();
+      for (int i = 1; i <= steps; ++i) {
+        workspace.SetFrame(i);
+        const cv::Mat image = workspace.ComposedFrame();
+        scene.HighlightFrame(i);
+        window.Render();
+      }
+      result[interactive ? "frame_step_ms" : "frame_step_full_ms"] = 1000 * Lap(step_start) / steps;
+    }
   }
   std::printf("%s\n", result.dump(2).c_str());
 }

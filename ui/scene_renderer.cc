@@ -206,7 +206,7 @@ struct SceneRenderer::Impl {
   vtkNew<vtkRenderer> renderer;
   vtkSmartPointer<vtkPolyData> mesh;
   vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
-  vtkSmartPointer<vtkActor> voxel_actor, free_actor;
+  vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor;
   vtkSmartPointer<vtkPolyDataMapper> mesh_mapper, proxy_mapper;
   // Kept for the proxy, built on the first interactive frame, of a mesh above kLodMinFaces.
   TriangleMesh lod_mesh;
@@ -215,10 +215,23 @@ struct SceneRenderer::Impl {
   size_t proxy_faces = 0;
   std::vector<vtkSmartPointer<vtkActor>> map_actors;
   VoxelSet voxels;
+  std::vector<Rgb> voxel_palette;
+  bool voxels_by_confidence = false;
+  size_t proxy_cubes = 0;
   std::vector<Pose> poses;
   PinholeCamera intrinsics;
   double frustum_m = 1;
   bool visible[5] = {true, true, true, true, true};
+
+  // The octree's cubes, or their proxy while interactive and there is one.
+  void ShowOctree() {
+    const bool shown = visible[static_cast<int>(SceneLayer::kOctree)];
+    const bool proxy = interactive && voxel_proxy_actor;
+    for (vtkActor* actor : {voxel_actor.Get(), free_actor.Get()}) {
+      if (actor) actor->SetVisibility(shown && !proxy);
+    }
+    if (voxel_proxy_actor) voxel_proxy_actor->SetVisibility(shown && proxy);
+  }
 
   void Replace(vtkSmartPointer<vtkActor>& slot, vtkSmartPointer<vtkActor> actor, SceneLayer layer) {
     if (slot) renderer->RemoveActor(slot);
@@ -276,6 +289,18 @@ void SceneRenderer::SetMeshColors(const MeshColors& colors) {
 
 void SceneRenderer::SetInteractive(bool interactive) {
   impl_->interactive = interactive;
+  if (interactive && !impl_->voxel_proxy_actor) {
+    size_t occupied = 0;
+    for (uint8_t f : impl_->voxels.free) occupied += f == 0;
+    if (occupied > kVoxelProxyCubes) {
+      const VoxelSet proxy = CoarsenVoxels(impl_->voxels, kVoxelProxyCubes);
+      impl_->proxy_cubes = proxy.centres.size();
+      impl_->Replace(impl_->voxel_proxy_actor,
+                     VoxelActor(proxy, false, impl_->voxel_palette, impl_->voxels_by_confidence),
+                     SceneLayer::kOctree);
+    }
+  }
+  impl_->ShowOctree();
   if (!impl_->mesh_actor) return;
   if (interactive && !impl_->lod_mesh.faces.empty() && !impl_->proxy_mapper) {
     MeshProxy proxy = ClusterMesh(impl_->lod_mesh, impl_->lod_colors,
@@ -305,11 +330,18 @@ void SceneRenderer::SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& pa
                               bool by_confidence) {
   SEMAP_CHECK(palette.size() == 256) << palette.size();
   impl_->voxels = voxels;
+  impl_->voxel_palette = palette;
+  impl_->voxels_by_confidence = by_confidence;
   impl_->Replace(impl_->voxel_actor, VoxelActor(voxels, false, palette, by_confidence),
                  SceneLayer::kOctree);
   impl_->Replace(impl_->free_actor, VoxelActor(voxels, true, palette, by_confidence),
                  SceneLayer::kOctree);
+  impl_->Replace(impl_->voxel_proxy_actor, nullptr, SceneLayer::kOctree);  // built on first use
+  impl_->proxy_cubes = 0;
+  impl_->ShowOctree();
 }
+
+size_t SceneRenderer::proxy_cubes() const { return impl_->proxy_cubes; }
 
 const VoxelSet& SceneRenderer::voxels() const { return impl_->voxels; }
 
@@ -379,8 +411,7 @@ void SceneRenderer::SetLayerVisible(SceneLayer layer, bool visible) {
       set(impl_->highlight_actor);
       break;
     case SceneLayer::kOctree:
-      set(impl_->voxel_actor);
-      set(impl_->free_actor);
+      impl_->ShowOctree();
       break;
     case SceneLayer::kGroundMap:
       for (const auto& actor : impl_->map_actors) set(actor);

@@ -35,16 +35,22 @@ class SceneRenderer {
   void SetMesh(const TriangleMesh& mesh, const MeshColors& colors);
   void SetMeshColors(const MeshColors& colors);
   /// Replaces the octree's cubes: occupied ones by class (`palette`, one RGB per label id
-  /// 0..255) or by confidence (turbo), free ones translucent grey. An empty set removes them.
+  /// 0..255) or by confidence (ConfidenceColor), free ones translucent grey. An empty set
+  /// removes them.
   void SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette, bool by_confidence);
   const VoxelSet& voxels() const;
   /// Replaces the ground map's textured tiles (nullptr removes them).
   void SetGroundMap(const GroundMapLayer* layer);
   /// While true a mesh of more than kLodMinFaces faces is drawn through its decimated proxy
-  /// (built on first use, ui/mesh_lod.h); the 3D view sets it while the camera moves.
+  /// (built on first use, ui/mesh_lod.h), and more than kVoxelProxyCubes occupied cubes through
+  /// their merged cubes (CoarsenVoxels, without free space); the 3D view sets it while the
+  /// camera moves.
   void SetInteractive(bool interactive);
   /// Faces of the proxy drawn while interactive (0: none, the mesh is small or absent).
   size_t proxy_faces() const;
+  /// Cubes of the octree's proxy drawn while interactive (0: none, the octree is small).
+  size_t proxy_cubes() const;
+  static constexpr size_t kVoxelProxyCubes = 20000;
   /// Trajectory line and one frustum per `frustum_every` frames, `frustum_m` deep.
   void SetTrajectory(const std::vector<Pose>& world_from_cam, const PinholeCamera& intrinsics,
                      double frustum_m = 1.0, int frustum_every = 1);

@@ -52,9 +52,12 @@ View3D::View3D(Workspace& workspace, QWidget* parent)
     ShowGroundMap(workspace_, scene_);
     Refresh();
   });
+  // Stepping or playing frames redraws through the proxies, and in full once it pauses.
   connect(&workspace_, &Workspace::FrameChanged, this, [this](int frame) {
     scene_.HighlightFrame(frame);
+    scene_.SetInteractive(true);
     Refresh();
+    still_timer_.start();
   });
   connect(&workspace_, &Workspace::ViewChanged, this, [this] {
     ShowLayerVisibility(workspace_, scene_);

@@ -21,7 +21,6 @@ ViewSettings ViewSettings::Load(QSettings& settings) {
   s.show_mesh = settings.value("layers/mesh", s.show_mesh).toBool();
   s.show_trajectory = settings.value("layers/trajectory", s.show_trajectory).toBool();
   s.show_frustums = settings.value("layers/frustums", s.show_frustums).toBool();
-  s.show_octree = settings.value("layers/octree", s.show_octree).toBool();
   s.show_ground_map = settings.value("layers/ground_map", s.show_ground_map).toBool();
   const int level = settings.value("layers/octree_level", s.octree_level).toInt(&ok);
   if (ok && level >= 1 && level <= 16) s.octree_level = level;
@@ -46,7 +45,6 @@ void ViewSettings::Save(QSettings& settings) const {
   settings.setValue("layers/mesh", show_mesh);
   settings.setValue("layers/trajectory", show_trajectory);
   settings.setValue("layers/frustums", show_frustums);
-  settings.setValue("layers/octree", show_octree);
   settings.setValue("layers/ground_map", show_ground_map);
   settings.setValue("layers/octree_level", octree_level);
   settings.setValue("layers/octree_free", octree_free);
@@ -68,7 +66,7 @@ ViewState ViewSettings::ToViewState() const {
   view.set_visible(SceneLayer::kMesh, show_mesh);
   view.set_visible(SceneLayer::kTrajectory, show_trajectory);
   view.set_visible(SceneLayer::kFrustums, show_frustums);
-  view.set_visible(SceneLayer::kOctree, show_octree);
+  view.set_visible(SceneLayer::kOctree, false);  // shown on request: see the header
   view.set_visible(SceneLayer::kGroundMap, show_ground_map);
   view.octree.max_level = octree_level;
   view.octree.show_free = octree_free;
@@ -88,7 +86,6 @@ void ViewSettings::FromViewState(const ViewState& view) {
   show_mesh = view.visible(SceneLayer::kMesh);
   show_trajectory = view.visible(SceneLayer::kTrajectory);
   show_frustums = view.visible(SceneLayer::kFrustums);
-  show_octree = view.visible(SceneLayer::kOctree);
   show_ground_map = view.visible(SceneLayer::kGroundMap);
   octree_level = view.octree.max_level;
   octree_free = view.octree.show_free;

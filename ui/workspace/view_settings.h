@@ -1,6 +1,8 @@
 #pragma once
 // What the viewer remembers between sessions (QSettings, organisation "semap", application
-// "viewer"): layers, colouring, image view, window layout and recent projects.
+// "viewer"): layers, colouring, image view, window layout and recent projects. The octree layer
+// is not remembered: it starts hidden (key 4 shows it), so the first screen is the mesh and a
+// project opens without reading its octree.
 
 #include <QByteArray>
 #include <QString>
@@ -16,7 +18,6 @@ struct ViewSettings {
   bool show_mesh = true;
   bool show_trajectory = true;
   bool show_frustums = true;
-  bool show_octree = true;
   bool show_ground_map = true;
   int octree_level = 16;              ///< finest octree level drawn, 1..16
   bool octree_free = false;           ///< draw free space

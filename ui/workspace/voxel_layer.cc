@@ -103,6 +103,69 @@ VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& op
   return out;
 }
 
+VoxelSet CoarsenVoxels(const VoxelSet& voxels, size_t max_cubes) {
+  SEMAP_CHECK(max_cubes > 0);
+  VoxelSet occupied;
+  occupied.level = voxels.level;
+  float smallest = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < voxels.centres.size(); ++i) {
+    if (voxels.free[i] != 0) continue;
+    occupied.centres.push_back(voxels.centres[i]);
+    occupied.sizes.push_back(voxels.sizes[i]);
+    occupied.labels.push_back(voxels.labels[i]);
+    occupied.confidence.push_back(voxels.confidence[i]);
+    occupied.free.push_back(0);
+    smallest = std::min(smallest, voxels.sizes[i]);
+  }
+  if (occupied.centres.size() <= max_cubes) return occupied;
+  struct Merged {
+    std::vector<std::pair<uint8_t, double>> volume;      // per label
+    std::vector<std::pair<uint8_t, double>> confidence;  // per label, volume-weighted sum
+  };
+  const auto add = [](std::vector<std::pair<uint8_t, double>>& per_label, uint8_t label,
+                      double value) {
+    for (auto& [l, v] : per_label) {
+      if (l == label) {
+        v += value;
+        return;
+      }
+    }
+    per_label.emplace_back(label, value);
+  };
+  for (int doublings = 1;; ++doublings) {
+    const double side = std::ldexp(static_cast<double>(smallest), doublings);
+    std::unordered_map<Key, Merged, KeyHash> cells;
+    for (size_t i = 0; i < occupied.centres.size(); ++i) {
+      const Eigen::Vector3f& c = occupied.centres[i];
+      const Key key = {static_cast<int64_t>(std::floor(c.x() / side)),
+                       static_cast<int64_t>(std::floor(c.y() / side)),
+                       static_cast<int64_t>(std::floor(c.z() / side)), 0};
+      Merged& cell = cells[key];
+      const double volume = std::pow(static_cast<double>(occupied.sizes[i]), 3);
+      add(cell.volume, occupied.labels[i], volume);
+      add(cell.confidence, occupied.labels[i], volume * occupied.confidence[i]);
+    }
+    if (cells.size() > max_cubes) continue;
+    VoxelSet out;
+    out.level = std::max(1, occupied.level - doublings);
+    for (const auto& [key, cell] : cells) {
+      const auto best =
+          std::max_element(cell.volume.begin(), cell.volume.end(),
+                           [](const auto& a, const auto& b) { return a.second < b.second; });
+      double confidence = 0;
+      for (const auto& [label, sum] : cell.confidence) {
+        if (label == best->first) confidence = sum / best->second;
+      }
+      out.centres.emplace_back((key[0] + 0.5) * side, (key[1] + 0.5) * side, (key[2] + 0.5) * side);
+      out.sizes.push_back(static_cast<float>(side));
+      out.labels.push_back(best->first);
+      out.confidence.push_back(static_cast<float>(confidence));
+      out.free.push_back(0);
+    }
+    return out;
+  }
+}
+
 int FirstVoxelOnRay(const VoxelSet& voxels, const Eigen::Vector3d& origin,
                     const Eigen::Vector3d& direction, bool include_free, double* t) {
   int best = -1;

@@ -34,6 +34,13 @@ struct VoxelSet {
 /// Cells of `octree` at `options`. Throws semap::Error for a level outside 1..16.
 VoxelSet CollectVoxels(const SemanticOctree& octree, const VoxelLayerOptions& options);
 
+/// The cubes to draw while the camera moves: the occupied cells of `voxels` merged into
+/// grid-aligned cells of twice, four times, ... their smallest side until at most `max_cubes`
+/// remain (the cells of coarser tree levels, as the octree's cells are aligned to the grid). A
+/// merged cell takes the class with the most volume and that class's mean confidence; free
+/// space is left out. `voxels` unchanged (without free cells) when it is small enough.
+VoxelSet CoarsenVoxels(const VoxelSet& voxels, size_t max_cubes);
+
 /// The first cube the ray origin + t * direction (t > 0) enters, or -1: what a click on the
 /// octree layer hits. Free cells count only with `include_free`. `t` (when given) receives the
 /// distance along the ray in units of |direction|.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "octree/semantic_octree.h"
 #include "testing.h"
 
@@ -86,6 +88,42 @@ TEST(VoxelLayerTest, FreeSpaceAppearsOnlyOnRequest) {
   }
   EXPECT_GT(free, 0u);
   EXPECT_EQ(voxels.centres.size() - free, 400u);
+}
+
+// The proxy drawn while the camera moves (issue 23: the octree at level 16 lagged 5-8 s per
+// action): at most the asked number of cubes, every occupied leaf inside one of them, the
+// class with the most volume, no free space.
+TEST(VoxelLayerTest, CoarsenedCubesCoverEveryLeafWithTheMajorityClass) {
+  const SemanticOctree octree = Wall();
+  VoxelLayerOptions options;
+  options.show_free = true;
+  const VoxelSet leaves = CollectVoxels(octree, options);
+  ASSERT_GT(leaves.centres.size(), 400u);  // free leaves as well
+  const VoxelSet same = CoarsenVoxels(leaves, 1000);
+  EXPECT_EQ(same.centres.size(), 400u);  // small enough: the occupied leaves unchanged
+  const VoxelSet proxy = CoarsenVoxels(leaves, 120);
+  ASSERT_LE(proxy.centres.size(), 120u);
+  ASSERT_GT(proxy.centres.size(), 10u);
+  for (size_t i = 0; i < proxy.centres.size(); ++i) {
+    EXPECT_EQ(proxy.free[i], 0);
+    EXPECT_NEAR(proxy.sizes[i], 0.2 * std::round(proxy.sizes[i] / 0.2f), 1e-5);  // 2^k leaves
+  }
+  int covered = 0;
+  for (size_t i = 0; i < leaves.centres.size(); ++i) {
+    if (leaves.free[i] != 0) continue;
+    for (size_t j = 0; j < proxy.centres.size(); ++j) {
+      if ((leaves.centres[i] - proxy.centres[j]).cwiseAbs().maxCoeff() <= 0.5f * proxy.sizes[j]) {
+        ++covered;
+        // The wall's left half is road, the right half building; a cube straddling x = 0 may
+        // take either.
+        if (std::abs(proxy.centres[j].x()) > 0.5f * proxy.sizes[j]) {
+          EXPECT_EQ(proxy.labels[j], proxy.centres[j].x() < 0 ? 0 : 1);
+        }
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(covered, 400);
 }
 
 }  // namespace
