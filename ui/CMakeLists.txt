@@ -10,8 +10,8 @@ if(NOT TARGET MPI::MPI_C)
   add_library(MPI::MPI_C INTERFACE IMPORTED)
 endif()
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel FiltersSources RenderingCore RenderingOpenGL2 InteractionStyle
-  GUISupportQt)
+  CommonCore CommonDataModel FiltersSources RenderingCore RenderingFreeType RenderingOpenGL2
+  InteractionStyle GUISupportQt)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Widgets Test)
 
 file(GLOB workspace_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workspace/*.cc)
@@ -28,6 +28,7 @@ add_library(semap_ui STATIC
   bench_view.cc
   # Qt views and the window
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
+  main_window_labelling.cc
   run_dialog.cc
   viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)

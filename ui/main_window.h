@@ -6,6 +6,7 @@
 
 #include <QMainWindow>
 
+#include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_settings.h"
 #include "ui/workspace/workspace.h"
 
@@ -51,12 +52,21 @@ class MainWindow : public QMainWindow {
   void ShowTab(const QString& name);
   /// The whole window as a PNG, written atomically; false (and a message on stderr) on failure.
   bool SaveScreenshot(const QString& path);
+  /// The 3D view alone as a PNG (File > Save 3D view as image), atomically.
+  bool SaveViewImage(const QString& path);
+  /// The 3D view's camera as a `semap render --camera` file (File > Save camera).
+  bool SaveCamera(const QString& path);
+  /// The keys (from the menus' actions) and the mouse, as rich text (Help, F1).
+  QString ShortcutSheet() const;
   /// Whether a layer is still being read in the background.
   bool Loading() const;
   /// Labelling mode on the open frames (`semap annotate`, Label > Label frames); an error
   /// becomes a message box. Returns whether it started.
   bool StartLabelling(AnnotationSetup setup);
   LabelView* label_view() const { return label_view_; }
+  /// The 3D view (for input in tests) and its camera.
+  QWidget* view3d() const;
+  ViewCamera camera() const;
   LabelPanel* label_panel() const { return label_panel_; }
 
  protected:
@@ -82,6 +92,9 @@ class MainWindow : public QMainWindow {
   /// Asks before unsaved labels are lost; false: the user cancelled.
   bool ConfirmUnsavedLabels();
   void Report(const QString& text);
+  void ShowShortcutSheet();
+  /// `image` as a PNG at `path`, atomically; false (and a message on stderr) on failure.
+  bool SaveImage(const QImage& image, const QString& path);
 
   Workspace* workspace_ = nullptr;
   ViewSettings settings_;

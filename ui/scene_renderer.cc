@@ -1,6 +1,7 @@
 #include "ui/scene_renderer.h"
 
 #include <vtkActor.h>
+#include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -17,9 +18,11 @@
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
+#include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -206,7 +209,8 @@ struct SceneRenderer::Impl {
   vtkNew<vtkRenderer> renderer;
   vtkSmartPointer<vtkPolyData> mesh;
   vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
-  vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor;
+  vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor, marker_actor;
+  vtkSmartPointer<vtkBillboardTextActor3D> marker_text;
   vtkSmartPointer<vtkPolyDataMapper> mesh_mapper, proxy_mapper;
   // Kept for the proxy, built on the first interactive frame, of a mesh above kLodMinFaces.
   TriangleMesh lod_mesh;
@@ -343,6 +347,57 @@ void SceneRenderer::SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& pa
 
 size_t SceneRenderer::proxy_cubes() const { return impl_->proxy_cubes; }
 
+void SceneRenderer::SetMarkers(const std::vector<Vec3>& markers) {
+  if (impl_->marker_actor) impl_->renderer->RemoveActor(impl_->marker_actor);
+  if (impl_->marker_text) impl_->renderer->RemoveActor(impl_->marker_text);
+  impl_->marker_actor = nullptr;
+  impl_->marker_text = nullptr;
+  if (markers.empty()) return;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> dots, line;
+  for (const Vec3& m : markers) {
+    const vtkIdType id = points->InsertNextPoint(m.x(), m.y(), m.z());
+    dots->InsertNextCell(1, &id);
+  }
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetVerts(dots);
+  if (markers.size() == 2) {
+    const vtkIdType ends[2] = {0, 1};
+    line->InsertNextCell(2, ends);
+    data->SetLines(line);
+  }
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(data);
+  impl_->marker_actor = vtkSmartPointer<vtkActor>::New();
+  impl_->marker_actor->SetMapper(mapper);
+  vtkProperty* property = impl_->marker_actor->GetProperty();
+  property->SetColor(0.0, 0.9, 1.0);
+  property->SetPointSize(14);
+  property->RenderPointsAsSpheresOn();
+  property->SetLineWidth(3);
+  property->SetLighting(false);
+  impl_->marker_actor->PickableOff();
+  impl_->renderer->AddActor(impl_->marker_actor);
+  if (markers.size() == 2) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.2f m", (markers[1] - markers[0]).norm());
+    const Vec3 middle = 0.5 * (markers[0] + markers[1]);
+    impl_->marker_text = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+    impl_->marker_text->SetInput(text);
+    impl_->marker_text->SetPosition(middle.x(), middle.y(), middle.z());
+    vtkTextProperty* style = impl_->marker_text->GetTextProperty();
+    style->SetFontSize(18);
+    style->SetColor(0.0, 0.9, 1.0);
+    style->BoldOn();
+    style->SetBackgroundColor(0.1, 0.1, 0.12);
+    style->SetBackgroundOpacity(0.7);
+    style->SetJustificationToCentered();
+    impl_->marker_text->PickableOff();
+    impl_->renderer->AddActor(impl_->marker_text);
+  }
+}
+
 const VoxelSet& SceneRenderer::voxels() const { return impl_->voxels; }
 
 void SceneRenderer::SetTrajectory(const std::vector<Pose>& world_from_cam,
@@ -461,13 +516,22 @@ void SceneRenderer::ResetCamera() {
   impl_->renderer->ComputeVisiblePropBounds(bounds);
   if (bounds[0] > bounds[1]) return;  // nothing visible
   if (!impl_->poses.empty()) {
-    // The drive and 25 m around it: a synthetic world or a long fused map is far larger than
-    // what a sequence shows at once.
-    Eigen::AlignedBox3d box;
-    for (const Pose& pose : impl_->poses) box.extend(pose.translation());
+    // What is shown within 25 m of the drive (a synthetic world or a long fused map is far
+    // larger than what a sequence sees), and the drive itself: centred on what there is to
+    // see, not on the drive (a short drive sees ahead of it).
+    Eigen::AlignedBox3d drive, near;
+    for (const Pose& pose : impl_->poses) drive.extend(pose.translation());
+    const Vec3 margin(25, 5, 25);
+    near.extend(drive.min() - margin);
+    near.extend(drive.max() + margin);
+    Eigen::AlignedBox3d shown(Vec3(bounds[0], bounds[2], bounds[4]),
+                              Vec3(bounds[1], bounds[3], bounds[5]));
+    shown = shown.intersection(near);
+    if (shown.isEmpty()) shown = near;
+    shown.extend(drive);
     for (int axis = 0; axis < 3; ++axis) {
-      bounds[2 * axis] = box.min()[axis] - (axis == 1 ? 5 : 25);
-      bounds[2 * axis + 1] = box.max()[axis] + (axis == 1 ? 5 : 25);
+      bounds[2 * axis] = shown.min()[axis];
+      bounds[2 * axis + 1] = shown.max()[axis];
     }
   }
   const Vec3 centre(0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
@@ -488,7 +552,7 @@ void SceneRenderer::ResetCamera() {
   c->SetViewUp(up.data());
   c->SetViewAngle(35);
   impl_->renderer->ResetCamera(bounds);
-  c->Zoom(1.6);
+  c->Zoom(1.1);  // ResetCamera fits the bounding sphere, which leaves a wide margin
   impl_->renderer->ResetCameraClippingRange();
 }
 

@@ -56,6 +56,9 @@ class SceneRenderer {
                      double frustum_m = 1.0, int frustum_every = 1);
   /// Draws frame `frame`'s frustum large and yellow; -1 removes the highlight.
   void HighlightFrame(int frame);
+  /// Pick markers (at most two): cyan dots, and with two the line between them labelled with
+  /// its length in metres. Always drawn; never picked.
+  void SetMarkers(const std::vector<Vec3>& markers);
   void SetLayerVisible(SceneLayer layer, bool visible);
   bool HasLayer(SceneLayer layer) const;
 

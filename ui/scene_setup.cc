@@ -49,6 +49,7 @@ void ShowWorkspace(const Workspace& workspace, SceneRenderer& scene) {
   ShowGroundMap(workspace, scene);
   ShowVoxels(workspace, scene);
   ShowTrajectory(workspace, scene);
+  scene.SetMarkers(workspace.markers());
 }
 
 }  // namespace semap::ui

@@ -1,24 +1,61 @@
 #include "ui/view3d.h"
 
+#include <vtkCamera.h>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkNew.h>
+#include <vtkObjectFactory.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 
 #include "ui/scene_setup.h"
+#include "ui/workspace/view_camera.h"
 
 namespace semap::ui {
+
+namespace {
+
+// VTK's trackball camera with its rotation replaced by the turntable (ui/workspace/
+// view_camera.h): a horizontal drag turns about the vertical, a vertical drag tilts, and the
+// road's up stays up. Pan, zoom and the wheel are the trackball's.
+class TurntableStyle : public vtkInteractorStyleTrackballCamera {
+ public:
+  static TurntableStyle* New();
+  vtkTypeMacro(TurntableStyle, vtkInteractorStyleTrackballCamera)
+
+      void Rotate() override {
+    vtkRenderWindowInteractor* input = GetInteractor();
+    if (CurrentRenderer == nullptr || input == nullptr) return;
+    const int* now = input->GetEventPosition();
+    const int* before = input->GetLastEventPosition();
+    constexpr double kDegreesPerPixel = 0.4;
+    vtkCamera* c = CurrentRenderer->GetActiveCamera();
+    ViewCamera camera;
+    c->GetPosition(camera.position.data());
+    c->GetFocalPoint(camera.focal_point.data());
+    c->GetViewUp(camera.view_up.data());
+    camera = Turntable(camera, -kDegreesPerPixel * (now[0] - before[0]),
+                       kDegreesPerPixel * (now[1] - before[1]));
+    c->SetPosition(camera.position.data());
+    c->SetViewUp(camera.view_up.data());
+    if (AutoAdjustCameraClippingRange) CurrentRenderer->ResetCameraClippingRange();
+    input->Render();
+  }
+};
+vtkStandardNewMacro(TurntableStyle)
+
+}  // namespace
 
 View3D::View3D(Workspace& workspace, QWidget* parent)
     : QVTKOpenGLNativeWidget(parent), workspace_(workspace) {
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   setRenderWindow(window);
   window->AddRenderer(scene_.renderer());
-  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  vtkNew<TurntableStyle> style;
   style->AddObserver(vtkCommand::StartInteractionEvent, this, &View3D::StartInteraction);
   style->AddObserver(vtkCommand::EndInteractionEvent, this, &View3D::EndInteraction);
   interactor()->SetInteractorStyle(style);
@@ -53,6 +90,10 @@ View3D::View3D(Workspace& workspace, QWidget* parent)
     Refresh();
   });
   // Stepping or playing frames redraws through the proxies, and in full once it pauses.
+  connect(&workspace_, &Workspace::MarkersChanged, this, [this] {
+    scene_.SetMarkers(workspace_.markers());
+    Refresh();
+  });
   connect(&workspace_, &Workspace::FrameChanged, this, [this](int frame) {
     scene_.HighlightFrame(frame);
     scene_.SetInteractive(true);
@@ -85,6 +126,14 @@ ScenePick View3D::PickAt(const QPoint& position) {
   const double ratio = devicePixelRatioF();
   return scene_.Pick(static_cast<int>(position.x() * ratio),
                      static_cast<int>((height() - 1 - position.y()) * ratio));
+}
+
+void View3D::keyPressEvent(QKeyEvent* event) {
+  if (workspace_.tool().OnKey(event->key())) {
+    event->accept();
+    return;
+  }
+  QVTKOpenGLNativeWidget::keyPressEvent(event);
 }
 
 void View3D::mousePressEvent(QMouseEvent* event) {

@@ -156,6 +156,24 @@ TEST(RenderTest, PickingFindsTheVoxelInFrontOfTheMap) {
   EXPECT_NE(scene.Pick(160, 120).kind, ui::ScenePick::Kind::kVoxel);
 }
 
+// Pick markers and the measured line with its length (issue 23), over the street.
+TEST(RenderTest, MarkersAndTheMeasuredDistance) {
+  SEMAP_REQUIRE_DISPLAY();
+  const TriangleMesh mesh = Street();
+  ui::SceneRenderer scene;
+  scene.SetMesh(mesh, ui::ColorMesh(mesh, MeshColoring::kLabel, LabelSet::Load("road13")));
+  scene.SetMarkers({Vec3(-2, -0.05, 6), Vec3(2, -0.05, 14)});  // just above the road
+  ui::OffscreenWindow window(scene, {320, 240});
+  ui::ViewCamera camera;
+  camera.position = {0, -14, -2};
+  camera.focal_point = {0, 0, 10};
+  camera.view_up = {0, -1, 0};
+  const cv::Mat marked = window.Render(camera).clone();
+  EXPECT_EQ(CheckAgainstBaseline(marked, "markers"), "");
+  scene.SetMarkers({});
+  EXPECT_FALSE(CompareImages(window.Render(camera), marked).matches());
+}
+
 // The street's ground as the map stage writes it: 0.25 m cells in 16 m tiles over x -10..10,
 // z -5..45, road between pavements, grass beyond, the car's footprint, and a never-observed
 // corner (x > 7, z > 20) that must stay transparent.

@@ -10,11 +10,14 @@
 #include <QComboBox>
 #include <QLineEdit>
 #include <QListWidget>
+#include <QMessageBox>
+#include <QMouseEvent>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QStandardPaths>
+#include <QStatusBar>
 #include <QTest>
 #include <QTimer>
 #include <algorithm>
@@ -23,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "gui_testing.h"
+#include "io/image_io.h"
 #include "io/project.h"
 #include "testing.h"
 #include "ui/legend.h"
@@ -30,6 +34,7 @@
 #include "ui/run_dialog.h"
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/stage_runner.h"
+#include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_settings.h"
 
 namespace semap {
@@ -317,6 +322,86 @@ TEST_F(ViewerGuiTest, OctreeConfidenceHasARampAndIsSaved) {
   window_->close();
   QSettings store("semap", "viewer");
   EXPECT_EQ(ui::ViewSettings::Load(store).octree_coloring, "confidence");
+}
+
+// Measuring: two clicks on the street in 3D put two markers there and the status bar says how
+// far apart they are; Esc removes them.
+TEST_F(ViewerGuiTest, TwoClicksIn3DMeasureADistance) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QWidget* view = window_->view3d();
+  ASSERT_NE(view, nullptr);
+  // Clicks where the street is, as a person would: around the middle of the view.
+  const QPoint centre(view->width() / 2, view->height() / 2);
+  for (int dy = 0; dy < view->height() / 2 && workspace().markers().size() < 2; dy += 25) {
+    QTest::mouseClick(view, Qt::LeftButton, {}, centre + QPoint(dy % 50 == 0 ? -40 : 40, dy));
+    QTest::qWait(QApplication::doubleClickInterval());  // two clicks, not a double-click
+  }
+  ASSERT_EQ(workspace().markers().size(), 2u)
+      << window_->statusBar()->currentMessage().toStdString();
+  const QString status = window_->statusBar()->currentMessage();
+  EXPECT_TRUE(status.contains("m from the previous pick")) << status.toStdString();
+  const double metres = (workspace().markers()[1] - workspace().markers()[0]).norm();
+  EXPECT_TRUE(status.contains(QString::number(metres, 'f', 2))) << status.toStdString();
+  Screenshot(*window_, "viewer_measure");
+  QTest::keyClick(view, Qt::Key_Escape);
+  EXPECT_TRUE(workspace().markers().empty());
+}
+
+// A vertical drag tilts the turntable; the street never tips edge-on (the view's up stays the
+// road's up, no roll).
+TEST_F(ViewerGuiTest, DraggingTheViewKeepsTheRoadUp) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QWidget* view = window_->view3d();
+  ASSERT_NE(view, nullptr);
+  const QPoint centre(view->width() / 2, view->height() / 2);
+  QTest::mousePress(view, Qt::LeftButton, {}, centre);
+  for (int i = 1; i <= 20; ++i) {
+    QMouseEvent move(QEvent::MouseMove, centre + QPoint(7 * i, 15 * i), Qt::NoButton,
+                     Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+  }
+  QTest::mouseRelease(view, Qt::LeftButton, {}, centre + QPoint(140, 300));
+  const ui::ViewCamera camera = window_->camera();
+  const Vec3 forward = (camera.focal_point - camera.position).normalized();
+  EXPECT_GT(camera.view_up.dot(ui::kWorldUp), 0.08);
+  EXPECT_NEAR(forward.cross(camera.view_up).dot(ui::kWorldUp), 0, 1e-6);
+}
+
+// Help: F1 shows the keys (taken from the menus) and the mouse.
+TEST_F(ViewerGuiTest, F1ShowsTheShortcutSheet) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QTest::keyClick(window_.get(), Qt::Key_F1);
+  auto* sheet = window_->findChild<QMessageBox*>("shortcut_sheet");
+  ASSERT_NE(sheet, nullptr);
+  EXPECT_TRUE(sheet->isVisible());
+  const QString text = sheet->text();
+  for (const char* key : {"Ctrl+O", "Ctrl+R", "Space", "Esc", "left drag"}) {
+    EXPECT_TRUE(text.contains(key)) << key;
+  }
+  Screenshot(*sheet, "viewer_help");
+  sheet->close();
+}
+
+// File > Save camera writes what `semap render --camera` reads; Save 3D view as image a PNG of
+// the view's size.
+TEST_F(ViewerGuiTest, SavesTheCameraAndTheViewImage) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  const fs::path camera_file = dir_ / "camera.json", image_file = dir_ / "view.png";
+  ASSERT_TRUE(window_->SaveCamera(QString::fromStdString(camera_file.string())));
+  const ui::ViewCamera saved = ui::ReadViewCamera(camera_file);
+  const ui::ViewCamera shown = window_->camera();
+  EXPECT_LT((saved.position - shown.position).norm(), 1e-6);
+  ASSERT_TRUE(window_->SaveViewImage(QString::fromStdString(image_file.string())));
+  const cv::Mat image = ReadImage(image_file);
+  QWidget* view = window_->view3d();
+  EXPECT_EQ(image.cols, static_cast<int>(view->width() * view->devicePixelRatioF()));
+  Semap("render " + project().string() + " --camera " + camera_file.string() + " --out " +
+        (dir_ / "render.png").string());
+  EXPECT_TRUE(fs::exists(dir_ / "render.png"));
 }
 
 }  // namespace

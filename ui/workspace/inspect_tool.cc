@@ -1,3 +1,5 @@
+#include <qnamespace.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -69,32 +71,52 @@ bool InspectTool::OnImage(const ImageInput& input) {
 bool InspectTool::OnScenePick(const ScenePick& pick) {
   if (!workspace_.is_open()) return false;
   const SceneModel& model = workspace_.model();
+  std::string text;
   switch (pick.kind) {
     case ScenePick::Kind::kNothing:
       workspace_.Report("nothing under the cursor");
-      break;
+      return true;
+    case ScenePick::Kind::kCamera:
+      workspace_.Report("camera of frame " + std::to_string(pick.frame) +
+                        " (double-click to go there)");
+      return true;
     case ScenePick::Kind::kMeshFace:
       if (const auto mesh = workspace_.mesh()) {
-        workspace_.Report(
-            mesh->name + " mesh: " +
-            DescribeFace(model, *mesh->mesh, pick.face, pick.point, mesh->mesh->face_quality));
+        text = mesh->name + " mesh: " +
+               DescribeFace(model, *mesh->mesh, pick.face, pick.point, mesh->mesh->face_quality);
       }
       break;
     case ScenePick::Kind::kMapCell:
       if (const GroundMapLayer* map = workspace_.ground_map()) {
         if (const auto cell = map->CellAt(pick.point.x(), pick.point.z())) {
-          workspace_.Report(DescribeMapCell(*cell, map->labels()));
+          text = DescribeMapCell(*cell, map->labels());
         }
       }
       break;
     case ScenePick::Kind::kVoxel:
-      workspace_.Report("octree " + DescribeVoxel(model, workspace_.voxels(), pick.voxel));
-      break;
-    case ScenePick::Kind::kCamera:
-      workspace_.Report("camera of frame " + std::to_string(pick.frame) +
-                        " (double-click to go there)");
+      text = "octree " + DescribeVoxel(model, workspace_.voxels(), pick.voxel);
       break;
   }
+  // A surface point: a marker, and the distance from the previous one.
+  std::vector<Vec3> markers = workspace_.markers();
+  if (markers.size() == 2) markers.erase(markers.begin());
+  markers.push_back(pick.point);
+  if (markers.size() == 2) {
+    std::ostringstream distance;
+    distance.precision(2);
+    distance << std::fixed << "; " << (markers[1] - markers[0]).norm()
+             << " m from the previous pick (Esc clears)";
+    text += distance.str();
+  }
+  workspace_.SetMarkers(std::move(markers));
+  if (!text.empty()) workspace_.Report(text);
+  return true;
+}
+
+bool InspectTool::OnKey(int key) {
+  if (key != Qt::Key_Escape || workspace_.markers().empty()) return false;
+  workspace_.SetMarkers({});
+  workspace_.Report("markers cleared");
   return true;
 }
 

@@ -59,12 +59,15 @@ class Tool {
 };
 
 /// The default tool: a click reports what is under it (class, confidence, depth, coordinates).
+/// A click on a surface in 3D (mesh, voxel, map cell) also places a marker there, and reports
+/// the distance to the previous marker (point-to-point measuring); Escape removes the markers.
 class InspectTool : public Tool {
  public:
   using Tool::Tool;
   std::string name() const override { return "inspect"; }
   bool OnImage(const ImageInput& input) override;
   bool OnScenePick(const ScenePick& pick) override;
+  bool OnKey(int key) override;
 };
 
 }  // namespace semap::ui

@@ -1,5 +1,6 @@
 #include "ui/workspace/view_camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -131,6 +132,34 @@ std::vector<int> CameraPathFrames(int num_frames, int step) {
   std::vector<int> frames;
   for (int i = 0; i < num_frames; i += step) frames.push_back(i);
   return frames;
+}
+
+ViewCamera Turntable(const ViewCamera& camera, double azimuth_deg, double elevation_deg,
+                     const Vec3& up) {
+  const Vec3 u = up.normalized();
+  const Vec3 offset = camera.position - camera.focal_point;
+  const double distance = offset.norm();
+  if (distance < 1e-9) return camera;
+  // Spherical about `up`: polar angle from up (0: straight above) and the horizontal heading.
+  const double polar = std::acos(std::clamp(offset.normalized().dot(u), -1.0, 1.0));
+  Vec3 horizontal = offset - offset.dot(u) * u;
+  if (horizontal.norm() < 1e-9) {
+    // Straight above or below: the heading comes from the view's up.
+    horizontal = -(camera.view_up - camera.view_up.dot(u) * u);
+    if (horizontal.norm() < 1e-9) horizontal = u.unitOrthogonal();
+  }
+  horizontal.normalize();
+  constexpr double kDeg = M_PI / 180;
+  const double limit = 5 * kDeg;
+  // Looking down more is a smaller polar angle.
+  const double new_polar = std::clamp(polar - elevation_deg * kDeg, limit, M_PI - limit);
+  const Vec3 heading = Eigen::AngleAxisd(azimuth_deg * kDeg, u) * horizontal;
+  ViewCamera out = camera;
+  out.position =
+      camera.focal_point + distance * (std::cos(new_polar) * u + std::sin(new_polar) * heading);
+  const Vec3 forward = (camera.focal_point - out.position).normalized();
+  out.view_up = (u - u.dot(forward) * forward).normalized();
+  return out;
 }
 
 }  // namespace semap::ui

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "testing.h"
 
 namespace semap::ui {
@@ -103,6 +105,33 @@ TEST(ViewCameraTest, CameraPathVisitsEveryStepthFrame) {
   EXPECT_EQ(CameraPathFrames(7, 3), (std::vector<int>{0, 3, 6}));
   EXPECT_EQ(CameraPathFrames(0, 1), std::vector<int>{});
   EXPECT_NE(ErrorOf([] { CameraPathFrames(5, 0); }).find("--step"), std::string::npos);
+}
+
+// Issue 23: a vertical drag left the street edge-on. The turntable keeps the view's up on the
+// world's up whatever the drags, stops short of the poles and keeps the distance.
+TEST(ViewCameraTest, TheTurntableKeepsTheRoadsUp) {
+  ViewCamera camera;
+  camera.position = {0, -10, -20};
+  camera.focal_point = {0, 0, 10};
+  const double distance = (camera.position - camera.focal_point).norm();
+  for (int i = 0; i < 200; ++i) {
+    camera = Turntable(camera, 7.0, i < 100 ? 3.0 : -4.0);  // round and round, up then down
+    EXPECT_NEAR((camera.position - camera.focal_point).norm(), distance, 1e-6 * distance);
+    const Vec3 forward = (camera.focal_point - camera.position).normalized();
+    EXPECT_NEAR(camera.view_up.dot(forward), 0, 1e-9);  // orthogonal
+    EXPECT_GT(camera.view_up.dot(kWorldUp), 0.08);      // never tipped over: >= sin 5 deg
+    // The view's right stays horizontal: no roll.
+    EXPECT_NEAR(forward.cross(camera.view_up).dot(kWorldUp), 0, 1e-9);
+  }
+  // 100 steps of 3 degrees looking down end at the 5-degree stop above the focal point.
+  ViewCamera top = camera;
+  for (int i = 0; i < 100; ++i) top = Turntable(top, 0, 3.0);
+  const Vec3 offset = (top.position - top.focal_point).normalized();
+  EXPECT_NEAR(std::acos(offset.dot(kWorldUp)) * 180 / M_PI, 5.0, 1e-6);
+  // Azimuth alone keeps the height above the focal point.
+  const ViewCamera turned = Turntable(camera, 90, 0);
+  EXPECT_NEAR((turned.position - turned.focal_point).dot(kWorldUp),
+              (camera.position - camera.focal_point).dot(kWorldUp), 1e-9);
 }
 
 }  // namespace

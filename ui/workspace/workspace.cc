@@ -118,6 +118,7 @@ void Workspace::Open(const std::filesystem::path& path) {
     view_.mesh.clear();
     frame_index_ = 0;
     mesh_.reset();
+    markers_.clear();
   }
   octree_.reset();
   octree_path_.clear();
@@ -251,6 +252,12 @@ void Workspace::LoadGroundMap() {
     }
   }
   emit GroundMapChanged();
+}
+
+void Workspace::SetMarkers(std::vector<Vec3> markers) {
+  SEMAP_CHECK(markers.size() <= 2) << markers.size();
+  markers_ = std::move(markers);
+  emit MarkersChanged();
 }
 
 void Workspace::SetFrame(int frame) {

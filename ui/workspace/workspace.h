@@ -111,6 +111,11 @@ class Workspace : public QObject {
   LabelToolSettings& label_tools() { return label_tools_; }
   const LabelToolSettings& label_tools() const { return label_tools_; }
 
+  /// Pick markers in 3D, at most two: the last surface points clicked; with two, their distance
+  /// is the measurement (InspectTool).
+  const std::vector<Vec3>& markers() const { return markers_; }
+  void SetMarkers(std::vector<Vec3> markers);
+
   CommandStack& commands() { return commands_; }
   Tool& tool() { return *tool_; }
   void SetTool(std::unique_ptr<Tool> tool);
@@ -132,6 +137,7 @@ class Workspace : public QObject {
   void Message(const QString& text);
   /// Labelling started or stopped.
   void AnnotationChanged();
+  void MarkersChanged();
 
  private:
   struct Job;
@@ -155,6 +161,7 @@ class Workspace : public QObject {
   std::filesystem::path octree_path_;  ///< of octree_, or the one loading
   VoxelSet voxels_;
   std::optional<GroundMapLayer> ground_map_;
+  std::vector<Vec3> markers_;
   int frame_index_ = 0;
   std::optional<FrameImages> frame_;
   std::string frame_error_;

@@ -130,6 +130,39 @@ TEST_F(WorkspaceTest, SwitchesFramesAndComposesTheImageView) {
       << messages.at(0).at(0).toString().toStdString();
 }
 
+// Point-to-point measuring (issue 23): two clicks on the mesh place two markers and report
+// their distance; a third moves the pair on; Escape removes them.
+TEST_F(WorkspaceTest, TwoPicksMeasureTheDistanceBetweenThem) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(project());
+  ASSERT_NE(workspace.mesh(), nullptr);
+  QSignalSpy messages(&workspace, &Workspace::Message);
+  QSignalSpy markers(&workspace, &Workspace::MarkersChanged);
+  const auto pick = [&](const Vec3& point) {
+    ScenePick p;
+    p.kind = ScenePick::Kind::kMeshFace;
+    p.face = 0;
+    p.point = point;
+    EXPECT_TRUE(workspace.tool().OnScenePick(p));
+    return messages.takeLast().at(0).toString().toStdString();
+  };
+  EXPECT_EQ(pick({1, 0, 2}).find("from the previous pick"), std::string::npos);
+  ASSERT_EQ(workspace.markers().size(), 1u);
+  EXPECT_NE(pick({4, 0, 6}).find("; 5.00 m from the previous pick"), std::string::npos);
+  ASSERT_EQ(workspace.markers().size(), 2u);
+  EXPECT_NE(pick({4, 12, 6}).find("; 12.00 m from the previous pick"), std::string::npos);
+  EXPECT_EQ(workspace.markers(), (std::vector<Vec3>{{4, 0, 6}, {4, 12, 6}}));
+  // Nothing under the cursor places no marker.
+  ScenePick nothing;
+  EXPECT_TRUE(workspace.tool().OnScenePick(nothing));
+  EXPECT_EQ(workspace.markers().size(), 2u);
+  EXPECT_TRUE(workspace.tool().OnKey(Qt::Key_Escape));
+  EXPECT_TRUE(workspace.markers().empty());
+  EXPECT_FALSE(workspace.tool().OnKey(Qt::Key_Escape));  // nothing left to clear
+  EXPECT_EQ(markers.count(), 4);
+}
+
 TEST_F(WorkspaceTest, LoadsTheOctreeInTheBackgroundAndCancels) {
   Workspace workspace;
   QSignalSpy finished(&workspace, &Workspace::LoadFinished);
