@@ -1,5 +1,8 @@
 #include "cli_options.h"
 
+#include <array>
+#include <memory>
+
 #include "core/error.h"
 #include "io/project.h"
 
@@ -57,8 +60,14 @@ void AddSynthOptions(CLI::App& cmd, SynthOptions& options) {
   cmd.add_option("--noise", options.sensor_noise_sigma, "sensor noise sigma, grey levels")
       ->capture_default_str();
   cmd.add_flag("--exposure-changes", options.exposure_changes, "vary exposure between frames");
-  cmd.add_option("--width", options.width, "image width, pixels")->capture_default_str();
-  cmd.add_option("--height", options.height, "image height, pixels")->capture_default_str();
+  // The camera follows the image size (the same view at another resolution), so the size is
+  // applied once both are parsed.
+  auto size = std::make_shared<std::array<int, 2>>(std::array{options.width, options.height});
+  cmd.add_option("--width", (*size)[0], "image width, pixels (the camera is scaled with it)")
+      ->capture_default_str();
+  cmd.add_option("--height", (*size)[1], "image height, pixels (the camera is scaled with it)")
+      ->capture_default_str();
+  cmd.parse_complete_callback([&options, size] { options.Resize((*size)[0], (*size)[1]); });
 }
 
 void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {

@@ -165,6 +165,20 @@ void SynthOptions::ShrinkImages(double factor) {
   cy /= factor;
 }
 
+void SynthOptions::Resize(int new_width, int new_height) {
+  if (new_width < 16 || new_width > 8192 || new_height < 16 || new_height > 8192) {
+    throw Error("image size " + std::to_string(new_width) + "x" + std::to_string(new_height) +
+                " is outside 16..8192 pixels");
+  }
+  const double sx = static_cast<double>(new_width) / width;
+  const double sy = static_cast<double>(new_height) / height;
+  fx *= sx;
+  cx *= sx;
+  cy *= sy;
+  width = new_width;
+  height = new_height;
+}
+
 PinholeCamera SynthOptions::Camera() const {
   PinholeCamera camera;
   camera.fx = camera.fy = fx;

@@ -55,6 +55,10 @@ struct SynthOptions {
   /// Shrinks the images by `factor` (> 1), with the intrinsics, keeping the field of view: a
   /// quicker world for tests and previews.
   void ShrinkImages(double factor);
+  /// Images of `new_width` x `new_height` showing the same view: fx and cx scale with the
+  /// width, cy with the height (fy = fx, so another aspect ratio changes the vertical field of
+  /// view). Throws semap::Error for a size outside [16, 8192].
+  void Resize(int new_width, int new_height);
   /// The left camera (both cameras share intrinsics).
   PinholeCamera Camera() const;
   StereoRig Rig() const;

@@ -239,5 +239,21 @@ TEST(SynthSequence, ProgressCountsFramesAndCancelStopsTheRun) {
   EXPECT_FALSE(fs::exists(dir / "synth.json"));  // an incomplete sequence has no manifest
 }
 
+// `semap synth --width 640 --height 192` kept KITTI's full-size camera, so the smaller images
+// were the top-left corner of the view (the sky, no road: an empty ground map). Resizing
+// scales the camera with the image.
+TEST(SynthSequence, ResizingScalesTheCameraWithTheImage) {
+  SynthOptions options;
+  const PinholeCamera full = options.Camera();
+  options.Resize(620, 188);
+  const PinholeCamera half = options.Camera();
+  EXPECT_EQ(half.width, 620);
+  EXPECT_EQ(half.height, 188);
+  EXPECT_NEAR(half.fx, full.fx * 620 / 1241, 1e-9);
+  EXPECT_NEAR(half.cx / half.width, full.cx / full.width, 1e-12);  // the same view
+  EXPECT_NEAR(half.cy / half.height, full.cy / full.height, 1e-12);
+  EXPECT_THROW(options.Resize(8, 188), Error);
+}
+
 }  // namespace
 }  // namespace semap
