@@ -155,8 +155,14 @@ void MainWindow::BuildViews() {
   tabs_->addTab(image_stack, "Image");
   tabs_->addTab(map_view_, "Overhead");
 
+  // A usable window at its smallest: the 3D view and the image keep a working size, the
+  // image controls stay on screen.
+  view3d_->setMinimumSize(240, 180);
+  image_view_->setMinimumHeight(120);
+  opacity_slider_->setMinimumWidth(60);
   auto* splitter = new QSplitter(Qt::Vertical);
   splitter->setObjectName("views");
+  splitter->setChildrenCollapsible(false);
   splitter->addWidget(view3d_);
   splitter->addWidget(tabs_);
   splitter->setStretchFactor(0, 3);
@@ -349,6 +355,11 @@ void MainWindow::BuildMenus() {
                                       [this] { ShowFrame(workspace_->current_frame() - 1); });
   previous->setShortcut(QKeySequence(Qt::Key_Left));
   view->addAction(play_action_);
+  view->addSeparator();
+  // The docks can be closed and brought back (the log collapses out of the views' way).
+  for (const char* name : {"legend", "log"}) {
+    if (auto* dock = findChild<QDockWidget*>(name)) view->addAction(dock->toggleViewAction());
+  }
 
   stage_menu_ = menuBar()->addMenu("&Pipeline");
   BuildLabelMenu();

@@ -8,6 +8,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDockWidget>
 #include <QLineEdit>
 #include <QListWidget>
 #include <QMessageBox>
@@ -15,6 +16,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QSlider>
 #include <QSpinBox>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -402,6 +404,30 @@ TEST_F(ViewerGuiTest, SavesTheCameraAndTheViewImage) {
   Semap("render " + project().string() + " --camera " + camera_file.string() + " --out " +
         (dir_ / "render.png").string());
   EXPECT_TRUE(fs::exists(dir_ / "render.png"));
+}
+
+// Layout: at the smallest size the window allows, the 3D view is more than a strip and the
+// image controls are all on screen (today: a 40-pixel 3D view and no opacity slider at
+// 699x433).
+TEST_F(ViewerGuiTest, TheSmallestWindowIsStillUsable) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  window_->resize(window_->minimumSizeHint());
+  QApplication::processEvents();
+  QTest::qWait(50);
+  EXPECT_GE(window_->view3d()->height(), 180);
+  EXPECT_GE(window_->view3d()->width(), 240);
+  auto* opacity = Find<QSlider>([](QSlider* s) { return s->toolTip() == "overlay opacity"; });
+  ASSERT_NE(opacity, nullptr);
+  EXPECT_TRUE(opacity->isVisible());
+  EXPECT_GE(opacity->width(), 60);
+  // The log dock collapses from the View menu and comes back.
+  QAction* log = Action("Log");
+  ASSERT_NE(log, nullptr);
+  log->trigger();
+  EXPECT_FALSE(window_->findChild<QDockWidget*>("log")->isVisible());
+  log->trigger();
+  EXPECT_TRUE(window_->findChild<QDockWidget*>("log")->isVisible());
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "ui/workspace/image_compose.h"
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -26,6 +27,37 @@ cv::Mat Blend(const cv::Mat& base, const cv::Mat& overlay, const cv::Mat& mask, 
   return out;
 }
 
+// The depth colour map's scale, bottom right: the ramp from 0 to max_depth_m, with both ends
+// written under it.
+void DrawDepthBar(cv::Mat& image, double max_depth_m) {
+  const int width = std::min(240, image.cols / 3), height = std::max(6, image.rows / 40);
+  const double scale = std::max(0.3, image.rows / 900.0);
+  const int text_height = static_cast<int>(24 * scale) + 4, margin = 6;
+  if (width < 20 || image.rows < height + text_height + 2 * margin) return;
+  const cv::Rect bar(image.cols - width - margin, image.rows - height - text_height - margin, width,
+                     height);
+  cv::Mat ramp(1, width, CV_32FC1);
+  for (int x = 0; x < width; ++x) {
+    ramp.at<float>(x) = static_cast<float>(max_depth_m * (x + 0.5) / width);
+  }
+  cv::Mat colored = DepthColorMap(ramp, max_depth_m);
+  cv::resize(colored, colored, bar.size(), 0, 0, cv::INTER_NEAREST);
+  colored.copyTo(image(bar));
+  cv::rectangle(image, bar, cv::Scalar(255, 255, 255), 1);
+  char far[32];
+  std::snprintf(far, sizeof(far), "%g m", max_depth_m);
+  const int baseline_y = bar.br().y + text_height - 4;
+  int unused = 0;
+  const int far_width = cv::getTextSize(far, cv::FONT_HERSHEY_SIMPLEX, scale, 3, &unused).width;
+  for (const auto& [text, x] : {std::pair<std::string, int>{"0", bar.x},
+                                std::pair<std::string, int>{far, bar.br().x - far_width}}) {
+    cv::putText(image, text, {x, baseline_y}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0),
+                3, cv::LINE_AA);
+    cv::putText(image, text, {x, baseline_y}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+}
+
 cv::Mat Panel(const FrameImages& frame, const LabelSet& labels, const ImageViewOptions& options,
               OverlaySource source) {
   const bool right = options.side == ImageSide::kRight && !frame.right.empty();
@@ -42,7 +74,9 @@ cv::Mat Panel(const FrameImages& frame, const LabelSet& labels, const ImageViewO
   const cv::Mat& depth = source == OverlaySource::kGroundTruth ? frame.gt_depth : frame.pred_depth;
   if (depth.empty() || depth.size() != base.size()) return base;
   const cv::Mat mask = depth > 0;  // NaN compares false
-  return Blend(base, DepthColorMap(depth, options.max_depth_m), mask, options.opacity);
+  cv::Mat out = Blend(base, DepthColorMap(depth, options.max_depth_m), mask, options.opacity);
+  DrawDepthBar(out, options.max_depth_m);
+  return out;
 }
 
 void Caption(cv::Mat& image, const std::string& text) {

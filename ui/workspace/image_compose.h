@@ -44,8 +44,9 @@ cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m);
 
 /// Composes the view. Overlays exist for the left image only (labels and depth are of the left
 /// camera): the right image with an overlay chosen carries a caption saying so, and the ground
-/// truth / prediction comparison always shows the left image. A missing overlay leaves the
-/// image as it is.
+/// truth / prediction comparison always shows the left image. The depth overlay carries its
+/// colour bar (0 to max_depth_m) at the bottom right. A missing overlay leaves the image as it
+/// is.
 cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
                      const ImageViewOptions& options);
 

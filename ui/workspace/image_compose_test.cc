@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "ui/workspace/mesh_coloring.h"
 
@@ -119,6 +120,31 @@ TEST(ImageComposeTest, TheRightImageSaysWhereTheOverlayWentAndTheComparisonStays
   const cv::Mat left = ComposeImage(frame, labels, options);
   EXPECT_EQ(left.at<cv::Vec3b>(50, 390), top);
   EXPECT_EQ(left.at<cv::Vec3b>(110, 390), bottom);
+}
+
+// The depth overlay's colour bar (issue 23): bottom right, near end to far end of the ramp.
+TEST(ImageComposeTest, TheDepthOverlayCarriesItsColourBar) {
+  FrameImages frame;
+  frame.left = cv::Mat(376, 1241, CV_8UC1, cv::Scalar(100));
+  frame.gt_depth = cv::Mat(376, 1241, CV_32FC1, cv::Scalar(0));  // no depth: only the bar
+  ImageViewOptions options;
+  options.overlay = ImageOverlay::kDepth;
+  const cv::Mat out = ComposeImage(frame, LabelSet::Load("road13"), options);
+  cv::Mat changed;
+  cv::cvtColor(out != cv::Scalar(100, 100, 100), changed, cv::COLOR_BGR2GRAY);
+  const cv::Rect box = cv::boundingRect(changed);
+  EXPECT_GT(box.x, 1241 * 2 / 3 - 20);  // bottom right
+  EXPECT_GT(box.y, 376 - 60);
+  EXPECT_LE(box.br().x, 1241);
+  // Along the bar: the near colour at its left end, the far colour at its right end (a few
+  // pixels in: the bar has a white frame, the text's outline reaches past it).
+  const int y = box.y + 4;
+  const Rgb near = TurboColor(0.0), far = TurboColor(1.0);
+  const cv::Vec3b left = out.at<cv::Vec3b>(y, box.x + 6),
+                  right = out.at<cv::Vec3b>(y, box.br().x - 7);
+  EXPECT_NEAR(left[2], near[0], 40);
+  EXPECT_NEAR(right[2], far[0], 40);
+  EXPECT_NEAR(right[0], far[2], 40);
 }
 
 }  // namespace
