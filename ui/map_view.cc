@@ -3,7 +3,9 @@
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
+#include <QWheelEvent>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace semap::ui {
@@ -65,13 +67,28 @@ void MapView::SetCurrentFrame(int frame) {
 }
 
 double MapView::Scale() const {
-  return std::min((width() - 20) / (max_x_ - min_x_), (height() - 20) / (max_z_ - min_z_));
+  return zoom_ * std::min((width() - 20) / (max_x_ - min_x_), (height() - 20) / (max_z_ - min_z_));
 }
 
 QPointF MapView::ToScreen(double x, double z) const {
   const double scale = Scale();
-  const double cx = 0.5 * (min_x_ + max_x_), cz = 0.5 * (min_z_ + max_z_);
+  const double cx = 0.5 * (min_x_ + max_x_) + pan_.x(), cz = 0.5 * (min_z_ + max_z_) + pan_.y();
   return {width() / 2.0 + (x - cx) * scale, height() / 2.0 - (z - cz) * scale};
+}
+
+Eigen::Vector2d MapView::ToWorld(const QPointF& screen) const {
+  const double scale = Scale();
+  const double cx = 0.5 * (min_x_ + max_x_) + pan_.x(), cz = 0.5 * (min_z_ + max_z_) + pan_.y();
+  return {cx + (screen.x() - width() / 2.0) / scale, cz - (screen.y() - height() / 2.0) / scale};
+}
+
+double MapView::ScaleBarMetres(double pixels_per_metre) {
+  const double target = 100 / pixels_per_metre;  // metres in about 100 pixels
+  const double power = std::pow(10.0, std::floor(std::log10(target)));
+  for (const double step : {5.0, 2.0, 1.0}) {
+    if (step * power <= target) return step * power;
+  }
+  return power;
 }
 
 void MapView::paintEvent(QPaintEvent*) {
@@ -109,30 +126,92 @@ void MapView::paintEvent(QPaintEvent*) {
     painter.setPen(QPen(Qt::black, 1.5));
     painter.drawEllipse(at, 5, 5);
   }
+  if (picked_) {
+    // The picked cell (at least 8 pixels), outlined in black and cyan.
+    const double cell = std::max(map_.isNull() ? 0.0 : map_grid_.pixel_m, 8 / Scale());
+    const QPointF centre = ToScreen(picked_->x(), picked_->y());
+    const double half = 0.5 * cell * Scale();
+    const QRectF box(centre - QPointF(half, half), centre + QPointF(half, half));
+    painter.setBrush(Qt::NoBrush);
+    painter.setPen(QPen(Qt::black, 4));
+    painter.drawRect(box);
+    painter.setPen(QPen(QColor(0, 230, 255), 2));
+    painter.drawRect(box);
+  }
+  // The scale bar, bottom right.
+  const double metres = ScaleBarMetres(Scale());
+  const double length = metres * Scale();
+  const QPointF end(width() - 12, height() - 14), start = end - QPointF(length, 0);
+  painter.setPen(QPen(Qt::black, 5));
+  painter.drawLine(start, end);
+  painter.setPen(QPen(Qt::white, 2));
+  painter.drawLine(start, end);
+  painter.drawText(QRectF(start.x() - 20, end.y() - 22, length + 40, 16), Qt::AlignCenter,
+                   QString("%1 m").arg(metres));
   painter.setPen(Qt::lightGray);
   painter.drawText(rect().adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignBottom,
-                   QString("x right, z up; %1 x %2 m%3")
-                       .arg(max_x_ - min_x_, 0, 'f', 0)
-                       .arg(max_z_ - min_z_, 0, 'f', 0)
+                   QString("x right, z up; wheel zoom, drag pan, double-click fit%1")
                        .arg(map_.isNull() ? "" : "; click a cell to inspect it"));
 }
 
 void MapView::mousePressEvent(QMouseEvent* event) {
-  const double scale = Scale();
-  const double cx = 0.5 * (min_x_ + max_x_), cz = 0.5 * (min_z_ + max_z_);
-  ScenePick ground;
-  ground.kind = ScenePick::Kind::kMapCell;
-  ground.point = Vec3(cx + (event->pos().x() - width() / 2.0) / scale, 0,
-                      cz - (event->pos().y() - height() / 2.0) / scale);
-  if (workspace_.ground_map() != nullptr) workspace_.tool().OnScenePick(ground);
+  if (event->button() != Qt::LeftButton) return;
+  press_ = last_ = event->localPos();
+  dragged_ = false;
+}
+
+void MapView::mouseMoveEvent(QMouseEvent* event) {
+  if (!press_ || !(event->buttons() & Qt::LeftButton)) return;
+  const QPointF at = event->localPos();
+  if (!dragged_ && (at - *press_).manhattanLength() <= 3) return;
+  dragged_ = true;
+  const QPointF step = at - *last_;
+  pan_ += Eigen::Vector2d(-step.x() / Scale(), step.y() / Scale());
+  last_ = at;
+  update();
+}
+
+void MapView::mouseReleaseEvent(QMouseEvent* event) {
+  if (event->button() != Qt::LeftButton || !press_) return;
+  if (!dragged_) Click(event->localPos());
+  press_.reset();
+  last_.reset();
+}
+
+void MapView::mouseDoubleClickEvent(QMouseEvent*) {
+  zoom_ = 1;
+  pan_ = {0, 0};
+  update();
+}
+
+void MapView::wheelEvent(QWheelEvent* event) {
+  // About the cursor: the ground under it stays under it.
+  const QPointF at = event->position();
+  const Eigen::Vector2d before = ToWorld(at);
+  zoom_ = std::clamp(zoom_ * std::pow(1.25, event->angleDelta().y() / 120.0), 0.25, 400.0);
+  pan_ += before - ToWorld(at);
+  update();
+  event->accept();
+}
+
+void MapView::Click(const QPointF& at) {
+  const Eigen::Vector2d world = ToWorld(at);
+  picked_ = world;
+  if (const GroundMapLayer* map = workspace_.ground_map()) {
+    ScenePick ground;
+    ground.kind = ScenePick::Kind::kMapCell;
+    ground.point = Vec3(world.x(), map->ground().GroundY(world.x(), world.y()), world.y());
+    workspace_.tool().OnScenePick(ground);
+  }
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < poses_.size(); ++i) {
-    const QPointF d = ToScreen(poses_[i].translation()) - event->pos();
+    const QPointF d = ToScreen(poses_[i].translation()) - at;
     const double dist = QPointF::dotProduct(d, d);
     if (dist < best_d) best_d = dist, best = static_cast<int>(i);
   }
   if (best >= 0 && best_d < 400) workspace_.SetFrame(best);  // within 20 px
+  update();
 }
 
 }  // namespace semap::ui

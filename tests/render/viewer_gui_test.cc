@@ -22,6 +22,7 @@
 #include <QStatusBar>
 #include <QTest>
 #include <QTimer>
+#include <QWheelEvent>
 #include <algorithm>
 #include <cstdlib>
 #include <opencv2/core.hpp>
@@ -33,6 +34,7 @@
 #include "testing.h"
 #include "ui/legend.h"
 #include "ui/main_window.h"
+#include "ui/map_view.h"
 #include "ui/run_dialog.h"
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/stage_runner.h"
@@ -428,6 +430,44 @@ TEST_F(ViewerGuiTest, TheSmallestWindowIsStillUsable) {
   EXPECT_FALSE(window_->findChild<QDockWidget*>("log")->isVisible());
   log->trigger();
   EXPECT_TRUE(window_->findChild<QDockWidget*>("log")->isVisible());
+}
+
+// The overhead view: the wheel zooms about the cursor, a drag pans, a click marks the cell,
+// a double-click fits again; the scale bar is a round number of metres.
+TEST_F(ViewerGuiTest, TheOverheadViewZoomsPansAndMarksThePick) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  window_->ShowTab("overhead");
+  auto* map = window_->findChild<ui::MapView*>();
+  ASSERT_NE(map, nullptr);
+  QApplication::processEvents();
+  const QPointF cursor(map->width() * 0.3, map->height() * 0.6);
+  const Eigen::Vector2d under = map->ToWorld(cursor);
+  const double fit = map->Scale();
+  QWheelEvent wheel(cursor, QPointF(map->mapToGlobal(cursor.toPoint())), {}, {0, 240}, Qt::NoButton,
+                    Qt::NoModifier, Qt::NoScrollPhase, false);
+  QApplication::sendEvent(map, &wheel);
+  EXPECT_NEAR(map->Scale(), fit * 1.5625, 1e-9 * fit);                          // two steps of 1.25
+  EXPECT_LT((map->ToWorld(cursor) - under).norm(), 1e-9 * (1 + under.norm()));  // about the cursor
+  // A 50-pixel drag moves the ground 50 pixels with it.
+  const QPoint from(map->width() / 2, map->height() / 2);
+  const Eigen::Vector2d before = map->ToWorld(from);
+  QTest::mousePress(map, Qt::LeftButton, {}, from);
+  QMouseEvent move(QEvent::MouseMove, from + QPoint(50, 0), Qt::NoButton, Qt::LeftButton,
+                   Qt::NoModifier);
+  QApplication::sendEvent(map, &move);
+  QTest::mouseRelease(map, Qt::LeftButton, {}, from + QPoint(50, 0));
+  EXPECT_NEAR((map->ToWorld(from + QPoint(50, 0)) - before).norm(), 0, 1e-6);
+  EXPECT_FALSE(map->picked());  // a drag is not a click
+  QTest::mouseClick(map, Qt::LeftButton, {}, from);
+  ASSERT_TRUE(map->picked());
+  EXPECT_LT((*map->picked() - map->ToWorld(from)).norm(), 1e-9 * (1 + map->picked()->norm()));
+  Screenshot(*window_, "viewer_overhead");
+  QTest::mouseDClick(map, Qt::LeftButton, {}, from);
+  EXPECT_NEAR(map->Scale(), fit, 1e-9 * fit);
+  EXPECT_EQ(ui::MapView::ScaleBarMetres(1.0), 100);
+  EXPECT_EQ(ui::MapView::ScaleBarMetres(3.0), 20);  // 33 m in 100 px: 20 m
+  EXPECT_EQ(ui::MapView::ScaleBarMetres(0.013), 5000);
 }
 
 }  // namespace
