@@ -1,6 +1,7 @@
 #include "ui/main_window.h"
 
 #include <QAction>
+#include <QActionGroup>
 #include <QApplication>
 #include <QCheckBox>
 #include <QCloseEvent>
@@ -355,6 +356,20 @@ void MainWindow::BuildMenus() {
                                       [this] { ShowFrame(workspace_->current_frame() - 1); });
   previous->setShortcut(QKeySequence(Qt::Key_Left));
   view->addAction(play_action_);
+  // The camera with the frames: free, behind the vehicle, or through its camera.
+  QMenu* follow = view->addMenu("Camera &follows");
+  auto* follow_group = new QActionGroup(this);
+  const std::pair<CameraFollow, const char*> kFollow[] = {
+      {CameraFollow::kFree, "&Nothing (free camera)"},
+      {CameraFollow::kChase, "The &vehicle (chase)"},
+      {CameraFollow::kFirstPerson, "Its &camera (first person)"}};
+  for (const auto& [mode, name] : kFollow) {
+    QAction* a = follow->addAction(
+        name, this, [this, mode = mode] { ChangeView([mode](ViewState& v) { v.follow = mode; }); });
+    a->setCheckable(true);
+    a->setChecked(mode == workspace_->view().follow);
+    follow_group->addAction(a);
+  }
   view->addSeparator();
   // The docks can be closed and brought back (the log collapses out of the views' way).
   for (const char* name : {"legend", "log"}) {

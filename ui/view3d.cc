@@ -96,12 +96,14 @@ View3D::View3D(Workspace& workspace, QWidget* parent)
   });
   connect(&workspace_, &Workspace::FrameChanged, this, [this](int frame) {
     scene_.HighlightFrame(frame);
+    if (const auto camera = workspace_.FollowCamera()) scene_.SetCamera(*camera);
     scene_.SetInteractive(true);
     Refresh();
     still_timer_.start();
   });
   connect(&workspace_, &Workspace::ViewChanged, this, [this] {
     ShowLayerVisibility(workspace_, scene_);
+    if (const auto camera = workspace_.FollowCamera()) scene_.SetCamera(*camera);
     if (workspace_.view().octree_by_confidence != voxels_by_confidence_) {
       voxels_by_confidence_ = workspace_.view().octree_by_confidence;
       ShowVoxels(workspace_, scene_);

@@ -470,5 +470,21 @@ TEST_F(ViewerGuiTest, TheOverheadViewZoomsPansAndMarksThePick) {
   EXPECT_EQ(ui::MapView::ScaleBarMetres(0.013), 5000);
 }
 
+// View > Camera follows > the vehicle: stepping frames moves the 3D camera behind the vehicle.
+TEST_F(ViewerGuiTest, TheCameraFollowsTheVehicleWhileSteppingFrames) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  Action("The vehicle (chase)")->trigger();
+  QTest::keyClick(window_->view3d(), Qt::Key_Right);
+  ASSERT_EQ(workspace().current_frame(), 1);
+  const ui::ViewCamera chase = ui::ChaseCamera(workspace().model().trajectory()[1]);
+  EXPECT_LT((window_->camera().position - chase.position).norm(), 1e-6);
+  EXPECT_LT((window_->camera().focal_point - chase.focal_point).norm(), 1e-6);
+  Action("Nothing (free camera)")->trigger();
+  const ui::ViewCamera kept = window_->camera();
+  QTest::keyClick(window_->view3d(), Qt::Key_Right);
+  EXPECT_LT((window_->camera().position - kept.position).norm(), 1e-9);  // left alone
+}
+
 }  // namespace
 }  // namespace semap

@@ -14,6 +14,10 @@ namespace semap::ui {
 enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap };
 inline constexpr int kNumSceneLayers = 5;
 
+/// How the 3D camera moves with the frames: left alone, behind and above the vehicle (chase),
+/// or through the frame's own camera (first person).
+enum class CameraFollow { kFree, kChase, kFirstPerson };
+
 struct ViewState {
   std::array<bool, kNumSceneLayers> layers = {true, true, true, true, true};
   /// The mesh shown, by SceneModel::meshes() name; "" = ChooseMesh's pick for the colouring.
@@ -22,6 +26,7 @@ struct ViewState {
   VoxelLayerOptions octree;
   bool octree_by_confidence = false;
   ImageViewOptions image;
+  CameraFollow follow = CameraFollow::kFree;
 
   bool visible(SceneLayer layer) const { return layers[static_cast<int>(layer)]; }
   void set_visible(SceneLayer layer, bool on) { layers[static_cast<int>(layer)] = on; }

@@ -254,6 +254,16 @@ void Workspace::LoadGroundMap() {
   emit GroundMapChanged();
 }
 
+std::optional<ViewCamera> Workspace::FollowCamera() const {
+  if (!model_ || view_.follow == CameraFollow::kFree) return std::nullopt;
+  const std::vector<Pose>& poses = model_->trajectory();
+  if (frame_index_ < 0 || frame_index_ >= static_cast<int>(poses.size())) return std::nullopt;
+  const Pose& pose = poses[frame_index_];
+  if (view_.follow == CameraFollow::kChase) return ChaseCamera(pose);
+  if (!model_->dataset() || model_->dataset()->rig().left.fy <= 0) return std::nullopt;
+  return FirstPersonCamera(pose, model_->dataset()->rig().left);
+}
+
 void Workspace::SetMarkers(std::vector<Vec3> markers) {
   SEMAP_CHECK(markers.size() <= 2) << markers.size();
   markers_ = std::move(markers);

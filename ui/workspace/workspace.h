@@ -25,6 +25,7 @@
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/scene_model.h"
 #include "ui/workspace/tool.h"
+#include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_state.h"
 #include "ui/workspace/voxel_layer.h"
 
@@ -110,6 +111,10 @@ class Workspace : public QObject {
   const AnnotationSession* annotation() const { return annotation_.get(); }
   LabelToolSettings& label_tools() { return label_tools_; }
   const LabelToolSettings& label_tools() const { return label_tools_; }
+
+  /// The 3D camera for the current frame under view().follow (chase or first person), or
+  /// nullopt when the camera is free or there is no pose (or, first person, no intrinsics).
+  std::optional<ViewCamera> FollowCamera() const;
 
   /// Pick markers in 3D, at most two: the last surface points clicked; with two, their distance
   /// is the measurement (InspectTool).

@@ -163,6 +163,25 @@ TEST_F(WorkspaceTest, TwoPicksMeasureTheDistanceBetweenThem) {
   EXPECT_EQ(markers.count(), 4);
 }
 
+// The camera follows the frames when asked: behind the vehicle, or through its camera.
+TEST_F(WorkspaceTest, TheCameraFollowsTheVehicleWhenAsked) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(project());
+  EXPECT_FALSE(workspace.FollowCamera());  // free by default
+  ViewState view = workspace.view();
+  view.follow = CameraFollow::kChase;
+  workspace.SetView(view);
+  workspace.SetFrame(5);
+  const Pose& pose = workspace.model().trajectory()[5];
+  ASSERT_TRUE(workspace.FollowCamera());
+  EXPECT_LT((workspace.FollowCamera()->position - ChaseCamera(pose).position).norm(), 1e-12);
+  view.follow = CameraFollow::kFirstPerson;
+  workspace.SetView(view);
+  ASSERT_TRUE(workspace.FollowCamera());
+  EXPECT_LT((workspace.FollowCamera()->position - pose.translation()).norm(), 1e-9);
+}
+
 TEST_F(WorkspaceTest, LoadsTheOctreeInTheBackgroundAndCancels) {
   Workspace workspace;
   QSignalSpy finished(&workspace, &Workspace::LoadFinished);
