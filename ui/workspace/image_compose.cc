@@ -58,6 +58,22 @@ void DrawDepthBar(cv::Mat& image, double max_depth_m) {
   }
 }
 
+// Where the prediction agrees with the ground truth: the image darkened, green where right, red
+// where wrong, untouched where the ground truth is void or either is missing.
+cv::Mat ErrorPanel(const FrameImages& frame, const LabelSet& labels) {
+  cv::Mat out = ToBgr(frame.left) * 0.5;
+  const cv::Mat &gt = frame.gt_labels, &pred = frame.pred_labels;
+  if (gt.empty() || pred.empty() || gt.size() != out.size() || pred.size() != out.size()) {
+    return out;
+  }
+  cv::Mat scored = cv::Mat::ones(gt.size(), CV_8UC1);
+  if (labels.has_void()) scored = gt != labels.void_id();
+  const cv::Mat right = scored & (gt == pred), wrong = scored & (gt != pred);
+  out.setTo(cv::Scalar(60, 170, 60), right);
+  out.setTo(cv::Scalar(40, 40, 230), wrong);
+  return out;
+}
+
 cv::Mat Panel(const FrameImages& frame, const LabelSet& labels, const ImageViewOptions& options,
               OverlaySource source) {
   const bool right = options.side == ImageSide::kRight && !frame.right.empty();
@@ -127,12 +143,24 @@ cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
   Caption(bottom, (has_prediction ? "prediction" : "prediction (none for this frame)") + camera);
   cv::Mat out;
   cv::vconcat(top, bottom, out);
+  if (labels_overlay) {
+    cv::Mat errors = ErrorPanel(frame, labels);
+    Caption(errors, has_prediction && !frame.gt_labels.empty()
+                        ? "errors in red" + camera
+                        : "errors (need ground truth and a prediction)" + camera);
+    cv::vconcat(out, errors, out);
+  }
   return out;
+}
+
+int ComparisonPanels(const ImageViewOptions& options) {
+  if (!options.side_by_side) return 1;
+  return options.overlay == ImageOverlay::kLabels ? 3 : 2;
 }
 
 std::optional<cv::Point> FramePixel(const cv::Point& composite, const cv::Size& frame_size,
                                     const ImageViewOptions& options) {
-  const int panels = options.side_by_side ? 2 : 1;
+  const int panels = ComparisonPanels(options);
   if (composite.x < 0 || composite.y < 0 || composite.x >= frame_size.width ||
       composite.y >= panels * frame_size.height) {
     return std::nullopt;

@@ -34,7 +34,8 @@ struct ImageViewOptions {
   double opacity = 0.5;  ///< of the overlay over the image, 0..1
   /// Depth mapped to the end of the colour map, metres.
   double max_depth_m = 50;
-  /// Ground truth above, prediction below (of the chosen overlay), each over the image.
+  /// Ground truth above, prediction below (of the chosen overlay), each over the image; for
+  /// labels a third panel below them, the error map (green right, red wrong).
   bool side_by_side = false;
 };
 
@@ -49,6 +50,10 @@ cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m);
 /// is.
 cv::Mat ComposeImage(const FrameImages& frame, const LabelSet& labels,
                      const ImageViewOptions& options);
+
+/// Panels stacked in the view: 1, or with side_by_side ground truth and prediction (2), and the
+/// error map for labels (3).
+int ComparisonPanels(const ImageViewOptions& options);
 
 /// The frame pixel under composite pixel (x, y), or nullopt outside the image.
 std::optional<cv::Point> FramePixel(const cv::Point& composite, const cv::Size& frame_size,

@@ -71,12 +71,23 @@ TEST(ImageComposeTest, SideBySideStacksGroundTruthOverPredictionAndMapsClicksBac
   ImageViewOptions options;
   options.side_by_side = true;
   const cv::Mat out = ComposeImage(frame, labels, options);
-  EXPECT_EQ(out.size(), cv::Size(60, 80));
-  // Bottom panel has no prediction: plain image away from the caption.
+  EXPECT_EQ(out.size(), cv::Size(60, 120));  // ground truth, prediction, errors
+  EXPECT_EQ(ComparisonPanels(options), 3);
+  // The prediction panel has no prediction: plain image away from the caption.
   EXPECT_EQ(out.at<cv::Vec3b>(75, 55), cv::Vec3b(100, 100, 100));
   EXPECT_NE(out.at<cv::Vec3b>(35, 55), cv::Vec3b(100, 100, 100));
+  EXPECT_EQ(out.at<cv::Vec3b>(115, 55), cv::Vec3b(50, 50, 50));  // no errors to show: dimmed
   EXPECT_EQ(FramePixel({5, 45}, {60, 40}, options), cv::Point(5, 5));
-  EXPECT_FALSE(FramePixel({5, 80}, {60, 40}, options));
+  EXPECT_EQ(FramePixel({5, 85}, {60, 40}, options), cv::Point(5, 5));
+  EXPECT_FALSE(FramePixel({5, 120}, {60, 40}, options));
+  // Right and wrong: the ground truth is road (0) everywhere; predict building (1) on the left.
+  frame.pred_labels = cv::Mat(40, 60, CV_8UC1, cv::Scalar(0));
+  frame.pred_labels.colRange(0, 20).setTo(1);
+  const cv::Mat scored = ComposeImage(frame, labels, options);
+  EXPECT_EQ(scored.at<cv::Vec3b>(115, 5), cv::Vec3b(40, 40, 230));   // wrong: red
+  EXPECT_EQ(scored.at<cv::Vec3b>(115, 55), cv::Vec3b(60, 170, 60));  // right: green
+  options.overlay = ImageOverlay::kDepth;                            // depth has no error panel
+  EXPECT_EQ(ComparisonPanels(options), 2);
   options.side_by_side = false;
   EXPECT_FALSE(FramePixel({5, 45}, {60, 40}, options));
 }
@@ -112,7 +123,7 @@ TEST(ImageComposeTest, TheRightImageSaysWhereTheOverlayWentAndTheComparisonStays
   options.overlay = ImageOverlay::kLabels;
   options.side_by_side = true;
   const cv::Mat both = ComposeImage(frame, labels, options);
-  ASSERT_EQ(both.size(), cv::Size(400, 120));
+  ASSERT_EQ(both.size(), cv::Size(400, 180));  // with the error map
   const cv::Vec3b top = both.at<cv::Vec3b>(50, 390), bottom = both.at<cv::Vec3b>(110, 390);
   EXPECT_NE(top, bottom);  // ground truth road over prediction class 1
   EXPECT_NE(top, cv::Vec3b(200, 200, 200));

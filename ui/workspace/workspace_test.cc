@@ -117,7 +117,7 @@ TEST_F(WorkspaceTest, SwitchesFramesAndComposesTheImageView) {
   ViewState view = workspace.view();
   view.image.side_by_side = true;
   workspace.SetView(view);
-  EXPECT_EQ(workspace.ComposedFrame().rows, 2 * 94);
+  EXPECT_EQ(workspace.ComposedFrame().rows, 3 * 94);  // and the error map
   EXPECT_EQ(workspace.FramePixelAt({10, 94 + 20}), cv::Point(10, 20));
 
   // The inspect tool reports the pixel under a click.
