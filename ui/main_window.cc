@@ -370,12 +370,14 @@ void MainWindow::BuildMenus() {
     a->setChecked(mode == workspace_->view().follow);
     follow_group->addAction(a);
   }
+  bookmark_menu_ = view->addMenu("&Bookmarks");
   view->addSeparator();
   // The docks can be closed and brought back (the log collapses out of the views' way).
   for (const char* name : {"legend", "log"}) {
     if (auto* dock = findChild<QDockWidget*>(name)) view->addAction(dock->toggleViewAction());
   }
 
+  UpdateBookmarkMenu();
   stage_menu_ = menuBar()->addMenu("&Pipeline");
   BuildLabelMenu();
   QMenu* help = menuBar()->addMenu("&Help");
@@ -449,6 +451,7 @@ bool MainWindow::SaveCamera(const QString& path) {
 
 void MainWindow::ConnectWorkspace() {
   connect(workspace_, &Workspace::Opened, this, [this] {
+    UpdateBookmarkMenu();
     SyncModelControls();
     SyncViewControls();
     const QString source = QString::fromStdString(workspace_->model().source().string());
@@ -575,6 +578,43 @@ void MainWindow::SyncViewControls() {
   QAction* map = layer_actions_[static_cast<int>(SceneLayer::kGroundMap)];
   map->setEnabled(workspace_->ground_map() != nullptr);
   map->setToolTip(map->isEnabled() ? "" : "no ground map in this project yet");
+}
+
+void MainWindow::UpdateBookmarkMenu() {
+  bookmark_menu_->clear();
+  const bool open = workspace_->is_open();
+  QAction* add = bookmark_menu_->addAction("&Add this view", this, [this] {
+    const QString source = QString::fromStdString(workspace_->model().source().string());
+    QSettings store("semap", "viewer");
+    std::vector<ViewCamera> cameras = ViewSettings::LoadBookmarks(store, source);
+    cameras.push_back(view3d_->scene().GetCamera());
+    ViewSettings::SaveBookmarks(store, source, cameras);
+    UpdateBookmarkMenu();
+    Report(QString("bookmark %1 added (Ctrl+%1 goes back to it)")
+               .arg(std::min<int>(cameras.size(), ViewSettings::kMaxBookmarks)));
+  });
+  add->setShortcut(QKeySequence("Ctrl+B"));
+  add->setEnabled(open);
+  if (!open) return;
+  QSettings store("semap", "viewer");
+  const std::vector<ViewCamera> cameras = ViewSettings::LoadBookmarks(
+      store, QString::fromStdString(workspace_->model().source().string()));
+  if (!cameras.empty()) bookmark_menu_->addSeparator();
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const ViewCamera camera = cameras[i];
+    QAction* go = bookmark_menu_->addAction(
+        QString("Bookmark &%1 (at %2, %3, %4)")
+            .arg(i + 1)
+            .arg(camera.position.x(), 0, 'f', 1)
+            .arg(camera.position.y(), 0, 'f', 1)
+            .arg(camera.position.z(), 0, 'f', 1),
+        this, [this, camera] {
+          ChangeView([](ViewState& v) { v.follow = CameraFollow::kFree; });
+          view3d_->scene().SetCamera(camera);
+          view3d_->Refresh();
+        });
+    go->setShortcut(QKeySequence(Qt::CTRL | (Qt::Key_1 + static_cast<int>(i))));
+  }
 }
 
 void MainWindow::UpdateRecentMenu() {

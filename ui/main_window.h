@@ -80,6 +80,8 @@ class MainWindow : public QMainWindow {
   void BuildDocks();
   void ConnectWorkspace();
   void UpdateRecentMenu();
+  /// View > Bookmarks for the open source (Ctrl+B adds, Ctrl+1..9 go back).
+  void UpdateBookmarkMenu();
   /// The controls from the workspace's model and view (signals blocked while they change).
   void SyncModelControls();
   void SyncViewControls();
@@ -129,6 +131,7 @@ class MainWindow : public QMainWindow {
   QAction* play_action_ = nullptr;
   QAction* layer_actions_[kNumSceneLayers] = {};
   QMenu* recent_menu_ = nullptr;
+  QMenu* bookmark_menu_ = nullptr;
   QMenu* stage_menu_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   QProgressBar* progress_bar_ = nullptr;

@@ -486,5 +486,25 @@ TEST_F(ViewerGuiTest, TheCameraFollowsTheVehicleWhileSteppingFrames) {
   EXPECT_LT((window_->camera().position - kept.position).norm(), 1e-9);  // left alone
 }
 
+// Camera bookmarks: Ctrl+B keeps the view, Ctrl+1 brings it back after the camera moved, and
+// the bookmark is there again when the project is reopened.
+TEST_F(ViewerGuiTest, ABookmarkBringsTheViewBack) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  const ui::ViewCamera kept = window_->camera();
+  QTest::keyClick(window_->view3d(), Qt::Key_B, Qt::ControlModifier);
+  Action("The vehicle (chase)")->trigger();
+  QTest::keyClick(window_->view3d(), Qt::Key_Right);  // the camera moves away
+  ASSERT_GT((window_->camera().position - kept.position).norm(), 1.0);
+  QTest::keyClick(window_->view3d(), Qt::Key_1, Qt::ControlModifier);
+  EXPECT_LT((window_->camera().position - kept.position).norm(), 1e-6);
+  EXPECT_EQ(workspace().view().follow, ui::CameraFollow::kFree);  // no longer chasing
+  Open(project());
+  EXPECT_NE(Action("Bookmark 1 (at " + QString::number(kept.position.x(), 'f', 1) + ", " +
+                   QString::number(kept.position.y(), 'f', 1) + ", " +
+                   QString::number(kept.position.z(), 'f', 1) + ")"),
+            nullptr);
+}
+
 }  // namespace
 }  // namespace semap

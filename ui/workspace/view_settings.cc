@@ -98,6 +98,42 @@ void ViewSettings::FromViewState(const ViewState& view) {
   side_by_side = view.image.side_by_side;
 }
 
+namespace {
+
+// One settings key per source: its path with the separators QSettings treats as groups
+// replaced.
+QString BookmarkKey(const QString& source) {
+  QString key = source;
+  key.replace('/', '|').replace('\\', '|');
+  return "bookmarks/" + key;
+}
+
+}  // namespace
+
+std::vector<ViewCamera> ViewSettings::LoadBookmarks(QSettings& settings, const QString& source) {
+  std::vector<ViewCamera> cameras;
+  for (const QString& text : settings.value(BookmarkKey(source)).toStringList()) {
+    try {
+      cameras.push_back(ViewCameraFromJson(text.toStdString(), "a bookmark"));
+    } catch (const std::exception&) {
+      // A malformed entry is dropped: settings must never stop the viewer.
+    }
+  }
+  if (cameras.size() > kMaxBookmarks) cameras.erase(cameras.begin(), cameras.end() - kMaxBookmarks);
+  return cameras;
+}
+
+void ViewSettings::SaveBookmarks(QSettings& settings, const QString& source,
+                                 const std::vector<ViewCamera>& cameras) {
+  QStringList texts;
+  const size_t first = cameras.size() > kMaxBookmarks ? cameras.size() - kMaxBookmarks : 0;
+  for (size_t i = first; i < cameras.size(); ++i) {
+    texts << QString::fromStdString(ViewCameraToJson(cameras[i]));
+  }
+  settings.setValue(BookmarkKey(source), texts);
+  settings.sync();
+}
+
 void ViewSettings::AddRecent(const QString& path) {
   recent_projects.removeAll(path);
   recent_projects.prepend(path);

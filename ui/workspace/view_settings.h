@@ -7,7 +7,9 @@
 #include <QByteArray>
 #include <QString>
 #include <QStringList>
+#include <vector>
 
+#include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_state.h"
 
 class QSettings;
@@ -39,6 +41,13 @@ struct ViewSettings {
   void Save(QSettings& settings) const;
   /// Moves `path` to the front of recent_projects, without duplicates, at most kMaxRecent.
   void AddRecent(const QString& path);
+
+  /// Camera bookmarks of the project or dataset at `source` (View > Bookmarks), most recent
+  /// last; unreadable entries are dropped.
+  static std::vector<ViewCamera> LoadBookmarks(QSettings& settings, const QString& source);
+  static void SaveBookmarks(QSettings& settings, const QString& source,
+                            const std::vector<ViewCamera>& cameras);
+  static constexpr int kMaxBookmarks = 9;
 
   /// The workspace's view these settings describe, and back.
   ViewState ToViewState() const;

@@ -84,5 +84,28 @@ TEST(ViewSettingsTest, RecentProjectsAreMostRecentFirstWithoutDuplicatesAndCappe
   EXPECT_EQ(s.recent_projects[1], "/p9");
 }
 
+// Camera bookmarks, per project: they round-trip, keep the last nine, and a malformed entry is
+// dropped rather than stopping the viewer.
+TEST(ViewSettingsTest, BookmarksRoundTripPerSource) {
+  semap::testing::ScratchDir dir;
+  QSettings store(IniPath(dir), QSettings::IniFormat);
+  std::vector<ViewCamera> cameras;
+  for (int i = 0; i < 11; ++i) {
+    ViewCamera c;
+    c.position = {double(i), -10, -20};
+    cameras.push_back(c);
+  }
+  ViewSettings::SaveBookmarks(store, "/data/a", cameras);
+  ViewSettings::SaveBookmarks(store, "/data/b", {cameras[0]});
+  const std::vector<ViewCamera> a = ViewSettings::LoadBookmarks(store, "/data/a");
+  ASSERT_EQ(a.size(), 9u);
+  EXPECT_EQ(a.front().position.x(), 2);
+  EXPECT_EQ(a.back().position.x(), 10);
+  EXPECT_EQ(ViewSettings::LoadBookmarks(store, "/data/b").size(), 1u);
+  EXPECT_TRUE(ViewSettings::LoadBookmarks(store, "/data/c").empty());
+  store.setValue("bookmarks/|data|b", QStringList{"{not json", ""});
+  EXPECT_TRUE(ViewSettings::LoadBookmarks(store, "/data/b").empty());
+}
+
 }  // namespace
 }  // namespace semap::ui
