@@ -11,8 +11,17 @@ Legend::Legend(QWidget* parent) : QListWidget(parent) {
   setIconSize(QSize(18, 18));
 }
 
-void Legend::SetLabels(const LabelSet& labels, const QString& ramp) {
+void Legend::SetLabels(const LabelSet& labels, const QString& ramp, bool labelled) {
   clear();
+  if (!labelled) {
+    auto* note = new QListWidgetItem(
+        "Nothing is labelled here yet: run the pipeline with a label model (Pipeline > Run), "
+        "or label frames by hand (Label > Label these frames).");
+    note->setFlags(Qt::ItemIsEnabled);
+    addItem(note);
+    setWordWrap(true);
+    return;
+  }
   if (!ramp.isEmpty()) {
     addItem(ramp);
     for (int i = 10; i >= 0; i -= 2) {

@@ -14,8 +14,8 @@ class Legend : public QListWidget {
  public:
   explicit Legend(QWidget* parent = nullptr);
   /// The classes' swatches, below the confidence ramp (ConfidenceColor) titled `ramp` when it
-  /// is not empty.
-  void SetLabels(const LabelSet& labels, const QString& ramp = {});
+  /// is not empty; without `labelled` layers a line on how to get labels instead of the classes.
+  void SetLabels(const LabelSet& labels, const QString& ramp = {}, bool labelled = true);
 };
 
 }  // namespace semap::ui

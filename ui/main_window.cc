@@ -487,7 +487,7 @@ void MainWindow::ConnectWorkspace() {
 
 void MainWindow::SyncModelControls() {
   const SceneModel& model = workspace_->model();
-  legend_->SetLabels(model.labels());
+  legend_->SetLabels(model.labels(), {}, model.HasLabels());
   {
     const QSignalBlocker block(mesh_combo_);
     mesh_combo_->clear();
@@ -556,7 +556,8 @@ void MainWindow::SyncViewControls() {
       ramp << "octree: class probability";
     }
     legend_->SetLabels(workspace_->model().labels(),
-                       ramp.isEmpty() ? QString() : "confidence (" + ramp.join(", ") + "):");
+                       ramp.isEmpty() ? QString() : "confidence (" + ramp.join(", ") + "):",
+                       workspace_->model().HasLabels());
   }
   side_combo_->setCurrentText(kImageSideNames.Name(view.image.side));
   overlay_combo_->setCurrentText(kImageOverlayNames.Name(view.image.overlay));

@@ -506,5 +506,24 @@ TEST_F(ViewerGuiTest, ABookmarkBringsTheViewBack) {
             nullptr);
 }
 
+// With nothing labelled (a dataset without ground truth) the legend says how to get labels
+// instead of listing classes that colour nothing; a labelled project lists them.
+TEST_F(ViewerGuiTest, TheClassListWaitsForLabels) {
+  SEMAP_REQUIRE_DISPLAY();
+  const fs::path street = dir_ / "street";
+  fs::copy(dataset(), street, fs::copy_options::recursive);
+  fs::remove_all(street / "sequences/00/gt_labels");
+  fs::remove_all(street / "sequences/00/gt_labels_color");
+  fs::remove_all(street / "world");  // the labelled world mesh
+  Open(street);
+  auto* legend = window_->findChild<ui::Legend*>();
+  ASSERT_NE(legend, nullptr);
+  ASSERT_EQ(legend->count(), 1);
+  EXPECT_TRUE(legend->item(0)->text().startsWith("Nothing is labelled"))
+      << legend->item(0)->text().toStdString();
+  Open(project());
+  EXPECT_GT(legend->count(), 10);
+}
+
 }  // namespace
 }  // namespace semap

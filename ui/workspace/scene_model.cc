@@ -1,5 +1,6 @@
 #include "ui/workspace/scene_model.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -72,6 +73,10 @@ SceneModel SceneModel::Open(const fs::path& path) {
   if (model.dataset_ && model.dataset_->world_mesh() && fs::exists(*model.dataset_->world_mesh())) {
     model.meshes_.push_back({"world", *model.dataset_->world_mesh()});
   }
+  model.has_labels_ = model.has_labels_ || (model.dataset_ && model.dataset_->has_gt_labels()) ||
+                      model.labels_dir_.has_value() ||
+                      std::any_of(model.meshes_.begin(), model.meshes_.end(),
+                                  [](const MeshSource& m) { return m.name != "fusion"; });
   return model;
 }
 
@@ -95,6 +100,10 @@ void SceneModel::FindProjectOutputs(const Project& project) {
     map_file_ = layout.GroundMapJson();
   }
   if (project.Has(stage_names::kDepth)) layout_ = layout;
+  // Labelled layers of the project itself (the dataset's ground truth is checked by Open).
+  const StageRecord* octree = project.FindStage(stage_names::kOctree);
+  has_labels_ = fs::is_directory(layout.AnnotationLabelsDir()) || map_file_.has_value() ||
+                (octree != nullptr && octree->summary.value("labelled_leaves", 0) > 0);
 }
 
 std::string SceneModel::FrameStem(int index) const {

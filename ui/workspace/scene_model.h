@@ -62,6 +62,9 @@ class SceneModel {
   /// georeference (PROJECT/groundmap/map.json, ui/ground_map_layer.h), when the project has them.
   const std::optional<std::filesystem::path>& octree_file() const { return octree_file_; }
   const std::optional<std::filesystem::path>& map_file() const { return map_file_; }
+  /// Whether anything is labelled: ground truth, the labels stage's predictions, hand labels,
+  /// a labelled mesh, octree or ground map. Without labels the legend's classes say nothing.
+  bool HasLabels() const { return has_labels_; }
   /// Stage names recorded in the project's manifest.
   const std::vector<std::string>& stages() const { return stages_; }
 
@@ -88,6 +91,7 @@ class SceneModel {
   std::optional<ProjectLayout> layout_;  ///< when the project has depth maps
   std::optional<std::filesystem::path> labels_dir_;
   std::vector<std::string> stages_;
+  bool has_labels_ = false;
 };
 
 /// Mesh-like stage outputs: "<stage>/mesh.ply" or "<stage>/<name>_mesh.ply" (tiles excluded).
