@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QMouseEvent>
 #include <QSignalSpy>
 #include <QTest>
 #include <cstdlib>
@@ -91,7 +92,12 @@ TEST_F(LabelGuiTest, PaintAPolygonASuperpixelThenUndo) {
   Key(Qt::Key_4);
   EXPECT_EQ(session().label(), 3);
   QTest::mousePress(view_, Qt::LeftButton, Qt::NoModifier, At(20, 80));
-  for (int x = 25; x <= 60; x += 5) QTest::mouseMove(view_, At(x, 80));
+  // The drag as events straight to the view: QTest::mouseMove moves the X pointer, whose
+  // motion events arrive late (or merged) on a loaded machine.
+  for (int x = 25; x <= 60; x += 5) {
+    QMouseEvent move(QEvent::MouseMove, At(x, 80), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(view_, &move);
+  }
   QTest::mouseRelease(view_, Qt::LeftButton, Qt::NoModifier, At(60, 80));
   EXPECT_EQ(LabelAt(20, 80), 3);
   EXPECT_EQ(LabelAt(40, 82), 3);

@@ -80,6 +80,14 @@ class ViewerGuiTest : public ::testing::Test {
 
   static fs::path dataset() { return *shared_ / "street"; }
   static fs::path project() { return *shared_ / "project"; }
+  // A copy of the dataset without its ground-truth labels.
+  fs::path UnlabelledStreet() {
+    const fs::path street = dir_ / "street";
+    fs::copy(dataset(), street, fs::copy_options::recursive);
+    fs::remove_all(street / "sequences/00/gt_labels");
+    fs::remove_all(street / "sequences/00/gt_labels_color");
+    return street;
+  }
   // A copy of the project (its manifest still names the shared dataset).
   fs::path ProjectCopy() {
     fs::copy(project(), dir_ / "project", fs::copy_options::recursive);
@@ -229,10 +237,7 @@ TEST_F(ViewerGuiTest, CancelKeepsThePreviousOutputsAndTheirLayer) {
 // (skipping what needs labels) and opens the project it made.
 TEST_F(ViewerGuiTest, RunAllOnABareDatasetMakesAndOpensTheProject) {
   SEMAP_REQUIRE_DISPLAY();
-  const fs::path street = dir_ / "street";
-  fs::copy(dataset(), street, fs::copy_options::recursive);
-  fs::remove_all(street / "sequences/00/gt_labels");
-  fs::remove_all(street / "sequences/00/gt_labels_color");
+  const fs::path street = UnlabelledStreet();
   Open(street);
   auto* runner = window_->findChild<ui::StageRunner*>();
   QSignalSpy finished(runner, &ui::StageRunner::Finished);
@@ -369,8 +374,8 @@ TEST_F(ViewerGuiTest, DraggingTheViewKeepsTheRoadUp) {
   QTest::mouseRelease(view, Qt::LeftButton, {}, centre + QPoint(140, 300));
   const ui::ViewCamera camera = window_->camera();
   const Vec3 forward = (camera.focal_point - camera.position).normalized();
-  EXPECT_GT(camera.view_up.dot(ui::kWorldUp), 0.08);
-  EXPECT_NEAR(forward.cross(camera.view_up).dot(ui::kWorldUp), 0, 1e-6);
+  EXPECT_GT(camera.view_up.dot(ui::WorldUp()), 0.08);
+  EXPECT_NEAR(forward.cross(camera.view_up).dot(ui::WorldUp()), 0, 1e-6);
 }
 
 // Help: F1 shows the keys (taken from the menus) and the mouse.
@@ -510,10 +515,7 @@ TEST_F(ViewerGuiTest, ABookmarkBringsTheViewBack) {
 // instead of listing classes that colour nothing; a labelled project lists them.
 TEST_F(ViewerGuiTest, TheClassListWaitsForLabels) {
   SEMAP_REQUIRE_DISPLAY();
-  const fs::path street = dir_ / "street";
-  fs::copy(dataset(), street, fs::copy_options::recursive);
-  fs::remove_all(street / "sequences/00/gt_labels");
-  fs::remove_all(street / "sequences/00/gt_labels_color");
+  const fs::path street = UnlabelledStreet();
   fs::remove_all(street / "world");  // the labelled world mesh
   Open(street);
   auto* legend = window_->findChild<ui::Legend*>();

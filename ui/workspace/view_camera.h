@@ -46,14 +46,14 @@ ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& in
 ViewCamera TopDownCamera(double x, double z, double ground_y, double half_height_m);
 
 /// The world's up: KITTI's y points down.
-inline const Vec3 kWorldUp{0, -1, 0};
+inline Vec3 WorldUp() { return {0, -1, 0}; }
 
 /// The turntable: `camera` turned about the vertical through its focal point by
 /// `azimuth_deg` and tilted by `elevation_deg` (positive: looking down more), with the view's
 /// up kept on the world's `up`, so the street never tips edge-on. The elevation stops 5 degrees
 /// short of straight up and straight down; the distance to the focal point is kept.
 ViewCamera Turntable(const ViewCamera& camera, double azimuth_deg, double elevation_deg,
-                     const Vec3& up = kWorldUp);
+                     const Vec3& up = WorldUp());
 
 /// Frames a flythrough visits: every `step`-th frame of a trajectory of `num_frames`.
 std::vector<int> CameraPathFrames(int num_frames, int step);

@@ -119,19 +119,19 @@ TEST(ViewCameraTest, TheTurntableKeepsTheRoadsUp) {
     EXPECT_NEAR((camera.position - camera.focal_point).norm(), distance, 1e-6 * distance);
     const Vec3 forward = (camera.focal_point - camera.position).normalized();
     EXPECT_NEAR(camera.view_up.dot(forward), 0, 1e-9);  // orthogonal
-    EXPECT_GT(camera.view_up.dot(kWorldUp), 0.08);      // never tipped over: >= sin 5 deg
+    EXPECT_GT(camera.view_up.dot(WorldUp()), 0.08);      // never tipped over: >= sin 5 deg
     // The view's right stays horizontal: no roll.
-    EXPECT_NEAR(forward.cross(camera.view_up).dot(kWorldUp), 0, 1e-9);
+    EXPECT_NEAR(forward.cross(camera.view_up).dot(WorldUp()), 0, 1e-9);
   }
   // 100 steps of 3 degrees looking down end at the 5-degree stop above the focal point.
   ViewCamera top = camera;
   for (int i = 0; i < 100; ++i) top = Turntable(top, 0, 3.0);
   const Vec3 offset = (top.position - top.focal_point).normalized();
-  EXPECT_NEAR(std::acos(offset.dot(kWorldUp)) * 180 / M_PI, 5.0, 1e-6);
+  EXPECT_NEAR(std::acos(offset.dot(WorldUp())) * 180 / M_PI, 5.0, 1e-6);
   // Azimuth alone keeps the height above the focal point.
   const ViewCamera turned = Turntable(camera, 90, 0);
-  EXPECT_NEAR((turned.position - turned.focal_point).dot(kWorldUp),
-              (camera.position - camera.focal_point).dot(kWorldUp), 1e-9);
+  EXPECT_NEAR((turned.position - turned.focal_point).dot(WorldUp()),
+              (camera.position - camera.focal_point).dot(WorldUp()), 1e-9);
 }
 
 }  // namespace
