@@ -1,6 +1,7 @@
 #pragma once
 // The label palette: one row per class with its colour swatch and id; above it, while the mesh
-// is coloured by confidence, the colour ramp of that colouring.
+// or the octree is coloured by confidence, the confidence ramp; with nothing labelled, a line on
+// how to get labels instead.
 
 #include <QListWidget>
 

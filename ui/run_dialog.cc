@@ -11,6 +11,8 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "core/error.h"
+
 namespace semap::ui {
 
 namespace {
@@ -38,6 +40,11 @@ RunDialog::RunDialog(std::filesystem::path dataset, std::optional<std::filesyste
     : QDialog(parent), dataset_(std::move(dataset)), stages_(std::move(stages)) {
   setWindowTitle(stages_.empty() ? "Run all stages" : "Run " + QString::fromStdString(stages_[0]));
   setObjectName("run_dialog");
+  try {
+    data_ = Dataset::Open(dataset_);
+  } catch (const std::exception& e) {
+    data_error_ = e.what();
+  }
   folder_ = new QLineEdit;
   folder_->setObjectName("project_folder");
   if (project) {
@@ -102,7 +109,8 @@ void RunDialog::Update() {
     return;
   }
   try {
-    preview_ = PreviewRun(dataset_, folder.toStdString(), stages_, force_->isChecked(),
+    if (!data_) throw Error(data_error_);
+    preview_ = PreviewRun(*data_, folder.toStdString(), stages_, force_->isChecked(),
                           model_->text().trimmed().toStdString());
   } catch (const std::exception& e) {
     text_->setPlainText("Cannot run: " + QString::fromStdString(e.what()));

@@ -41,6 +41,8 @@ class RunDialog : public QDialog {
   void Update();
 
   std::filesystem::path dataset_;
+  std::optional<Dataset> data_;  ///< read once: the preview is recomputed on every keystroke
+  std::string data_error_;
   std::vector<std::string> stages_;
   std::optional<RunPreview> preview_;
   QLineEdit* folder_ = nullptr;

@@ -92,6 +92,15 @@ TEST(RenderTest, MeshByHeightOverviewWithoutFrustums) {
   EXPECT_EQ(CheckAgainstBaseline(window.Render(), "mesh_height_overview"), "");
 }
 
+// 30 m straight down onto the road 10 m ahead of the street's start (x 0, z 10).
+ui::ViewCamera AboveTheRoad() {
+  ui::ViewCamera top;
+  top.position = {0, -30, 10};
+  top.focal_point = {0, 0, 10};
+  top.view_up = {0, 0, 1};
+  return top;
+}
+
 TEST(RenderTest, PickingFindsTheFaceAndTheCameraUnderAPixel) {
   SEMAP_REQUIRE_DISPLAY();
   const TriangleMesh mesh = Street();
@@ -100,10 +109,7 @@ TEST(RenderTest, PickingFindsTheFaceAndTheCameraUnderAPixel) {
   scene.SetTrajectory(Drive(), Kitti(), 1.0, 1);
   ui::OffscreenWindow window(scene, {320, 240});
   // Straight down onto the road in front of frame 0's camera: the centre pixel is road.
-  ui::ViewCamera top;
-  top.position = {0, -30, 10};
-  top.focal_point = {0, 0, 10};
-  top.view_up = {0, 0, 1};
+  ui::ViewCamera top = AboveTheRoad();
   window.Render(top);
   const ui::ScenePick road = scene.Pick(160, 120);
   ASSERT_EQ(road.kind, ui::ScenePick::Kind::kMeshFace);
@@ -136,10 +142,7 @@ TEST(RenderTest, PickingFindsTheVoxelInFrontOfTheMap) {
   }
   scene.SetVoxels(voxels, ui::LabelPalette(LabelSet::Load("road13")), false);
   ui::OffscreenWindow window(scene, {320, 240});
-  ui::ViewCamera top;
-  top.position = {0, -30, 10};
-  top.focal_point = {0, 0, 10};
-  top.view_up = {0, 0, 1};
+  const ui::ViewCamera top = AboveTheRoad();
   window.Render(top);
   ui::ScenePick pick = scene.Pick(160, 120);
   ASSERT_EQ(pick.kind, ui::ScenePick::Kind::kVoxel);

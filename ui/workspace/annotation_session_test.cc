@@ -16,6 +16,7 @@
 #include "ui/workspace/annotation_script.h"
 #include "ui/workspace/label_tools.h"
 #include "ui/workspace/workspace.h"
+#include "ui/workspace/workspace_testing.h"
 
 namespace semap::ui {
 namespace {
@@ -24,21 +25,12 @@ namespace fs = std::filesystem;
 using semap::testing::ErrorOf;
 using semap::testing::ScratchDir;
 
-QCoreApplication& App() {
-  static int argc = 1;
-  static char name[] = "semap_workspace_tests";
-  static char* argv[] = {name, nullptr};
-  // Never destroyed: Qt tears down its own statics at exit first.
-  static auto* app = new QCoreApplication(argc, argv);
-  return *app;
-}
-
 // Three 96x64 street-like images (sky, buildings, road with a car) and their ground truth in
 // camvid11, as a plain image folder.
 class AnnotationTest : public ::testing::Test {
  protected:
   AnnotationTest() {
-    App();
+    CoreTestApp();
     std::mt19937 rng(3);
     for (int i = 0; i < 3; ++i) {
       cv::Mat image(64, 96, CV_8UC3), gt(64, 96, CV_8UC1);

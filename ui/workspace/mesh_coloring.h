@@ -1,8 +1,8 @@
 #pragma once
 // Colours of a mesh for the 3D view: per face by class label, per vertex by the fused RGB, per
 // vertex by height above the lowest point, or per face by the semantic3d stage's confidence
-// (the face's share of its pixel votes, TriangleMesh::face_quality); both ramps are turbo over
-// [0, 1].
+// (the face's share of its pixel votes, TriangleMesh::face_quality): height on turbo,
+// confidence on its own ramp (ConfidenceColor), both over [0, 1].
 
 #include <string>
 #include <vector>

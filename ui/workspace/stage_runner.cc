@@ -16,11 +16,11 @@ PipelineConfig ProjectRunConfig(const std::filesystem::path& project) {
   return PipelineConfig::FromProject(Project::Open(project));
 }
 
-RunPreview PreviewRun(const std::filesystem::path& dataset, const std::filesystem::path& project,
+RunPreview PreviewRun(const Dataset& dataset, const std::filesystem::path& project,
                       const std::vector<std::string>& stages, bool force,
                       const std::string& label_model) {
   RunPreview preview;
-  preview.dataset = dataset;
+  preview.dataset = dataset.root();
   preview.project = project;
   preview.recorded = Project::Exists(project);
   preview.config = ProjectRunConfig(project);
@@ -32,11 +32,10 @@ RunPreview PreviewRun(const std::filesystem::path& dataset, const std::filesyste
   }
   preview.options.only = stages;
   preview.options.force = force;
-  const Dataset data = Dataset::Open(dataset);
   std::optional<Project> current;
   if (preview.recorded) current = Project::Open(project);
   preview.plan = MakeDefaultPipeline(preview.config)
-                     .Plan(data, current ? &*current : nullptr, preview.options);
+                     .Plan(dataset, current ? &*current : nullptr, preview.options);
   return preview;
 }
 

@@ -83,8 +83,8 @@ struct RunPreview {
 /// The preview of running `stages` (empty: all) of `dataset` into `project` (a project, or a
 /// folder to create) with the project's recorded options; `label_model` (when not empty) adds
 /// the labels stage to a project that has none, `force` re-runs the named stages. Throws
-/// semap::Error naming the file (dataset, manifest, model) or the unknown stage.
-RunPreview PreviewRun(const std::filesystem::path& dataset, const std::filesystem::path& project,
+/// semap::Error naming the file (manifest, model) or the unknown stage.
+RunPreview PreviewRun(const Dataset& dataset, const std::filesystem::path& project,
                       const std::vector<std::string>& stages, bool force,
                       const std::string& label_model = {});
 

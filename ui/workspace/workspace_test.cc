@@ -14,6 +14,7 @@
 #include "synth/sequence.h"
 #include "testing.h"
 #include "ui/workspace/stage_runner.h"
+#include "ui/workspace/workspace_testing.h"
 
 namespace semap::ui {
 namespace {
@@ -21,21 +22,12 @@ namespace {
 namespace fs = std::filesystem;
 using semap::testing::ScratchDir;
 
-QCoreApplication& App() {
-  static int argc = 1;
-  static char name[] = "semap_workspace_tests";
-  static char* argv[] = {name, nullptr};
-  // Never destroyed: Qt tears down its own statics at exit first.
-  static auto* app = new QCoreApplication(argc, argv);
-  return *app;
-}
-
 class WorkspaceTest : public ::testing::Test {
  protected:
   // An 8-frame synthetic street at a quarter of KITTI's size through every stage that needs no
   // model (the semantic stages label from the ground truth), on the dataset's poses.
   static void SetUpTestSuite() {
-    App();
+    CoreTestApp();
     dir_ = new ScratchDir;
     SynthOptions synth;
     synth.frames = 8;
