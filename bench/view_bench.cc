@@ -4,6 +4,7 @@
 //   xvfb-run -a -s "-screen 0 1920x1080x24" build/release/bench/semap_bench_view ...
 //
 //   semap_bench_view [--project DIR | --mesh FILE.ply | --faces N] [--frames N] [--size WxH]
+//   semap_bench_view --startup DIR     (seconds from launch to the first window and the mesh)
 // Prints JSON (docs/viewer.md has the figures).
 
 #include <cstdio>
@@ -25,13 +26,16 @@ int main(int argc, char** argv) {
         request.mesh = value;
       } else if (flag == "--faces") {
         request.faces = std::stoi(value);
+      } else if (flag == "--startup") {
+        request.startup = value;
       } else if (flag == "--frames") {
         request.frames = std::stoi(value);
       } else if (flag == "--size" &&
                  std::sscanf(value.c_str(), "%dx%d", &request.width, &request.height) == 2) {
       } else {
-        throw semap::Error("unknown option " + flag + " " + value +
-                           " (--project DIR | --mesh FILE | --faces N, --frames N, --size WxH)");
+        throw semap::Error(
+            "unknown option " + flag + " " + value +
+            " (--project DIR | --mesh FILE | --faces N, --frames N, --size WxH; --startup DIR)");
       }
     }
     if (argc % 2 == 0)

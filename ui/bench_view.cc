@@ -1,12 +1,20 @@
 // bench/semap_bench_view: opening a mesh or a whole project as the viewer does, phase by phase,
 // and the offscreen render time per frame, full and through the level-of-detail proxy.
+#include <QVTKOpenGLNativeWidget.h>
+#include <unistd.h>
+
+#include <QApplication>
+#include <QSurfaceFormat>
+#include <QWindow>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "io/ply.h"
+#include "ui/main_window.h"
 #include "ui/offscreen_window.h"
 #include "ui/render_command.h"
 #include "ui/scene_setup.h"
@@ -69,9 +77,60 @@ double OrbitMs(SceneRenderer& scene, OffscreenWindow& window, int frames) {
   return 1000 * Lap(start) / std::max(1, frames);
 }
 
+// Seconds since this process was launched (Linux: its start time in /proc), so that loading
+// the Qt and VTK libraries counts.
+double SecondsSinceLaunch() {
+  std::ifstream stat("/proc/self/stat"), uptime("/proc/uptime");
+  std::string field;
+  std::getline(stat, field, ')');                 // "pid (name" may hold spaces
+  for (int i = 0; i < 20 && stat >> field;) ++i;  // fields 3..22: the 22nd is the start time
+  double up = 0;
+  uptime >> up;
+  const double ticks = static_cast<double>(sysconf(_SC_CLK_TCK));
+  return up - std::stod(field) / ticks;
+}
+
+// Runs the event loop until `done` or `timeout_s`; false on timeout.
+bool ProcessUntil(const std::function<bool()>& done, double timeout_s) {
+  const Clock::time_point start = Clock::now();
+  while (!done()) {
+    if (std::chrono::duration<double>(Clock::now() - start).count() > timeout_s) return false;
+    QApplication::processEvents(QEventLoop::AllEvents, 10);
+  }
+  return true;
+}
+
+// The viewer's start as RunViewer does it: first window, then the mesh loaded and drawn.
+void BenchStartup(const fs::path& project) {
+  nlohmann::json result;
+  result["project"] = project.string();
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  int argc = 1;
+  char name[] = "semap_bench_view";
+  char* argv[] = {name, nullptr};
+  result["main_s"] = SecondsSinceLaunch();
+  QApplication app(argc, argv);
+  result["qapplication_s"] = SecondsSinceLaunch();
+  MainWindow window;
+  result["main_window_s"] = SecondsSinceLaunch();
+  // As RunViewer's ShowAndOpen(project), in its two steps: the window drawn, then the project
+  // opened (its mesh loading in the background).
+  window.ShowAndOpen("");
+  result["first_window_s"] = SecondsSinceLaunch();
+  if (!window.OpenPath(QString::fromStdString(project.string()))) {
+    throw Error(project, "cannot be opened");
+  }
+  result["opened_s"] = SecondsSinceLaunch();
+  if (!ProcessUntil([&] { return !window.Loading(); }, 60)) throw Error("the mesh never loaded");
+  QApplication::processEvents();  // the mesh drawn
+  result["mesh_shown_s"] = SecondsSinceLaunch();
+  std::printf("%s\n", result.dump(2).c_str());
+}
+
 }  // namespace
 
 void RunBenchView(const BenchViewRequest& request) {
+  if (!request.startup.empty()) return BenchStartup(request.startup);
   nlohmann::json result;
   Clock::time_point lap = Clock::now();
   const Clock::time_point start = lap;
@@ -134,14 +193,27 @@ void RunBenchView(const BenchViewRequest& request) {
     const int steps = std::min(request.frames, workspace.model().num_frames() - 1);
     for (const bool interactive : {true, false}) {
       scene.SetInteractive(interactive);
+      double read_s = 0, compose_s = 0;
       Clock::time_point step_start = Clock::now();
       for (int i = 1; i <= steps; ++i) {
+        Clock::time_point part = Clock::now();
         workspace.SetFrame(i);
+        read_s += Lap(part);
         const cv::Mat image = workspace.ComposedFrame();
+        compose_s += Lap(part);
         scene.HighlightFrame(i);
         window.Render();
       }
-      result[interactive ? "frame_step_ms" : "frame_step_full_ms"] = 1000 * Lap(step_start) / steps;
+      const double step_ms = 1000 * Lap(step_start) / steps;
+      if (interactive) {
+        // Playing draws through the proxies: the rate it can sustain, and where the time goes.
+        result["frame_step_ms"] = step_ms;
+        result["frame_read_ms"] = 1000 * read_s / steps;
+        result["frame_compose_ms"] = 1000 * compose_s / steps;
+        result["playback_max_fps"] = 1000 / step_ms;
+      } else {
+        result["frame_step_full_ms"] = step_ms;
+      }
     }
   }
   std::printf("%s\n", result.dump(2).c_str());

@@ -115,6 +115,7 @@ LabelPanel::LabelPanel(Workspace& workspace, LabelView& view, QWidget* parent)
   scale_ = new QComboBox;
   scale_->addItems({"fine", "medium", "coarse"});
   scale_->setCurrentIndex(1);
+  scale_->setToolTip("size of the superpixels the superpixel tool fills");
   connect(scale_, qOverload<int>(&QComboBox::currentIndexChanged), this,
           [this](int i) { workspace_.label_tools().scale = static_cast<SuperpixelScale>(i); });
   source_ = new QComboBox;
@@ -131,6 +132,10 @@ LabelPanel::LabelPanel(Workspace& workspace, LabelView& view, QWidget* parent)
   outline_ = new QCheckBox("boundaries");
   instances_ = new QCheckBox("instances");
   disagreement_ = new QCheckBox("differs from prediction");
+  opacity_->setToolTip("opacity of the labels over the image");
+  outline_->setToolTip("draw the boundaries between labelled regions");
+  instances_->setToolTip("colour each instance of a countable class apart");
+  disagreement_->setToolTip("mark the pixels where the labels differ from the prediction");
   form->addRow("opacity", opacity_);
   form->addRow("", outline_);
   form->addRow("", instances_);

@@ -9,6 +9,7 @@
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QDropEvent>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
@@ -31,6 +32,7 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
+#include <QWindow>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <utility>
@@ -113,11 +115,15 @@ void MainWindow::BuildViews() {
   side_combo_ = NamesCombo(kImageSideNames, image.side);
   overlay_combo_ = NamesCombo(kImageOverlayNames, image.overlay);
   source_combo_ = NamesCombo(kOverlaySourceNames, image.source);
+  side_combo_->setToolTip("the left or the right camera's image");
+  overlay_combo_->setToolTip("what is drawn over the image: labels, depth or nothing");
   source_combo_->setToolTip("overlay from the ground truth or the prediction");
   opacity_slider_ = new QSlider(Qt::Horizontal);
   opacity_slider_->setRange(0, 100);
   opacity_slider_->setToolTip("overlay opacity");
   side_by_side_check_ = new QCheckBox("gt vs prediction");
+  side_by_side_check_->setToolTip(
+      "ground truth and prediction side by side, with the map of where they differ");
   for (QComboBox* combo : {side_combo_, overlay_combo_, source_combo_}) {
     connect(combo, &QComboBox::currentTextChanged, this, [this] {
       ChangeView([this](ViewState& v) {
@@ -166,14 +172,19 @@ void MainWindow::BuildViews() {
   splitter->setChildrenCollapsible(false);
   splitter->addWidget(view3d_);
   splitter->addWidget(tabs_);
-  splitter->setStretchFactor(0, 3);
-  splitter->setStretchFactor(1, 2);
+  // Half the height for the image: a 1241x376 KITTI frame across a 1400-pixel window is
+  // about 330 pixels high, which the image tab then shows whole.
+  splitter->setStretchFactor(0, 1);
+  splitter->setStretchFactor(1, 1);
+  splitter->setSizes({1, 1});
 
   // Timeline under the views.
   timeline_ = new QSlider(Qt::Horizontal);
   timeline_->setRange(0, 0);
   frame_spin_ = new QSpinBox;
   frame_spin_->setRange(0, 0);
+  timeline_->setToolTip("the frame shown: Left and Right step, Space plays");
+  frame_spin_->setToolTip("the frame shown");
   connect(timeline_, &QSlider::valueChanged, this, [this](int frame) { ShowFrame(frame); });
   connect(frame_spin_, qOverload<int>(&QSpinBox::valueChanged), this,
           [this](int frame) { ShowFrame(frame); });
@@ -192,6 +203,7 @@ void MainWindow::BuildViews() {
   play_action_ = play_button->addAction("Play");
   play_action_->setCheckable(true);
   play_action_->setShortcut(Qt::Key_Space);
+  play_action_->setToolTip("play the frames (Space)");
   connect(play_action_, &QAction::toggled, this,
           [this](bool on) { on ? play_timer_->start() : play_timer_->stop(); });
   timeline_row->addWidget(play_button);
@@ -215,6 +227,8 @@ void MainWindow::BuildDocks() {
   mesh_combo_ = new QComboBox;
   coloring_combo_ = new QComboBox;
   coloring_combo_->addItems({"label", "rgb", "height", "confidence"});
+  mesh_combo_->setToolTip("the mesh shown: a stage's output or the synthetic world");
+  coloring_combo_->setToolTip("how the mesh is coloured (greyed: this mesh has no such colours)");
   connect(mesh_combo_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
     ChangeView([name](ViewState& v) { v.mesh = name.toStdString(); });
   });
@@ -236,6 +250,8 @@ void MainWindow::BuildDocks() {
   octree_free_check_ = new QCheckBox("free space");
   octree_coloring_combo_ = new QComboBox;
   octree_coloring_combo_->addItems({"label", "confidence"});
+  octree_free_check_->setToolTip("also draw the octree's free space, translucent");
+  octree_coloring_combo_->setToolTip("octree cells by class, or by the probability of their class");
   connect(octree_level_spin_, qOverload<int>(&QSpinBox::valueChanged), this,
           [this](int level) { ChangeView([level](ViewState& v) { v.octree.max_level = level; }); });
   connect(octree_free_check_, &QCheckBox::toggled, this,
@@ -274,11 +290,12 @@ void MainWindow::BuildDocks() {
   log_dock->setObjectName("log");
   log_dock->setWidget(log_);
   addDockWidget(Qt::BottomDockWidgetArea, log_dock);
-  resizeDocks({log_dock}, {110}, Qt::Vertical);  // the views get the height by default
+  resizeDocks({log_dock}, {70}, Qt::Vertical);  // the views get the height by default
   progress_bar_ = new QProgressBar;
   progress_bar_->setMaximumWidth(300);
   progress_bar_->setVisible(false);
   cancel_button_ = new QPushButton("Cancel");
+  cancel_button_->setToolTip("cancel the run: the previous outputs stay");
   cancel_button_->setVisible(false);
   statusBar()->addPermanentWidget(progress_bar_);
   statusBar()->addPermanentWidget(cancel_button_);
@@ -333,8 +350,9 @@ void MainWindow::BuildMenus() {
   quit->setShortcut(QKeySequence::Quit);
 
   QMenu* view = menuBar()->addMenu("&View");
-  const char* names[kNumSceneLayers] = {"&Mesh", "&Trajectory", "Camera &frustums",
-                                        "&Octree voxels", "Ground &map"};
+  view->setToolTipsVisible(true);  // why a layer is greyed out
+  const char* names[kNumSceneLayers] = {"&Mesh",          "&Trajectory", "Camera &frustums",
+                                        "&Octree voxels", "Ground &map", "LiDAR &points"};
   for (int i = 0; i < kNumSceneLayers; ++i) {
     const auto layer = static_cast<SceneLayer>(i);
     layer_actions_[i] = view->addAction(names[i]);
@@ -356,6 +374,12 @@ void MainWindow::BuildMenus() {
                                       [this] { ShowFrame(workspace_->current_frame() - 1); });
   previous->setShortcut(QKeySequence(Qt::Key_Left));
   view->addAction(play_action_);
+  look_action_ = view->addAction("Drag &looks around (first person)");
+  look_action_->setCheckable(true);
+  look_action_->setShortcut(QKeySequence(Qt::Key_L));
+  look_action_->setToolTip("a left drag turns the view about the eye instead of the focal point");
+  connect(look_action_, &QAction::toggled, this,
+          [this](bool on) { ChangeView([on](ViewState& v) { v.drag_looks_around = on; }); });
   // The camera with the frames: free, behind the vehicle, or through its camera.
   QMenu* follow = view->addMenu("Camera &follows");
   auto* follow_group = new QActionGroup(this);
@@ -406,7 +430,11 @@ QString MainWindow::ShortcutSheet() const {
     }
   }
   const char* mouse[][2] = {
-      {"left drag", "turn about the vertical and tilt (the road stays level)"},
+      {"left drag",
+       "turn about the vertical and tilt (the road stays level); looking around: "
+       "the same about the eye"},
+      {"W A S D (3D view)", "fly forward, left, back, right (Shift: five times as far)"},
+      {"E Q (3D view)", "fly up, down"},
       {"middle drag, Shift + left drag", "pan"},
       {"wheel, right drag", "zoom"},
       {"click",
@@ -567,6 +595,10 @@ void MainWindow::SyncViewControls() {
   octree_level_spin_->setValue(view.octree.max_level);
   octree_free_check_->setChecked(view.octree.show_free);
   octree_coloring_combo_->setCurrentText(view.octree_by_confidence ? "confidence" : "label");
+  {
+    const QSignalBlocker block(look_action_);
+    look_action_->setChecked(view.drag_looks_around);
+  }
   for (int i = 0; i < kNumSceneLayers; ++i) {
     const QSignalBlocker block(layer_actions_[i]);
     layer_actions_[i]->setChecked(view.layers[i]);
@@ -579,6 +611,16 @@ void MainWindow::SyncViewControls() {
   QAction* map = layer_actions_[static_cast<int>(SceneLayer::kGroundMap)];
   map->setEnabled(workspace_->ground_map() != nullptr);
   map->setToolTip(map->isEnabled() ? "" : "no ground map in this project yet");
+  QAction* points = layer_actions_[static_cast<int>(SceneLayer::kPoints)];
+  const Dataset* dataset =
+      open && workspace_->model().dataset() ? &*workspace_->model().dataset() : nullptr;
+  points->setEnabled(dataset != nullptr && dataset->cam_from_velo() &&
+                     std::any_of(dataset->frames().begin(), dataset->frames().end(),
+                                 [](const FramePaths& f) { return f.velodyne.has_value(); }));
+  points->setToolTip(points->isEnabled()
+                         ? "the current frame's velodyne scan, coloured by the octree's class "
+                           "where it has one, else by height"
+                         : "this dataset has no velodyne scans");
 }
 
 void MainWindow::UpdateBookmarkMenu() {
@@ -636,6 +678,17 @@ bool MainWindow::OpenPath(const QString& path) {
   settings_.AddRecent(path);
   UpdateRecentMenu();
   return true;
+}
+
+bool MainWindow::ShowAndOpen(const QString& path) {
+  show();
+  QElapsedTimer waited;
+  waited.start();
+  while (!(windowHandle() && windowHandle()->isExposed()) && waited.elapsed() < 2000) {
+    QApplication::processEvents(QEventLoop::AllEvents, 10);
+  }
+  QApplication::processEvents();  // the first paint
+  return path.isEmpty() || OpenPath(path);
 }
 
 void MainWindow::ShowFrame(int frame) { workspace_->SetFrame(frame); }

@@ -46,6 +46,9 @@ class MainWindow : public QMainWindow {
   /// Opens a project folder or dataset; an error becomes a message box, the previous scene
   /// stays. Returns whether it opened.
   bool OpenPath(const QString& path);
+  /// Shows the window and lets it draw once (at most 2 s), then opens `path` (empty: nothing):
+  /// the window is on screen before a large project is read (docs/viewer.md: first window).
+  bool ShowAndOpen(const QString& path);
   /// Moves the timeline to `frame` (clamped): image, overhead and 3D highlight follow.
   void ShowFrame(int frame);
   /// "image" or "overhead".
@@ -130,6 +133,7 @@ class MainWindow : public QMainWindow {
   QTimer* play_timer_ = nullptr;
   QAction* play_action_ = nullptr;
   QAction* layer_actions_[kNumSceneLayers] = {};
+  QAction* look_action_ = nullptr;
   QMenu* recent_menu_ = nullptr;
   QMenu* bookmark_menu_ = nullptr;
   QMenu* stage_menu_ = nullptr;

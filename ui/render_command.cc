@@ -59,23 +59,24 @@ void RenderImageView(Workspace& workspace, const RenderRequest& request) {
 }
 
 // The shots a request asks for: a flythrough (`camera_of` every step-th frame), a camera file,
-// one frame's camera, or else `overview`; the frame's frustum highlighted.
+// one frame's camera, or else `overview`; `show_frame` draws what belongs to the shot's frame.
 void WriteShots(const SceneModel& model, const RenderRequest& request, SceneRenderer& scene,
+                const std::function<void(int)>& show_frame,
                 const std::function<ViewCamera(int)>& camera_of,
                 const std::function<ViewCamera()>& overview) {
   const int frames = static_cast<int>(model.trajectory().size());
   OffscreenWindow window(scene, {request.width, request.height});
   if (request.camera_path) {
     for (int frame : CameraPathFrames(frames, request.step)) {
-      scene.HighlightFrame(frame);
+      show_frame(frame);
       Write(SequencePath(request.out, frame), window.Render(camera_of(frame)));
     }
   } else if (request.camera_file) {
-    if (request.frame) scene.HighlightFrame(*request.frame);
+    if (request.frame) show_frame(*request.frame);
     Write(request.out, window.Render(ReadViewCamera(*request.camera_file)));
   } else if (request.frame) {
     CheckFrame(model, *request.frame, frames, "trajectory");
-    scene.HighlightFrame(*request.frame);
+    show_frame(*request.frame);
     Write(request.out, window.Render(camera_of(*request.frame)));
   } else {
     Write(request.out, window.Render(overview()));
@@ -122,6 +123,7 @@ void RenderSceneView(Workspace& workspace, const RenderRequest& request) {
     ShowGroundMap(workspace, scene);  // the ground beyond the mesh, as the 3D view shows it
   }
   ShowTrajectory(workspace, scene);
+  ShowScan(workspace, scene);  // the first frame's, unless a shot is of another
   if (!scene.HasLayer(SceneLayer::kMesh) && !scene.HasLayer(SceneLayer::kOctree) &&
       !scene.HasLayer(SceneLayer::kTrajectory)) {
     throw Error(model.source(), "has nothing to render in the " + request.view + " view");
@@ -129,6 +131,11 @@ void RenderSceneView(Workspace& workspace, const RenderRequest& request) {
   const auto& poses = model.trajectory();
   WriteShots(
       model, request, scene,
+      [&](int frame) {  // the frame's frustum highlighted, its LiDAR scan when it has one
+        scene.HighlightFrame(frame);
+        workspace.SetFrame(frame);
+        ShowScan(workspace, scene);
+      },
       [&](int frame) {
         if (request.first_person) {
           PinholeCamera k;
@@ -160,7 +167,7 @@ void RenderMapView(Workspace& workspace, const RenderRequest& request) {
   const auto& poses = model.trajectory();
   const MapGeoreference& grid = layer.cell_grid();
   WriteShots(
-      model, request, scene,
+      model, request, scene, [&](int frame) { scene.HighlightFrame(frame); },
       [&](int frame) {
         const Vec3 c = poses[frame].translation();
         return TopDownCamera(c.x(), c.z(), layer.ground().GroundY(c.x(), c.z()),

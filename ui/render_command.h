@@ -43,6 +43,10 @@ struct BenchViewRequest {
   int faces = 1'000'000;          ///< of about this many faces
   int frames = 50;
   int width = 1280, height = 720;
+  /// Instead: the viewer's start on this project, as `semap view PROJECT` (a QApplication and
+  /// the main window): seconds from the process's launch to the first window on screen and to
+  /// the mesh drawn in it.
+  std::filesystem::path startup;
 };
 
 /// Opens the request's project or mesh as the viewer does and renders `frames` frames around it

@@ -209,7 +209,7 @@ struct SceneRenderer::Impl {
   vtkNew<vtkRenderer> renderer;
   vtkSmartPointer<vtkPolyData> mesh;
   vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
-  vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor, marker_actor;
+  vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor, marker_actor, scan_actor;
   vtkSmartPointer<vtkBillboardTextActor3D> marker_text;
   vtkSmartPointer<vtkPolyDataMapper> mesh_mapper, proxy_mapper;
   // Kept for the proxy, built on the first interactive frame, of a mesh above kLodMinFaces.
@@ -225,7 +225,7 @@ struct SceneRenderer::Impl {
   std::vector<Pose> poses;
   PinholeCamera intrinsics;
   double frustum_m = 1;
-  bool visible[5] = {true, true, true, true, true};
+  bool visible[kNumSceneLayers] = {true, true, true, true, true, true};
 
   // The octree's cubes, or their proxy while interactive and there is one.
   void ShowOctree() {
@@ -317,6 +317,41 @@ void SceneRenderer::SetInteractive(bool interactive) {
 }
 
 size_t SceneRenderer::proxy_faces() const { return impl_->proxy_faces; }
+
+void SceneRenderer::SetScan(const ScanPoints& scan) {
+  if (scan.points.empty()) {
+    impl_->Replace(impl_->scan_actor, nullptr, SceneLayer::kPoints);
+    return;
+  }
+  vtkNew<vtkFloatArray> coords;
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(static_cast<vtkIdType>(scan.points.size()));
+  std::memcpy(coords->GetPointer(0), scan.points.data(), scan.points.size() * 3 * sizeof(float));
+  vtkNew<vtkPoints> points;
+  points->SetData(coords);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  const auto n = static_cast<vtkIdType>(scan.points.size());
+  offsets->SetNumberOfTuples(n + 1);
+  connectivity->SetNumberOfTuples(n);
+  for (vtkIdType i = 0; i <= n; ++i) offsets->SetValue(i, i);
+  for (vtkIdType i = 0; i < n; ++i) connectivity->SetValue(i, i);
+  vtkNew<vtkCellArray> verts;
+  verts->SetData(offsets, connectivity);
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  poly->SetVerts(verts);
+  poly->GetPointData()->SetScalars(ColorArray(scan.colors));
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  mapper->SetScalarModeToUsePointData();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetPointSize(2);
+  actor->GetProperty()->LightingOff();
+  actor->PickableOff();  // a click inspects the surface or the voxels behind the points
+  impl_->Replace(impl_->scan_actor, actor, SceneLayer::kPoints);
+}
 
 void SceneRenderer::SetGroundMap(const GroundMapLayer* layer) {
   for (const auto& actor : impl_->map_actors) impl_->renderer->RemoveActor(actor);
@@ -471,6 +506,9 @@ void SceneRenderer::SetLayerVisible(SceneLayer layer, bool visible) {
     case SceneLayer::kGroundMap:
       for (const auto& actor : impl_->map_actors) set(actor);
       break;
+    case SceneLayer::kPoints:
+      set(impl_->scan_actor);
+      break;
   }
 }
 
@@ -485,6 +523,8 @@ bool SceneRenderer::HasLayer(SceneLayer layer) const {
       return !impl_->voxels.centres.empty();
     case SceneLayer::kGroundMap:
       return !impl_->map_actors.empty();
+    case SceneLayer::kPoints:
+      return impl_->scan_actor != nullptr;
   }
   return false;
 }

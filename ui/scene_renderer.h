@@ -1,7 +1,7 @@
 #pragma once
 // The 3D scene (mesh, trajectory, camera frustums, current-frame highlight, octree voxels, the
-// ground map) as VTK actors in one renderer, shared by the interactive 3D view and offscreen
-// rendering. VTK types stay in the .cc file.
+// ground map, a LiDAR scan) as VTK actors in one renderer, shared by the interactive 3D view and
+// offscreen rendering. VTK types stay in the .cc file.
 
 #include <memory>
 #include <optional>
@@ -14,6 +14,7 @@
 #include "ui/workspace/ground_map_layer.h"
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/pick.h"
+#include "ui/workspace/scan_layer.h"
 #include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_state.h"
 #include "ui/workspace/voxel_layer.h"
@@ -39,6 +40,8 @@ class SceneRenderer {
   /// removes them.
   void SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& palette, bool by_confidence);
   const VoxelSet& voxels() const;
+  /// Replaces the LiDAR scan's points (an empty scan removes them).
+  void SetScan(const ScanPoints& scan);
   /// Replaces the ground map's textured tiles (nullptr removes them).
   void SetGroundMap(const GroundMapLayer* layer);
   /// While true a mesh of more than kLodMinFaces faces is drawn through its decimated proxy

@@ -23,6 +23,8 @@ void ShowGroundMap(const Workspace& workspace, SceneRenderer& scene) {
   scene.SetGroundMap(workspace.ground_map());
 }
 
+void ShowScan(const Workspace& workspace, SceneRenderer& scene) { scene.SetScan(workspace.scan()); }
+
 void ShowTrajectory(const Workspace& workspace, SceneRenderer& scene) {
   if (!workspace.is_open()) return;
   const SceneModel& model = workspace.model();
@@ -49,6 +51,7 @@ void ShowWorkspace(const Workspace& workspace, SceneRenderer& scene) {
   ShowGroundMap(workspace, scene);
   ShowVoxels(workspace, scene);
   ShowTrajectory(workspace, scene);
+  ShowScan(workspace, scene);
   scene.SetMarkers(workspace.markers());
 }
 

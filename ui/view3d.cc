@@ -11,23 +11,30 @@
 
 #include <QKeyEvent>
 #include <QMouseEvent>
+#include <algorithm>
+#include <array>
+#include <utility>
 
 #include "ui/scene_setup.h"
 #include "ui/workspace/view_camera.h"
 
 namespace semap::ui {
 
-namespace {
-
 // VTK's trackball camera with its rotation replaced by the turntable (ui/workspace/
 // view_camera.h): a horizontal drag turns about the vertical, a vertical drag tilts, and the
-// road's up stays up. Pan, zoom and the wheel are the trackball's.
+// road's up stays up; or, looking around, the same about the eye. Pan, zoom and the wheel are
+// the trackball's. VTK's own key bindings (w: wireframe, a: move actors, e/q: exit...) are off:
+// the view's keys are the window's and the fly keys.
 class TurntableStyle : public vtkInteractorStyleTrackballCamera {
  public:
   static TurntableStyle* New();
   vtkTypeMacro(TurntableStyle, vtkInteractorStyleTrackballCamera)
 
-      void Rotate() override {
+      bool look_around = false;
+
+  void OnChar() override {}
+
+  void Rotate() override {
     vtkRenderWindowInteractor* input = GetInteractor();
     if (CurrentRenderer == nullptr || input == nullptr) return;
     const int* now = input->GetEventPosition();
@@ -38,9 +45,12 @@ class TurntableStyle : public vtkInteractorStyleTrackballCamera {
     c->GetPosition(camera.position.data());
     c->GetFocalPoint(camera.focal_point.data());
     c->GetViewUp(camera.view_up.data());
-    camera = Turntable(camera, -kDegreesPerPixel * (now[0] - before[0]),
-                       kDegreesPerPixel * (now[1] - before[1]));
+    const double azimuth = -kDegreesPerPixel * (now[0] - before[0]);
+    const double elevation = kDegreesPerPixel * (now[1] - before[1]);
+    camera = look_around ? LookAround(camera, -azimuth, elevation)
+                         : Turntable(camera, azimuth, elevation);
     c->SetPosition(camera.position.data());
+    c->SetFocalPoint(camera.focal_point.data());
     c->SetViewUp(camera.view_up.data());
     if (AutoAdjustCameraClippingRange) CurrentRenderer->ResetCameraClippingRange();
     input->Render();
@@ -48,14 +58,13 @@ class TurntableStyle : public vtkInteractorStyleTrackballCamera {
 };
 vtkStandardNewMacro(TurntableStyle)
 
-}  // namespace
-
-View3D::View3D(Workspace& workspace, QWidget* parent)
+    View3D::View3D(Workspace& workspace, QWidget* parent)
     : QVTKOpenGLNativeWidget(parent), workspace_(workspace) {
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   setRenderWindow(window);
   window->AddRenderer(scene_.renderer());
   vtkNew<TurntableStyle> style;
+  style_ = style;
   style->AddObserver(vtkCommand::StartInteractionEvent, this, &View3D::StartInteraction);
   style->AddObserver(vtkCommand::EndInteractionEvent, this, &View3D::EndInteraction);
   interactor()->SetInteractorStyle(style);
@@ -85,6 +94,10 @@ View3D::View3D(Workspace& workspace, QWidget* parent)
     ShowVoxels(workspace_, scene_);
     Refresh();
   });
+  connect(&workspace_, &Workspace::ScanChanged, this, [this] {
+    ShowScan(workspace_, scene_);
+    Refresh();
+  });
   connect(&workspace_, &Workspace::GroundMapChanged, this, [this] {
     ShowGroundMap(workspace_, scene_);
     Refresh();
@@ -102,6 +115,7 @@ View3D::View3D(Workspace& workspace, QWidget* parent)
     still_timer_.start();
   });
   connect(&workspace_, &Workspace::ViewChanged, this, [this] {
+    style_->look_around = workspace_.view().drag_looks_around;
     ShowLayerVisibility(workspace_, scene_);
     if (const auto camera = workspace_.FollowCamera()) scene_.SetCamera(*camera);
     if (workspace_.view().octree_by_confidence != voxels_by_confidence_) {
@@ -135,7 +149,29 @@ void View3D::keyPressEvent(QKeyEvent* event) {
     event->accept();
     return;
   }
-  QVTKOpenGLNativeWidget::keyPressEvent(event);
+  // Flying: W/S forward and back, A/D right and left, E/Q up and down (forward, right, up);
+  // Shift: five times as far. Held keys repeat; the scene draws through its proxies meanwhile.
+  static constexpr std::pair<int, std::array<double, 3>> kFlyKeys[] = {
+      {Qt::Key_W, {1, 0, 0}},  {Qt::Key_S, {-1, 0, 0}}, {Qt::Key_D, {0, 1, 0}},
+      {Qt::Key_A, {0, -1, 0}}, {Qt::Key_E, {0, 0, 1}},  {Qt::Key_Q, {0, 0, -1}}};
+  const auto* fly = std::find_if(std::begin(kFlyKeys), std::end(kFlyKeys),
+                                 [&](const auto& k) { return k.first == event->key(); });
+  if (fly == std::end(kFlyKeys)) {
+    QVTKOpenGLNativeWidget::keyPressEvent(event);
+    return;
+  }
+  const auto [forward, right, up] = fly->second;
+  event->accept();
+  if (workspace_.view().follow != CameraFollow::kFree) {
+    workspace_.Report("the camera follows the frames: View > Camera follows > Nothing to fly");
+    return;
+  }
+  const ViewCamera camera = scene_.GetCamera();
+  const double step = FlyStep(camera) * ((event->modifiers() & Qt::ShiftModifier) ? 5 : 1);
+  StartInteraction();
+  scene_.SetCamera(Fly(camera, forward * step, right * step, up * step));
+  Refresh();
+  EndInteraction();
 }
 
 void View3D::mousePressEvent(QMouseEvent* event) {

@@ -2,8 +2,8 @@
 // The interactive 3D view: a QVTKOpenGLNativeWidget drawing the workspace's layers through a
 // SceneRenderer (ui/scene_setup.h) as they change. A click (without dragging) picks what is
 // under the cursor and hands it to the workspace's tool; a double-click on a camera frustum
-// moves the workspace to that frame. While the camera moves a large mesh is drawn through its
-// level-of-detail proxy, and in full again 300 ms after it stops.
+// moves the workspace to that frame. W/A/S/D/E/Q fly the camera. While the camera moves a large
+// mesh is drawn through its level-of-detail proxy, and in full again 300 ms after it stops.
 
 #include <QVTKOpenGLNativeWidget.h>
 
@@ -15,6 +15,8 @@
 #include "ui/workspace/workspace.h"
 
 namespace semap::ui {
+
+class TurntableStyle;
 
 class View3D : public QVTKOpenGLNativeWidget {
   Q_OBJECT
@@ -40,6 +42,7 @@ class View3D : public QVTKOpenGLNativeWidget {
 
   Workspace& workspace_;
   SceneRenderer scene_;
+  TurntableStyle* style_ = nullptr;     ///< owned by the interactor
   std::filesystem::path shown_source_;  ///< the camera is reset when another source opens
   bool voxels_by_confidence_ = false;
   QPoint press_position_;

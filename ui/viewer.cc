@@ -21,9 +21,7 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   QApplication app(argc, argv);
   QApplication::setApplicationName("semap viewer");
   MainWindow window;
-  window.show();
-  if (!options.path.empty() && !window.OpenPath(QString::fromStdString(options.path)) &&
-      !options.screenshot.empty()) {
+  if (!window.ShowAndOpen(QString::fromStdString(options.path)) && !options.screenshot.empty()) {
     return 1;
   }
   if (options.labelling.on && !options.path.empty()) {

@@ -14,6 +14,7 @@
 #include <QMessageBox>
 #include <QMouseEvent>
 #include <QPushButton>
+#include <QScrollBar>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSlider>
@@ -525,6 +526,89 @@ TEST_F(ViewerGuiTest, TheClassListWaitsForLabels) {
       << legend->item(0)->text().toStdString();
   Open(project());
   EXPECT_GT(legend->count(), 10);
+}
+
+// Fly and first-person navigation: W/A/S/D/E/Q move the camera (eye and focal point together,
+// a FlyStep at a time), and with "Drag looks around" a drag turns the view about the eye.
+TEST_F(ViewerGuiTest, FlyKeysMoveTheCameraAndADragCanLookAround) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QWidget* view = window_->view3d();
+  view->setFocus();
+  const ui::ViewCamera start = window_->camera();
+  const Vec3 forward = (start.focal_point - start.position).normalized();
+  QTest::keyClick(view, Qt::Key_W);
+  const ui::ViewCamera ahead = window_->camera();
+  EXPECT_NEAR((ahead.position - start.position).dot(forward), ui::FlyStep(start), 1e-6);
+  EXPECT_LT((ahead.focal_point - ahead.position - (start.focal_point - start.position)).norm(),
+            1e-6);
+  QTest::keyClick(view, Qt::Key_E, Qt::ShiftModifier);  // five steps up
+  EXPECT_NEAR((window_->camera().position - ahead.position).dot(ui::WorldUp()),
+              5 * ui::FlyStep(ahead), 1e-6);
+  // D is also "frame done" while labelling: here it flies right.
+  const ui::ViewCamera up = window_->camera();
+  QTest::keyClick(view, Qt::Key_D);
+  EXPECT_NEAR((window_->camera().position - up.position).norm(), ui::FlyStep(up), 1e-6);
+  EXPECT_NEAR((window_->camera().position - up.position).dot(ui::WorldUp()), 0, 1e-6);
+  // Looking around: the eye stays, the focal point swings.
+  QTest::keyClick(view, Qt::Key_L);
+  ASSERT_TRUE(workspace().view().drag_looks_around);
+  const ui::ViewCamera before = window_->camera();
+  const QPoint centre(view->width() / 2, view->height() / 2);
+  QTest::mousePress(view, Qt::LeftButton, {}, centre);
+  for (int i = 1; i <= 10; ++i) {
+    QMouseEvent move(QEvent::MouseMove, centre + QPoint(10 * i, 0), Qt::NoButton, Qt::LeftButton,
+                     Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+  }
+  QTest::mouseRelease(view, Qt::LeftButton, {}, centre + QPoint(100, 0));
+  const ui::ViewCamera looked = window_->camera();
+  EXPECT_LT((looked.position - before.position).norm(), 1e-6);
+  EXPECT_GT((looked.focal_point - before.focal_point).norm(), 1.0);
+}
+
+// On a real KITTI sequence the current frame's velodyne scan is a layer (6 toggles it), it
+// moves with the frames, and a dataset without scans has the layer greyed out.
+TEST_F(ViewerGuiTest, TheKittiScanIsALayerThatFollowsTheFrames) {
+  SEMAP_REQUIRE_DISPLAY();
+  SEMAP_REQUIRE_SHARED_DATA("kitti-mini/velodyne/000000.bin");
+  Open(testing::SharedDataDir() / "kitti-mini");
+  QAction* points = Action("LiDAR points");
+  ASSERT_NE(points, nullptr);
+  EXPECT_TRUE(points->isEnabled());
+  EXPECT_TRUE(points->isChecked());
+  const size_t first = workspace().scan().points.size();
+  EXPECT_GT(first, 100000u);
+  Screenshot(*window_, "viewer_kitti_points");
+  QTest::keyClick(window_->view3d(), Qt::Key_Right);
+  ASSERT_EQ(workspace().current_frame(), 1);
+  EXPECT_NE(workspace().scan().points.size(), first);  // the next sweep
+  QTest::keyClick(window_->view3d(), Qt::Key_6);
+  EXPECT_FALSE(workspace().view().visible(ui::SceneLayer::kPoints));
+  EXPECT_TRUE(workspace().scan().points.empty());
+  Open(project());
+  EXPECT_FALSE(points->isEnabled());
+}
+
+// Help: every control of the window (and of the labelling panel) says what it does when the
+// pointer rests on it.
+TEST_F(ViewerGuiTest, EveryControlHasATooltip) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  int controls = 0;
+  for (QWidget* w : window_->findChildren<QWidget*>()) {
+    const bool control = qobject_cast<QComboBox*>(w) || qobject_cast<QCheckBox*>(w) ||
+                         qobject_cast<QAbstractSpinBox*>(w) || qobject_cast<QPushButton*>(w) ||
+                         (qobject_cast<QAbstractSlider*>(w) && !qobject_cast<QScrollBar*>(w));
+    if (!control) continue;
+    ++controls;
+    EXPECT_FALSE(w->toolTip().isEmpty())
+        << w->metaObject()->className() << " \"" << w->objectName().toStdString() << "\" "
+        << (qobject_cast<QCheckBox*>(w) ? qobject_cast<QCheckBox*>(w)->text().toStdString() : "")
+        << (qobject_cast<QComboBox*>(w) ? qobject_cast<QComboBox*>(w)->currentText().toStdString()
+                                        : "");
+  }
+  EXPECT_GT(controls, 15);
 }
 
 }  // namespace

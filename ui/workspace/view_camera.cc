@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -160,6 +161,35 @@ ViewCamera Turntable(const ViewCamera& camera, double azimuth_deg, double elevat
   const Vec3 forward = (camera.focal_point - out.position).normalized();
   out.view_up = (u - u.dot(forward) * forward).normalized();
   return out;
+}
+
+ViewCamera LookAround(const ViewCamera& camera, double azimuth_deg, double elevation_deg,
+                      const Vec3& up) {
+  // The turntable of the camera seen from its focal point: the focal point swings about the
+  // eye. Raising the swapped camera's "position" is looking up.
+  ViewCamera swapped = camera;
+  std::swap(swapped.position, swapped.focal_point);
+  const ViewCamera turned = Turntable(swapped, azimuth_deg, elevation_deg, up);
+  ViewCamera out = camera;
+  out.focal_point = turned.position;
+  out.view_up = turned.view_up;  // the same for either viewing direction
+  return out;
+}
+
+ViewCamera Fly(const ViewCamera& camera, double forward_m, double right_m, double up_m,
+               const Vec3& up) {
+  const Vec3 forward = (camera.focal_point - camera.position).normalized();
+  const Vec3 right = forward.cross(camera.view_up).normalized();
+  const Vec3 move = forward_m * forward + right_m * right + up_m * up.normalized();
+  if (!move.allFinite()) return camera;
+  ViewCamera out = camera;
+  out.position += move;
+  out.focal_point += move;
+  return out;
+}
+
+double FlyStep(const ViewCamera& camera) {
+  return std::clamp(0.1 * (camera.focal_point - camera.position).norm(), 0.2, 20.0);
 }
 
 }  // namespace semap::ui

@@ -55,6 +55,20 @@ inline Vec3 WorldUp() { return {0, -1, 0}; }
 ViewCamera Turntable(const ViewCamera& camera, double azimuth_deg, double elevation_deg,
                      const Vec3& up = WorldUp());
 
+/// First-person look: `camera` turned about its own position (the eye) by `azimuth_deg` about
+/// the vertical and `elevation_deg` (positive: looking up more), with the view's up kept on the
+/// world's `up`. The same 5-degree stops as Turntable; the focal distance is kept.
+ViewCamera LookAround(const ViewCamera& camera, double azimuth_deg, double elevation_deg,
+                      const Vec3& up = WorldUp());
+
+/// Flying: `camera` moved `forward_m` along its viewing direction, `right_m` to its right and
+/// `up_m` along the world's `up`, the focal point with it (the view direction is kept).
+ViewCamera Fly(const ViewCamera& camera, double forward_m, double right_m, double up_m,
+               const Vec3& up = WorldUp());
+/// A fly step in metres: a tenth of the distance to the focal point, within [0.2, 20] m, so that
+/// a step is small near the street and large over the whole map.
+double FlyStep(const ViewCamera& camera);
+
 /// Frames a flythrough visits: every `step`-th frame of a trajectory of `num_frames`.
 std::vector<int> CameraPathFrames(int num_frames, int step);
 

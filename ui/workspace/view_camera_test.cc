@@ -119,7 +119,7 @@ TEST(ViewCameraTest, TheTurntableKeepsTheRoadsUp) {
     EXPECT_NEAR((camera.position - camera.focal_point).norm(), distance, 1e-6 * distance);
     const Vec3 forward = (camera.focal_point - camera.position).normalized();
     EXPECT_NEAR(camera.view_up.dot(forward), 0, 1e-9);  // orthogonal
-    EXPECT_GT(camera.view_up.dot(WorldUp()), 0.08);      // never tipped over: >= sin 5 deg
+    EXPECT_GT(camera.view_up.dot(WorldUp()), 0.08);     // never tipped over: >= sin 5 deg
     // The view's right stays horizontal: no roll.
     EXPECT_NEAR(forward.cross(camera.view_up).dot(WorldUp()), 0, 1e-9);
   }
@@ -132,6 +132,46 @@ TEST(ViewCameraTest, TheTurntableKeepsTheRoadsUp) {
   const ViewCamera turned = Turntable(camera, 90, 0);
   EXPECT_NEAR((turned.position - turned.focal_point).dot(WorldUp()),
               (camera.position - camera.focal_point).dot(WorldUp()), 1e-9);
+}
+
+// First person: the eye stays put and the focal point swings about it; dragging up looks up.
+TEST(ViewCameraTest, LookingAroundKeepsTheEyeAndTheHorizon) {
+  ViewCamera camera;
+  camera.position = {2, -1.6, 5};
+  camera.focal_point = {2, -1.6, 25};  // level, looking north
+  const ViewCamera up = LookAround(camera, 0, 10);
+  EXPECT_EQ(up.position, camera.position);
+  EXPECT_NEAR((up.focal_point - up.position).norm(), 20, 1e-9);
+  const Vec3 forward = (up.focal_point - up.position).normalized();
+  EXPECT_NEAR(std::asin(forward.dot(WorldUp())) * 180 / M_PI, 10, 1e-6);  // 10 degrees up
+  EXPECT_NEAR(forward.cross(up.view_up).dot(WorldUp()), 0, 1e-9);         // no roll
+  // A quarter turn about the vertical looks east or west, still level.
+  const ViewCamera side = LookAround(camera, 90, 0);
+  const Vec3 side_forward = (side.focal_point - side.position).normalized();
+  EXPECT_NEAR(std::abs(side_forward.x()), 1, 1e-9);
+  EXPECT_NEAR(side_forward.dot(WorldUp()), 0, 1e-9);
+  // Looking up stops 5 degrees short of straight up.
+  ViewCamera sky = camera;
+  for (int i = 0; i < 40; ++i) sky = LookAround(sky, 0, 5);
+  EXPECT_NEAR(std::acos((sky.focal_point - sky.position).normalized().dot(WorldUp())) * 180 / M_PI,
+              5, 1e-6);
+}
+
+TEST(ViewCameraTest, FlyingMovesTheEyeAndTheFocalPointTogether) {
+  ViewCamera camera;
+  camera.position = {0, -2, 0};
+  camera.focal_point = {0, -2, 10};  // north, KITTI's +z
+  camera.view_up = WorldUp();
+  const ViewCamera ahead = Fly(camera, 3, 0, 0);
+  EXPECT_TRUE(ahead.position.isApprox(Vec3(0, -2, 3)));
+  EXPECT_TRUE((ahead.focal_point - ahead.position).isApprox(camera.focal_point - camera.position));
+  // Right of a camera looking north with up = -y is east, +x in KITTI's frame (x right).
+  EXPECT_TRUE(Fly(camera, 0, 2, 0).position.isApprox(Vec3(2, -2, 0)));
+  // Up is the world's up, whatever the view's tilt.
+  EXPECT_TRUE(Fly(camera, 0, 0, 1).position.isApprox(Vec3(0, -3, 0)));
+  EXPECT_NEAR(FlyStep(camera), 1.0, 1e-12);  // a tenth of the 10 m to the focal point
+  camera.focal_point = camera.position + Vec3(0, 0, 1e4);
+  EXPECT_EQ(FlyStep(camera), 20.0);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ ViewSettings ViewSettings::Load(QSettings& settings) {
   s.show_trajectory = settings.value("layers/trajectory", s.show_trajectory).toBool();
   s.show_frustums = settings.value("layers/frustums", s.show_frustums).toBool();
   s.show_ground_map = settings.value("layers/ground_map", s.show_ground_map).toBool();
+  s.show_points = settings.value("layers/points", s.show_points).toBool();
   const int level = settings.value("layers/octree_level", s.octree_level).toInt(&ok);
   if (ok && level >= 1 && level <= 16) s.octree_level = level;
   s.octree_free = settings.value("layers/octree_free", s.octree_free).toBool();
@@ -46,6 +47,7 @@ void ViewSettings::Save(QSettings& settings) const {
   settings.setValue("layers/trajectory", show_trajectory);
   settings.setValue("layers/frustums", show_frustums);
   settings.setValue("layers/ground_map", show_ground_map);
+  settings.setValue("layers/points", show_points);
   settings.setValue("layers/octree_level", octree_level);
   settings.setValue("layers/octree_free", octree_free);
   settings.setValue("layers/octree_coloring", octree_coloring);
@@ -68,6 +70,7 @@ ViewState ViewSettings::ToViewState() const {
   view.set_visible(SceneLayer::kFrustums, show_frustums);
   view.set_visible(SceneLayer::kOctree, false);  // shown on request: see the header
   view.set_visible(SceneLayer::kGroundMap, show_ground_map);
+  view.set_visible(SceneLayer::kPoints, show_points);
   view.octree.max_level = octree_level;
   view.octree.show_free = octree_free;
   view.octree_by_confidence = octree_coloring == "confidence";
@@ -87,6 +90,7 @@ void ViewSettings::FromViewState(const ViewState& view) {
   show_trajectory = view.visible(SceneLayer::kTrajectory);
   show_frustums = view.visible(SceneLayer::kFrustums);
   show_ground_map = view.visible(SceneLayer::kGroundMap);
+  show_points = view.visible(SceneLayer::kPoints);
   octree_level = view.octree.max_level;
   octree_free = view.octree.show_free;
   octree_coloring = view.octree_by_confidence ? "confidence" : "label";

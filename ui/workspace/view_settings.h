@@ -21,6 +21,7 @@ struct ViewSettings {
   bool show_trajectory = true;
   bool show_frustums = true;
   bool show_ground_map = true;
+  bool show_points = true;            ///< the current frame's LiDAR scan, where the dataset has one
   int octree_level = 16;              ///< finest octree level drawn, 1..16
   bool octree_free = false;           ///< draw free space
   QString octree_coloring = "label";  ///< label | confidence

@@ -11,15 +11,16 @@
 
 namespace semap::ui {
 
-enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap };
-inline constexpr int kNumSceneLayers = 5;
+/// kPoints: the current frame's LiDAR scan (ui/workspace/scan_layer.h).
+enum class SceneLayer { kMesh, kTrajectory, kFrustums, kOctree, kGroundMap, kPoints };
+inline constexpr int kNumSceneLayers = 6;
 
 /// How the 3D camera moves with the frames: left alone, behind and above the vehicle (chase),
 /// or through the frame's own camera (first person).
 enum class CameraFollow { kFree, kChase, kFirstPerson };
 
 struct ViewState {
-  std::array<bool, kNumSceneLayers> layers = {true, true, true, true, true};
+  std::array<bool, kNumSceneLayers> layers = {true, true, true, true, true, true};
   /// The mesh shown, by SceneModel::meshes() name; "" = ChooseMesh's pick for the colouring.
   std::string mesh;
   MeshColoring coloring = MeshColoring::kLabel;
@@ -27,6 +28,9 @@ struct ViewState {
   bool octree_by_confidence = false;
   ImageViewOptions image;
   CameraFollow follow = CameraFollow::kFree;
+  /// A left drag in 3D turns the view about the eye (first person) instead of about the focal
+  /// point (the turntable).
+  bool drag_looks_around = false;
 
   bool visible(SceneLayer layer) const { return layers[static_cast<int>(layer)]; }
   void set_visible(SceneLayer layer, bool on) { layers[static_cast<int>(layer)] = on; }

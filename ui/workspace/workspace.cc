@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <future>
 #include <map>
 
 #include "core/error.h"
@@ -29,6 +30,7 @@ Workspace::~Workspace() {
   // (and annotation() already null for whoever listens).
   annotation_.reset();
   CancelLoads();
+  prefetch_.reset();  // waits for the read
   for (const auto& job : jobs_) {
     if (job->thread.joinable()) job->thread.join();
   }
@@ -112,6 +114,7 @@ void Workspace::Open(const std::filesystem::path& path) {
   SceneModel model = SceneModel::Open(path);  // throws; the previous state stays
   const bool same = model_ && model_->source() == model.source();
   CancelLoads();
+  prefetch_.reset();  // it reads the old model: wait for it before replacing the model
   model_ = std::move(model);
   commands_.Clear();
   if (!same) {
@@ -142,6 +145,9 @@ void Workspace::SetView(const ViewState& view) {
       (old.mesh != view_.mesh || old.coloring != view_.coloring || mesh_ == nullptr ||
        !old.visible(SceneLayer::kMesh))) {
     LoadMesh();
+  }
+  if (model_ && old.visible(SceneLayer::kPoints) != view_.visible(SceneLayer::kPoints)) {
+    UpdateScan();
   }
   if (model_ && view_.visible(SceneLayer::kOctree)) {
     if (octree_ == nullptr) {
@@ -226,6 +232,7 @@ void Workspace::LoadOctree() {
       [this](std::shared_ptr<const SemanticOctree> octree) {
         octree_ = std::move(octree);
         UpdateVoxels();
+        UpdateScan();  // its points take the octree's classes
       });
 }
 
@@ -283,6 +290,7 @@ void Workspace::SetFrame(int frame) {
       return;
     }
   }
+  if (frame != frame_index_) step_ = frame > frame_index_ ? 1 : -1;
   frame_index_ = frame;
   ReadFrame();
   emit FrameChanged(frame_index_);
@@ -296,10 +304,37 @@ void Workspace::ReadFrame() {
     return;
   }
   try {
-    frame_ = model_->LoadFrame(frame_index_);
+    if (prefetch_ && prefetch_->index == frame_index_) {
+      frame_ = prefetch_->images.get();  // read while the last frame was drawn
+    } else {
+      frame_ = model_->LoadFrame(frame_index_);
+    }
   } catch (const Error& e) {
     frame_error_ = e.what();
   }
+  // Read the frame the user is likely to step to next, on another core, while this one is drawn:
+  // playing needs a frame every 100 ms and reading one takes about 30 (docs/viewer.md).
+  prefetch_.reset();
+  const int next = frame_index_ + step_;
+  if (next >= 0 && next < model_->num_frames()) {
+    const SceneModel* model = &*model_;
+    prefetch_ = Prefetch{
+        next, std::async(std::launch::async, [model, next] { return model->LoadFrame(next); })};
+  }
+  UpdateScan();
+}
+
+void Workspace::UpdateScan() {
+  scan_ = ScanPoints();
+  if (model_ && view_.visible(SceneLayer::kPoints)) {
+    try {
+      if (auto scan = FrameScan(*model_, frame_index_, octree_.get())) scan_ = std::move(*scan);
+    } catch (const Error& e) {
+      if (synchronous_) throw;
+      Report(e.what());
+    }
+  }
+  emit ScanChanged();
 }
 
 cv::Mat Workspace::ComposedFrame() const {

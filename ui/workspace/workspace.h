@@ -9,6 +9,7 @@
 #include <QObject>
 #include <QString>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "ui/workspace/image_compose.h"
 #include "ui/workspace/label_tools.h"
 #include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/scan_layer.h"
 #include "ui/workspace/scene_model.h"
 #include "ui/workspace/tool.h"
 #include "ui/workspace/view_camera.h"
@@ -95,6 +97,8 @@ class Workspace : public QObject {
   /// The current frame's images; null when it could not be read (frame_error() says why).
   const FrameImages* frame() const { return frame_ ? &*frame_ : nullptr; }
   const std::string& frame_error() const { return frame_error_; }
+  /// The current frame's LiDAR scan while the points layer is visible (empty without one).
+  const ScanPoints& scan() const { return scan_; }
   /// The image view's pixels for the current frame and view (empty without images).
   cv::Mat ComposedFrame() const;
   /// The frame pixel under pixel `composite` of ComposedFrame() (side by side, two images are
@@ -134,6 +138,7 @@ class Workspace : public QObject {
   void VoxelsChanged();
   void GroundMapChanged();
   void FrameChanged(int frame);
+  void ScanChanged();
   /// The view state changed (layer visibility, colourings, image options).
   void ViewChanged();
   void LoadProgress(const QString& what, qint64 done, qint64 total);
@@ -151,6 +156,7 @@ class Workspace : public QObject {
   void LoadGroundMap();
   void UpdateVoxels();
   void ReadFrame();
+  void UpdateScan();
   /// Runs `work` in the background (or inline when synchronous) and hands its result to
   /// `done` on the workspace's thread, unless a newer job of the same `what` replaced it.
   template <class Result>
@@ -169,7 +175,15 @@ class Workspace : public QObject {
   std::vector<Vec3> markers_;
   int frame_index_ = 0;
   std::optional<FrameImages> frame_;
+  int step_ = 1;  ///< direction of the last frame step
+  /// The frame after the current one in the step's direction, read in the background.
+  struct Prefetch {
+    int index;
+    std::future<FrameImages> images;
+  };
+  std::optional<Prefetch> prefetch_;
   std::string frame_error_;
+  ScanPoints scan_;
   CommandStack commands_;
   std::unique_ptr<AnnotationSession> annotation_;
   LabelToolSettings label_tools_;
