@@ -1,7 +1,7 @@
 # Render tests of the viewer (ui/): offscreen renders compared with baseline/*.png.
 semap_test_executable(semap_render_tests
   SOURCES render_test.cc image_compare.cc
-  DEPS semap_ui)
+  DEPS semap_ui Qt5::Test)
 target_compile_definitions(semap_render_tests PRIVATE
   SEMAP_RENDER_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baseline")
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <QApplication>
+#include <QTest>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
@@ -12,11 +14,14 @@
 #include "gui_testing.h"
 #include "image_compare.h"
 #include "testing.h"
+#include "ui/map_view.h"
 #include "ui/offscreen_window.h"
 #include "ui/scene_renderer.h"
 #include "ui/workspace/ground_map_layer.h"
 #include "ui/workspace/image_compose.h"
 #include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/scan_layer.h"
+#include "ui/workspace/workspace.h"
 
 namespace semap::render_testing {
 namespace {
@@ -235,6 +240,58 @@ TEST(RenderTest, GroundMapFromAboveWithTheVehicle) {
   const ui::ScenePick car = scene.Pick(160 + 28, 120 + 40);
   ASSERT_EQ(car.kind, ui::ScenePick::Kind::kMapCell);
   EXPECT_EQ(map.CellAt(car.point.x(), car.point.z())->label, 2);
+}
+
+// The overhead view as drawn: the street map around frame 3, its scale bar and the picked cell
+// (a click on the road ahead of the current frame).
+TEST(RenderTest, OverheadViewScaleBarAndPickedCell) {
+  SEMAP_REQUIRE_DISPLAY();
+  TestApp();
+  semap::testing::ScratchDir dir;
+  WriteStreetMap(dir.path());
+  const ui::GroundMapLayer map = ui::GroundMapLayer::Load(dir.path(), Drive());
+  ui::Workspace workspace;  // nothing open: the view is given its map and trajectory
+  ui::MapView view(workspace);
+  view.resize(480, 300);
+  view.SetGroundMap(&map);
+  view.SetTrajectory(Drive());
+  view.SetCurrentFrame(3);
+  view.show();
+  QApplication::processEvents();
+  QTest::mouseClick(&view, Qt::LeftButton, {}, QPoint(250, 110));
+  ASSERT_TRUE(view.picked());
+  const QImage shot = view.grab().toImage().convertToFormat(QImage::Format_RGB32);
+  cv::Mat bgr;
+  cv::cvtColor(cv::Mat(shot.height(), shot.width(), CV_8UC4, const_cast<uchar*>(shot.bits()),
+                       shot.bytesPerLine()),
+               bgr, cv::COLOR_BGRA2BGR);
+  EXPECT_EQ(CheckAgainstBaseline(bgr, "overhead_scale_bar"), "");
+}
+
+// A LiDAR scan over the street, coloured by height: a ring on the road and a post, seen from
+// behind and above.
+TEST(RenderTest, ScanPointsByHeight) {
+  SEMAP_REQUIRE_DISPLAY();
+  const TriangleMesh mesh = Street();
+  ui::SceneRenderer scene;
+  scene.SetMesh(mesh, ui::ColorMesh(mesh, MeshColoring::kLabel, LabelSet::Load("road13")));
+  std::vector<Eigen::Vector4f> scan;  // velodyne frame: x forward, y left, z up
+  for (int ring = 0; ring < 6; ++ring) {
+    for (int i = 0; i < 720; ++i) {
+      const float a = i * static_cast<float>(M_PI) / 360, r = 4.0f + 1.5f * ring;
+      scan.emplace_back(r * std::cos(a), r * std::sin(a), -1.6f, 0);  // 5 cm above
+    }
+  }
+  for (int i = 0; i < 200; ++i) scan.emplace_back(8, 3, -1.6f + 0.02f * i, 0);  // a 4 m post
+  Pose cam_from_velo = Pose::Identity();
+  cam_from_velo.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  const ui::ScanPoints points = ui::PlaceScan(scan, Drive()[2] * cam_from_velo, nullptr, {});
+  scene.SetScan(points);
+  ui::OffscreenWindow window(scene, {320, 240});
+  const cv::Mat shown = window.Render(ui::ChaseCamera(Drive()[2])).clone();
+  EXPECT_EQ(CheckAgainstBaseline(shown, "scan_points"), "");
+  scene.SetScan({});
+  EXPECT_FALSE(CompareImages(window.Render(ui::ChaseCamera(Drive()[2])), shown).matches());
 }
 
 TEST(RenderTest, ImageViewGroundTruthOverPrediction) {
