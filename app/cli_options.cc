@@ -131,6 +131,18 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
   cmd.add_option(p + "weight-distance", map.weight_distance_m,
                  "distance at which a pixel's weight halves, metres")
       ->capture_default_str();
+  AddChoice(cmd, p + "vote", map.vote, GroundMapOptions::kVoteNames,
+            "how a pixel finds its cell: depth (its 3D point: ground points at their cell, "
+            "objects at their footprint) or homography (the published flat-world vote)");
+  cmd.add_option(p + "ground-band", map.ground_band_m,
+                 "depth vote: points within this height of the plane are ground, metres")
+      ->capture_default_str();
+  cmd.add_option(p + "footprint-weight", map.footprint_weight,
+                 "depth vote: weight of a point above the band, voting at its footprint")
+      ->capture_default_str();
+  cmd.add_option(p + "depth-far", map.depth_far_m,
+                 "depth vote: no pixel votes whose ground point is farther ahead, metres")
+      ->capture_default_str();
   cmd.add_option(p + "gamma", map.gamma, "map CRF Potts weight")->capture_default_str();
   cmd.add_option(p + "connectivity", map.connectivity, "map CRF grid: 4 or 8")
       ->capture_default_str();

@@ -35,6 +35,18 @@ void GroundMapOptions::Check() const {
   }
   if (!(patch_half_width_m > 0)) throw Error("groundmap: the patch half width must be > 0");
   if (!(weight_distance_m > 0)) throw Error("groundmap: the weight distance must be > 0");
+  if (!(ground_band_m > 0 && std::isfinite(ground_band_m))) {
+    throw Error("groundmap: the ground band must be > 0");
+  }
+  if (!(footprint_weight >= 0 && std::isfinite(footprint_weight))) {
+    throw Error("groundmap: the footprint weight must be >= 0");
+  }
+  if (!(footprint_max_height_m > ground_band_m && std::isfinite(footprint_max_height_m))) {
+    throw Error("groundmap: the footprint's maximum height must exceed the ground band");
+  }
+  if (!(depth_far_m > 0 && std::isfinite(depth_far_m))) {
+    throw Error("groundmap: the depth vote's range must be > 0");
+  }
   if (tile_cells < 16 || tile_cells > 8192) throw Error("groundmap: tile cells must be 16..8192");
   if (!(keep_radius_m > 0)) throw Error("groundmap: the keep radius must be > 0");
   if (!(gamma >= 0 && std::isfinite(gamma))) throw Error("groundmap: gamma must be >= 0");
@@ -45,14 +57,18 @@ void GroundMapOptions::Check() const {
   expansion.Check();
 }
 
-std::uint8_t GroundMapSolution::Label(std::int64_t cx, std::int64_t cz, bool after_crf) const {
+CellInTile FindCell(std::int64_t cx, std::int64_t cz, int tile_cells) {
   const TileKey key{static_cast<int>(FloorDiv(cx, tile_cells)),
                     static_cast<int>(FloorDiv(cz, tile_cells))};
-  const auto it = tiles.find(key);
+  return {key, static_cast<std::size_t>((cx - std::int64_t{key.x} * tile_cells) +
+                                        (cz - std::int64_t{key.z} * tile_cells) * tile_cells)};
+}
+
+std::uint8_t GroundMapSolution::Label(std::int64_t cx, std::int64_t cz, bool after_crf) const {
+  const CellInTile cell = FindCell(cx, cz, tile_cells);
+  const auto it = tiles.find(cell.key);
   if (it == tiles.end()) return kUnobserved;
-  const std::int64_t i = (cx - std::int64_t{key.x} * tile_cells) +
-                         (cz - std::int64_t{key.z} * tile_cells) * tile_cells;
-  return after_crf ? it->second.crf[i] : it->second.unary[i];
+  return after_crf ? it->second.crf[cell.index] : it->second.unary[cell.index];
 }
 
 GroundMap::GroundMap(const LabelSet& labels, GroundMapOptions options,
@@ -66,6 +82,12 @@ GroundMap::GroundMap(const LabelSet& labels, GroundMapOptions options,
     map_classes_.push_back(id);
   }
   if (map_classes_.size() < 2) throw Error("groundmap: the label set needs two non-sky classes");
+  flat_.assign(256, 0);
+  for (const std::string& name : options_.flat_classes) {
+    const std::optional<uint8_t> id = labels.IdOf(name);
+    if (!id) throw Error("groundmap: flat class '" + name + "' is not in " + labels.name());
+    flat_[*id] = 1;
+  }
 }
 
 std::filesystem::path GroundMap::TilePath(const TileKey& key) const {
@@ -171,12 +193,19 @@ void GroundMap::NoteResidency() {
 }
 
 FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camera,
-                               const Pose& world_from_cam, const GroundPlane& plane) {
+                               const Pose& world_from_cam, const GroundPlane& plane,
+                               const cv::Mat& depth) {
   if (labels.type() != CV_8UC1 || labels.cols != camera.width || labels.rows != camera.height) {
     throw Error("groundmap: label image of " + std::to_string(labels.cols) + "x" +
                 std::to_string(labels.rows) + " (type " + std::to_string(labels.type()) +
                 ") for a camera of " + std::to_string(camera.width) + "x" +
                 std::to_string(camera.height) + " (CV_8UC1 expected)");
+  }
+  const bool by_depth = options_.vote == GroundMapOptions::Vote::kDepth;
+  if (by_depth && (depth.type() != CV_32FC1 || depth.size() != labels.size())) {
+    throw Error("groundmap: the depth vote needs a CV_32FC1 depth map of the labels' size, got " +
+                std::to_string(depth.cols) + "x" + std::to_string(depth.rows) + " (type " +
+                std::to_string(depth.type()) + ")");
   }
   if (!world_from_cam.matrix().allFinite()) throw Error("groundmap: non-finite camera pose");
   // Validates the plane against the pose (unit normal, positive height, not vertical).
@@ -189,41 +218,66 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
   const int s = stride();
   const bool uniform = options_.weighting == GroundMapOptions::Weighting::kUniform;
   const double inv_d0_sq = 1.0 / (options_.weight_distance_m * options_.weight_distance_m);
+  const GroundMapOptions& o = options_;
   FrameVotes votes;
   TileKey last_key{0, 0};
   VoteTile* last_tile = nullptr;
+  // One vote of map label m at the cell under camera point `p` (its footprint on the plane's
+  // x-z grid: the cells are columns of the world's vertical), seen at `ground` (the point on
+  // the plane below it, for the patch and the distance weight).
+  const auto vote = [&](int m, const Vec3& p, const Vec3& ground, float weight) {
+    if (ground.z() < o.patch_near_m || ground.z() > o.patch_far_m ||
+        std::abs(ground.x()) > o.patch_half_width_m || (by_depth && ground.z() > o.depth_far_m)) {
+      return false;
+    }
+    const Vec3 w = r * p + c;
+    const auto cx = static_cast<std::int64_t>(std::floor(w.x() * inv_cell));
+    const auto cz = static_cast<std::int64_t>(std::floor(w.z() * inv_cell));
+    const CellInTile at = FindCell(cx, cz, tile);
+    if (last_tile == nullptr || !(at.key == last_key)) {
+      last_tile = Fetch(at.key, true);
+      last_tile->dirty = true;
+      last_key = at.key;
+    }
+    if (!uniform) weight *= static_cast<float>(1.0 / (1.0 + ground.squaredNorm() * inv_d0_sq));
+    float* cell = &last_tile->data[at.index * s];
+    cell[m] += weight;
+    cell[s - 1] += weight;
+    ++votes.pixels;
+    votes.weight += weight;
+    return true;
+  };
+  const Vec3& n = plane.normal;
+  const auto footprint_weight = static_cast<float>(o.footprint_weight);
   for (int v = 0; v < labels.rows; ++v) {
     const uint8_t* row = labels.ptr<uint8_t>(v);
+    const float* d_row = by_depth ? depth.ptr<float>(v) : nullptr;
     const double ry = (v - camera.cy) / camera.fy;
-    const double partial = plane.normal.y() * ry + plane.normal.z();
+    const double partial = n.y() * ry + n.z();
     for (int u = 0; u < labels.cols; ++u) {
       const int m = map_index_of_[row[u]];
       if (m < 0) continue;  // sky, void
       const double rx = (u - camera.cx) / camera.fx;
-      const double denom = plane.normal.x() * rx + partial;
+      const double denom = n.x() * rx + partial;  // > 0: the ray meets the plane ahead
+      if (by_depth) {
+        const double d = d_row[u];
+        if (d > 0 && std::isfinite(d)) {
+          const Vec3 p(rx * d, ry * d, d);
+          const double h = plane.height - n.dot(p);  // above the plane (n points down)
+          if (h < -o.ground_band_m || h > o.footprint_max_height_m) continue;
+          const bool ground = h <= o.ground_band_m;
+          if (!ground && footprint_weight <= 0) continue;
+          if (vote(m, p, p + h * n, ground ? 1.0F : footprint_weight) && !ground) {
+            ++votes.footprints;
+          }
+          continue;
+        }
+        if (!flat_[row[u]]) continue;  // no depth: only a flat class may use the plane
+      }
       if (denom <= 1e-9) continue;            // at or above the horizon
       const double t = plane.height / denom;  // camera z of the ground point
       const Vec3 p(rx * t, ry * t, t);
-      if (t < options_.patch_near_m || t > options_.patch_far_m ||
-          std::abs(p.x()) > options_.patch_half_width_m) {
-        continue;
-      }
-      const Vec3 w = r * p + c;
-      const auto cx = static_cast<std::int64_t>(std::floor(w.x() * inv_cell));
-      const auto cz = static_cast<std::int64_t>(std::floor(w.z() * inv_cell));
-      const TileKey key{static_cast<int>(FloorDiv(cx, tile)), static_cast<int>(FloorDiv(cz, tile))};
-      if (last_tile == nullptr || !(key == last_key)) {
-        last_tile = Fetch(key, true);
-        last_tile->dirty = true;
-        last_key = key;
-      }
-      const float weight =
-          uniform ? 1.0F : static_cast<float>(1.0 / (1.0 + p.squaredNorm() * inv_d0_sq));
-      float* cell = &last_tile->data[((cx - key.x * tile) + (cz - key.z * tile) * tile) * s];
-      cell[m] += weight;
-      cell[s - 1] += weight;
-      ++votes.pixels;
-      votes.weight += weight;
+      if (vote(m, p, p, 1.0F) && by_depth) ++votes.flat;
     }
   }
   // Tiles whose nearest point is beyond the keep radius leave memory.
@@ -240,11 +294,10 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
 }
 
 std::vector<float> GroundMap::CellVotes(std::int64_t cx, std::int64_t cz) {
-  const std::int64_t tile = options_.tile_cells;
-  const TileKey key{static_cast<int>(FloorDiv(cx, tile)), static_cast<int>(FloorDiv(cz, tile))};
-  const VoteTile* t = Fetch(key, false);
+  const CellInTile at = FindCell(cx, cz, options_.tile_cells);
+  const VoteTile* t = Fetch(at.key, false);
   if (t == nullptr) return std::vector<float>(stride(), 0.0F);
-  const float* cell = &t->data[((cx - key.x * tile) + (cz - key.z * tile) * tile) * stride()];
+  const float* cell = &t->data[at.index * stride()];
   return {cell, cell + stride()};
 }
 

@@ -3,7 +3,17 @@
 // square cells on the map plane (world x, z), filled online by the labelled pixels of every
 // frame and labelled by a Potts CRF.
 //
-// Votes. The registered pixel set T_i of cell i in a frame is the set of pixels whose centre's
+// Votes (vote "depth", the default). A labelled pixel with a depth is a 3D point. Within
+// ground_band_m of the frame's ground plane it votes at its own cell; above the band (up to
+// footprint_max_height_m) it votes its class at the cell straight below it, the object's
+// footprint, with weight footprint_weight; below the band it does not vote. A pixel without depth
+// votes through the plane (as below) only when its class is one of flat_classes. Nothing votes
+// beyond depth_far_m ahead, where stereo depth is too coarse for 10 cm cells. Objects then stand on
+// their footprints instead of casting streaks behind them, and what an object hides gets no vote
+// from that frame: the cells behind a parked car are decided by the frames that see them.
+//
+// Votes (vote "homography", the published flat-world vote, kept for comparison with the seed's
+// figures). The registered pixel set T_i of cell i in a frame is the set of pixels whose centre's
 // ray meets the frame's ground plane inside the cell (and inside the frontal patch). Each pixel
 // is mapped to its cell through the plane (the inverse homography), so every ground pixel votes
 // exactly once per frame, at a cost independent of the cell size; cells smaller than a pixel's
@@ -27,6 +37,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 #include <set>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -51,6 +62,17 @@ struct GroundMapOptions {
   enum class Weighting { kUniform, kDistance };
   Weighting weighting = Weighting::kUniform;
   double weight_distance_m = 10;
+  /// How a pixel finds its cell: its depth (see the top of this file) or the plane alone.
+  enum class Vote { kDepth, kHomography };
+  Vote vote = Vote::kDepth;
+  double ground_band_m = 0.3;           ///< |height above the plane| counted as ground, > 0
+  double footprint_weight = 1.0;        ///< weight of a point above the band, >= 0
+  double footprint_max_height_m = 4.0;  ///< points higher above the plane do not vote
+  /// The depth vote's range: no pixel votes whose ground point lies farther ahead, metres (a
+  /// stereo depth's error grows with the square of the distance; the patch still applies).
+  double depth_far_m = 12;
+  /// Classes a pixel without depth may vote through the plane (names of the label set).
+  std::vector<std::string> flat_classes = {"road", "pavement", "misc-vegetation"};
   int tile_cells = 512;       ///< tile side in cells, >= 16 (512 x 10 cm = 51.2 m)
   double keep_radius_m = 40;  ///< tiles farther than this from the camera leave memory, > 0
   bool run_crf = true;
@@ -61,6 +83,8 @@ struct GroundMapOptions {
 
   static constexpr json::Names kWeightingNames{std::to_array<json::Named<Weighting>>(
       {{Weighting::kUniform, "uniform"}, {Weighting::kDistance, "distance"}})};
+  static constexpr json::Names kVoteNames{std::to_array<json::Named<Vote>>(
+      {{Vote::kDepth, "depth"}, {Vote::kHomography, "homography"}})};
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -73,6 +97,12 @@ struct GroundMapOptions {
     v("patch_half_width_m", self.patch_half_width_m);
     v("weighting", self.weighting, kWeightingNames);
     v("weight_distance_m", self.weight_distance_m);
+    v("vote", self.vote, kVoteNames);
+    v("ground_band_m", self.ground_band_m);
+    v("footprint_weight", self.footprint_weight);
+    v("footprint_max_height_m", self.footprint_max_height_m);
+    v("depth_far_m", self.depth_far_m);
+    v("flat_classes", self.flat_classes);
     v("tile_cells", self.tile_cells);
     v("keep_radius_m", self.keep_radius_m);
     v("run_crf", self.run_crf);
@@ -89,9 +119,19 @@ struct TileKey {
   auto operator<=>(const TileKey&) const = default;
 };
 
+/// Where cell (cx, cz) lives: its tile of `tile_cells` x `tile_cells` cells and its index in it
+/// (x + tile_cells z).
+struct CellInTile {
+  TileKey key;
+  std::size_t index = 0;
+};
+CellInTile FindCell(std::int64_t cx, std::int64_t cz, int tile_cells);
+
 struct FrameVotes {
-  std::int64_t pixels = 0;  ///< pixels that voted
-  double weight = 0;        ///< their total weight
+  std::int64_t pixels = 0;      ///< pixels that voted
+  double weight = 0;            ///< their total weight
+  std::int64_t footprints = 0;  ///< of them, points above the ground band (depth vote)
+  std::int64_t flat = 0;        ///< of them, pixels without depth voting through the plane
 };
 
 /// The map's labels after Solve, per tile: label-set ids, 255 where no pixel was ever registered.
@@ -135,10 +175,13 @@ class GroundMap {
   const std::vector<int>& map_classes() const { return map_classes_; }
 
   /// Adds the votes of one frame: `labels` (CV_8UC1 label-set ids, the camera's size) seen by
-  /// `camera` at `world_from_cam` with the ground `plane` in that camera's frame. Throws
-  /// semap::Error for a size or type mismatch, a non-finite pose or an unusable plane.
+  /// `camera` at `world_from_cam` with the ground `plane` in that camera's frame, and for the
+  /// depth vote its `depth` (CV_32FC1 metres along the camera's z, 0 or non-finite = none; the
+  /// camera's size). Throws semap::Error for a size or type mismatch, a non-finite pose, an
+  /// unusable plane, or a depth vote without depth.
   FrameVotes AddFrame(const cv::Mat& labels, const PinholeCamera& camera,
-                      const Pose& world_from_cam, const GroundPlane& plane);
+                      const Pose& world_from_cam, const GroundPlane& plane,
+                      const cv::Mat& depth = cv::Mat());
 
   /// V_i0..V_i(M-1) then W_i of cell (cx, cz); zeros when never observed.
   std::vector<float> CellVotes(std::int64_t cx, std::int64_t cz);
@@ -169,7 +212,8 @@ class GroundMap {
   GroundMapOptions options_;
   std::filesystem::path tile_dir_;
   std::vector<int> map_classes_;
-  std::vector<int> map_index_of_;  ///< label-set id (0..255) -> map label, -1 = never votes
+  std::vector<int> map_index_of_;   ///< label-set id (0..255) -> map label, -1 = never votes
+  std::vector<std::uint8_t> flat_;  ///< label-set id (0..255) -> one of flat_classes
   std::unordered_map<std::int64_t, VoteTile> resident_;
   std::set<TileKey> known_;    ///< every tile ever touched
   std::set<TileKey> on_disk_;  ///< tiles whose current votes are in their file

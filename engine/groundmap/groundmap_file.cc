@@ -188,6 +188,32 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
   return outputs;
 }
 
+std::string WriteTopDownTruth(const GroundMapSolution& solution, const TopDownTruth& truth,
+                              const LabelSet& labels, const fs::path& out_dir) {
+  const CellBox box = ObservedBox(solution);
+  if (box.empty()) throw Error(out_dir, "the map observed no cell: no truth to draw");
+  cv::Mat ids(static_cast<int>(box.height()), static_cast<int>(box.width()), CV_8UC1,
+              cv::Scalar(GroundMapSolution::kUnobserved));
+  const int t = solution.tile_cells;
+  // ForEachCell's rows and columns, with the truth of the same tile.
+  for (const auto& [key, tile] : solution.tiles) {
+    const auto it = truth.tiles.find(key);
+    if (it == truth.tiles.end()) continue;
+    for (int z = 0; z < t; ++z) {
+      for (int x = 0; x < t; ++x) {
+        const std::size_t i = x + static_cast<std::size_t>(z) * t;
+        if (tile.crf[i] == GroundMapSolution::kUnobserved) continue;
+        const std::int64_t cx = std::int64_t{key.x} * t + x, cz = std::int64_t{key.z} * t + z;
+        const std::uint8_t g = it->second[i];
+        ids.at<uint8_t>(static_cast<int>(box.z1 - 1 - cz), static_cast<int>(cx - box.x0)) =
+            g == TopDownTruth::kNone ? GroundMapSolution::kUnobserved : g;
+      }
+    }
+  }
+  WriteImage(out_dir / "top_down_truth.png", ColorizeLabels(ids, labels));
+  return "top_down_truth.png";
+}
+
 Eigen::Vector2d MapGeoreference::PixelCentre(int col, int row) const {
   return {origin_x + (col + 0.5) * pixel_m, origin_z - (row + 0.5) * pixel_m};
 }

@@ -7,6 +7,7 @@
 //   map_unary.png   the vote alone, before the CRF (palette colours)
 //   confidence.png  uint8, 255 x the vote share of the chosen label
 //   overview.png    palette colours, at most overview_max_side pixels on its longer side
+//   top_down_truth.png  a synthetic world's labels seen from above, on map.png's grid
 //   summary.json    the stage's summary (the mean fitted camera height)
 //
 // Georeference: map.json's origin_xz_m (the top-left pixel's north-west corner) and cell_m;
@@ -24,6 +25,7 @@
 
 #include "core/label_set.h"
 #include "groundmap/ground_map.h"
+#include "groundmap/top_down.h"
 
 namespace semap {
 
@@ -54,6 +56,12 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
                                         const nlohmann::json& metadata,
                                         std::int64_t max_image_cells, int overview_max_side,
                                         const std::filesystem::path& out_dir);
+
+/// top_down_truth.png: `truth`'s labels in palette colours over the cells the map observed, on
+/// map.png's grid (the same georeference), so that the two can be compared side by side.
+/// Returns the file name written.
+std::string WriteTopDownTruth(const GroundMapSolution& solution, const TopDownTruth& truth,
+                              const LabelSet& labels, const std::filesystem::path& out_dir);
 
 /// A map cell under a query point.
 struct MapCell {

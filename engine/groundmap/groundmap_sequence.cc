@@ -9,6 +9,7 @@
 #include "io/atomic_file.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
+#include "io/ply.h"
 #include "io/project.h"
 #include "stereo/depth_sequence.h"
 
@@ -50,7 +51,8 @@ std::string LabelSetName(const Dataset& dataset, const GroundMapSequenceOptions&
 }
 
 // Scores the map back-projected into frame `frame`: the scored pixels are those whose ground
-// truth is a ground class and whose plane point lies in the frame's patch; each takes the label
+// truth is a ground class and whose plane point lies in the frame's patch (up to the depth
+// vote's range for that vote); each takes the label
 // of the map cell its plane point falls in (unobserved cells count as unlabelled).
 void ScoreFrame(const cv::Mat& gt, const GroundHomography& homography,
                 const GroundMapOptions& map_options, const Pose& world_from_cam,
@@ -61,12 +63,16 @@ void ScoreFrame(const cv::Mat& gt, const GroundHomography& homography,
   cv::Mat pred_unary(gt.size(), CV_8UC1, cv::Scalar(void_id));
   cv::Mat pred_crf(gt.size(), CV_8UC1, cv::Scalar(void_id));
   const double inv_cell = 1.0 / map_options.cell_m;
+  // The part of the frame the map is built from: the depth vote stops nearer than the patch.
+  const double far = map_options.vote == GroundMapOptions::Vote::kDepth
+                         ? std::min(map_options.patch_far_m, map_options.depth_far_m)
+                         : map_options.patch_far_m;
   for (int v = 0; v < gt.rows; ++v) {
     for (int u = 0; u < gt.cols; ++u) {
       const uint8_t g = gt.at<uint8_t>(v, u);
       if (!ground[g]) continue;
       const std::optional<Vec3> p = homography.PixelToCamera(u, v);
-      if (!p || p->z() < map_options.patch_near_m || p->z() > map_options.patch_far_m ||
+      if (!p || p->z() < map_options.patch_near_m || p->z() > far ||
           std::abs(p->x()) > map_options.patch_half_width_m) {
         continue;
       }
@@ -119,6 +125,7 @@ nlohmann::json GroundMapSequenceSummary::ToJson() const {
           {"tiles_written", stats.tiles_written},
           {"tiles_read", stats.tiles_read},
           {"evaluation", evaluation},
+          {"top_down", top_down},
           {"outputs", outputs}};
 }
 
@@ -154,6 +161,12 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
   fs::remove_all(out_dir / "tiles");
 
   const PinholeCamera& camera = dataset.rig().left;
+  const bool by_depth = options.map.vote == GroundMapOptions::Vote::kDepth;
+  if (by_depth && !options.depth_dir && !dataset.has_gt_depth()) {
+    throw Error(dataset.root(),
+                "the depth vote needs depth maps (a depth folder, e.g. the project's depth "
+                "stage) or use the flat-world vote (--vote homography)");
+  }
   GroundMap map(labels, options.map, out_dir / "tiles");
   std::vector<GroundPlane> planes(dataset.size(), GroundPlane::Level(options.camera_height_m));
   double vote_ms = 0, plane_ms = 0, height_sum = 0;
@@ -162,10 +175,23 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     const int k = frames[i];
     const cv::Mat frame_labels = LoadFrameLabels(dataset, options.labels, k, labels, false).labels;
     const auto t0 = Clock::now();
+    // The vote's depth: the depth folder's map (the project's depth stage), else the dataset's
+    // ground truth.
+    cv::Mat vote_depth;
+    if (by_depth) {
+      vote_depth = options.depth_dir
+                       ? ReadPfm(DepthMapPath(*options.depth_dir, k))
+                       : dataset.LoadFrame(k, {.left = false, .right = false, .ground_truth = true})
+                             .gt_depth;
+      if (vote_depth.size() != frame_labels.size()) {
+        throw Error(options.depth_dir ? DepthMapPath(*options.depth_dir, k) : dataset.root(),
+                    "depth map of another size than the labels (frame " + std::to_string(k) + ")");
+      }
+    }
     if (options.height != GroundMapSequenceOptions::Height::kGiven) {
       cv::Mat depth, mask;
       if (options.height == GroundMapSequenceOptions::Height::kStereo) {
-        depth = ReadPfm(DepthMapPath(*options.depth_dir, k));
+        depth = vote_depth.empty() ? ReadPfm(DepthMapPath(*options.depth_dir, k)) : vote_depth;
         mask = Mask(frame_labels, plane_table);
       } else {
         const Frame gt =
@@ -193,7 +219,7 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     }
     const auto t1 = Clock::now();
     map.AddFrame(frame_labels, camera, world_from_ref[k] * dataset.rig().reference_from_left,
-                 planes[k]);
+                 planes[k], vote_depth);
     const auto t2 = Clock::now();
     plane_ms += Ms(t0, t1);
     vote_ms += Ms(t1, t2);
@@ -251,6 +277,23 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     WriteTextFileAtomically(out_dir / project_files::kEvaluation,
                             summary.evaluation.dump(2) + "\n");
     summary.outputs.push_back(project_files::kEvaluation);
+  }
+  if (options.evaluate && dataset.world_mesh() &&
+      dataset.gt_label_set().value_or("") == labels.name() && solution.observed_cells > 0) {
+    // From above, against the world itself: what the back-projection cannot see.
+    progress.BeginStage("groundmap top-down eval", 1);
+    const TopDownTruth truth = RenderTopDown(ReadPlyMesh(*dataset.world_mesh()), solution);
+    summary.top_down = EvaluateTopDown(solution, truth, labels);
+    summary.outputs.push_back(WriteTopDownTruth(solution, truth, labels, out_dir));
+    nlohmann::json evaluation = summary.evaluation;
+    evaluation["top_down"] = summary.top_down;
+    WriteTextFileAtomically(out_dir / project_files::kEvaluation, evaluation.dump(2) + "\n");
+    if (std::find(summary.outputs.begin(), summary.outputs.end(), project_files::kEvaluation) ==
+        summary.outputs.end()) {
+      summary.outputs.push_back(project_files::kEvaluation);
+    }
+    progress.Advance();
+    progress.EndStage();
   }
   WriteTextFileAtomically(out_dir / project_files::kSummary, summary.ToJson().dump(2) + "\n");
   summary.outputs.push_back(project_files::kSummary);

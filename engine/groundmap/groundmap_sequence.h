@@ -2,7 +2,8 @@
 // The ground map of a whole dataset: per frame a ground plane (given camera height, or a RANSAC
 // fit to the road points of stereo or ground-truth depth), the votes of its labelled pixels,
 // then the map CRF; written into <out>/ (docs/file-formats.md, "Ground map") and, when the
-// dataset has ground-truth labels, scored by back-projecting the map into the images.
+// dataset has ground-truth labels, scored by back-projecting the map into the images and, for a
+// synthetic world, from above against the world's own labels (groundmap/top_down.h).
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -87,7 +88,11 @@ struct GroundMapSequenceSummary {
   std::int64_t observed_cells = 0;
   double path_length_m = 0;
   GroundMapStats stats;
-  nlohmann::json evaluation;  ///< {"before_crf", "after_crf"}: ConfusionMatrix JSON, when scored
+  /// {"before_crf", "after_crf"}: ConfusionMatrix JSON, when scored by back-projection
+  /// (evaluation.json also holds "top_down").
+  nlohmann::json evaluation;
+  /// The map judged from above (groundmap/top_down.h EvaluateTopDown), for a synthetic world.
+  nlohmann::json top_down;
   std::vector<std::string> outputs;  ///< relative to the output folder
   nlohmann::json ToJson() const;
 };

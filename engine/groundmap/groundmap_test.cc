@@ -99,8 +99,10 @@ TEST(GroundHomography, CellPixelRoundTrip) {
   }
 }
 
+// The published flat-world vote: these worlds are flat, so it is exact on them.
 GroundMapOptions TestOptions() {
   GroundMapOptions o;
+  o.vote = GroundMapOptions::Vote::kHomography;
   o.tile_cells = 64;
   o.crf_margin_cells = 16;
   o.patch_far_m = 20;
@@ -149,6 +151,65 @@ TEST(GroundMap, FlatLabelledGroundGivesTheRightMap) {
   EXPECT_EQ(wrong_interior, 0) << "of " << interior;
   // Boundary cells are split between two classes and the larger share wins; measured: 0 wrong.
   EXPECT_LT(static_cast<double>(wrong) / observed, 0.001);
+}
+
+// A car (a box 2 m wide, 4 m long, 1.5 m high) on the flat road, 10 m ahead and 1 to 3 m to the
+// right of a level camera: its labels and exact depth (metres along the optical axis) as the
+// camera sees them, the road (0) everywhere else below the horizon.
+void RenderCar(const PinholeCamera& camera, cv::Mat& labels, cv::Mat& depth) {
+  labels = cv::Mat(camera.height, camera.width, CV_8UC1, cv::Scalar(7));
+  depth = cv::Mat(camera.height, camera.width, CV_32FC1, cv::Scalar(0));
+  const Eigen::Array3d lo(1, 0.15, 10), hi(3, 1.65, 14);  // camera frame, y down
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const Eigen::Array3d ray((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1);
+      // Slab test: the ray's z at entry into the box.
+      const Eigen::Array3d a = lo / ray, b = hi / ray;
+      const double enter = a.min(b).maxCoeff(), leave = a.max(b).minCoeff();
+      if (enter <= leave && enter > 0) {
+        labels.at<uint8_t>(v, u) = 2;
+        depth.at<float>(v, u) = static_cast<float>(enter);
+      } else if (ray.y() > 0) {
+        labels.at<uint8_t>(v, u) = 0;
+        depth.at<float>(v, u) = static_cast<float>(1.65 / ray.y());
+      }
+    }
+  }
+}
+
+// Issue 26: the flat-world vote sends the car's side onto the road behind it, a streak that
+// grows with distance; the depth vote puts it on its footprint, and the road it hides gets no
+// vote from this frame.
+TEST(GroundMap, TheDepthVotePutsACarOnItsFootprintNotBehindIt) {
+  ScratchDir dir;
+  const PinholeCamera camera = SmallCamera();
+  cv::Mat labels, depth;
+  RenderCar(camera, labels, depth);
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(0, -1.65, 0);
+  const auto vehicle_cells = [&](GroundMapOptions::Vote vote, double z0, double z1) {
+    GroundMapOptions options = TestOptions();
+    options.vote = vote;
+    options.run_crf = false;
+    GroundMap map(Road13(), options, dir / ("tiles" + std::to_string(static_cast<int>(vote))));
+    map.AddFrame(labels, camera, pose, GroundPlane::Level(1.65), depth);
+    const GroundMapSolution solution = map.Solve();
+    int n = 0;
+    for (std::int64_t cz = static_cast<std::int64_t>(z0 * 10); cz < z1 * 10; ++cz) {
+      for (std::int64_t cx = 0; cx < 40; ++cx) n += solution.Label(cx, cz) == 2;
+    }
+    return n;
+  };
+  using Vote = GroundMapOptions::Vote;
+  // Behind the car, 14-20 m: the flat-world streak, and nothing from the depth vote.
+  EXPECT_GT(vehicle_cells(Vote::kHomography, 14, 20), 100);  // measured: 192
+  EXPECT_EQ(vehicle_cells(Vote::kDepth, 14, 20), 0);
+  // Its footprint (x 1-3 m, z 10-14 m): its rear face is a row of 20 cells at z = 10 m; its
+  // left side, seen edge-on from x = 0 by a few pixel columns, adds a few cells up to the
+  // depth vote's 12 m. Measured: 23.
+  const int footprint = vehicle_cells(Vote::kDepth, 10, 14);
+  EXPECT_GE(footprint, 18);
+  EXPECT_LE(footprint, 40);
 }
 
 TEST(GroundMap, OnlineVotesEqualBatchAndSurviveEviction) {
@@ -343,6 +404,19 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   // A map from exact labels on an (almost) flat street: the back-projection is right except
   // where objects' ground contact and class boundaries are blurred by the 10 cm cells.
   EXPECT_GT(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.95);
+  // From above, against the world's own labels (issue 26): the depth vote, with the dataset's
+  // exact depth, against the flat-world vote on the same frames.
+  ASSERT_TRUE(s.top_down.contains("accuracy"));
+  EXPECT_TRUE(std::filesystem::exists(dir_->path() / "map" / "top_down_truth.png"));
+  options.map.vote = GroundMapOptions::Vote::kHomography;
+  const GroundMapSequenceSummary flat = BuildGroundMapSequence(
+      dataset, dataset.poses(), options, dir_->path() / "flat", NullProgress());
+  // Measured on these 8 small frames: 94.2 % and 0.4 % of shadow cells, against 69.8 % and
+  // 22.9 % for the flat world.
+  EXPECT_GT(s.top_down["accuracy"].get<double>(), 0.92);
+  EXPECT_LT(s.top_down["shadow_share"].get<double>(), 0.01);
+  EXPECT_LT(flat.top_down["accuracy"].get<double>(), 0.8);
+  EXPECT_GT(flat.top_down["shadow_share"].get<double>(), 0.15);
 }
 
 TEST_F(GroundMapSequenceTest, BadInputErrors) {

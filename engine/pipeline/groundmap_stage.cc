@@ -15,7 +15,8 @@ StageRecord GroundmapStage::Run(StageContext& context) {
   options.labels = ResolveLabelSource(labels_, context.project.dir(), context.dataset);
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
-  if (options.height == GroundMapSequenceOptions::Height::kStereo) {
+  if (options.height == GroundMapSequenceOptions::Height::kStereo ||
+      options.map.vote == GroundMapOptions::Vote::kDepth) {
     options.depth_dir = context.project.layout().DepthDir();
   }
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
@@ -31,6 +32,15 @@ StageRecord GroundmapStage::Run(StageContext& context) {
                     {"vote_ms_per_frame", round1(result.vote_ms_per_frame)},
                     {"crf_s", round1(result.crf_seconds)},
                     {"peak_tiles_mb", round1(result.stats.peak_resident_mb)}};
+  if (result.top_down.contains("accuracy")) {
+    // From above against the synthetic world (groundmap/top_down.h).
+    const nlohmann::json& t = result.top_down;
+    record.summary["top_down_pct"] = round1(100 * t["accuracy"].get<double>());
+    record.summary["shadow_pct"] = std::round(1000 * t["shadow_share"].get<double>()) / 10;
+    if (t["vehicle_iou"].is_number()) {
+      record.summary["vehicle_iou"] = std::round(1000 * t["vehicle_iou"].get<double>()) / 1000;
+    }
+  }
   const nlohmann::json& e = result.evaluation;
   if (e.contains("after_crf")) {
     record.summary["global_before_crf_pct"] =

@@ -12,7 +12,7 @@ namespace semap {
 /// truth) voted onto the ground plane at the stage poses (StagePoses), then the map CRF:
 /// PROJECT/groundmap/map.png with its georeference, scored by back-projection when the dataset
 /// has ground-truth labels. Without any frame labels the stage records that it was skipped. The
-/// camera height "stereo" reads the depth stage's maps.
+/// depth vote (the default) and the camera height "stereo" read the depth stage's maps.
 class GroundmapStage : public ConfiguredStage {
  public:
   explicit GroundmapStage(const PipelineConfig& config)
