@@ -380,6 +380,13 @@ void MainWindow::BuildMenus() {
   look_action_->setToolTip("a left drag turns the view about the eye instead of the focal point");
   connect(look_action_, &QAction::toggled, this,
           [this](bool on) { ChangeView([on](ViewState& v) { v.drag_looks_around = on; }); });
+  truth_action_ = view->addAction("Overhead: the world's &truth from above");
+  truth_action_->setCheckable(true);
+  truth_action_->setShortcut(QKeySequence(Qt::Key_T));
+  connect(truth_action_, &QAction::toggled, this, [this](bool on) {
+    ChangeView([on](ViewState& v) { v.overhead_truth = on; });
+    if (on) ShowTab("overhead");
+  });
   // The camera with the frames: free, behind the vehicle, or through its camera.
   QMenu* follow = view->addMenu("Camera &follows");
   auto* follow_group = new QActionGroup(this);
@@ -596,8 +603,9 @@ void MainWindow::SyncViewControls() {
   octree_free_check_->setChecked(view.octree.show_free);
   octree_coloring_combo_->setCurrentText(view.octree_by_confidence ? "confidence" : "label");
   {
-    const QSignalBlocker block(look_action_);
+    const QSignalBlocker block(look_action_), block_truth(truth_action_);
     look_action_->setChecked(view.drag_looks_around);
+    truth_action_->setChecked(view.overhead_truth);
   }
   for (int i = 0; i < kNumSceneLayers; ++i) {
     const QSignalBlocker block(layer_actions_[i]);
@@ -611,6 +619,13 @@ void MainWindow::SyncViewControls() {
   QAction* map = layer_actions_[static_cast<int>(SceneLayer::kGroundMap)];
   map->setEnabled(workspace_->ground_map() != nullptr);
   map->setToolTip(map->isEnabled() ? "" : "no ground map in this project yet");
+  const GroundMapLayer* ground_map = workspace_->ground_map();
+  truth_action_->setEnabled(ground_map != nullptr && !ground_map->truth_colors().empty());
+  truth_action_->setToolTip(
+      truth_action_->isEnabled()
+          ? "the overhead view shows the synthetic world's labels seen from above (the highest "
+            "surface over each cell), on the map's grid, to compare with the map"
+          : "only a synthetic world's ground map has a truth from above");
   QAction* points = layer_actions_[static_cast<int>(SceneLayer::kPoints)];
   const Dataset* dataset =
       open && workspace_->model().dataset() ? &*workspace_->model().dataset() : nullptr;

@@ -134,6 +134,7 @@ class MainWindow : public QMainWindow {
   QAction* play_action_ = nullptr;
   QAction* layer_actions_[kNumSceneLayers] = {};
   QAction* look_action_ = nullptr;
+  QAction* truth_action_ = nullptr;
   QMenu* recent_menu_ = nullptr;
   QMenu* bookmark_menu_ = nullptr;
   QMenu* stage_menu_ = nullptr;

@@ -18,6 +18,9 @@ MapView::MapView(Workspace& workspace, QWidget* parent) : QWidget(parent), works
   });
   connect(&workspace_, &Workspace::GroundMapChanged, this,
           [this] { SetGroundMap(workspace_.ground_map()); });
+  connect(&workspace_, &Workspace::ViewChanged, this, [this] {
+    if (workspace_.view().overhead_truth != showing_truth_) SetGroundMap(workspace_.ground_map());
+  });
   connect(&workspace_, &Workspace::FrameChanged, this, &MapView::SetCurrentFrame);
 }
 
@@ -29,8 +32,10 @@ void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam) {
 
 void MapView::SetGroundMap(const GroundMapLayer* layer) {
   map_ = QImage();
+  showing_truth_ = false;
   if (layer != nullptr) {
-    const cv::Mat& bgra = layer->colors();
+    showing_truth_ = workspace_.view().overhead_truth && !layer->truth_colors().empty();
+    const cv::Mat& bgra = showing_truth_ ? layer->truth_colors() : layer->colors();
     // QImage's ARGB32 is B, G, R, A in memory: the Mat's layout. copy() detaches from the Mat.
     map_ =
         QImage(bgra.data, bgra.cols, bgra.rows, static_cast<int>(bgra.step), QImage::Format_ARGB32)
@@ -148,6 +153,11 @@ void MapView::paintEvent(QPaintEvent*) {
   painter.drawLine(start, end);
   painter.drawText(QRectF(start.x() - 20, end.y() - 22, length + 40, 16), Qt::AlignCenter,
                    QString("%1 m").arg(metres));
+  if (showing_truth_) {
+    painter.setPen(Qt::white);
+    painter.drawText(rect().adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignTop,
+                     "the world's labels seen from above, not the map (T: the map)");
+  }
   painter.setPen(Qt::lightGray);
   painter.drawText(rect().adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignBottom,
                    QString("x right, z up; wheel zoom, drag pan, double-click fit%1")

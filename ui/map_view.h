@@ -31,6 +31,8 @@ class MapView : public QWidget {
   Eigen::Vector2d ToWorld(const QPointF& screen) const;
   /// The ground point of the last click, if any (marked in the view).
   const std::optional<Eigen::Vector2d>& picked() const { return picked_; }
+  /// Whether the world's labels from above are drawn instead of the map (ViewState).
+  bool showing_truth() const { return showing_truth_; }
   /// The scale bar: a round length (1, 2 or 5 times a power of ten metres) near 100 pixels.
   static double ScaleBarMetres(double pixels_per_metre);
 
@@ -51,7 +53,8 @@ class MapView : public QWidget {
 
   Workspace& workspace_;
   std::vector<Pose> poses_;
-  QImage map_;  ///< ARGB, unobserved cells transparent
+  QImage map_;                  ///< ARGB, unobserved cells transparent
+  bool showing_truth_ = false;  ///< map_ is the world's truth from above
   MapGeoreference map_grid_;
   int current_ = -1;
   double min_x_ = 0, max_x_ = 1, min_z_ = 0, max_z_ = 1;

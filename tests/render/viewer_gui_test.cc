@@ -611,5 +611,28 @@ TEST_F(ViewerGuiTest, EveryControlHasATooltip) {
   EXPECT_GT(controls, 15);
 }
 
+// Issue 26: on a synthetic street the overhead view can show the world's labels from above on
+// the map's grid (T), to compare with the map; the view draws something else then.
+TEST_F(ViewerGuiTest, TheOverheadViewShowsTheTruthFromAbove) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  QAction* truth = Action("Overhead: the world's truth from above");
+  ASSERT_NE(truth, nullptr);
+  ASSERT_TRUE(truth->isEnabled()) << truth->toolTip().toStdString();
+  window_->ShowTab("overhead");
+  auto* map = window_->findChild<ui::MapView*>();
+  ASSERT_NE(map, nullptr);
+  QApplication::processEvents();
+  const QImage drawn = map->grab().toImage();
+  QTest::keyClick(window_.get(), Qt::Key_T);
+  ASSERT_TRUE(workspace().view().overhead_truth);
+  EXPECT_TRUE(map->showing_truth());
+  QApplication::processEvents();
+  EXPECT_NE(map->grab().toImage(), drawn);
+  Screenshot(*window_, "viewer_overhead_truth");
+  QTest::keyClick(window_.get(), Qt::Key_T);
+  EXPECT_FALSE(map->showing_truth());
+}
+
 }  // namespace
 }  // namespace semap

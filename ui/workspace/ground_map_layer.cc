@@ -66,6 +66,13 @@ GroundMapLayer GroundMapLayer::Load(const fs::path& dir, const std::vector<Pose>
   GroundMapLayer layer;
   layer.map_ = ReadGroundMap(dir, kMaxTextureCells);
   layer.colors_ = WithTransparentVoid(layer.map_.colors, layer.map_.labels);
+  const fs::path truth = dir / "top_down_truth.png";
+  if (fs::exists(truth)) {
+    const cv::Mat colors = ReadImage(truth);
+    if (colors.size() == layer.map_.colors.size()) {
+      layer.truth_colors_ = WithTransparentVoid(colors, layer.map_.labels);
+    }  // else: the map is drawn from its overview, at another size
+  }
   layer.ground_ = GroundHeight(world_from_cam, layer.map_.camera_height_m);
   return layer;
 }

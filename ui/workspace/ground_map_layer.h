@@ -58,6 +58,10 @@ class GroundMapLayer {
   /// BGRA, unobserved cells transparent; map.png, or overview.png for very large maps.
   const cv::Mat& colors() const { return colors_; }
   const MapGeoreference& color_grid() const { return map_.color_grid; }
+  /// BGRA on the same grid: a synthetic world's labels seen from above (top_down_truth.png,
+  /// groundmap/groundmap_file.h), unobserved cells transparent; empty when the stage wrote none
+  /// or the map is drawn from its overview.
+  const cv::Mat& truth_colors() const { return truth_colors_; }
   /// The grid of the class ids picked (GroundMapFile::cells).
   const MapGeoreference& cell_grid() const { return map_.cells; }
   const GroundHeight& ground() const { return ground_; }
@@ -69,7 +73,7 @@ class GroundMapLayer {
 
  private:
   GroundMapFile map_;
-  cv::Mat colors_;
+  cv::Mat colors_, truth_colors_;
   GroundHeight ground_{{}, 1.65};
 };
 

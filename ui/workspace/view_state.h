@@ -31,6 +31,8 @@ struct ViewState {
   /// A left drag in 3D turns the view about the eye (first person) instead of about the focal
   /// point (the turntable).
   bool drag_looks_around = false;
+  /// The overhead view shows the synthetic world's labels seen from above instead of the map.
+  bool overhead_truth = false;
 
   bool visible(SceneLayer layer) const { return layers[static_cast<int>(layer)]; }
   void set_visible(SceneLayer layer, bool on) { layers[static_cast<int>(layer)] = on; }
