@@ -40,6 +40,14 @@ int main(int argc, char** argv) {
 #ifdef SEMAP_WITH_UI
   semap::app::AddViewCommands(app, argc, argv);
 #endif
+  // "semap nosuch --help" would print the general help and succeed: an unknown command is a
+  // usage error whatever follows it.
+  if (argc > 1 && argv[1][0] != '-' &&
+      app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty()) {
+    std::fprintf(stderr, "semap: unknown command '%s'; 'semap --help' lists the commands\n",
+                 argv[1]);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

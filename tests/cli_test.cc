@@ -51,6 +51,9 @@ TEST(Cli, VersionHelpAndUsageErrors) {
     EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
   }
   EXPECT_EQ(Semap("no-such-command").exit_code, 2);
+  const Result unknown = Semap("no-such-command --help");  // issue 21: was the help, and 0
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("unknown command 'no-such-command'"), std::string::npos);
   EXPECT_EQ(Semap("info").exit_code, 2);  // DATASET is required
 }
 
