@@ -1,6 +1,8 @@
 #include "io/ply.h"
 
+#include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -171,11 +173,18 @@ Header ParseHeader(const std::string& bytes, const std::filesystem::path& path) 
         throw Error(path, "unknown PLY format '" + f + "'");
       have_format = true;
     } else if (keyword == "element") {
+      // "element NAME COUNT" and nothing else: a count like "156\x10" or "6abc" is garbage,
+      // not 156 or 6.
       Element e;
-      long long count = -1;
+      std::string count, rest;
       words >> e.name >> count;
-      if (count < 0) throw Error(path, "PLY element '" + e.name + "' has no valid count");
-      e.count = static_cast<size_t>(count);
+      const bool digits = !count.empty() && count.size() <= 19 &&
+                          std::all_of(count.begin(), count.end(),
+                                      [](unsigned char c) { return std::isdigit(c) != 0; });
+      if (!digits || (words >> rest)) {
+        throw Error(path, "PLY element '" + e.name + "' has no valid count in '" + line + "'");
+      }
+      e.count = static_cast<size_t>(std::stoull(count));  // 19 digits fit in 64 bits
       header.elements.push_back(e);
     } else if (keyword == "property") {
       if (header.elements.empty()) throw Error(path, "PLY property before any element");
@@ -193,10 +202,31 @@ Header ParseHeader(const std::string& bytes, const std::filesystem::path& path) 
         words >> p.name;
         if (!ParseType(type, &p.type)) throw Error(path, "unknown PLY type '" + type + "'");
       }
+      if (p.name.empty()) throw Error(path, "PLY property without a name: '" + line + "'");
       header.elements.back().properties.push_back(p);
     }
   }
   if (!have_format) throw Error(path, "PLY header has no format line");
+  // Each record takes at least its scalars and list counts (binary) or one character and a
+  // separator per value (ASCII): counts the bytes cannot hold are refused before any loop.
+  const size_t body = bytes.size() - header.body_offset;
+  size_t needed = 0;
+  for (const Element& e : header.elements) {
+    size_t least = 0;
+    for (const Property& p : e.properties) {
+      least += header.format == Format::kAscii ? 2 : SizeOf(p.is_list ? p.count_type : p.type);
+    }
+    if (e.count > 0 && least == 0) {
+      throw Error(path, "PLY element '" + e.name + "' has " + std::to_string(e.count) +
+                            " records but no properties");
+    }
+    if (least > 0 && e.count > (body - std::min(body, needed)) / least) {
+      throw Error(path, "PLY element '" + e.name + "' claims " + std::to_string(e.count) +
+                            " records, more than the file's " + std::to_string(body) +
+                            " body bytes can hold (truncated?)");
+    }
+    needed += e.count * least;
+  }
   return header;
 }
 
@@ -268,6 +298,15 @@ struct Fields {
       throw Error(path, "PLY vertex element lacks x, y or z");
     }
     if (is_face && indices < 0) throw Error(path, "PLY face element lacks vertex_indices");
+    for (const int scalar : {x, y, z, red, green, blue, label, instance, quality}) {
+      if (scalar >= 0 && e.properties[scalar].is_list) {
+        throw Error(path, "PLY property '" + e.properties[scalar].name + "' of element '" + e.name +
+                              "' is a list; a scalar is expected");
+      }
+    }
+    if (indices >= 0 && !e.properties[indices].is_list) {
+      throw Error(path, "PLY property 'vertex_indices' must be a list");
+    }
   }
   int x, y, z, red, green, blue, label, indices, instance, quality;
   bool is_vertex, is_face, colors;
@@ -387,6 +426,11 @@ void ReadPly(const std::filesystem::path& path, TriangleMesh* mesh, std::vector<
     ReadFixedRecords(bytes, header, *layout, path, mesh, labels);
   } else {
     ReadValues(bytes, header, path, mesh, labels);
+  }
+  for (size_t v = 0; v < mesh->vertices.size(); ++v) {
+    if (!mesh->vertices[v].allFinite()) {
+      throw Error(path, "PLY vertex " + std::to_string(v) + " is not finite (NaN or inf)");
+    }
   }
   const int num_vertices = static_cast<int>(mesh->vertices.size());
   for (size_t f = 0; f < mesh->faces.size(); ++f) {

@@ -196,5 +196,62 @@ TEST(Ply, RejectsTruncatedAndBrokenFiles) {
   EXPECT_FALSE(std::filesystem::exists(dir / "c.ply"));
 }
 
+// Issue 21's hostile headers: garbage counts, counts the file cannot hold (a hang before), a
+// coordinate declared as a list, a NaN vertex. Each is an error naming the file and the problem.
+TEST(Ply, RejectsHostileHeadersAndValues) {
+  testing::ScratchDir dir;
+  const auto error_of = [&](const std::string& name, const std::string& bytes) {
+    testing::WriteFile(dir / name, bytes);
+    return testing::ErrorOf([&] { ReadPlyMesh(dir / name); });
+  };
+  const std::string vertex = "property float x\nproperty float y\nproperty float z\n";
+  const std::string three = "0 0 0\n1 0 0\n0 1 0\n";
+  // A count with trailing garbage was read as its leading digits.
+  for (const char* count : {"3abc", "3\x10", "-3", "3 4", "99999999999999999999"}) {
+    const std::string e =
+        error_of("count.ply", "ply\nformat ascii 1.0\nelement vertex " + std::string(count) + "\n" +
+                                  vertex + "end_header\n" + three);
+    EXPECT_NE(e.find("count.ply: PLY element 'vertex' has no valid count"), std::string::npos)
+        << count << ": " << e;
+  }
+  // 9e18 records of nothing: a loop that ignored SIGTERM.
+  EXPECT_NE(error_of("junk.ply",
+                     "ply\nformat ascii 1.0\nelement junk 9000000000000000000\n"
+                     "end_header\n")
+                .find("junk.ply: PLY element 'junk' has 9000000000000000000 records but no "
+                      "properties"),
+            std::string::npos);
+  // More records than the body can hold, binary and ASCII, refused before reading.
+  EXPECT_NE(error_of("big.ply",
+                     "ply\nformat binary_little_endian 1.0\nelement vertex "
+                     "900000000000\n" +
+                         vertex + "end_header\n" + std::string(36, '\0'))
+                .find("big.ply: PLY element 'vertex' claims 900000000000 records, more than"),
+            std::string::npos);
+  EXPECT_NE(error_of("big.ply", "ply\nformat ascii 1.0\nelement vertex 1000\n" + vertex +
+                                    "end_header\n" + three)
+                .find("more than the file's 18 body bytes can hold"),
+            std::string::npos);
+  // x as a list was accepted.
+  EXPECT_NE(error_of("list.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty list "
+                     "uchar float x\nproperty float y\nproperty float z\n"
+                     "end_header\n1 0 0 0\n")
+                .find("list.ply: PLY property 'x' of element 'vertex' is a list"),
+            std::string::npos);
+  // A NaN vertex reached the mesh CRF.
+  std::string nan_body(36, '\0');
+  const float nan = std::nanf("");
+  std::memcpy(nan_body.data() + 12, &nan, sizeof(nan));  // vertex 1's x
+  EXPECT_NE(error_of("nan.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" +
+                                    vertex + "end_header\n" + nan_body)
+                .find("nan.ply: PLY vertex 1 is not finite"),
+            std::string::npos);
+  // The well-formed file still reads.
+  testing::WriteFile(dir / "ok.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex + "end_header\n" + three);
+  EXPECT_EQ(ReadPlyMesh(dir / "ok.ply").num_vertices(), 3u);
+}
+
 }  // namespace
 }  // namespace semap
