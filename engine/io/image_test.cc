@@ -17,7 +17,6 @@ using testing::ErrorOf;
 
 using testing::ScratchDir;
 
-
 TEST(ImageIo, WritesAtomicallyAndRoundTrips16Bit) {
   ScratchDir dir;
   cv::Mat image(37, 53, CV_16UC1);
@@ -113,6 +112,25 @@ TEST(Middlebury, MalformedCalib) {
             std::string::npos);
   testing::WriteFile(dir / "calib.txt", "cam0=[1 0 2; 0 1 2; 0 0 1]\ncam1=[1 0 2; 0 1 2; 0 0 1]\n");
   EXPECT_NE(ErrorOf([&] { ReadMiddleburyCalib(dir / "calib.txt"); }).find("missing 'doffs='"),
+            std::string::npos);
+  // Issue 21's accepted garbage and hang: the disparity range, sizes and principal point.
+  const auto with = [&](const std::string& cam0, const std::string& extra) {
+    testing::WriteFile(dir / "calib.txt",
+                       "cam0=" + cam0 + "\ncam1=" + cam0 + "\ndoffs=0\nbaseline=193\n" + extra);
+    return ErrorOf([&] { ReadMiddleburyCalib(dir / "calib.txt"); });
+  };
+  const std::string cam = "[3997 0 1176; 0 3997 1011; 0 0 1]";
+  const std::string size = "width=2964\nheight=1988\n";
+  EXPECT_EQ(with(cam, size + "ndisp=280\n"), "no error");
+  for (const char* ndisp : {"100000", "-64", "2147483647", "12.5"}) {
+    EXPECT_NE(with(cam, size + "ndisp=" + ndisp + "\n")
+                  .find("(ndisp): " + std::string(ndisp) + " is not a whole number in 0..2964"),
+              std::string::npos)
+        << ndisp;
+  }
+  EXPECT_NE(with(cam, "width=0\nheight=1988\n").find("(width)"), std::string::npos);
+  EXPECT_NE(with("[3997 0 nan; 0 3997 1011; 0 0 1]", size).find("finite"), std::string::npos);
+  EXPECT_NE(with("[3997 0 5000; 0 3997 1011; 0 0 1]", size).find("principal point"),
             std::string::npos);
 }
 

@@ -63,6 +63,13 @@ KittiCalib ReadKittiCalib(const std::filesystem::path& path) {
       if (calib.projections.count(key)) {
         throw Error(path, LineLabel(line_number, key) + ": " + key + " given twice");
       }
+      // A focal length of 1e308 or 1e-300 pixels gave a baseline printed as 0.0000 m.
+      for (const double f : {numbers[0], numbers[5]}) {
+        if (!(f >= kMinFocalPx && f <= kMaxFocalPx)) {
+          throw Error(path, LineLabel(line_number, key) + ": focal length " + std::to_string(f) +
+                                " pixels is outside 1..1000000");
+        }
+      }
       calib.projections[key] = ToMatrix34(numbers);
     }
     // Other keys (e.g. Tr_imu_to_velo) are legal and not needed.
@@ -95,6 +102,11 @@ std::vector<Pose> ReadKittiPoses(const std::filesystem::path& path) {
       throw Error(path, LineLabel(line_number, "") + ": pose contains NaN or inf");
     if (!IsValidPose(m, 1e-2)) {
       throw Error(path, LineLabel(line_number, "") + ": the 3x3 part is not a rotation matrix");
+    }
+    if (m.col(3).norm() > kMaxTranslationM) {
+      throw Error(path, LineLabel(line_number, "") + ": translation of " +
+                            std::to_string(m.col(3).norm()) + " m is beyond " +
+                            std::to_string(static_cast<long long>(kMaxTranslationM)) + " m");
     }
     poses.push_back(PoseFromMatrix34(m));
   }

@@ -18,12 +18,17 @@ struct KittiCalib {
   std::optional<Mat34> velo_to_cam;          ///< "Tr": velodyne to cam0
 };
 
-/// Throws semap::Error naming the file and line when a line is malformed (e.g. 11 numbers).
+/// Plausible values (docs/file-formats.md): a projection's focal lengths in pixels, a pose's
+/// distance from the origin in metres.
+inline constexpr double kMinFocalPx = 1, kMaxFocalPx = 1e6, kMaxTranslationM = 1e7;
+
+/// Throws semap::Error naming the file and line when a line is malformed (e.g. 11 numbers) or
+/// a focal length is outside [kMinFocalPx, kMaxFocalPx].
 KittiCalib ReadKittiCalib(const std::filesystem::path& path);
 void WriteKittiCalib(const std::filesystem::path& path, const KittiCalib& calib);
 
 /// One pose per line (world_from_cam0). Throws semap::Error naming file and line for a wrong
-/// count of numbers, a NaN/inf or a non-rotation.
+/// count of numbers, a NaN/inf, a non-rotation or a translation beyond kMaxTranslationM.
 std::vector<Pose> ReadKittiPoses(const std::filesystem::path& path);
 void WriteKittiPoses(const std::filesystem::path& path, const std::vector<Pose>& world_from_cam);
 

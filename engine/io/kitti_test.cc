@@ -13,19 +13,20 @@ using testing::ErrorOf;
 using testing::ScratchDir;
 using testing::WriteFile;
 
-
 TEST(KittiCalib, RoundTripsExactly) {
   ScratchDir dir;
   KittiCalib calib;
   Mat34 p = Mat34::Random();
+  p(0, 0) = 718.856 + p(0, 1);  // plausible focal lengths, random digits
+  p(1, 1) = 718.856 + p(1, 0);
   calib.projections["P0"] = p;
   calib.projections["P1"] = p * 0.5;
   calib.velo_to_cam = Mat34::Random();
   WriteKittiCalib(dir / "calib.txt", calib);
   const KittiCalib back = ReadKittiCalib(dir / "calib.txt");
   ASSERT_EQ(back.projections.size(), 2u);
-  // %.12e keeps 13 significant digits.
-  EXPECT_LT((back.projections.at("P1") - p * 0.5).cwiseAbs().maxCoeff(), 1e-12);
+  // %.12e keeps 13 significant digits: 4e-11 of the 359-pixel focal length.
+  EXPECT_LT((back.projections.at("P1") - p * 0.5).cwiseAbs().maxCoeff(), 1e-12 * 400);
   EXPECT_LT((*back.velo_to_cam - *calib.velo_to_cam).cwiseAbs().maxCoeff(), 1e-12);
 }
 
@@ -46,6 +47,14 @@ TEST(KittiCalib, RejectsMalformedLines) {
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { ReadKittiCalib(dir / "missing.txt"); }).find("not found"),
             std::string::npos);
+  // Issue 21: implausible focal lengths were accepted (the baseline printed as 0.0000 m).
+  for (const char* f : {"1e308", "1e-300", "-718"}) {
+    WriteFile(dir / "c.txt", std::string("P0: ") + f + " 0 607 0 0 718 185 0 0 0 1 0\n");
+    EXPECT_NE(
+        ErrorOf([&] { ReadKittiCalib(dir / "c.txt"); }).find("c.txt: line 1 (P0): focal length"),
+        std::string::npos)
+        << f;
+  }
 }
 
 TEST(KittiPoses, RoundTripAndErrors) {
@@ -67,6 +76,10 @@ TEST(KittiPoses, RoundTripAndErrors) {
             std::string::npos);
   WriteFile(dir / "p.txt", "2 0 0 0 0 1 0 0 0 0 1 0\n");
   EXPECT_NE(ErrorOf([&] { ReadKittiPoses(dir / "p.txt"); }).find("not a rotation"),
+            std::string::npos);
+  // Issue 21: a 1e300 m translation made a path of "inf m".
+  WriteFile(dir / "p.txt", "1 0 0 0 0 1 0 0 0 0 1 1e300\n");
+  EXPECT_NE(ErrorOf([&] { ReadKittiPoses(dir / "p.txt"); }).find("line 1: translation of"),
             std::string::npos);
   WriteFile(dir / "p.txt", "1 0 0 0 0 1 0 0 0 0 1\n");
   EXPECT_NE(ErrorOf([&] { ReadKittiPoses(dir / "p.txt"); }).find("found 11"), std::string::npos);

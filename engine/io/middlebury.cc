@@ -59,12 +59,35 @@ MiddleburyCalib ReadMiddleburyCalib(const std::filesystem::path& path) {
   calib.cam1 = ParseMatrix(get("cam1").first, path, get("cam1").second, "cam1");
   calib.doffs = scalar("doffs");
   calib.baseline_mm = scalar("baseline");
-  calib.width = static_cast<int>(scalar("width"));
-  calib.height = static_cast<int>(scalar("height"));
-  if (values.count("ndisp")) calib.ndisp = static_cast<int>(scalar("ndisp"));
-  if (!(calib.cam0(0, 0) > 0) || !(calib.baseline_mm > 0) || calib.width <= 0 ||
-      calib.height <= 0) {
-    throw Error(path, "focal length, baseline, width and height must be positive");
+  // Whole numbers in [lo, hi], checked before the cast (ndisp=2147483647 became negative).
+  auto whole = [&](const std::string& key, double lo, double hi) {
+    const double v = scalar(key);
+    if (v != std::floor(v) || v < lo || v > hi) {
+      throw Error(path, "line " + std::to_string(get(key).second) + " (" + key +
+                            "): " + get(key).first + " is not a whole number in " +
+                            std::to_string(static_cast<long long>(lo)) + ".." +
+                            std::to_string(static_cast<long long>(hi)));
+    }
+    return static_cast<int>(v);
+  };
+  calib.width = whole("width", 1, kMaxMiddleburySide);
+  calib.height = whole("height", 1, kMaxMiddleburySide);
+  // A disparity range wider than the image searches nothing more (ndisp=100000 hung).
+  if (values.count("ndisp")) calib.ndisp = whole("ndisp", 0, calib.width);
+  if (!calib.cam0.allFinite() || !calib.cam1.allFinite()) {
+    throw Error(path, "cam0 and cam1 must be finite numbers");
+  }
+  if (!(calib.cam0(0, 0) > 0) || !(calib.baseline_mm > 0)) {
+    throw Error(path, "focal length and baseline must be positive");
+  }
+  for (const Mat3* cam : {&calib.cam0, &calib.cam1}) {
+    if (!((*cam)(0, 2) >= 0 && (*cam)(0, 2) <= calib.width && (*cam)(1, 2) >= 0 &&
+          (*cam)(1, 2) <= calib.height)) {
+      throw Error(path, std::string(cam == &calib.cam0 ? "cam0" : "cam1") +
+                            ": the principal point lies outside the " +
+                            std::to_string(calib.width) + "x" + std::to_string(calib.height) +
+                            " image");
+    }
   }
   return calib;
 }

@@ -21,7 +21,12 @@ struct MiddleburyCalib {
   }
 };
 
-/// Throws semap::Error naming the file for a missing key, a malformed matrix or bad values.
+/// Image sides a calibration may give, pixels (the largest Middlebury images are about 3000).
+inline constexpr double kMaxMiddleburySide = 100000;
+
+/// Throws semap::Error naming the file for a missing key, a malformed matrix or bad values:
+/// width and height whole in 1..kMaxMiddleburySide, ndisp whole in 0..width, finite matrices,
+/// principal points inside the image, positive focal length and baseline.
 MiddleburyCalib ReadMiddleburyCalib(const std::filesystem::path& path);
 
 }  // namespace semap
