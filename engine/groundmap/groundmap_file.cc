@@ -56,7 +56,7 @@ void ForEachCell(const GroundMapSolution& solution, const CellBox& box, int fact
         if (tile.crf[i] == GroundMapSolution::kUnobserved) continue;
         const std::int64_t cx = std::int64_t{key.x} * t + x, cz = std::int64_t{key.z} * t + z;
         fn(static_cast<int>((cx - box.x0) / factor), static_cast<int>((box.z1 - 1 - cz) / factor),
-           tile, i);
+           key, tile, i);
       }
     }
   }
@@ -157,11 +157,12 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
     cv::Mat ids(size, CV_8UC1, cv::Scalar(GroundMapSolution::kUnobserved));
     cv::Mat unary = ids.clone();
     cv::Mat confidence(size, CV_8UC1, cv::Scalar(0));
-    ForEachCell(solution, box, 1, [&](int c, int r, const TileLabels& tile, std::size_t i) {
-      ids.at<uint8_t>(r, c) = tile.crf[i];
-      unary.at<uint8_t>(r, c) = tile.unary[i];
-      confidence.at<uint8_t>(r, c) = tile.confidence[i];
-    });
+    ForEachCell(solution, box, 1,
+                [&](int c, int r, const TileKey&, const TileLabels& tile, std::size_t i) {
+                  ids.at<uint8_t>(r, c) = tile.crf[i];
+                  unary.at<uint8_t>(r, c) = tile.unary[i];
+                  confidence.at<uint8_t>(r, c) = tile.confidence[i];
+                });
     WriteImage(out_dir / "map.png", ColorizeLabels(ids, labels));
     WriteTextFileAtomically(out_dir / "map.pgw", WorldFile(s, centre_x, centre_z));
     WriteImage(out_dir / "map_labels.png", ids);
@@ -176,10 +177,11 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
                                static_cast<int>((box.height() + factor - 1) / factor));
   cv::Mat overview(overview_size, CV_8UC1, cv::Scalar(GroundMapSolution::kUnobserved));
   // Each overview pixel shows the first observed cell of its block (subsampling, not a vote).
-  ForEachCell(solution, box, factor, [&](int c, int r, const TileLabels& tile, std::size_t i) {
-    uint8_t& o = overview.at<uint8_t>(r, c);
-    if (o == GroundMapSolution::kUnobserved) o = tile.crf[i];
-  });
+  ForEachCell(solution, box, factor,
+              [&](int c, int r, const TileKey&, const TileLabels& tile, std::size_t i) {
+                uint8_t& o = overview.at<uint8_t>(r, c);
+                if (o == GroundMapSolution::kUnobserved) o = tile.crf[i];
+              });
   WriteImage(out_dir / "overview.png", ColorizeLabels(overview, labels));
   outputs.push_back("overview.png");
   j["overview_factor"] = factor;
@@ -194,22 +196,11 @@ std::string WriteTopDownTruth(const GroundMapSolution& solution, const TopDownTr
   if (box.empty()) throw Error(out_dir, "the map observed no cell: no truth to draw");
   cv::Mat ids(static_cast<int>(box.height()), static_cast<int>(box.width()), CV_8UC1,
               cv::Scalar(GroundMapSolution::kUnobserved));
-  const int t = solution.tile_cells;
-  // ForEachCell's rows and columns, with the truth of the same tile.
-  for (const auto& [key, tile] : solution.tiles) {
-    const auto it = truth.tiles.find(key);
-    if (it == truth.tiles.end()) continue;
-    for (int z = 0; z < t; ++z) {
-      for (int x = 0; x < t; ++x) {
-        const std::size_t i = x + static_cast<std::size_t>(z) * t;
-        if (tile.crf[i] == GroundMapSolution::kUnobserved) continue;
-        const std::int64_t cx = std::int64_t{key.x} * t + x, cz = std::int64_t{key.z} * t + z;
-        const std::uint8_t g = it->second[i];
-        ids.at<uint8_t>(static_cast<int>(box.z1 - 1 - cz), static_cast<int>(cx - box.x0)) =
-            g == TopDownTruth::kNone ? GroundMapSolution::kUnobserved : g;
-      }
-    }
-  }
+  ForEachCell(
+      solution, box, 1, [&](int c, int r, const TileKey& key, const TileLabels&, std::size_t i) {
+        const std::uint8_t g = truth.tiles.at(key)[i];
+        ids.at<uint8_t>(r, c) = g == TopDownTruth::kNone ? GroundMapSolution::kUnobserved : g;
+      });
   WriteImage(out_dir / "top_down_truth.png", ColorizeLabels(ids, labels));
   return "top_down_truth.png";
 }

@@ -57,9 +57,9 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
                                         std::int64_t max_image_cells, int overview_max_side,
                                         const std::filesystem::path& out_dir);
 
-/// top_down_truth.png: `truth`'s labels in palette colours over the cells the map observed, on
-/// map.png's grid (the same georeference), so that the two can be compared side by side.
-/// Returns the file name written.
+/// top_down_truth.png: `truth` (RenderTopDown of this `solution`) in palette colours over the cells
+/// the map observed, on map.png's grid (the same georeference), so that the two can be compared
+/// side by side. Returns the file name written.
 std::string WriteTopDownTruth(const GroundMapSolution& solution, const TopDownTruth& truth,
                               const LabelSet& labels, const std::filesystem::path& out_dir);
 

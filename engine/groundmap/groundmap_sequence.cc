@@ -274,9 +274,6 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
                           {"ground_classes", options.ground_classes},
                           {"before_crf", before.ToJson()},
                           {"after_crf", after.ToJson()}};
-    WriteTextFileAtomically(out_dir / project_files::kEvaluation,
-                            summary.evaluation.dump(2) + "\n");
-    summary.outputs.push_back(project_files::kEvaluation);
   }
   if (options.evaluate && dataset.world_mesh() &&
       dataset.gt_label_set().value_or("") == labels.name() && solution.observed_cells > 0) {
@@ -285,15 +282,14 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     const TopDownTruth truth = RenderTopDown(ReadPlyMesh(*dataset.world_mesh()), solution);
     summary.top_down = EvaluateTopDown(solution, truth, labels);
     summary.outputs.push_back(WriteTopDownTruth(solution, truth, labels, out_dir));
-    nlohmann::json evaluation = summary.evaluation;
-    evaluation["top_down"] = summary.top_down;
-    WriteTextFileAtomically(out_dir / project_files::kEvaluation, evaluation.dump(2) + "\n");
-    if (std::find(summary.outputs.begin(), summary.outputs.end(), project_files::kEvaluation) ==
-        summary.outputs.end()) {
-      summary.outputs.push_back(project_files::kEvaluation);
-    }
     progress.Advance();
     progress.EndStage();
+  }
+  if (!summary.evaluation.is_null() || !summary.top_down.is_null()) {
+    nlohmann::json evaluation = summary.evaluation;
+    if (!summary.top_down.is_null()) evaluation["top_down"] = summary.top_down;
+    WriteTextFileAtomically(out_dir / project_files::kEvaluation, evaluation.dump(2) + "\n");
+    summary.outputs.push_back(project_files::kEvaluation);
   }
   WriteTextFileAtomically(out_dir / project_files::kSummary, summary.ToJson().dump(2) + "\n");
   summary.outputs.push_back(project_files::kSummary);
