@@ -143,6 +143,10 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
   cmd.add_option(p + "depth-far", map.depth_far_m,
                  "depth vote: no pixel votes whose ground point is farther ahead, metres")
       ->capture_default_str();
+  cmd.add_option(p + "overhang", map.overhang_m,
+                 "depth vote: ground seen under an object, within this distance of its footprint, "
+                 "does not vote, metres (0: off)")
+      ->capture_default_str();
   cmd.add_option(p + "gamma", map.gamma, "map CRF Potts weight")->capture_default_str();
   cmd.add_option(p + "connectivity", map.connectivity, "map CRF grid: 4 or 8")
       ->capture_default_str();

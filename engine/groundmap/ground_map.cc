@@ -44,6 +44,9 @@ void GroundMapOptions::Check() const {
   if (!(footprint_max_height_m > ground_band_m && std::isfinite(footprint_max_height_m))) {
     throw Error("groundmap: the footprint's maximum height must exceed the ground band");
   }
+  if (!(overhang_m >= 0 && std::isfinite(overhang_m))) {
+    throw Error("groundmap: the overhang distance must be >= 0");
+  }
   if (!(depth_far_m > 0 && std::isfinite(depth_far_m))) {
     throw Error("groundmap: the depth vote's range must be > 0");
   }
@@ -249,6 +252,20 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
   };
   const Vec3& n = plane.normal;
   const auto footprint_weight = static_cast<float>(o.footprint_weight);
+  // Per image column, the last object point (above the band) met above the current row. A ground
+  // point below it in the image but farther away, within overhang_m of its footprint, lies under
+  // the object (the road seen between a car's wheels): it says nothing about the surface seen
+  // from above there, so it does not vote.
+  struct Overhead {
+    double depth = 0;  // 0: none yet
+    Vec3 foot;
+  };
+  std::vector<Overhead> overhead(by_depth && o.overhang_m > 0 ? labels.cols : 0);
+  const auto under_object = [&](int u, const Vec3& ground, double z) {
+    if (overhead.empty()) return false;
+    const Overhead& a = overhead[u];
+    return a.depth > 0 && z > a.depth && (ground - a.foot).norm() <= o.overhang_m;
+  };
   for (int v = 0; v < labels.rows; ++v) {
     const uint8_t* row = labels.ptr<uint8_t>(v);
     const float* d_row = by_depth ? depth.ptr<float>(v) : nullptr;
@@ -266,8 +283,11 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
           const double h = plane.height - n.dot(p);  // above the plane (n points down)
           if (h < -o.ground_band_m || h > o.footprint_max_height_m) continue;
           const bool ground = h <= o.ground_band_m;
+          const Vec3 foot = p + h * n;
+          if (!ground && !overhead.empty()) overhead[u] = {d, foot};
+          if (ground && under_object(u, foot, d)) continue;
           if (!ground && footprint_weight <= 0) continue;
-          if (vote(m, p, p + h * n, ground ? 1.0F : footprint_weight) && !ground) {
+          if (vote(m, p, foot, ground ? 1.0F : footprint_weight) && !ground) {
             ++votes.footprints;
           }
           continue;
@@ -277,6 +297,7 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
       if (denom <= 1e-9) continue;            // at or above the horizon
       const double t = plane.height / denom;  // camera z of the ground point
       const Vec3 p(rx * t, ry * t, t);
+      if (by_depth && under_object(u, p, t)) continue;
       if (vote(m, p, p, 1.0F) && by_depth) ++votes.flat;
     }
   }

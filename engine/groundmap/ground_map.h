@@ -8,7 +8,9 @@
 // footprint_max_height_m) it votes its class at the cell straight below it, the object's
 // footprint, with weight footprint_weight; below the band it does not vote. A pixel without depth
 // votes through the plane (as below) only when its class is one of flat_classes. Nothing votes
-// beyond depth_far_m ahead, where stereo depth is too coarse for 10 cm cells. Objects then stand on
+// beyond depth_far_m ahead, where stereo depth is too coarse for 10 cm cells. Ground seen under an
+// object (below it in the image, behind it, within overhang_m of its footprint: the road between a
+// car's wheels) does not vote, since from above that cell is the object. Objects then stand on
 // their footprints instead of casting streaks behind them, and what an object hides gets no vote
 // from that frame: the cells behind a parked car are decided by the frames that see them.
 //
@@ -71,6 +73,9 @@ struct GroundMapOptions {
   /// The depth vote's range: no pixel votes whose ground point lies farther ahead, metres (a
   /// stereo depth's error grows with the square of the distance; the patch still applies).
   double depth_far_m = 12;
+  /// A ground point seen below an object point in the image, farther away and within this
+  /// distance of the object's footprint, lies under the object and does not vote, metres (0: off).
+  double overhang_m = 2.0;
   /// Classes a pixel without depth may vote through the plane (names of the label set).
   std::vector<std::string> flat_classes = {"road", "pavement", "misc-vegetation"};
   int tile_cells = 512;       ///< tile side in cells, >= 16 (512 x 10 cm = 51.2 m)
@@ -102,6 +107,7 @@ struct GroundMapOptions {
     v("footprint_weight", self.footprint_weight);
     v("footprint_max_height_m", self.footprint_max_height_m);
     v("depth_far_m", self.depth_far_m);
+    v("overhang_m", self.overhang_m);
     v("flat_classes", self.flat_classes);
     v("tile_cells", self.tile_cells);
     v("keep_radius_m", self.keep_radius_m);

@@ -153,13 +153,15 @@ TEST(GroundMap, FlatLabelledGroundGivesTheRightMap) {
   EXPECT_LT(static_cast<double>(wrong) / observed, 0.001);
 }
 
-// A car (a box 2 m wide, 4 m long, 1.5 m high) on the flat road, 10 m ahead and 1 to 3 m to the
-// right of a level camera: its labels and exact depth (metres along the optical axis) as the
-// camera sees them, the road (0) everywhere else below the horizon.
-void RenderCar(const PinholeCamera& camera, cv::Mat& labels, cv::Mat& depth) {
+// A car (a box 2 m wide, 4 m long, 1.5 m high, its body `clearance` above the road) on the flat
+// road, `near` metres ahead and 1 to 3 m to the right of a level camera: its labels and exact
+// depth (metres along the optical axis) as the camera sees them, the road (0) everywhere else
+// below the horizon.
+void RenderCar(const PinholeCamera& camera, cv::Mat& labels, cv::Mat& depth, double near = 10,
+               double clearance = 0) {
   labels = cv::Mat(camera.height, camera.width, CV_8UC1, cv::Scalar(7));
   depth = cv::Mat(camera.height, camera.width, CV_32FC1, cv::Scalar(0));
-  const Eigen::Array3d lo(1, 0.15, 10), hi(3, 1.65, 14);  // camera frame, y down
+  const Eigen::Array3d lo(1, 0.15 - clearance, near), hi(3, 1.65 - clearance, near + 4);
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
       const Eigen::Array3d ray((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1);
@@ -210,6 +212,34 @@ TEST(GroundMap, TheDepthVotePutsACarOnItsFootprintNotBehindIt) {
   const int footprint = vehicle_cells(Vote::kDepth, 10, 14);
   EXPECT_GE(footprint, 18);
   EXPECT_LE(footprint, 40);
+}
+
+// The road seen under a car's body (here 0.3 m above the road, 6 m ahead: the road under it is
+// visible from 6 to 7.3 m) is, from above, the car: with the overhang rule it does not vote.
+TEST(GroundMap, RoadSeenUnderACarDoesNotVote) {
+  ScratchDir dir;
+  const PinholeCamera camera = SmallCamera();
+  cv::Mat labels, depth;
+  RenderCar(camera, labels, depth, 6, 0.3);
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(0, -1.65, 0);
+  const auto road_cells_under_car = [&](double overhang) {
+    GroundMapOptions options = TestOptions();
+    options.vote = GroundMapOptions::Vote::kDepth;
+    options.run_crf = false;
+    options.overhang_m = overhang;
+    GroundMap map(Road13(), options, dir / ("tiles" + std::to_string(overhang)));
+    map.AddFrame(labels, camera, pose, GroundPlane::Level(1.65), depth);
+    const GroundMapSolution solution = map.Solve();
+    int n = 0;
+    // Inside the footprint, clear of its rim (x 1.2-2.8 m, z 6.2-10 m).
+    for (std::int64_t cz = 62; cz < 100; ++cz) {
+      for (std::int64_t cx = 12; cx < 28; ++cx) n += solution.Label(cx, cz) == 0;
+    }
+    return n;
+  };
+  EXPECT_GT(road_cells_under_car(0), 80);  // measured: 117 (under the rear from 6 to 7.3 m)
+  EXPECT_EQ(road_cells_under_car(2), 0);
 }
 
 TEST(GroundMap, OnlineVotesEqualBatchAndSurviveEviction) {
@@ -402,8 +432,10 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   }
   ASSERT_TRUE(s.evaluation.contains("after_crf"));
   // A map from exact labels on an (almost) flat street: the back-projection is right except
-  // where objects' ground contact and class boundaries are blurred by the 10 cm cells.
-  EXPECT_GT(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.95);
+  // where objects' ground contact and class boundaries are blurred by the 10 cm cells, and where
+  // it sends the road seen under a car to the car's footprint. Measured: 91.4 % (95.9 % before
+  // ground seen under objects stopped voting).
+  EXPECT_GT(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.9);
   // From above, against the world's own labels (issue 26): the depth vote, with the dataset's
   // exact depth, against the flat-world vote on the same frames.
   ASSERT_TRUE(s.top_down.contains("accuracy"));
@@ -411,9 +443,9 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   options.map.vote = GroundMapOptions::Vote::kHomography;
   const GroundMapSequenceSummary flat = BuildGroundMapSequence(
       dataset, dataset.poses(), options, dir_->path() / "flat", NullProgress());
-  // Measured on these 8 small frames: 94.2 % and 0.4 % of shadow cells, against 69.8 % and
-  // 22.9 % for the flat world.
-  EXPECT_GT(s.top_down["accuracy"].get<double>(), 0.92);
+  // Measured on these 8 small frames: 98.3 % and 0.6 % of shadow cells (94.2 % and 0.4 % while
+  // the road seen under cars still voted), against 69.8 % and 22.9 % for the flat world.
+  EXPECT_GT(s.top_down["accuracy"].get<double>(), 0.95);
   EXPECT_LT(s.top_down["shadow_share"].get<double>(), 0.01);
   EXPECT_LT(flat.top_down["accuracy"].get<double>(), 0.8);
   EXPECT_GT(flat.top_down["shadow_share"].get<double>(), 0.15);
