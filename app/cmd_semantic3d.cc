@@ -4,8 +4,12 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "edit/annotation_store.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
+#include "io/pfm.h"
 #include "io/project.h"
+#include "semantic3d/gt_export.h"
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "terminal_progress.h"
@@ -51,34 +55,63 @@ void AddLabelMeshCommand(CLI::App& app) {
   });
 }
 
-void AddProjectLabelsCommand(CLI::App& app) {
+void AddExportGtCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "project-labels",
-      "Render the labelled mesh into every frame's left camera (z-buffer): one consistent label "
-      "image per frame, DIR/%06d.png (class index) and DIR/color/%06d.png");
+      "export-gt",
+      "Per-frame ground truth from a labelled 3D model: the mesh rendered into every frame's "
+      "left camera with an exact z-buffer, DIR/labels/%06d.png (class index), "
+      "DIR/instances/%06d.png (16-bit), DIR/depth/%06d.pfm, DIR/color/%06d.png and "
+      "DIR/export.json; the frames' 2D hand labels override the projection");
   struct Args {
     ProjectArgs in;
-    std::string mesh, out, label_set;
-    double max_depth_m = 30;
+    std::string mesh, out, label_set, depth;
+    GtExportOptions options;
+    bool overrides = true;
   };
   auto args = std::make_shared<Args>();
   AddProjectArgs(*cmd, args->in, "project folder");
-  cmd->add_option("--out", args->out, "folder for the label images")->required();
+  cmd->add_option("--out", args->out, "folder for the ground truth")->required();
   cmd->add_option("--mesh", args->mesh,
-                  "labelled mesh (default: PROJECT/semantic3d/labelled_mesh.ply)")
-      ->check(CLI::ExistingFile);
+                  "labelled mesh: a PLY with face labels, or 'world' for a synthetic dataset's "
+                  "world mesh (default: PROJECT/annotations/mesh_labels.ply when it exists, "
+                  "else PROJECT/semantic3d/labelled_mesh.ply)");
   cmd->add_option("--labelset", args->label_set,
                   "label set of the mesh (default: the dataset's ground truth's)");
-  cmd->add_option("--max-depth", args->max_depth_m,
+  cmd->add_option("--max-depth", args->options.max_depth_m,
                   "surfaces deeper than this are not drawn (void), metres")
       ->capture_default_str();
+  cmd->add_option("--depth-check", args->options.depth_check_m,
+                  "void where the rendered depth and the frame's own depth differ by more than "
+                  "this, metres (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--depth", args->depth,
+                  "the frames' depth maps %06d.pfm for --depth-check (default: the project's "
+                  "depth stage)");
+  cmd->add_option("--holes", args->options.hole_max_edges,
+                  "boundary loops of the mesh up to this many edges are holes and give void "
+                  "(0: none)")
+      ->capture_default_str();
+  cmd->add_flag("!--no-overrides", args->overrides,
+                "ignore the frames' 2D hand labels (PROJECT/annotations)");
   cmd->callback([args] {
     const fs::path project = args->in.project;
+    const ProjectLayout layout(project);
     const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
-    const std::vector<Pose> poses = CommandPoses(args->in.poses, dataset, project);
+    // The world mesh lies in the dataset's frame: by default it is seen from the dataset's
+    // poses, not the project's estimated ones.
+    const bool world = args->mesh == "world";
+    const std::vector<Pose> poses =
+        CommandPoses(world && args->in.poses == ProjectArgs{}.poses ? "dataset" : args->in.poses,
+                     dataset, project);
     const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
-    const fs::path mesh_path =
-        args->mesh.empty() ? ProjectLayout(project).LabelledMesh() : fs::path(args->mesh);
+    fs::path mesh_path = args->mesh;
+    if (world) {
+      if (!dataset.world_mesh()) throw Error(dataset.root(), "has no world mesh (not synthetic)");
+      mesh_path = *dataset.world_mesh();
+    } else if (mesh_path.empty()) {
+      mesh_path =
+          fs::exists(layout.AnnotationMesh()) ? layout.AnnotationMesh() : layout.LabelledMesh();
+    }
     if (!fs::exists(mesh_path)) {
       throw Error(mesh_path, "does not exist; run 'semap label-mesh' or give --mesh FILE");
     }
@@ -87,10 +120,42 @@ void AddProjectLabelsCommand(CLI::App& app) {
     if (end < 0 || end > dataset.size()) end = dataset.size();
     std::vector<int> frames;
     for (int i = first; i < end; ++i) frames.push_back(i);
+
+    GtExportInputs inputs;
+    const fs::path depth_dir = args->depth.empty() ? layout.DepthDir() : fs::path(args->depth);
+    if (args->options.depth_check_m > 0) {
+      if (!fs::is_directory(depth_dir)) {
+        throw Error(depth_dir,
+                    "is not a folder of depth maps; --depth-check needs --depth DIR "
+                    "or the project's depth stage");
+      }
+      inputs.depth = [depth_dir](int frame) {
+        const fs::path file = depth_dir / (FrameStem(frame) + ".pfm");
+        return fs::exists(file) ? ReadPfm(file) : cv::Mat();
+      };
+    }
+    if (args->overrides && fs::is_directory(layout.AnnotationLabelsDir())) {
+      const std::optional<std::string> hand_set = AnnotationLabelSet(layout);
+      if (hand_set && *hand_set != labels.name()) {
+        throw Error(layout.AnnotationStatus(), "hand labels of label set " + *hand_set +
+                                                   ", the mesh's is " + labels.name() +
+                                                   " (--no-overrides leaves them out)");
+      }
+      auto store = std::make_shared<AnnotationStore>(layout, labels);
+      const cv::Size size = dataset.image_size();
+      inputs.override_labels = [store, size](int frame) -> std::optional<GtOverride> {
+        std::optional<FrameAnnotation> a = store->Read(FrameStem(frame), size);
+        if (!a) return std::nullopt;
+        return GtOverride{a->labels, a->instances};
+      };
+    }
     TerminalProgress progress;
-    const std::vector<std::string> written = ProjectLabelsSequence(
-        dataset, poses, mesh.mesh, frames, args->max_depth_m, labels, args->out, progress);
-    std::printf("%zu label images in %s\n", written.size() / 2, args->out.c_str());
+    const GtExportSummary s = ExportGroundTruth(dataset, poses, mesh.mesh, frames, args->options,
+                                                labels, inputs, args->out, progress);
+    nlohmann::json j = s.ToJson();
+    j.erase("per_frame");
+    j["mesh"] = mesh_path.string();
+    std::printf("%s\n", j.dump(2).c_str());
   });
 }
 

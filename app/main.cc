@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   semap::app::AddOctreeCommand(app);
   semap::app::AddGroundmapCommand(app);
   semap::app::AddLabelMeshCommand(app);
-  semap::app::AddProjectLabelsCommand(app);
+  semap::app::AddExportGtCommand(app);
   semap::app::AddTrainCommand(app);
   semap::app::AddLabelCommand(app);
   semap::app::AddCrfCommand(app);

@@ -40,7 +40,7 @@ TEST(Cli, VersionHelpAndUsageErrors) {
                               "octree",
                               "groundmap",
                               "label-mesh",
-                              "project-labels",
+                              "export-gt",
                               "train-recursive",
                               "recursive",
                               "view",

@@ -13,6 +13,7 @@
 #include "groundmap/ground_plane.h"
 #include "groundmap/groundmap_sequence.h"
 #include "io/dataset.h"
+#include "small_street.h"
 #include "synth/sequence.h"
 #include "testing.h"
 
@@ -401,14 +402,7 @@ class GroundMapSequenceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new ScratchDir;
-    SynthOptions options;
-    options.frames = 8;
-    options.width = 320;
-    options.height = 120;
-    options.fx = 180;
-    options.cx = 159.5;
-    options.cy = 45;
-    WriteSynthSequence(options, dir_->path() / "world", NullProgress());
+    WriteSynthSequence(testing::SmallStreetOptions(8), dir_->path() / "world", NullProgress());
   }
   static void TearDownTestSuite() { delete dir_; }
   static ScratchDir* dir_;

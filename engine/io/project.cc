@@ -55,6 +55,7 @@ fs::path ProjectLayout::AnnotationInstances(const std::string& stem) const {
   return AnnotationsDir() / "instances" / (stem + ".png");
 }
 fs::path ProjectLayout::AnnotationStatus() const { return AnnotationsDir() / "status.json"; }
+fs::path ProjectLayout::AnnotationMesh() const { return AnnotationsDir() / "mesh_labels.ply"; }
 fs::path ProjectLayout::AnnotationJournal(const std::string& stem) const {
   return AnnotationsDir() / "journal" / (stem + ".jsonl");
 }

@@ -103,6 +103,8 @@ class ProjectLayout {
   std::filesystem::path AnnotationInstances(const std::string& stem) const;
   std::filesystem::path AnnotationStatus() const;
   std::filesystem::path AnnotationJournal(const std::string& stem) const;
+  /// annotations/mesh_labels.ply: the hand-labelled 3D model (semantic3d/labelled_mesh_io.h).
+  std::filesystem::path AnnotationMesh() const;
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

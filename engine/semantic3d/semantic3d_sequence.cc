@@ -338,40 +338,4 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
   return summary;
 }
 
-std::vector<std::string> ProjectLabelsSequence(const Dataset& dataset,
-                                               const std::vector<Pose>& world_from_ref,
-                                               const TriangleMesh& labelled_mesh,
-                                               const std::vector<int>& frames, double max_depth_m,
-                                               const LabelSet& labels, const fs::path& out_dir,
-                                               Progress& progress) {
-  if (static_cast<int>(world_from_ref.size()) != dataset.size()) {
-    throw Error(dataset.root(), std::to_string(world_from_ref.size()) + " poses for " +
-                                    std::to_string(dataset.size()) + " frames");
-  }
-  SEMAP_CHECK(labelled_mesh.face_labels.size() == labelled_mesh.faces.size());
-  EnsureWritableDir(out_dir / "color");
-  FaceBufferOptions buffer_options;
-  buffer_options.max_depth_m = max_depth_m;
-  buffer_options.Check();
-  const uint8_t void_id = labels.has_void() ? labels.void_id() : 255;
-  std::vector<std::string> written(frames.size() * 2);
-  progress.BeginStage("project-labels", static_cast<int64_t>(frames.size()));
-  std::vector<int> order(frames.size());
-  for (size_t k = 0; k < frames.size(); ++k) order[k] = static_cast<int>(k);
-  ParallelFrames(order, progress, [&](int k, int) {
-    const int frame = frames[k];
-    const cv::Mat ids = ProjectFaceLabels(
-        labelled_mesh, labelled_mesh.face_labels, dataset.rig().left,
-        LeftCamFromWorld(dataset, world_from_ref[frame]), buffer_options, void_id);
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06d.png", frame);
-    WriteImage(out_dir / name, ids);
-    WriteImage(out_dir / "color" / name, ColorizeLabels(ids, labels));
-    written[2 * k] = name;
-    written[2 * k + 1] = std::string("color/") + name;
-  });
-  progress.EndStage();
-  return written;
-}
-
 }  // namespace semap

@@ -119,12 +119,4 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
 /// Throws semap::Error when neither is known.
 LabelSet ResolveLabelSet(const Dataset& dataset, const std::string& name);
 
-/// Renders a labelled mesh into the left camera of every frame in `frames`:
-/// <out_dir>/%06d.png (uint8 class index, void where no face within max_depth_m) and
-/// <out_dir>/color/%06d.png. Returns the files written, relative to out_dir.
-std::vector<std::string> ProjectLabelsSequence(
-    const Dataset& dataset, const std::vector<Pose>& world_from_ref,
-    const TriangleMesh& labelled_mesh, const std::vector<int>& frames, double max_depth_m,
-    const LabelSet& labels, const std::filesystem::path& out_dir, Progress& progress);
-
 }  // namespace semap
