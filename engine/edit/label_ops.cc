@@ -3,11 +3,16 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "edit/op_json.h"
 #include "io/json_fields.h"
 
 namespace semap {
 
 namespace {
+
+using op_json::Fail;
+using op_json::Integer;
+using op_json::Number;
 
 constexpr json::Names kKindNames{
     std::to_array<json::Named<LabelOp::Kind>>({{LabelOp::Kind::kBrush, "brush"},
@@ -37,24 +42,6 @@ bool UsesRadius(LabelOp::Kind k) {
 bool UsesLabel(LabelOp::Kind k) {
   return k == LabelOp::Kind::kBrush || k == LabelOp::Kind::kPolygon ||
          k == LabelOp::Kind::kSuperpixel || k == LabelOp::Kind::kFlood;
-}
-
-[[noreturn]] void Fail(const std::string& where, const std::string& problem) {
-  throw Error(where + ": " + problem);
-}
-
-double Number(const nlohmann::json& j, const std::string& where, const char* what) {
-  if (!j.is_number()) Fail(where, std::string(what) + " must be a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) Fail(where, std::string(what) + " is not finite");
-  return v;
-}
-
-int Integer(const nlohmann::json& j, const std::string& where, const char* what) {
-  if (!j.is_number_integer()) Fail(where, std::string(what) + " must be a whole number");
-  const auto v = j.get<std::int64_t>();
-  if (v < -1'000'000 || v > 1'000'000) Fail(where, std::string(what) + " is out of range");
-  return static_cast<int>(v);
 }
 
 }  // namespace

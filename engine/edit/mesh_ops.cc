@@ -1,0 +1,434 @@
+#include "edit/mesh_ops.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "edit/label_tools.h"
+#include "edit/op_json.h"
+#include "io/json_fields.h"
+
+namespace semap {
+namespace {
+
+using op_json::Fail;
+using op_json::Integer;
+using op_json::Number;
+
+constexpr json::Names kKindNames{
+    std::to_array<json::Named<MeshOp::Kind>>({{MeshOp::Kind::kLasso, "lasso-faces"},
+                                              {MeshOp::Kind::kBrush, "brush-faces"},
+                                              {MeshOp::Kind::kBox, "box-faces"},
+                                              {MeshOp::Kind::kFill, "fill-faces"},
+                                              {MeshOp::Kind::kPlane, "plane-faces"},
+                                              {MeshOp::Kind::kInstances, "instances-faces"},
+                                              {MeshOp::Kind::kUndo, "undo"},
+                                              {MeshOp::Kind::kRedo, "redo"}})};
+
+bool UsesSeed(MeshOp::Kind k) { return k == MeshOp::Kind::kFill || k == MeshOp::Kind::kPlane; }
+
+Eigen::Vector3d Vector3(const nlohmann::json& j, const std::string& where, const char* what) {
+  if (!j.is_array() || j.size() != 3) Fail(where, std::string(what) + " must be [x, y, z]");
+  return {Number(j[0], where, what), Number(j[1], where, what), Number(j[2], where, what)};
+}
+
+// Breadth-first growth from `seed` through shared edges over the faces `accept` admits.
+template <class Accept>
+std::vector<int> Grow(const MeshTopology& topology, int seed, const Accept& accept) {
+  std::vector<char> seen(topology.num_faces(), 0);
+  std::vector<int> out{seed}, queue{seed};
+  seen[seed] = 1;
+  while (!queue.empty()) {
+    const int f = queue.back();
+    queue.pop_back();
+    const auto [begin, end] = topology.Neighbours(f);
+    for (const int* n = begin; n != end; ++n) {
+      if (seen[*n] != 0 || !accept(*n)) continue;
+      seen[*n] = 1;
+      out.push_back(*n);
+      queue.push_back(*n);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The faces seen by the view's pixels in `pixels`, ascending.
+std::vector<int> SeenFaces(const MeshView& view, const PixelSet& pixels) {
+  std::vector<int> faces;
+  faces.reserve(pixels.size() / 4);
+  const int* ids = view.face_ids.ptr<int>(0);
+  for (const std::int32_t p : pixels) {
+    if (ids[p] >= 0) faces.push_back(ids[p]);
+  }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  return faces;
+}
+
+// Faces whose centroid projects into the view, in front of it, and passes `inside` (pixel
+// coordinates), ascending.
+template <class Inside>
+std::vector<int> ProjectedFaces(const MeshTopology& topology, const MeshView& view,
+                                const Inside& inside) {
+  const Eigen::Matrix3f r = view.cam_from_world.linear().cast<float>();
+  const Eigen::Vector3f t = view.cam_from_world.translation().cast<float>();
+  const PinholeCamera& c = view.camera;
+  std::vector<int> faces;
+  for (size_t f = 0; f < topology.num_faces(); ++f) {
+    const Eigen::Vector3f p = r * topology.centroid(static_cast<int>(f)) + t;
+    if (p.z() <= 1e-3F) continue;
+    const double u = c.fx * p.x() / p.z() + c.cx, v = c.fy * p.y() / p.z() + c.cy;
+    if (inside(cv::Point2d(u, v))) faces.push_back(static_cast<int>(f));
+  }
+  return faces;
+}
+
+double SegmentDistance(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
+  const cv::Point2d ab = b - a;
+  const double len2 = ab.dot(ab);
+  const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const cv::Point2d d = p - (a + s * ab);
+  return std::sqrt(d.dot(d));
+}
+
+// Even-odd point-in-polygon test for the "through" lasso.
+bool InsidePolygon(cv::Point2d p, const std::vector<cv::Point2d>& poly) {
+  bool inside = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
+        p.x < (poly[j].x - poly[i].x) * (p.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+const MeshView& RequireView(const MeshView* view, const MeshOp& op) {
+  if (view == nullptr || view->face_ids.type() != CV_32SC1 ||
+      view->face_ids.cols != view->camera.width || view->face_ids.rows != view->camera.height) {
+    throw Error(std::string(MeshOpName(op.kind)) + " needs a view with its face buffer");
+  }
+  return *view;
+}
+
+}  // namespace
+
+MeshTopology::MeshTopology(const TriangleMesh& mesh) {
+  const size_t n = mesh.num_faces();
+  centroids_.resize(n);
+  normals_.resize(n);
+  // Edges as (smaller vertex, larger vertex, face), sorted so that faces sharing an edge meet.
+  struct Edge {
+    std::uint64_t key;
+    int face;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(3 * n);
+  for (size_t f = 0; f < n; ++f) {
+    const Eigen::Vector3i& tri = mesh.faces[f];
+    const Eigen::Vector3f& a = mesh.vertices[tri[0]];
+    const Eigen::Vector3f& b = mesh.vertices[tri[1]];
+    const Eigen::Vector3f& c = mesh.vertices[tri[2]];
+    centroids_[f] = (a + b + c) / 3.0F;
+    const Eigen::Vector3f cross = (b - a).cross(c - a);
+    const float norm = cross.norm();
+    normals_[f] = norm > 0 ? Eigen::Vector3f(cross / norm) : Eigen::Vector3f::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const auto u = static_cast<std::uint32_t>(tri[k]),
+                 v = static_cast<std::uint32_t>(tri[(k + 1) % 3]);
+      edges.push_back({(static_cast<std::uint64_t>(std::min(u, v)) << 32) | std::max(u, v),
+                       static_cast<int>(f)});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    return x.key < y.key || (x.key == y.key && x.face < y.face);
+  });
+  std::vector<std::pair<int, int>> links;
+  links.reserve(3 * n);
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i + 1;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    for (size_t a = i; a < j; ++a) {
+      for (size_t b = a + 1; b < j; ++b) {
+        if (edges[a].face == edges[b].face) continue;
+        links.emplace_back(edges[a].face, edges[b].face);
+        links.emplace_back(edges[b].face, edges[a].face);
+      }
+    }
+    i = j;
+  }
+  std::sort(links.begin(), links.end());
+  links.erase(std::unique(links.begin(), links.end()), links.end());
+  offsets_.assign(n + 1, 0);
+  for (const auto& [a, b] : links) ++offsets_[a + 1];
+  std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
+  neighbours_.resize(links.size());
+  for (size_t i = 0; i < links.size(); ++i) neighbours_[i] = links[i].second;
+}
+
+size_t MeshTopology::bytes() const {
+  return offsets_.size() * sizeof(std::int64_t) + neighbours_.size() * sizeof(int) +
+         (centroids_.size() + normals_.size()) * sizeof(Eigen::Vector3f);
+}
+
+void FacePatch::Apply(MeshAnnotation& annotation) const {
+  for (size_t i = 0; i < faces.size(); ++i) {
+    annotation.labels[faces[i]] = label_after[i];
+    annotation.instances[faces[i]] = instance_after[i];
+  }
+}
+
+void FacePatch::Revert(MeshAnnotation& annotation) const {
+  for (size_t i = faces.size(); i-- > 0;) {
+    annotation.labels[faces[i]] = label_before[i];
+    annotation.instances[faces[i]] = instance_before[i];
+  }
+}
+
+size_t FacePatch::bytes() const {
+  return faces.size() * (sizeof(int) + 2 * sizeof(uint8_t) + 2 * sizeof(uint32_t));
+}
+
+FacePatch FacePatch::Merge(const FacePatch& a, const FacePatch& b) {
+  FacePatch out;
+  size_t i = 0, j = 0;
+  const auto take = [&out](const FacePatch& p, size_t k, uint8_t before, uint32_t instance_before) {
+    out.faces.push_back(p.faces[k]);
+    out.label_before.push_back(before);
+    out.instance_before.push_back(instance_before);
+    out.label_after.push_back(p.label_after[k]);
+    out.instance_after.push_back(p.instance_after[k]);
+  };
+  while (i < a.faces.size() || j < b.faces.size()) {
+    if (j == b.faces.size() || (i < a.faces.size() && a.faces[i] < b.faces[j])) {
+      take(a, i, a.label_before[i], a.instance_before[i]);
+      ++i;
+    } else if (i == a.faces.size() || b.faces[j] < a.faces[i]) {
+      take(b, j, b.label_before[j], b.instance_before[j]);
+      ++j;
+    } else {  // both: before from a, after from b
+      take(b, j, a.label_before[i], a.instance_before[i]);
+      ++i;
+      ++j;
+    }
+  }
+  return out;
+}
+
+const char* MeshOpName(MeshOp::Kind kind) { return kKindNames.Name(kind); }
+
+nlohmann::json MeshOp::ToJson() const {
+  nlohmann::json j = {{"op", kKindNames.Name(kind)}};
+  if (is_history()) return j;
+  switch (kind) {
+    case Kind::kLasso:
+    case Kind::kBrush: {
+      j["frame"] = frame;
+      nlohmann::json pts = nlohmann::json::array();
+      for (const cv::Point2d& p : points) pts.push_back({p.x, p.y});
+      j["points"] = pts;
+      if (kind == Kind::kBrush) j["radius"] = radius;
+      if (through) j["through"] = true;
+      break;
+    }
+    case Kind::kBox:
+      j["min"] = {min.x(), min.y(), min.z()};
+      j["max"] = {max.x(), max.y(), max.z()};
+      break;
+    case Kind::kFill:
+      j["face"] = face;
+      break;
+    case Kind::kPlane:
+      j["face"] = face;
+      j["angle_deg"] = angle_deg;
+      j["distance"] = distance;
+      break;
+    default:
+      break;
+  }
+  j["label"] = label;
+  if (instance != 0) j["instance"] = instance;
+  return j;
+}
+
+MeshOp MeshOp::FromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) Fail(where, "an op must be an object");
+  MeshOp op;
+  const auto kind = j.find("op");
+  if (kind == j.end() || !kind->is_string()) Fail(where, "has no \"op\"");
+  op.kind = kKindNames.Parse(kind->get<std::string>(), where + ": unknown mesh op");
+  for (const auto& [key, value] : j.items()) {
+    if (key == "op") continue;
+    if (key == "points") {
+      if (!value.is_array()) Fail(where, "\"points\" must be an array of [x, y]");
+      for (const auto& p : value) {
+        if (!p.is_array() || p.size() != 2) Fail(where, "\"points\" must be an array of [x, y]");
+        op.points.emplace_back(Number(p[0], where, "x"), Number(p[1], where, "y"));
+      }
+    } else if (key == "frame") {
+      op.frame = Integer(value, where, "frame", 0, 100'000'000);
+    } else if (key == "radius") {
+      op.radius = Number(value, where, "radius");
+    } else if (key == "through") {
+      if (!value.is_boolean()) Fail(where, "\"through\" must be true or false");
+      op.through = value.get<bool>();
+    } else if (key == "min") {
+      op.min = Vector3(value, where, "min");
+    } else if (key == "max") {
+      op.max = Vector3(value, where, "max");
+    } else if (key == "face") {
+      op.face = Integer(value, where, "face", 0, std::int64_t{1} << 31);
+    } else if (key == "angle_deg") {
+      op.angle_deg = Number(value, where, "angle_deg");
+    } else if (key == "distance") {
+      op.distance = Number(value, where, "distance");
+    } else if (key == "label") {
+      op.label = Integer(value, where, "label");
+    } else if (key == "instance") {
+      op.instance = Integer(value, where, "instance", 0, 65535);
+    } else {
+      Fail(where, "unknown key \"" + key + "\"");
+    }
+  }
+  return op;
+}
+
+void MeshOp::Check(size_t num_faces, const LabelSet& labels, const std::string& where) const {
+  if (is_history()) return;
+  if (!labels.IsClass(label) && !(labels.has_void() && label == labels.void_id())) {
+    Fail(where, "label " + std::to_string(label) + " is not a class of " + labels.name() + " (0.." +
+                    std::to_string(labels.num_classes() - 1) + ")");
+  }
+  if (needs_view()) {
+    if (points.empty()) Fail(where, "has no points");
+    if (kind == Kind::kLasso && points.size() < 3) Fail(where, "a lasso needs at least 3 points");
+    if (kind == Kind::kBrush && !(radius > 0 && radius <= 1000)) {
+      Fail(where, "the radius must be in (0, 1000] pixels");
+    }
+  }
+  if (UsesSeed(kind) && (face < 0 || static_cast<size_t>(face) >= num_faces)) {
+    Fail(where, "face " + std::to_string(face) + " is not one of the mesh's " +
+                    std::to_string(num_faces) + " faces");
+  }
+  if (kind == Kind::kBox && !(min.array() <= max.array()).all()) {
+    Fail(where, "the box's min must not exceed its max");
+  }
+  if (kind == Kind::kPlane) {
+    if (!(angle_deg >= 0 && angle_deg <= 90)) Fail(where, "angle_deg must be in [0, 90]");
+    if (!(distance >= 0)) Fail(where, "distance must be >= 0");
+  }
+}
+
+std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& annotation,
+                         const MeshOp& op, const MeshView* view) {
+  switch (op.kind) {
+    case MeshOp::Kind::kLasso: {
+      const MeshView& v = RequireView(view, op);
+      if (op.through) {
+        return ProjectedFaces(topology, v,
+                              [&](cv::Point2d p) { return InsidePolygon(p, op.points); });
+      }
+      return SeenFaces(v, PolygonPixels(v.face_ids.size(), op.points));
+    }
+    case MeshOp::Kind::kBrush: {
+      const MeshView& v = RequireView(view, op);
+      if (op.through) {
+        return ProjectedFaces(topology, v, [&](cv::Point2d p) {
+          if (op.points.size() == 1)
+            return SegmentDistance(p, op.points[0], op.points[0]) <= op.radius;
+          for (size_t k = 0; k + 1 < op.points.size(); ++k) {
+            if (SegmentDistance(p, op.points[k], op.points[k + 1]) <= op.radius) return true;
+          }
+          return false;
+        });
+      }
+      return SeenFaces(v, StrokePixels(v.face_ids.size(), op.points, op.radius));
+    }
+    case MeshOp::Kind::kBox: {
+      const Eigen::Vector3f lo = op.min.cast<float>(), hi = op.max.cast<float>();
+      std::vector<int> faces;
+      for (size_t f = 0; f < topology.num_faces(); ++f) {
+        const Eigen::Vector3f& c = topology.centroid(static_cast<int>(f));
+        if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all()) {
+          faces.push_back(static_cast<int>(f));
+        }
+      }
+      return faces;
+    }
+    case MeshOp::Kind::kFill: {
+      const uint8_t seed_label = annotation.labels[op.face];
+      return Grow(topology, op.face, [&](int f) { return annotation.labels[f] == seed_label; });
+    }
+    case MeshOp::Kind::kPlane: {
+      const Eigen::Vector3f n0 = topology.normal(op.face);
+      const Eigen::Vector3f c0 = topology.centroid(op.face);
+      if (n0.isZero()) return {op.face};  // a degenerate seed has no plane
+      // A hair under the cosine, so that 90 degrees admits perpendicular faces.
+      const auto cos_tol = static_cast<float>(std::cos(op.angle_deg * M_PI / 180.0) - 1e-6);
+      const auto dist = static_cast<float>(op.distance);
+      return Grow(topology, op.face, [&](int f) {
+        return std::abs(topology.normal(f).dot(n0)) >= cos_tol &&
+               std::abs(n0.dot(topology.centroid(f) - c0)) <= dist;
+      });
+    }
+    case MeshOp::Kind::kInstances: {
+      std::vector<int> faces;
+      for (size_t f = 0; f < annotation.labels.size(); ++f) {
+        if (annotation.labels[f] == op.label) faces.push_back(static_cast<int>(f));
+      }
+      return faces;
+    }
+    case MeshOp::Kind::kUndo:
+    case MeshOp::Kind::kRedo:
+      return {};
+  }
+  return {};
+}
+
+FacePatch ComputeMeshEdit(const MeshTopology& topology, const MeshAnnotation& annotation,
+                          const MeshOp& op, const LabelSet& labels, const MeshView* view) {
+  FacePatch patch;
+  if (op.is_history()) return patch;
+  SEMAP_CHECK(annotation.labels.size() == topology.num_faces() &&
+              annotation.instances.size() == topology.num_faces());
+  const std::vector<int> faces = OpFaces(topology, annotation, op, view);
+  // The label and instance each face gets.
+  std::vector<uint32_t> instance_of;
+  if (op.kind == MeshOp::Kind::kInstances) {
+    // Components of the class, numbered from one above the largest id in use.
+    uint32_t next = 1;
+    for (const uint32_t id : annotation.instances) next = std::max(next, id + 1);
+    std::unordered_map<int, uint32_t> component;
+    component.reserve(faces.size());
+    for (const int f : faces) {
+      if (component.contains(f)) continue;
+      const uint32_t id = next++;
+      for (const int g :
+           Grow(topology, f, [&](int h) { return annotation.labels[h] == op.label; })) {
+        component[g] = id;
+      }
+    }
+    instance_of.reserve(faces.size());
+    for (const int f : faces) instance_of.push_back(component.at(f));
+  }
+  const bool countable = labels.IsClass(op.label) && labels.at(op.label).countable;
+  const auto label = static_cast<uint8_t>(op.label);
+  const uint32_t instance = countable ? static_cast<uint32_t>(op.instance) : 0;
+  for (size_t k = 0; k < faces.size(); ++k) {
+    const int f = faces[k];
+    const uint32_t after = instance_of.empty() ? instance : instance_of[k];
+    if (annotation.labels[f] == label && annotation.instances[f] == after) continue;
+    patch.faces.push_back(f);
+    patch.label_before.push_back(annotation.labels[f]);
+    patch.label_after.push_back(label);
+    patch.instance_before.push_back(annotation.instances[f]);
+    patch.instance_after.push_back(after);
+  }
+  return patch;
+}
+
+}  // namespace semap
