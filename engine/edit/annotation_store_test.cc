@@ -51,7 +51,9 @@ TEST(AnnotationStore, WritesReadsAndJournalsAgainstTheSavedFile) {
   testing::WriteFile(store.layout().AnnotationJournal("000001"),
                      "{\"journal\": 1, \"base\": 12345}\n{\"op\": \"undo\"}\n");
   EXPECT_TRUE(store.ReadJournal("000001").empty());  // stale: its base is another file
-  EXPECT_NE(testing::ErrorOf([&] { store.Read("000001", {9, 6}); }).find("the frame is 9x6"),
+  EXPECT_NE(testing::ErrorOf([&] {
+              store.Read("000001", {9, 6});
+            }).find("the frame is 9x6"),
             std::string::npos);
   // Status round-trips and refuses another label set.
   store.WriteStatus({{"000001", FrameStatus::kDone}, {"000002", FrameStatus::kInProgress}});

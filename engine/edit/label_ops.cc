@@ -78,9 +78,7 @@ SuperpixelOptions AnnotationSuperpixelOptions(SuperpixelScale scale) {
 nlohmann::json LabelOp::ToJson() const {
   nlohmann::json j = {{"op", kKindNames.Name(kind)}};
   if (is_history()) return j;
-  nlohmann::json pts = nlohmann::json::array();
-  for (const cv::Point2d& p : points) pts.push_back({p.x, p.y});
-  j["points"] = pts;
+  j["points"] = op_json::PointsJson(points);
   if (UsesRadius(kind) && !(kind == Kind::kTake && polygon)) j["radius"] = radius;
   if (UsesLabel(kind)) j["label"] = label;
   if (kind == Kind::kSuperpixel) j["scale"] = kScaleNames.Name(scale);
@@ -97,19 +95,12 @@ nlohmann::json LabelOp::ToJson() const {
 }
 
 LabelOp LabelOp::FromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) Fail(where, "an op must be an object");
   LabelOp op;
-  const auto kind = j.find("op");
-  if (kind == j.end() || !kind->is_string()) Fail(where, "has no \"op\"");
-  op.kind = kKindNames.Parse(kind->get<std::string>(), where + ": unknown op");
+  op.kind = kKindNames.Parse(op_json::OpName(j, where), where + ": unknown op");
   for (const auto& [key, value] : j.items()) {
     if (key == "op") continue;
     if (key == "points") {
-      if (!value.is_array()) Fail(where, "\"points\" must be an array of [x, y]");
-      for (const auto& p : value) {
-        if (!p.is_array() || p.size() != 2) Fail(where, "\"points\" must be an array of [x, y]");
-        op.points.emplace_back(Number(p[0], where, "x"), Number(p[1], where, "y"));
-      }
+      op.points = op_json::Points(value, where);
     } else if (key == "x" || key == "y") {
       // A single point: "x" and "y" (superpixel, flood).
     } else if (key == "radius") {

@@ -37,7 +37,8 @@ TEST(LabelOps, JsonRoundTripAndTheScriptsShorthand) {
   EXPECT_TRUE(back.polygon);
   EXPECT_EQ(back.protection.label, 2);
   const LabelOp click = LabelOp::FromJson(
-      nlohmann::json::parse(R"({"op": "superpixel", "x": 120, "y": 200, "scale": "coarse", "label": 3})"),
+      nlohmann::json::parse(
+          R"({"op": "superpixel", "x": 120, "y": 200, "scale": "coarse", "label": 3})"),
       "t");
   EXPECT_EQ(click.kind, LabelOp::Kind::kSuperpixel);
   ASSERT_EQ(click.points.size(), 1u);
@@ -55,16 +56,19 @@ TEST(LabelOps, MalformedOpsNameWhereAndWhat) {
   };
   EXPECT_NE(error(R"({"op": "spray"})").find("frame 0001, op 3: unknown op 'spray'"),
             std::string::npos);
-  EXPECT_NE(error(R"({"op": "brush", "points": [[1, 1]], "label": 40})").find("label 40 is not a class"),
-            std::string::npos);
-  EXPECT_NE(error(R"({"op": "flood", "x": 100, "y": 3, "label": 0})").find("outside the 100x50 image"),
-            std::string::npos);
+  EXPECT_NE(
+      error(R"({"op": "brush", "points": [[1, 1]], "label": 40})").find("label 40 is not a class"),
+      std::string::npos);
+  EXPECT_NE(
+      error(R"({"op": "flood", "x": 100, "y": 3, "label": 0})").find("outside the 100x50 image"),
+      std::string::npos);
   EXPECT_NE(error(R"({"op": "polygon", "points": [[0, 0], [5, 5]], "label": 0})").find("3 points"),
             std::string::npos);
   EXPECT_NE(error(R"({"op": "brush", "points": [[1, 1]], "radius": 0, "label": 0})").find("radius"),
             std::string::npos);
-  EXPECT_NE(error(R"({"op": "brush", "points": [[1, 1]], "colour": 2})").find("unknown key \"colour\""),
-            std::string::npos);
+  EXPECT_NE(
+      error(R"({"op": "brush", "points": [[1, 1]], "colour": 2})").find("unknown key \"colour\""),
+      std::string::npos);
   EXPECT_EQ(error(R"({"op": "undo"})"), "no error");
 }
 

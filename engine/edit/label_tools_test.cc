@@ -22,8 +22,9 @@ PixelSet Where(cv::Size size, const std::function<bool(int, int)>& inside) {
 
 TEST(LabelTools, BrushDabIsTheDiscOfPixelCentresWithinTheRadius) {
   const cv::Size size(40, 30);
-  EXPECT_EQ(BrushPixels(size, {10, 10}, {10, 10}, 3.0),
-            Where(size, [](int x, int y) { return (x - 10) * (x - 10) + (y - 10) * (y - 10) <= 9; }));
+  EXPECT_EQ(BrushPixels(size, {10, 10}, {10, 10}, 3.0), Where(size, [](int x, int y) {
+              return (x - 10) * (x - 10) + (y - 10) * (y - 10) <= 9;
+            }));
   // A radius of 1 at a pixel centre: the pixel and its 4 neighbours (diagonals are at 1.41).
   EXPECT_EQ(BrushPixels(size, {5, 5}, {5, 5}, 1.0).size(), 5u);
   // Off-centre and clipped at the border: the 2.5-disc around (0.5, 0.5) inside the image.
@@ -71,13 +72,12 @@ TEST(LabelTools, PolygonFollowsTheTopLeftRule) {
 
 TEST(LabelTools, FloodTakesTheFourConnectedRegionOfTheSeedsLabel) {
   cv::Mat labels(8, 8, CV_8UC1, cv::Scalar(0));
-  labels(cv::Rect(2, 2, 3, 3)).setTo(5);   // a square of 5
-  labels.at<uint8_t>(5, 5) = 5;            // touches the square only diagonally
-  labels(cv::Rect(4, 4, 1, 1)).setTo(5);   // (already in the square)
+  labels(cv::Rect(2, 2, 3, 3)).setTo(5);  // a square of 5
+  labels.at<uint8_t>(5, 5) = 5;           // touches the square only diagonally
+  labels(cv::Rect(4, 4, 1, 1)).setTo(5);  // (already in the square)
   const PixelSet square = FloodPixels(labels, {3, 3});
-  EXPECT_EQ(square, Where(labels.size(), [](int x, int y) {
-              return x >= 2 && x <= 4 && y >= 2 && y <= 4;
-            }));
+  EXPECT_EQ(square, Where(labels.size(),
+                          [](int x, int y) { return x >= 2 && x <= 4 && y >= 2 && y <= 4; }));
   // The background is one region around the square, without the diagonal pixel.
   EXPECT_EQ(FloodPixels(labels, {0, 0}).size(), 64u - 9u - 1u);
   EXPECT_TRUE(FloodPixels(labels, {8, 0}).empty());
@@ -89,7 +89,8 @@ TEST(LabelTools, SuperpixelsUnderThePointsAndProtection) {
     for (int x = 0; x < 6; ++x) ids.at<int>(y, x) = x / 2 + 3 * (y / 2);
   }
   EXPECT_EQ(SuperpixelPixels(ids, {{0.2, 0.4}}), (PixelSet{0, 1, 6, 7}));
-  EXPECT_EQ(SuperpixelPixels(ids, {{0, 0}, {5, 3}, {100, 100}}), (PixelSet{0, 1, 6, 7, 16, 17, 22, 23}));
+  EXPECT_EQ(SuperpixelPixels(ids, {{0, 0}, {5, 3}, {100, 100}}),
+            (PixelSet{0, 1, 6, 7, 16, 17, 22, 23}));
   cv::Mat labels(4, 6, CV_8UC1, cv::Scalar(255));
   labels.at<uint8_t>(0, 1) = 3;
   labels.at<uint8_t>(1, 0) = 4;

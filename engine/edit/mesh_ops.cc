@@ -228,9 +228,7 @@ nlohmann::json MeshOp::ToJson() const {
     case Kind::kLasso:
     case Kind::kBrush: {
       j["frame"] = frame;
-      nlohmann::json pts = nlohmann::json::array();
-      for (const cv::Point2d& p : points) pts.push_back({p.x, p.y});
-      j["points"] = pts;
+      j["points"] = op_json::PointsJson(points);
       if (kind == Kind::kBrush) j["radius"] = radius;
       if (through) j["through"] = true;
       break;
@@ -256,19 +254,12 @@ nlohmann::json MeshOp::ToJson() const {
 }
 
 MeshOp MeshOp::FromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) Fail(where, "an op must be an object");
   MeshOp op;
-  const auto kind = j.find("op");
-  if (kind == j.end() || !kind->is_string()) Fail(where, "has no \"op\"");
-  op.kind = kKindNames.Parse(kind->get<std::string>(), where + ": unknown mesh op");
+  op.kind = kKindNames.Parse(op_json::OpName(j, where), where + ": unknown mesh op");
   for (const auto& [key, value] : j.items()) {
     if (key == "op") continue;
     if (key == "points") {
-      if (!value.is_array()) Fail(where, "\"points\" must be an array of [x, y]");
-      for (const auto& p : value) {
-        if (!p.is_array() || p.size() != 2) Fail(where, "\"points\" must be an array of [x, y]");
-        op.points.emplace_back(Number(p[0], where, "x"), Number(p[1], where, "y"));
-      }
+      op.points = op_json::Points(value, where);
     } else if (key == "frame") {
       op.frame = Integer(value, where, "frame", 0, 100'000'000);
     } else if (key == "radius") {

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/types.hpp>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 
@@ -28,6 +30,31 @@ inline int Integer(const nlohmann::json& j, const std::string& where, const char
   const auto v = j.get<std::int64_t>();
   if (v < lo || v > hi) Fail(where, std::string(what) + " is out of range");
   return static_cast<int>(v);
+}
+
+/// The op's name ("op"), after checking that `j` is an object that has one.
+inline std::string OpName(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) Fail(where, "an op must be an object");
+  const auto kind = j.find("op");
+  if (kind == j.end() || !kind->is_string()) Fail(where, "has no \"op\"");
+  return kind->get<std::string>();
+}
+
+/// "points": [[x, y], ...].
+inline std::vector<cv::Point2d> Points(const nlohmann::json& value, const std::string& where) {
+  std::vector<cv::Point2d> points;
+  if (!value.is_array()) Fail(where, "\"points\" must be an array of [x, y]");
+  for (const auto& p : value) {
+    if (!p.is_array() || p.size() != 2) Fail(where, "\"points\" must be an array of [x, y]");
+    points.emplace_back(Number(p[0], where, "x"), Number(p[1], where, "y"));
+  }
+  return points;
+}
+
+inline nlohmann::json PointsJson(const std::vector<cv::Point2d>& points) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const cv::Point2d& p : points) out.push_back({p.x, p.y});
+  return out;
 }
 
 }  // namespace semap::op_json
