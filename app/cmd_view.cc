@@ -70,9 +70,14 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
                    "image folder: predicted label images or a `semap label` output folder")
       ->check(CLI::ExistingDirectory);
   annotate->add_option("--frame", label->frame, "frame to label first");
+  annotate->add_option("--mesh", label->labelling.mesh,
+                       "3D labelling: the mesh to label when the project has no hand-labelled "
+                       "mesh yet: a PLY, or 'world' (a synthetic dataset's world mesh); default: "
+                       "the project's labelled mesh, else its fused mesh");
   annotate
       ->add_option("--script", *script,
-                   "run this annotation script with no window instead of opening one")
+                   "run this annotation script with no window instead of opening one (its "
+                   "\"mesh\" ops label the 3D model into PROJECT/annotations/mesh_labels.ply)")
       ->check(CLI::ExistingFile);
   annotate->add_option("--out", *script_out,
                        "with --script: write DIR/index, color, instances/<stem>.png instead of "

@@ -65,6 +65,10 @@ if(SEMAP_BUILD_UI)
   # The simulated annotator on CamVid val: agreement against clicks (docs/annotation.md).
   add_executable(semap_bench_annotator annotator_bench.cc)
   target_link_libraries(semap_bench_annotator PRIVATE semap_workspace)
+  # 3D labelling on the demo's 1.28 M-face fused mesh: tools' selections, session apply.
+  add_executable(semap_bench_mesh_annotation mesh_annotation_bench.cc)
+  target_link_libraries(semap_bench_mesh_annotation PRIVATE semap_workspace
+                        benchmark::benchmark_main)
 endif()
 
 # Recursive labeller: per-stage time per 1241x376 frame on one core; ximgproc SLIC as baseline.

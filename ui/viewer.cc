@@ -10,10 +10,15 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/dataset.h"
+#include "io/project.h"
+#include "semantic3d/semantic3d_sequence.h"
 #include "ui/main_window.h"
 #include "ui/workspace/annotation_script.h"
+#include "ui/workspace/mesh_annotation.h"
 
 namespace semap::ui {
+namespace fs = std::filesystem;
 
 int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   // Must precede the QApplication so that every GL context VTK makes has this format.
@@ -55,9 +60,37 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   return QApplication::exec();
 }
 
+namespace {
+
+// The "mesh" ops of a script, on the project's hand-labelled mesh.
+void RunMeshAnnotationScript(const std::string& source, const LabellingOptions& labelling,
+                             const nlohmann::json& script, const std::string& file) {
+  if (!Project::Exists(source)) {
+    throw Error(source, "is not a project: mesh labelling works on a project's mesh");
+  }
+  const Project project = Project::Open(source);
+  if (!project.dataset().contains("path")) throw Error(project.manifest_path(), "names no dataset");
+  const Dataset dataset = Dataset::Open(project.dataset()["path"].get<std::string>());
+  const std::vector<Pose> poses = PoseSource{}.Resolve(&project, &dataset);
+  const ProjectLayout layout(source);
+  MeshAnnotationSetup setup{.project = source,
+                            .labels = ResolveLabelSet(dataset, labelling.labelset),
+                            .source = fs::exists(layout.AnnotationMesh())
+                                          ? fs::path()
+                                          : MeshToLabel(layout, &dataset, labelling.mesh),
+                            .autosave_ms = 0};
+  MeshAnnotationSession session(std::move(setup));
+  const fs::path from = session.opened_from();
+  const std::vector<MeshOp> ops = ParseMeshScript(script["mesh"], session, &dataset, file);
+  const size_t changed = RunMeshScript(ops, session, &dataset, poses);
+  std::printf("%zu mesh ops changed %zu faces of %s (of %zu), saved as %s\n", ops.size(), changed,
+              from.c_str(), session.mesh().num_faces(), layout.AnnotationMesh().c_str());
+}
+
+}  // namespace
+
 void RunAnnotationScriptCommand(const std::string& source, const LabellingOptions& labelling,
                                 const std::string& script, const std::string& out) {
-  namespace fs = std::filesystem;
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFileBytes(script));
@@ -78,6 +111,12 @@ void RunAnnotationScriptCommand(const std::string& source, const LabellingOption
       if (!dir.empty()) fs::remove_all(dir, ec);
     }
   } cleanup{scratch};
+  if (j.is_object() && j.contains("mesh")) {
+    if (!out.empty())
+      throw Error("--out writes frames' labels; a mesh script saves into the project");
+    RunMeshAnnotationScript(source, labelling, j, script);
+    if (!j.contains("frames")) return;
+  }
   AnnotationSetup setup =
       MakeAnnotationSetup(source, labelling.labelset, labelling.from,
                           scratch.empty() ? fs::path(labelling.project) : scratch,

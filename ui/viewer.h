@@ -12,6 +12,8 @@ struct LabellingOptions {
   std::string from = "prediction";
   std::string project;                   ///< where the labels are kept; "" = the default
   std::string ground_truth, prediction;  ///< image folders: label images by stem
+  /// 3D labelling: the mesh to label (ui/workspace/mesh_annotation.h MeshToLabel).
+  std::string mesh;
 };
 
 struct ViewerOptions {

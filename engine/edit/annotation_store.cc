@@ -126,40 +126,51 @@ void AnnotationStore::WriteStatus(const std::map<std::string, FrameStatus>& stat
   WriteTextFileAtomically(layout_.AnnotationStatus(), j.dump(1) + "\n");
 }
 
-void AnnotationStore::AppendJournal(const std::string& stem, const LabelOp& op) const {
-  const fs::path path = layout_.AnnotationJournal(stem);
+void AppendJournalEntry(const fs::path& journal, const fs::path& base_file,
+                        const nlohmann::json& entry) {
   std::string text;
-  if (!fs::exists(path) || fs::file_size(path) == 0) {
-    text = nlohmann::json({{"journal", 1}, {"base", FileHash(layout_.AnnotationLabels(stem))}})
-               .dump() +
+  if (!fs::exists(journal) || fs::file_size(journal) == 0) {
+    text = nlohmann::json({{"journal", 1}, {"base", AnnotationStore::FileHash(base_file)}}).dump() +
            "\n";
   }
-  text += op.ToJson().dump() + "\n";
-  AppendDurably(path, text);
+  text += entry.dump() + "\n";
+  AppendDurably(journal, text);
 }
 
-std::vector<LabelOp> AnnotationStore::ReadJournal(const std::string& stem) const {
-  std::vector<LabelOp> ops;
-  const fs::path path = layout_.AnnotationJournal(stem);
-  if (!fs::exists(path)) return ops;
-  std::istringstream in(ReadFileBytes(path));
+std::vector<JournalEntry> ReadJournalEntries(const fs::path& journal, const fs::path& base_file) {
+  std::vector<JournalEntry> entries;
+  if (!fs::exists(journal)) return entries;
+  std::istringstream in(ReadFileBytes(journal));
   std::string line;
-  if (!std::getline(in, line)) return ops;
+  if (!std::getline(in, line)) return entries;
   const auto header = nlohmann::json::parse(line, nullptr, false);
   if (header.is_discarded() || !header.is_object() || !header.contains("base") ||
       !header["base"].is_number_unsigned() ||
-      header["base"].get<std::uint64_t>() != FileHash(layout_.AnnotationLabels(stem))) {
-    return ops;  // stale: the labels were saved after the journal began
+      header["base"].get<std::uint64_t>() != AnnotationStore::FileHash(base_file)) {
+    return entries;  // stale: the file was saved after the journal began
   }
   int number = 1;
   while (std::getline(in, line)) {
     ++number;
-    const auto j = nlohmann::json::parse(line, nullptr, false);
+    auto j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded()) {
       if (in.peek() == EOF) break;  // a line torn by the crash: the op never counted as done
-      throw Error(path, "line " + std::to_string(number) + " is not JSON");
+      throw Error(journal, "line " + std::to_string(number) + " is not JSON");
     }
-    ops.push_back(LabelOp::FromJson(j, path.string() + ": line " + std::to_string(number)));
+    entries.push_back({std::move(j), journal.string() + ": line " + std::to_string(number)});
+  }
+  return entries;
+}
+
+void AnnotationStore::AppendJournal(const std::string& stem, const LabelOp& op) const {
+  AppendJournalEntry(layout_.AnnotationJournal(stem), layout_.AnnotationLabels(stem), op.ToJson());
+}
+
+std::vector<LabelOp> AnnotationStore::ReadJournal(const std::string& stem) const {
+  std::vector<LabelOp> ops;
+  for (const JournalEntry& e :
+       ReadJournalEntries(layout_.AnnotationJournal(stem), layout_.AnnotationLabels(stem))) {
+    ops.push_back(LabelOp::FromJson(e.json, e.where));
   }
   return ops;
 }

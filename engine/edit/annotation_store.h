@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,20 @@ namespace semap {
 /// under `out` (io/frame_labels.h's layout, with the instances beside it), atomically.
 void WriteLabelExport(const FrameAnnotation& annotation, const LabelSet& labels,
                       const std::filesystem::path& out, const std::string& stem);
+
+/// One entry of a journal (below), with where it is ("FILE: line N") for error messages.
+struct JournalEntry {
+  nlohmann::json json;
+  std::string where;
+};
+/// Appends `entry` to the journal at `journal`, starting it (the header line) against the
+/// current bytes of `base_file` when it is new; flushed and synced before returning.
+void AppendJournalEntry(const std::filesystem::path& journal,
+                        const std::filesystem::path& base_file, const nlohmann::json& entry);
+/// The journal's entries when it applies to `base_file` as it is now; empty when there is none
+/// or it is stale. A torn last line is dropped; a malformed earlier one is an error.
+std::vector<JournalEntry> ReadJournalEntries(const std::filesystem::path& journal,
+                                             const std::filesystem::path& base_file);
 
 /// The label set a project's hand labels were made with (status.json), nullopt without any.
 std::optional<std::string> AnnotationLabelSet(const ProjectLayout& layout);

@@ -56,6 +56,9 @@ fs::path ProjectLayout::AnnotationInstances(const std::string& stem) const {
 }
 fs::path ProjectLayout::AnnotationStatus() const { return AnnotationsDir() / "status.json"; }
 fs::path ProjectLayout::AnnotationMesh() const { return AnnotationsDir() / "mesh_labels.ply"; }
+fs::path ProjectLayout::AnnotationMeshJournal() const {
+  return AnnotationsDir() / "mesh_journal.jsonl";
+}
 fs::path ProjectLayout::AnnotationJournal(const std::string& stem) const {
   return AnnotationsDir() / "journal" / (stem + ".jsonl");
 }

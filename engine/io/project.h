@@ -103,8 +103,10 @@ class ProjectLayout {
   std::filesystem::path AnnotationInstances(const std::string& stem) const;
   std::filesystem::path AnnotationStatus() const;
   std::filesystem::path AnnotationJournal(const std::string& stem) const;
-  /// annotations/mesh_labels.ply: the hand-labelled 3D model (semantic3d/labelled_mesh_io.h).
+  /// annotations/mesh_labels.ply: the hand-labelled 3D model (semantic3d/labelled_mesh_io.h),
+  /// and annotations/mesh_journal.jsonl, its edits since it was last saved.
   std::filesystem::path AnnotationMesh() const;
+  std::filesystem::path AnnotationMeshJournal() const;
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

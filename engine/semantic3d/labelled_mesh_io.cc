@@ -35,11 +35,14 @@ void CheckCount(const std::filesystem::path& path, size_t expected, size_t actua
 void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& mesh,
                        const std::vector<uint8_t>& face_labels,
                        const std::vector<uint8_t>& vertex_labels,
-                       const std::vector<float>& face_confidence, const LabelSet& labels) {
+                       const std::vector<float>& face_confidence, const LabelSet& labels,
+                       const std::vector<uint32_t>& face_instances) {
   static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
   CheckCount(path, mesh.faces.size(), face_labels.size(), "face labels");
   CheckCount(path, mesh.vertices.size(), vertex_labels.size(), "vertex labels");
   CheckCount(path, mesh.faces.size(), face_confidence.size(), "face confidences");
+  const bool instances = !face_instances.empty();
+  if (instances) CheckCount(path, mesh.faces.size(), face_instances.size(), "face instances");
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << "ply\nformat binary_little_endian 1.0\ncomment written by Semap (label set "
         << labels.name() << ")\nelement vertex " << mesh.vertices.size()
@@ -49,7 +52,8 @@ void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& me
         << mesh.faces.size()
         << "\nproperty list uchar int vertex_indices\nproperty uchar label\n"
            "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-           "property float quality\nend_header\n";
+           "property float quality\n"
+        << (instances ? "property uint instance\n" : "") << "end_header\n";
     for (size_t v = 0; v < mesh.vertices.size(); ++v) {
       out.write(reinterpret_cast<const char*>(mesh.vertices[v].data()), 3 * sizeof(float));
       const Rgb rgb = ColorOf(labels, vertex_labels[v]);
@@ -63,6 +67,7 @@ void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& me
       const Rgb rgb = ColorOf(labels, face_labels[f]);
       out.write(reinterpret_cast<const char*>(rgb.data()), 3);
       Put<float>(out, face_confidence[f]);
+      if (instances) Put<uint32_t>(out, face_instances[f]);
     }
   });
 }

@@ -4,7 +4,8 @@
 //   element vertex: float x y z, uchar red green blue (the label's colour), uchar label
 //   element face:   list uchar int vertex_indices, uchar label, uchar red green blue,
 //                   float quality (share of the face's pixel votes for its label; MeshLab shows
-//                   it as face quality)
+//                   it as face quality), and when given uint instance (the instance id of a
+//                   countable class's face, 0 = none)
 // Void labels get the label set's void colour.
 
 #include <cstdint>
@@ -17,7 +18,8 @@
 namespace semap {
 
 struct LabelledMesh {
-  TriangleMesh mesh;  ///< face_labels and vertex_colors filled, face_quality when in the file
+  /// face_labels and vertex_colors filled; face_quality and face_instances when in the file
+  TriangleMesh mesh;
   std::vector<uint8_t> vertex_labels;  ///< one per vertex
 };
 
@@ -26,7 +28,8 @@ struct LabelledMesh {
 void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& mesh,
                        const std::vector<uint8_t>& face_labels,
                        const std::vector<uint8_t>& vertex_labels,
-                       const std::vector<float>& face_confidence, const LabelSet& labels);
+                       const std::vector<float>& face_confidence, const LabelSet& labels,
+                       const std::vector<uint32_t>& face_instances = {});
 
 /// Reads a labelled mesh (any PLY with a face "label"; vertex labels are optional and void when
 /// absent; the confidence is in mesh.face_quality when the file has a "quality"). Throws
