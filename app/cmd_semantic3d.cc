@@ -8,9 +8,11 @@
 #include "io/dataset.h"
 #include "io/frame_labels.h"
 #include "io/pfm.h"
+#include "io/ply.h"
 #include "io/project.h"
 #include "semantic3d/gt_export.h"
 #include "semantic3d/labelled_mesh_io.h"
+#include "semantic3d/propagation.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "terminal_progress.h"
 
@@ -155,6 +157,71 @@ void AddExportGtCommand(CLI::App& app) {
     nlohmann::json j = s.ToJson();
     j.erase("per_frame");
     j["mesh"] = mesh_path.string();
+    std::printf("%s\n", j.dump(2).c_str());
+  });
+}
+
+void AddPropagateCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "propagate",
+      "Label one frame, pre-label its neighbours: the frame's labels lifted onto the 3D model "
+      "(face vote) and rendered into other frames (the layout of export-gt); with ground truth, "
+      "the agreement per frame distance");
+  struct Args {
+    ProjectArgs in;
+    std::string mesh, out, label_set, labels = "annotations", targets;
+    int frame = 0, radius = 10;
+    GtExportOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  AddProjectArgs(*cmd, args->in, "project folder");
+  cmd->add_option("--frame", args->frame, "the labelled frame")->required();
+  cmd->add_option("--labels", args->labels,
+                  "its labels: annotations (hand labels) | gt | project | a folder with "
+                  "index/%06d.png")
+      ->capture_default_str();
+  cmd->add_option("--radius", args->radius, "pre-label the frames up to this many frames away")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "folder for the pre-labels (export-gt's layout)")->required();
+  cmd->add_option("--mesh", args->mesh,
+                  "the 3D model (default: the project's fused mesh; 'world' for a synthetic "
+                  "dataset's world mesh)");
+  cmd->add_option("--labelset", args->label_set,
+                  "label set (default: the dataset's ground truth's)");
+  cmd->add_option("--max-depth", args->options.max_depth_m,
+                  "surfaces deeper than this neither take nor give labels, metres")
+      ->capture_default_str();
+  cmd->callback([args] {
+    const fs::path project = args->in.project;
+    const ProjectLayout layout(project);
+    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
+    const bool world = args->mesh == "world";
+    const std::vector<Pose> poses =
+        CommandPoses(world && args->in.poses == ProjectArgs{}.poses ? "dataset" : args->in.poses,
+                     dataset, project);
+    const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
+    fs::path mesh_path = args->mesh.empty() ? layout.FusionMesh() : fs::path(args->mesh);
+    if (world) {
+      if (!dataset.world_mesh()) throw Error(dataset.root(), "has no world mesh (not synthetic)");
+      mesh_path = *dataset.world_mesh();
+    }
+    if (!fs::exists(mesh_path)) {
+      throw Error(mesh_path, "does not exist; run the fusion stage or give --mesh FILE");
+    }
+    if (args->radius < 0) throw Error("--radius must be >= 0");
+    std::vector<int> targets;
+    for (int f = std::max(0, args->frame - args->radius);
+         f <= std::min(dataset.size() - 1, args->frame + args->radius); ++f) {
+      targets.push_back(f);
+    }
+    const FrameLabelSource source = ResolveLabelSource(args->labels, project, dataset);
+    TerminalProgress progress;
+    const PropagationSummary s =
+        PropagateFrameLabels(dataset, poses, ReadPlyMesh(mesh_path), args->frame, source, targets,
+                             args->options, labels, args->out, progress);
+    nlohmann::json j = s.ToJson();
+    j["mesh"] = mesh_path.string();
+    j["labels"] = source.Describe();
     std::printf("%s\n", j.dump(2).c_str());
   });
 }

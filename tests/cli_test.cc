@@ -41,6 +41,7 @@ TEST(Cli, VersionHelpAndUsageErrors) {
                               "groundmap",
                               "label-mesh",
                               "export-gt",
+                              "propagate",
                               "train-recursive",
                               "recursive",
                               "view",

@@ -103,9 +103,9 @@ struct Agreement {
   std::map<std::pair<int, int>, int64_t> confusion;  // (truth, exported) of disagreeing pixels
   std::map<int, InstanceCounts> instances;
 
-  // Adds a frame; returns its agreement.
-  double Add(const cv::Mat& truth, const cv::Mat& out, uint8_t void_id, const cv::Mat& truth_inst,
-             const cv::Mat& out_inst) {
+  // Adds a frame; returns its agreement and coverage.
+  std::pair<double, double> Add(const cv::Mat& truth, const cv::Mat& out, uint8_t void_id,
+                                const cv::Mat& truth_inst, const cv::Mat& out_inst) {
     int64_t c = 0, a = 0, known = 0, covered = 0, edges = 0;
     std::map<std::pair<int, int>, int64_t> confused;
     std::map<int, InstanceCounts> inst;
@@ -167,7 +167,8 @@ struct Agreement {
       s.truth += n.truth;
       s.exported += n.exported;
     }
-    return c > 0 ? static_cast<double>(a) / c : 1.0;
+    return {c > 0 ? static_cast<double>(a) / c : 1.0,
+            known > 0 ? static_cast<double>(covered) / known : 0.0};
   }
 
   nlohmann::json ToJson(const LabelSet& labels) const {
@@ -246,7 +247,8 @@ nlohmann::json GtExportSummary::ToJson() const {
                          {"no_surface", f.no_surface},
                          {"depth_failed", f.depth_failed},
                          {"overridden", f.overridden},
-                         {"agreement", f.agreement}});
+                         {"agreement", f.agreement},
+                         {"coverage", f.coverage}});
   }
   j["frames"] = frames.size();
   j["pixels"] = {{"labelled", labelled},
@@ -430,7 +432,8 @@ GtExportSummary ExportGroundTruth(const Dataset& dataset, const std::vector<Pose
                                      : cv::Mat();
       if (truth.type() == CV_8UC1 && truth.size() == size &&
           (truth_inst.empty() || (truth_inst.type() == CV_16UC1 && truth_inst.size() == size))) {
-        stats.agreement = agreement.Add(truth, ids, void_id, truth_inst, inst);
+        std::tie(stats.agreement, stats.coverage) =
+            agreement.Add(truth, ids, void_id, truth_inst, inst);
       }
     }
   });

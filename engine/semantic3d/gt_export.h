@@ -84,6 +84,7 @@ struct GtExportFrame {
   int64_t depth_failed = 0;  ///< void: the depth check
   int64_t overridden = 0;    ///< pixels taken from the hand labels
   double agreement = -1;     ///< with the dataset's ground truth where both label (-1: none)
+  double coverage = -1;      ///< share of the ground truth's labelled pixels labelled (-1: none)
 };
 
 struct GtExportSummary {

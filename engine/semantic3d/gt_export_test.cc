@@ -10,6 +10,7 @@
 #include "io/image_io.h"
 #include "io/pfm.h"
 #include "semantic3d/labelled_mesh_io.h"
+#include "semantic3d/propagation.h"
 #include "small_street.h"
 #include "synth/sequence.h"
 #include "testing.h"
@@ -160,6 +161,33 @@ TEST_F(GtExportTest, OverridesDepthCheckAndVoid) {
   unlabelled.face_labels.clear();
   EXPECT_THROW(ExportGroundTruth(dataset, dataset.poses(), unlabelled, {1}, {}, labels, {},
                                  dir_->path() / "bad", NullProgress()),
+               Error);
+}
+
+// One frame's ground truth lifted onto the world mesh carries to its neighbours: exact where
+// they see what it saw (the labels come from the same faces), less of each frame covered the
+// farther it is.
+TEST_F(GtExportTest, OneFramesLabelsCarryToItsNeighbours) {
+  const Dataset dataset = Dataset::Open(dir_->path() / "world");
+  const LabelSet labels = LabelSet::Load(*dataset.gt_label_set());
+  const TriangleMesh world = ReadLabelledMesh(*dataset.world_mesh(), labels).mesh;
+  FrameLabelSource gt;
+  gt.ground_truth = true;
+  const PropagationSummary s =
+      PropagateFrameLabels(dataset, dataset.poses(), world, 2, gt, {0, 1, 2, 3, 4, 5},
+                           GtExportOptions{}, labels, dir_->path() / "propagated", NullProgress());
+  EXPECT_GT(s.faces_lifted, 1000);
+  ASSERT_EQ(s.by_distance.size(), 4U);  // distances 0..3
+  // Measured: agreement 99.x % at every distance; coverage falls from the source frame's own.
+  for (const auto& row : s.by_distance) {
+    EXPECT_GT(row["agreement"].get<double>(), 0.97) << row.dump();
+  }
+  EXPECT_GT(s.by_distance[0]["coverage"].get<double>(), s.by_distance[3]["coverage"].get<double>());
+  FrameLabelSource none;  // hand labels nobody made
+  none.annotations = true;
+  none.dir = dir_->path() / "no-labels";
+  EXPECT_THROW(PropagateFrameLabels(dataset, dataset.poses(), world, 2, none, {1}, {}, labels,
+                                    dir_->path() / "x", NullProgress()),
                Error);
 }
 

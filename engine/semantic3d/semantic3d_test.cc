@@ -285,8 +285,7 @@ TEST(LabelledMeshIo, RoundTripsFaceAndVertexLabels) {
   // Face instances, when given, round-trip too.
   std::vector<uint32_t> instances(mesh.faces.size());
   for (size_t f = 0; f < instances.size(); ++f) instances[f] = static_cast<uint32_t>(f * 977);
-  WriteLabelledMesh(dir / "i.ply", mesh, face_labels, vertex_labels, confidence, labels,
-                    instances);
+  WriteLabelledMesh(dir / "i.ply", mesh, face_labels, vertex_labels, confidence, labels, instances);
   EXPECT_EQ(ReadLabelledMesh(dir / "i.ply", labels).mesh.face_instances, instances);
 }
 
