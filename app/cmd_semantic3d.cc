@@ -19,6 +19,34 @@
 namespace semap::app {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The mesh and poses of a command taking --mesh FILE|world: "world" is a synthetic dataset's
+// world mesh, which lies in the dataset's frame and so is seen from the dataset's poses unless
+// --poses says otherwise; "" is `fallback`. Throws semap::Error naming a missing mesh.
+struct ModelAndPoses {
+  fs::path mesh;
+  std::vector<Pose> poses;
+};
+ModelAndPoses ResolveModel(const ProjectArgs& in, const std::string& mesh_arg,
+                           const fs::path& fallback, const Dataset& dataset,
+                           const char* missing_hint) {
+  const bool world = mesh_arg == "world";
+  ModelAndPoses out;
+  out.poses = CommandPoses(world && in.poses == ProjectArgs{}.poses ? "dataset" : in.poses, dataset,
+                           in.project);
+  if (world) {
+    if (!dataset.world_mesh()) throw Error(dataset.root(), "has no world mesh (not synthetic)");
+    out.mesh = *dataset.world_mesh();
+  } else {
+    out.mesh = mesh_arg.empty() ? fallback : fs::path(mesh_arg);
+  }
+  if (!fs::exists(out.mesh)) throw Error(out.mesh, std::string("does not exist; ") + missing_hint);
+  return out;
+}
+
+}  // namespace
+
 void AddLabelMeshCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "label-mesh",
@@ -99,24 +127,11 @@ void AddExportGtCommand(CLI::App& app) {
     const fs::path project = args->in.project;
     const ProjectLayout layout(project);
     const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
-    // The world mesh lies in the dataset's frame: by default it is seen from the dataset's
-    // poses, not the project's estimated ones.
-    const bool world = args->mesh == "world";
-    const std::vector<Pose> poses =
-        CommandPoses(world && args->in.poses == ProjectArgs{}.poses ? "dataset" : args->in.poses,
-                     dataset, project);
     const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
-    fs::path mesh_path = args->mesh;
-    if (world) {
-      if (!dataset.world_mesh()) throw Error(dataset.root(), "has no world mesh (not synthetic)");
-      mesh_path = *dataset.world_mesh();
-    } else if (mesh_path.empty()) {
-      mesh_path =
-          fs::exists(layout.AnnotationMesh()) ? layout.AnnotationMesh() : layout.LabelledMesh();
-    }
-    if (!fs::exists(mesh_path)) {
-      throw Error(mesh_path, "does not exist; run 'semap label-mesh' or give --mesh FILE");
-    }
+    const auto [mesh_path, poses] = ResolveModel(
+        args->in, args->mesh,
+        fs::exists(layout.AnnotationMesh()) ? layout.AnnotationMesh() : layout.LabelledMesh(),
+        dataset, "run 'semap label-mesh' or give --mesh FILE");
     const LabelledMesh mesh = ReadLabelledMesh(mesh_path, labels);
     auto [first, end] = ParseFrameRange(args->in.frames);
     if (end < 0 || end > dataset.size()) end = dataset.size();
@@ -169,7 +184,7 @@ void AddPropagateCommand(CLI::App& app) {
       "the agreement per frame distance");
   struct Args {
     ProjectArgs in;
-    std::string mesh, out, label_set, labels = "annotations", targets;
+    std::string mesh, out, label_set, labels = "annotations";
     int frame = 0, radius = 10;
     GtExportOptions options;
   };
@@ -195,19 +210,9 @@ void AddPropagateCommand(CLI::App& app) {
     const fs::path project = args->in.project;
     const ProjectLayout layout(project);
     const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
-    const bool world = args->mesh == "world";
-    const std::vector<Pose> poses =
-        CommandPoses(world && args->in.poses == ProjectArgs{}.poses ? "dataset" : args->in.poses,
-                     dataset, project);
     const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
-    fs::path mesh_path = args->mesh.empty() ? layout.FusionMesh() : fs::path(args->mesh);
-    if (world) {
-      if (!dataset.world_mesh()) throw Error(dataset.root(), "has no world mesh (not synthetic)");
-      mesh_path = *dataset.world_mesh();
-    }
-    if (!fs::exists(mesh_path)) {
-      throw Error(mesh_path, "does not exist; run the fusion stage or give --mesh FILE");
-    }
+    const auto [mesh_path, poses] = ResolveModel(args->in, args->mesh, layout.FusionMesh(), dataset,
+                                                 "run the fusion stage or give --mesh FILE");
     if (args->radius < 0) throw Error("--radius must be >= 0");
     std::vector<int> targets;
     for (int f = std::max(0, args->frame - args->radius);
