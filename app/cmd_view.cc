@@ -70,6 +70,8 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
                    "image folder: predicted label images or a `semap label` output folder")
       ->check(CLI::ExistingDirectory);
   annotate->add_option("--frame", label->frame, "frame to label first");
+  annotate->add_flag("--3d", label->labelling.model,
+                     "label the project's 3D model in the 3D view instead of its frames");
   annotate->add_option("--mesh", label->labelling.mesh,
                        "3D labelling: the mesh to label when the project has no hand-labelled "
                        "mesh yet: a PLY, or 'world' (a synthetic dataset's world mesh); default: "

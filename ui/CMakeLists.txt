@@ -29,6 +29,7 @@ add_library(semap_ui STATIC
   # Qt views and the window
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
   main_window_labelling.cc
+  main_window_mesh_labelling.cc
   run_dialog.cc
   viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)

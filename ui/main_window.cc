@@ -448,6 +448,9 @@ QString MainWindow::ShortcutSheet() const {
        "what is under it (class, confidence, coordinates); in 3D also a marker, and "
        "the distance from the previous one"},
       {"Esc (3D view)", "remove the markers"},
+      {"labelling the 3D model: left drag, click",
+       "the 3D tool (brush, lasso, fill, grow on plane, eyedropper)"},
+      {"labelling the 3D model: Ctrl + left drag", "turn the view"},
       {"double-click a camera", "go to its frame"},
       {"overhead view: click", "the cell, or the frame of the trajectory near it"}};
   for (const auto& [input, what] : mouse) {
@@ -502,6 +505,8 @@ void MainWindow::ConnectWorkspace() {
   });
   connect(workspace_, &Workspace::Message, this, &MainWindow::Report);
   connect(workspace_, &Workspace::AnnotationChanged, this, &MainWindow::OnAnnotationChanged);
+  connect(workspace_, &Workspace::MeshAnnotationChanged, this,
+          &MainWindow::OnMeshAnnotationChanged);
   connect(workspace_, &Workspace::LoadProgress, this,
           [this](const QString& what, qint64 done, qint64 total) {
             if (total > 0) {

@@ -66,6 +66,9 @@ class MainWindow : public QMainWindow {
   /// Labelling mode on the open frames (`semap annotate`, Label > Label frames); an error
   /// becomes a message box. Returns whether it started.
   bool StartLabelling(AnnotationSetup setup);
+  /// 3D labelling of the open project's mesh (Label > Label the 3D model; `mesh` as `semap
+  /// annotate --mesh`); an error becomes a message box. Returns whether it started.
+  bool StartMeshLabelling(const std::string& mesh = "");
   LabelView* label_view() const { return label_view_; }
   /// The 3D view (for input in tests) and its camera.
   QWidget* view3d() const;
@@ -92,6 +95,10 @@ class MainWindow : public QMainWindow {
   void ChangeView(const std::function<void(ViewState&)>& change);
   void RunStages(const QStringList& stages);
   void BuildLabelMenu();
+  /// Label > Label the 3D model and its tools (ui/main_window_mesh_labelling.cc).
+  void BuildMeshLabelMenu();
+  /// Switches the keys and the tools' actions between viewing and 3D labelling.
+  void OnMeshAnnotationChanged();
   /// Switches the image tab, the dock and the keys between viewing and labelling.
   void OnAnnotationChanged();
   /// Asks before unsaved labels are lost; false: the user cancelled.
@@ -114,6 +121,7 @@ class MainWindow : public QMainWindow {
   QWidget* image_panel_ = nullptr;
   QMenu* label_menu_ = nullptr;
   QList<QAction*> class_actions_;  ///< 1-9, 0 while labelling
+  QList<QAction*> mesh_actions_;   ///< enabled while labelling in 3D
   MapView* map_view_ = nullptr;
   QTabWidget* tabs_ = nullptr;
   Legend* legend_ = nullptr;

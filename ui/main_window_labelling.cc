@@ -83,15 +83,22 @@ void MainWindow::BuildLabelMenu() {
     action->setShortcut(QKeySequence(id < 9 ? Qt::Key_1 + id : Qt::Key_0));
     connect(action, &QAction::triggered, this, [this, id] {
       if (AnnotationSession* s = workspace_->annotation()) s->SetLabel(id);
+      if (MeshAnnotationSession* s = workspace_->mesh_annotation()) {
+        s->SetLabel(id);
+        if (s->labels().IsClass(id))
+          Report(QString::fromStdString("class " + s->labels().at(id).name));
+      }
     });
     action->setEnabled(false);
     addAction(action);
     class_actions_.push_back(action);
   }
-  for (QAction* a : label_menu_->actions()) {
-    if (a != label_menu_->actions().front()) a->setEnabled(false);
+  const QList<QAction*> frame_actions = label_menu_->actions();
+  for (QAction* a : frame_actions) {
+    if (a != frame_actions.front()) a->setEnabled(false);
   }
   (void)stop;
+  BuildMeshLabelMenu();
 }
 
 bool MainWindow::StartLabelling(AnnotationSetup setup) {
@@ -125,7 +132,10 @@ void MainWindow::OnAnnotationChanged() {
   }
   for (QAction* a : class_actions_) a->setEnabled(labelling);
   for (QAction* a : label_menu_->actions()) {
-    if (a != label_menu_->actions().front()) a->setEnabled(labelling);
+    if (a != label_menu_->actions().front() && !mesh_actions_.contains(a) &&
+        a->property("mesh_entry").isNull()) {
+      a->setEnabled(labelling);
+    }
   }
   if (!labelling) return;
   connect(session, &AnnotationSession::SaveFailed, this, [this](const QString& why) {

@@ -1,6 +1,7 @@
 #include "ui/scene_renderer.h"
 
 #include <vtkActor.h>
+#include <vtkActor2D.h>
 #include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -15,13 +16,16 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkPolyDataMapper2D.h>
 #include <vtkProperty.h>
+#include <vtkProperty2D.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -211,6 +215,7 @@ struct SceneRenderer::Impl {
   vtkSmartPointer<vtkActor> mesh_actor, trajectory_actor, frustum_actor, highlight_actor;
   vtkSmartPointer<vtkActor> voxel_actor, free_actor, voxel_proxy_actor, marker_actor, scan_actor;
   vtkSmartPointer<vtkBillboardTextActor3D> marker_text;
+  vtkSmartPointer<vtkActor2D> overlay;
   vtkSmartPointer<vtkPolyDataMapper> mesh_mapper, proxy_mapper;
   // Kept for the proxy, built on the first interactive frame, of a mesh above kLodMinFaces.
   TriangleMesh lod_mesh;
@@ -381,6 +386,42 @@ void SceneRenderer::SetVoxels(const VoxelSet& voxels, const std::vector<Rgb>& pa
 }
 
 size_t SceneRenderer::proxy_cubes() const { return impl_->proxy_cubes; }
+
+void SceneRenderer::SetOverlay(const ToolPreview& preview, int view_height) {
+  if (impl_->overlay) impl_->renderer->RemoveActor2D(impl_->overlay);
+  impl_->overlay = nullptr;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> lines;
+  const auto add = [&](const std::vector<cv::Point2d>& path, bool closed) {
+    if (path.size() < 2) return;
+    std::vector<vtkIdType> ids;
+    for (const cv::Point2d& p : path) {
+      ids.push_back(points->InsertNextPoint(p.x, view_height - 1 - p.y, 0));
+    }
+    if (closed) ids.push_back(ids.front());
+    lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+  };
+  add(preview.path, preview.closed);
+  if (preview.cursor && preview.radius > 0) {
+    std::vector<cv::Point2d> circle;
+    for (int k = 0; k < 48; ++k) {
+      const double a = 2 * M_PI * k / 48;
+      circle.push_back(*preview.cursor + preview.radius * cv::Point2d(std::cos(a), std::sin(a)));
+    }
+    add(circle, true);
+  }
+  if (lines->GetNumberOfCells() == 0) return;
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetLines(lines);
+  vtkNew<vtkPolyDataMapper2D> mapper;
+  mapper->SetInputData(data);
+  impl_->overlay = vtkSmartPointer<vtkActor2D>::New();
+  impl_->overlay->SetMapper(mapper);
+  impl_->overlay->GetProperty()->SetColor(1.0, 0.95, 0.2);
+  impl_->overlay->GetProperty()->SetLineWidth(2);
+  impl_->renderer->AddActor2D(impl_->overlay);
+}
 
 void SceneRenderer::SetMarkers(const std::vector<Vec3>& markers) {
   if (impl_->marker_actor) impl_->renderer->RemoveActor(impl_->marker_actor);

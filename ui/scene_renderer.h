@@ -15,6 +15,7 @@
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/pick.h"
 #include "ui/workspace/scan_layer.h"
+#include "ui/workspace/tool.h"
 #include "ui/workspace/view_camera.h"
 #include "ui/workspace/view_state.h"
 #include "ui/workspace/voxel_layer.h"
@@ -62,6 +63,9 @@ class SceneRenderer {
   /// Pick markers (at most two): cyan dots, and with two the line between them labelled with
   /// its length in metres. Always drawn; never picked.
   void SetMarkers(const std::vector<Vec3>& markers);
+  /// A tool's outline over the view (ToolPreview, in view pixels from the top-left of a view
+  /// `view_height` pixels high): the path (closed when asked) and the brush circle.
+  void SetOverlay(const ToolPreview& preview, int view_height);
   void SetLayerVisible(SceneLayer layer, bool visible);
   bool HasLayer(SceneLayer layer) const;
 

@@ -13,6 +13,7 @@
 #include <QMouseEvent>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <utility>
 
 #include "ui/scene_setup.h"
@@ -88,6 +89,10 @@ vtkStandardNewMacro(TurntableStyle)
   });
   connect(&workspace_, &Workspace::MeshChanged, this, [this] {
     ShowMesh(workspace_, scene_);
+    Refresh();
+  });
+  connect(&workspace_, &Workspace::MeshColorsChanged, this, [this] {
+    if (workspace_.mesh()) scene_.SetMeshColors(workspace_.mesh()->colors);
     Refresh();
   });
   connect(&workspace_, &Workspace::VoxelsChanged, this, [this] {
@@ -172,6 +177,55 @@ void View3D::keyPressEvent(QKeyEvent* event) {
   scene_.SetCamera(Fly(camera, forward * step, right * step, up * step));
   Refresh();
   EndInteraction();
+}
+
+bool View3D::ToolInput(SceneInput::Type type, QMouseEvent* event) {
+  const double ratio = devicePixelRatioF();
+  SceneInput input;
+  input.type = type;
+  input.pixel = cv::Point2d(event->pos().x() * ratio, event->pos().y() * ratio);
+  input.camera = scene_.GetCamera();
+  input.width = static_cast<int>(std::lround(width() * ratio));
+  input.height = static_cast<int>(std::lround(height() * ratio));
+  input.shift = (event->modifiers() & Qt::ShiftModifier) != 0;
+  input.control = (event->modifiers() & Qt::ControlModifier) != 0;
+  const bool used = workspace_.tool().OnSceneInput(input);
+  scene_.SetOverlay(workspace_.tool().ScenePreview(), input.height);
+  Refresh();
+  return used;
+}
+
+bool View3D::event(QEvent* event) {
+  // VTK's widget hands mouse events to the camera in event(), before the mouse handlers: a tool
+  // that takes the left button must get them here first.
+  const QEvent::Type type = event->type();
+  if (type != QEvent::MouseButtonPress && type != QEvent::MouseMove &&
+      type != QEvent::MouseButtonRelease) {
+    return QVTKOpenGLNativeWidget::event(event);
+  }
+  auto* mouse = static_cast<QMouseEvent*>(event);
+  if (tool_drag_) {
+    if (type == QEvent::MouseMove) ToolInput(SceneInput::Type::kMove, mouse);
+    if (type == QEvent::MouseButtonRelease && mouse->button() == Qt::LeftButton) {
+      tool_drag_ = false;
+      ToolInput(SceneInput::Type::kRelease, mouse);
+    }
+    return true;
+  }
+  if (type == QEvent::MouseButtonPress && mouse->button() == Qt::LeftButton) {
+    press_position_ = mouse->pos();
+    if (ToolInput(SceneInput::Type::kPress, mouse)) {
+      tool_drag_ = true;
+      return true;
+    }
+    if (workspace_.mesh_annotation() != nullptr && (mouse->modifiers() & Qt::ControlModifier)) {
+      // While labelling the mesh, Ctrl + left drag turns the view as a plain left drag does.
+      QMouseEvent plain(type, mouse->localPos(), mouse->windowPos(), mouse->screenPos(),
+                        mouse->button(), mouse->buttons(), Qt::NoModifier);
+      return QVTKOpenGLNativeWidget::event(&plain);
+    }
+  }
+  return QVTKOpenGLNativeWidget::event(event);
 }
 
 void View3D::mousePressEvent(QMouseEvent* event) {

@@ -1,7 +1,9 @@
 #pragma once
 // The interactive 3D view: a QVTKOpenGLNativeWidget drawing the workspace's layers through a
 // SceneRenderer (ui/scene_setup.h) as they change. A click (without dragging) picks what is
-// under the cursor and hands it to the workspace's tool; a double-click on a camera frustum
+// under the cursor and hands it to the workspace's tool; a tool that takes left-button input
+// (3D labelling) gets the press, the drag and the release instead of the camera, and its
+// outline is drawn over the view. A double-click on a camera frustum
 // moves the workspace to that frame. W/A/S/D/E/Q fly the camera. While the camera moves a large
 // mesh is drawn through its level-of-detail proxy, and in full again 300 ms after it stops.
 
@@ -31,12 +33,15 @@ class View3D : public QVTKOpenGLNativeWidget {
 
  protected:
   void keyPressEvent(QKeyEvent* event) override;
+  bool event(QEvent* event) override;
   void mousePressEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseDoubleClickEvent(QMouseEvent* event) override;
 
  private:
   ScenePick PickAt(const QPoint& position);
+  /// Hands left-button input to the workspace's tool; whether it took it.
+  bool ToolInput(SceneInput::Type type, QMouseEvent* event);
   void StartInteraction();
   void EndInteraction();
 
@@ -46,6 +51,7 @@ class View3D : public QVTKOpenGLNativeWidget {
   std::filesystem::path shown_source_;  ///< the camera is reset when another source opens
   bool voxels_by_confidence_ = false;
   QPoint press_position_;
+  bool tool_drag_ = false;  ///< the tool took the press: moves and the release are its
   QTimer still_timer_;
 };
 

@@ -32,8 +32,10 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
   if (options.labelling.on && !options.path.empty()) {
     try {
       const LabellingOptions& l = options.labelling;
-      if (!window.StartLabelling(MakeAnnotationSetup(options.path, l.labelset, l.from, l.project,
-                                                     l.ground_truth, l.prediction))) {
+      if (l.model) {
+        if (!window.StartMeshLabelling(l.mesh)) return 1;
+      } else if (!window.StartLabelling(MakeAnnotationSetup(
+                     options.path, l.labelset, l.from, l.project, l.ground_truth, l.prediction))) {
         return 1;
       }
     } catch (const std::exception& e) {

@@ -14,6 +14,8 @@ struct LabellingOptions {
   std::string ground_truth, prediction;  ///< image folders: label images by stem
   /// 3D labelling: the mesh to label (ui/workspace/mesh_annotation.h MeshToLabel).
   std::string mesh;
+  /// Label the 3D model instead of the frames.
+  bool model = false;
 };
 
 struct ViewerOptions {

@@ -69,6 +69,43 @@ std::vector<int> SeenFaces(const MeshView& view, const PixelSet& pixels) {
   return faces;
 }
 
+// Adds to `seen` (ascending) the faces too small to own a pixel: reached from the seen faces
+// through shared edges, with a centroid that projects where `inside` says and is not hidden
+// behind the surface the view's depth buffer holds there.
+template <class Inside>
+void AddSubPixelFaces(const MeshTopology& topology, const MeshView& view, const Inside& inside,
+                      std::vector<int>& seen) {
+  if (view.depth.empty()) return;
+  const Eigen::Matrix3f r = view.cam_from_world.linear().cast<float>();
+  const Eigen::Vector3f t = view.cam_from_world.translation().cast<float>();
+  const PinholeCamera& c = view.camera;
+  std::vector<char> taken(topology.num_faces(), 0);
+  for (const int f : seen) taken[f] = 1;
+  std::vector<int> queue = seen;
+  while (!queue.empty()) {
+    const int f = queue.back();
+    queue.pop_back();
+    const auto [begin, end] = topology.Neighbours(f);
+    for (const int* n = begin; n != end; ++n) {
+      if (taken[*n] != 0) continue;
+      const Eigen::Vector3f p = r * topology.centroid(*n) + t;
+      if (p.z() <= 1e-3F) continue;
+      const cv::Point2d pixel(c.fx * p.x() / p.z() + c.cx, c.fy * p.y() / p.z() + c.cy);
+      const int u = static_cast<int>(std::lround(pixel.x));
+      const int v = static_cast<int>(std::lround(pixel.y));
+      if (u < 0 || v < 0 || u >= view.depth.cols || v >= view.depth.rows || !inside(pixel)) {
+        continue;
+      }
+      const float front = view.depth.at<float>(v, u);
+      if (std::isfinite(front) && p.z() > front * 1.02F + 0.05F) continue;  // hidden
+      taken[*n] = 1;
+      seen.push_back(*n);
+      queue.push_back(*n);
+    }
+  }
+  std::sort(seen.begin(), seen.end());
+}
+
 // Faces whose centroid projects into the view, in front of it, and passes `inside` (pixel
 // coordinates), ascending.
 template <class Inside>
@@ -323,21 +360,25 @@ std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& ann
         return ProjectedFaces(topology, v,
                               [&](cv::Point2d p) { return InsidePolygon(p, op.points); });
       }
-      return SeenFaces(v, PolygonPixels(v.face_ids.size(), op.points));
+      std::vector<int> faces = SeenFaces(v, PolygonPixels(v.face_ids.size(), op.points));
+      AddSubPixelFaces(
+          topology, v, [&](cv::Point2d p) { return InsidePolygon(p, op.points); }, faces);
+      return faces;
     }
     case MeshOp::Kind::kBrush: {
       const MeshView& v = RequireView(view, op);
-      if (op.through) {
-        return ProjectedFaces(topology, v, [&](cv::Point2d p) {
-          if (op.points.size() == 1)
-            return SegmentDistance(p, op.points[0], op.points[0]) <= op.radius;
-          for (size_t k = 0; k + 1 < op.points.size(); ++k) {
-            if (SegmentDistance(p, op.points[k], op.points[k + 1]) <= op.radius) return true;
-          }
-          return false;
-        });
-      }
-      return SeenFaces(v, StrokePixels(v.face_ids.size(), op.points, op.radius));
+      const auto near_stroke = [&](cv::Point2d p) {
+        if (op.points.size() == 1)
+          return SegmentDistance(p, op.points[0], op.points[0]) <= op.radius;
+        for (size_t k = 0; k + 1 < op.points.size(); ++k) {
+          if (SegmentDistance(p, op.points[k], op.points[k + 1]) <= op.radius) return true;
+        }
+        return false;
+      };
+      if (op.through) return ProjectedFaces(topology, v, near_stroke);
+      std::vector<int> faces = SeenFaces(v, StrokePixels(v.face_ids.size(), op.points, op.radius));
+      AddSubPixelFaces(topology, v, near_stroke, faces);
+      return faces;
     }
     case MeshOp::Kind::kBox: {
       const Eigen::Vector3f lo = op.min.cast<float>(), hi = op.max.cast<float>();

@@ -8,9 +8,11 @@
 //
 // Face sets, exactly:
 //  - lasso: the faces seen (by the view's face buffer: the nearest face of each pixel) by at
-//    least one pixel inside the polygon (edit/label_tools.h's pixel rule); with `through`,
-//    every face whose centroid projects inside the polygon, in front of the camera, hidden or
-//    not;
+//    least one pixel inside the polygon (edit/label_tools.h's pixel rule), and, when the view
+//    has its depth buffer, the faces too small to own a pixel: those reached from the seen ones
+//    through shared edges whose centroid projects inside and is not hidden (its depth at most
+//    2 % + 5 cm beyond the buffer's at its pixel); with `through`, every face whose centroid
+//    projects inside the polygon, in front of the camera, hidden or not;
 //  - brush: the same with the pixels within `radius` of the stroke (StrokePixels), and with
 //    `through` the centroids within `radius` of it;
 //  - box: the faces whose centroid lies in the axis-aligned world box [min, max];
@@ -91,6 +93,7 @@ struct MeshView {
   PinholeCamera camera;
   Pose cam_from_world;
   cv::Mat face_ids;  ///< CV_32SC1 of the camera's size, -1 where no face is drawn
+  cv::Mat depth;     ///< CV_32FC1 of the same size (+inf where none), or empty
 };
 
 struct MeshOp {

@@ -379,6 +379,95 @@ TEST_F(ViewerGuiTest, DraggingTheViewKeepsTheRoadUp) {
   EXPECT_NEAR(forward.cross(camera.view_up).dot(ui::WorldUp()), 0, 1e-6);
 }
 
+// Issue 18: labelling the 3D model with the mouse and keys in the 3D view. The brush, the lasso,
+// the fill and the eyedropper change (or read) the faces under the cursor, Ctrl+Z undoes a
+// whole stroke, and stopping saves annotations/mesh_labels.ply.
+TEST_F(ViewerGuiTest, LabellingTheMeshWithTheMouse) {
+  SEMAP_REQUIRE_DISPLAY();
+  const fs::path copy = ProjectCopy();
+  Open(copy);
+  ASSERT_TRUE(window_->StartMeshLabelling());
+  ui::MeshAnnotationSession* session = workspace().mesh_annotation();
+  ASSERT_NE(session, nullptr);
+  // Seen from frame 2's camera the mesh fills the lower half of the view.
+  ui::ViewState first_person = workspace().view();
+  first_person.follow = ui::CameraFollow::kFirstPerson;
+  workspace().SetView(first_person);
+  workspace().SetFrame(2);
+  QWidget* view = window_->view3d();
+  view->setFocus();
+  const auto count = [&](int label) {
+    const auto& l = session->annotation().labels;
+    return std::count(l.begin(), l.end(), label);
+  };
+  const auto drag = [&](const std::vector<QPoint>& path) {
+    QTest::mousePress(view, Qt::LeftButton, {}, path.front());
+    for (const QPoint& p : path) {
+      QMouseEvent move(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+      QApplication::sendEvent(view, &move);
+    }
+    QTest::mouseRelease(view, Qt::LeftButton, {}, path.back());
+  };
+  const QPoint centre(view->width() / 2, view->height() * 3 / 4);
+  const int pavement = 4;  // road13: key 5
+  const auto before = count(pavement);
+  QTest::keyClick(view, Qt::Key_5);
+  EXPECT_EQ(session->label(), pavement);
+  QTest::keyClick(view, Qt::Key_B);
+  std::vector<QPoint> stroke;
+  for (int i = -10; i <= 10; ++i) stroke.push_back(centre + QPoint(12 * i, 0));
+  drag(stroke);
+  const auto painted = count(pavement);
+  EXPECT_GT(painted, before + 50);
+  Screenshot(*window_, "mesh_labelling");
+  // One stroke, one undo step.
+  QTest::keyClick(view, Qt::Key_Z, Qt::ControlModifier);
+  EXPECT_EQ(count(pavement), before);
+  QTest::keyClick(view, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+  EXPECT_EQ(count(pavement), painted);
+  // The lasso: an outline around the view's centre, class 10 (key 0).
+  QTest::keyClick(view, Qt::Key_0);
+  QTest::keyClick(view, Qt::Key_P);
+  const int w = view->width() / 6, h = view->height() / 10;
+  std::vector<QPoint> outline;
+  for (int i = 0; i <= 10; ++i) outline.push_back(centre + QPoint(-w + 2 * w * i / 10, -h));
+  for (int i = 0; i <= 10; ++i) outline.push_back(centre + QPoint(w, -h + 2 * h * i / 10));
+  for (int i = 0; i <= 10; ++i) outline.push_back(centre + QPoint(w - 2 * w * i / 10, h));
+  drag(outline);
+  EXPECT_GT(count(9), 50);
+  Screenshot(*window_, "mesh_labelling_lasso");
+  // The eyedropper takes the class under the cursor: the lasso's, at the centre.
+  QTest::keyClick(view, Qt::Key_1);
+  QTest::keyClick(view, Qt::Key_I);
+  QTest::mouseClick(view, Qt::LeftButton, {}, centre + QPoint(w / 2, 0));
+  EXPECT_EQ(session->label(), 9);
+  // Fill with class 1 from there: every connected face of the lasso's class.
+  QTest::keyClick(view, Qt::Key_2);
+  QTest::keyClick(view, Qt::Key_F);
+  const auto lassoed = count(9);
+  QTest::mouseClick(view, Qt::LeftButton, {}, centre + QPoint(w / 2, 0));
+  EXPECT_LT(count(9), lassoed);
+  // Ctrl + drag turns the view and labels nothing.
+  ui::ViewState free = workspace().view();
+  free.follow = ui::CameraFollow::kFree;
+  workspace().SetView(free);
+  const auto labels = session->annotation().labels;
+  const ui::ViewCamera camera = window_->camera();
+  QTest::mousePress(view, Qt::LeftButton, Qt::ControlModifier, centre);
+  for (int i = 1; i <= 10; ++i) {
+    QMouseEvent move(QEvent::MouseMove, centre + QPoint(10 * i, 0), Qt::NoButton, Qt::LeftButton,
+                     Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+  }
+  QTest::mouseRelease(view, Qt::LeftButton, {}, centre + QPoint(100, 0));
+  EXPECT_EQ(session->annotation().labels, labels);
+  EXPECT_GT((window_->camera().position - camera.position).norm(), 0.1);
+  // Stopping saves the labelled mesh into the project.
+  Action("Stop labelling the 3D model")->trigger();
+  EXPECT_EQ(workspace().mesh_annotation(), nullptr);
+  EXPECT_TRUE(fs::exists(ProjectLayout(copy).AnnotationMesh()));
+}
+
 // Help: F1 shows the keys (taken from the menus) and the mouse.
 TEST_F(ViewerGuiTest, F1ShowsTheShortcutSheet) {
   SEMAP_REQUIRE_DISPLAY();

@@ -15,8 +15,12 @@ namespace fs = std::filesystem;
 
 class MeshAnnotationSession::PatchCommand : public Command {
  public:
-  PatchCommand(MeshAnnotationSession* session, FacePatch patch, std::string name)
-      : session_(session), patch_(std::move(patch)), name_(std::move(name)) {}
+  PatchCommand(MeshAnnotationSession* session, FacePatch patch, std::string name,
+               std::uint64_t merge_key)
+      : session_(session),
+        patch_(std::move(patch)),
+        name_(std::move(name)),
+        merge_key_(merge_key) {}
   std::string name() const override { return name_; }
   void Redo() override {
     patch_.Apply(session_->annotation_);
@@ -27,11 +31,19 @@ class MeshAnnotationSession::PatchCommand : public Command {
     emit session_->Changed(patch_.faces);
   }
   std::size_t bytes() const override { return sizeof(*this) + patch_.bytes(); }
+  std::uint64_t merge_key() const override { return merge_key_; }
+  bool MergeWith(Command& next) override {
+    auto* other = dynamic_cast<PatchCommand*>(&next);
+    if (other == nullptr) return false;
+    patch_ = FacePatch::Merge(patch_, other->patch_);
+    return true;
+  }
 
  private:
   MeshAnnotationSession* session_;
   FacePatch patch_;
   std::string name_;
+  std::uint64_t merge_key_;
 };
 
 fs::path MeshToLabel(const ProjectLayout& layout, const Dataset* dataset, const std::string& arg) {
@@ -109,7 +121,7 @@ MeshAnnotationSession::MeshAnnotationSession(MeshAnnotationSetup setup, QObject*
           patch.label_after.push_back(labels[k].get<uint8_t>());
           patch.instance_after.push_back(instances[k].get<uint32_t>());
         }
-        Push(std::move(patch), op);
+        Push(std::move(patch), op, e.json.value("stroke", std::uint64_t{0}));
       }
       ++recovered_;
     }
@@ -132,7 +144,8 @@ std::vector<int> MeshAnnotationSession::Preview(const MeshOp& op, const MeshView
   return OpFaces(*topology_, annotation_, op, view);
 }
 
-size_t MeshAnnotationSession::Apply(const MeshOp& op, const MeshView* view) {
+size_t MeshAnnotationSession::Apply(const MeshOp& op, const MeshView* view,
+                                    std::uint64_t merge_key) {
   if (op.kind == MeshOp::Kind::kUndo) {
     Undo();
     return 0;
@@ -147,6 +160,7 @@ size_t MeshAnnotationSession::Apply(const MeshOp& op, const MeshView* view) {
   // result, since the view it was drawn in is gone.
   nlohmann::json entry = op.ToJson();
   if (op.needs_view()) {
+    if (merge_key != 0) entry["stroke"] = merge_key;  // replays as one undo step again
     entry["faces"] = patch.faces;
     entry["labels"] = patch.label_after;
     entry["instances"] = patch.instance_after;
@@ -158,12 +172,13 @@ size_t MeshAnnotationSession::Apply(const MeshOp& op, const MeshView* view) {
     return 0;
   }
   const size_t changed = patch.faces.size();
-  Push(std::move(patch), MeshOpName(op.kind));
+  Push(std::move(patch), MeshOpName(op.kind), merge_key);
   return changed;
 }
 
-void MeshAnnotationSession::Push(FacePatch patch, const std::string& name) {
-  history_.Push(std::make_unique<PatchCommand>(this, std::move(patch), name));
+void MeshAnnotationSession::Push(FacePatch patch, const std::string& name,
+                                 std::uint64_t merge_key) {
+  history_.Push(std::make_unique<PatchCommand>(this, std::move(patch), name, merge_key));
   if (!replaying_) ScheduleAutosave();
 }
 

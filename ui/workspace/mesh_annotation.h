@@ -12,6 +12,7 @@
 #include <QObject>
 #include <QString>
 #include <QTimer>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -70,10 +71,11 @@ class MeshAnnotationSession : public QObject {
 
   /// The faces `op` would select (a preview), see edit/mesh_ops.h.
   std::vector<int> Preview(const MeshOp& op, const MeshView* view) const;
-  /// Applies a whole action as one undo step, journalled first; returns the faces it changed
+  /// Applies an action as one undo step, journalled first; returns the faces it changed
   /// (none: nothing to do, or the journal could not be written, reported by Message). Lasso
-  /// and brush need `view`; undo and redo ops step the history.
-  size_t Apply(const MeshOp& op, const MeshView* view = nullptr);
+  /// and brush need `view`; undo and redo ops step the history. Consecutive parts of one
+  /// action (a brush stroke's segments) with the same non-zero `merge_key` are one undo step.
+  size_t Apply(const MeshOp& op, const MeshView* view = nullptr, std::uint64_t merge_key = 0);
   void Undo();
   void Redo();
 
@@ -98,7 +100,7 @@ class MeshAnnotationSession : public QObject {
 
  private:
   class PatchCommand;
-  void Push(FacePatch patch, const std::string& name);
+  void Push(FacePatch patch, const std::string& name, std::uint64_t merge_key = 0);
   void Journal(const nlohmann::json& entry);
   void ScheduleAutosave();
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ui/workspace/pick.h"
+#include "ui/workspace/view_camera.h"
 
 namespace semap::ui {
 
@@ -31,6 +32,17 @@ struct ToolPreview {
   double radius = 0;  ///< > 0: a brush circle around the cursor
 };
 
+/// A pointer event in the 3D view, at a pixel of the view (device pixels from the top-left
+/// corner), with the camera the view shows and its size, so that a tool can see what the user
+/// sees (ui/workspace/view_camera.h PinholeOfView).
+struct SceneInput {
+  enum class Type { kPress, kMove, kRelease } type = Type::kPress;
+  cv::Point2d pixel;
+  ViewCamera camera;
+  int width = 0, height = 0;
+  bool shift = false, control = false;
+};
+
 class Tool {
  public:
   explicit Tool(Workspace& workspace) : workspace_(workspace) {}
@@ -47,6 +59,14 @@ class Tool {
     (void)pick;
     return false;
   }
+  /// Left-button input in the 3D view; a tool that takes the press gets the moves and the
+  /// release (the camera does not turn meanwhile). Returns whether the tool used it.
+  virtual bool OnSceneInput(const SceneInput& input) {
+    (void)input;
+    return false;
+  }
+  /// What the tool wants drawn over the 3D view, in view pixels.
+  virtual ToolPreview ScenePreview() const { return {}; }
   /// A key (Qt::Key values); returns whether the tool used it.
   virtual bool OnKey(int key) {
     (void)key;

@@ -119,6 +119,27 @@ ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& in
   return camera;
 }
 
+std::pair<PinholeCamera, Pose> PinholeOfView(const ViewCamera& camera, int width, int height) {
+  if (camera.parallel_scale_m > 0) throw Error("an orthographic view has no pinhole camera");
+  if (width <= 0 || height <= 0) throw Error("the view has no pixels");
+  PinholeCamera pinhole;
+  pinhole.width = width;
+  pinhole.height = height;
+  pinhole.fy = 0.5 * height / std::tan(0.5 * camera.view_angle_deg * M_PI / 180);
+  pinhole.fx = pinhole.fy;
+  pinhole.cx = 0.5 * (width - 1);
+  pinhole.cy = 0.5 * (height - 1);
+  const Vec3 forward = (camera.focal_point - camera.position).normalized();
+  const Vec3 right = forward.cross(camera.view_up).normalized();
+  const Vec3 down = forward.cross(right);
+  Pose world_from_cam = Pose::Identity();
+  world_from_cam.linear().col(0) = right;
+  world_from_cam.linear().col(1) = down;
+  world_from_cam.linear().col(2) = forward;
+  world_from_cam.translation() = camera.position;
+  return {pinhole, world_from_cam};
+}
+
 ViewCamera TopDownCamera(double x, double z, double ground_y, double half_height_m) {
   ViewCamera camera;
   camera.focal_point = Vec3(x, ground_y, z);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
@@ -39,6 +40,12 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
 ViewCamera ChaseCamera(const Pose& world_from_cam, double behind_m = 12, double above_m = 6);
 /// Exactly the camera of `world_from_cam` with the vertical field of view of `intrinsics`.
 ViewCamera FirstPersonCamera(const Pose& world_from_cam, const PinholeCamera& intrinsics);
+
+/// The pinhole camera (square pixels, principal point at the centre) and world_from_cam pose
+/// (x right, y down, z forward) that see what perspective `camera` shows in a viewport of
+/// `width` x `height` pixels; the inverse of FirstPersonCamera. Throws semap::Error for an
+/// orthographic camera or an empty viewport.
+std::pair<PinholeCamera, Pose> PinholeOfView(const ViewCamera& camera, int width, int height);
 
 /// Straight down (+y, KITTI's down) onto world (x, z) on the ground at `ground_y`,
 /// orthographic, north (+z) up and east (+x) to the right as in the map images, showing

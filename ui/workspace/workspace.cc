@@ -29,6 +29,7 @@ Workspace::~Workspace() {
   // The session saves on its way out and says so: while every other member is still alive
   // (and annotation() already null for whoever listens).
   annotation_.reset();
+  mesh_annotation_.reset();
   CancelLoads();
   prefetch_.reset();  // waits for the read
   for (const auto& job : jobs_) {
@@ -117,6 +118,7 @@ void Workspace::Open(const std::filesystem::path& path) {
   prefetch_.reset();  // it reads the old model: wait for it before replacing the model
   model_ = std::move(model);
   commands_.Clear();
+  if (!same) CloseMeshAnnotation();  // another project: its mesh labels are saved and closed
   if (!same) {
     view_.mesh.clear();
     frame_index_ = 0;
@@ -169,7 +171,8 @@ void Workspace::SetLayerVisible(SceneLayer layer, bool visible) {
 }
 
 void Workspace::LoadMesh() {
-  if (!model_ || !view_.visible(SceneLayer::kMesh)) return;
+  // While labelling in 3D the layer is the session's mesh.
+  if (!model_ || !view_.visible(SceneLayer::kMesh) || mesh_annotation_) return;
   std::optional<size_t> index;
   try {
     index = ChooseMesh(*model_, view_.mesh, view_.coloring);
@@ -202,6 +205,7 @@ void Workspace::LoadMesh() {
         return std::shared_ptr<const MeshLayer>(std::move(layer));
       },
       [this](std::shared_ptr<const MeshLayer> layer) {
+        if (mesh_annotation_) return;  // 3D labelling began meanwhile: its mesh is shown
         mesh_ = std::move(layer);
         if (mesh_->unavailable) {
           Report(std::string("this mesh has no ") + MeshColoringName(*mesh_->unavailable) +
@@ -355,6 +359,7 @@ void Workspace::StartAnnotation(AnnotationSetup setup) {
                                    std::to_string(model_->num_frames()));
   }
   StopAnnotation();
+  StopMeshAnnotation();
   annotation_ = std::make_unique<AnnotationSession>(std::move(setup));
   connect(annotation_.get(), &AnnotationSession::Message, this, &Workspace::Message);
   const int start = annotation_->status(frame_index_) == FrameStatus::kDone
@@ -374,6 +379,55 @@ void Workspace::StopAnnotation() {
   annotation_.reset();
   SetTool(std::make_unique<InspectTool>(*this));
   emit AnnotationChanged();
+}
+
+void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
+  SEMAP_CHECK(model_.has_value()) << "open a project before labelling its mesh";
+  auto session = std::make_unique<MeshAnnotationSession>(std::move(setup));
+  StopAnnotation();
+  StopMeshAnnotation();
+  mesh_annotation_ = std::move(session);
+  MeshAnnotationSession* s = mesh_annotation_.get();
+  connect(s, &MeshAnnotationSession::Message, this, &Workspace::Message);
+  auto layer = std::make_shared<MeshLayer>();
+  layer->name = "hand-labelled";
+  layer->mesh = std::make_shared<TriangleMesh>(s->mesh());
+  layer->coloring = MeshColoring::kLabel;
+  const std::vector<Rgb> palette = LabelPalette(s->labels());
+  layer->colors.per_face = true;
+  for (const uint8_t l : s->annotation().labels) layer->colors.colors.push_back(palette[l]);
+  mesh_ = layer;
+  // Edits recolour their faces only.
+  connect(s, &MeshAnnotationSession::Changed, this, [this, palette](const std::vector<int>& faces) {
+    auto recoloured = std::make_shared<MeshLayer>(*mesh_);
+    for (const int f : faces) {
+      recoloured->colors.colors[f] = palette[mesh_annotation_->annotation().labels[f]];
+    }
+    mesh_ = std::move(recoloured);
+    emit MeshColorsChanged();
+  });
+  SetTool(std::make_unique<MeshLabelTool>(*this));
+  if (s->recovered() > 0) {
+    Report("recovered " + std::to_string(s->recovered()) + " unsaved mesh edits from the journal");
+  }
+  emit MeshChanged();
+  emit MeshAnnotationChanged();
+}
+
+void Workspace::StopMeshAnnotation() {
+  if (!mesh_annotation_) return;
+  CloseMeshAnnotation();
+  mesh_.reset();
+  LoadMesh();
+}
+
+void Workspace::CloseMeshAnnotation() {
+  if (!mesh_annotation_) return;
+  std::string error;
+  if (mesh_annotation_->dirty() && !mesh_annotation_->Save(&error)) Report(error);
+  mesh_annotation_.reset();
+  SetTool(std::make_unique<InspectTool>(*this));
+  emit MeshAnnotationChanged();
 }
 
 void Workspace::SetTool(std::unique_ptr<Tool> tool) {

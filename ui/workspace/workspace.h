@@ -23,7 +23,9 @@
 #include "ui/workspace/ground_map_layer.h"
 #include "ui/workspace/image_compose.h"
 #include "ui/workspace/label_tools.h"
+#include "ui/workspace/mesh_annotation.h"
 #include "ui/workspace/mesh_coloring.h"
+#include "ui/workspace/mesh_tools.h"
 #include "ui/workspace/scan_layer.h"
 #include "ui/workspace/scene_model.h"
 #include "ui/workspace/tool.h"
@@ -116,6 +118,19 @@ class Workspace : public QObject {
   LabelToolSettings& label_tools() { return label_tools_; }
   const LabelToolSettings& label_tools() const { return label_tools_; }
 
+  /// 3D labelling (ui/workspace/mesh_annotation.h): the session's mesh replaces the mesh layer,
+  /// coloured by its labels and recoloured as they change (MeshColorsChanged), and the tool
+  /// becomes MeshLabelTool; 2D labelling stops. Throws semap::Error when the session cannot
+  /// open (the previous state stays). StopMeshAnnotation saves, ends it and shows the project's
+  /// mesh again.
+  void StartMeshAnnotation(MeshAnnotationSetup setup);
+  void StopMeshAnnotation();
+  /// The session, or null when not labelling in 3D.
+  MeshAnnotationSession* mesh_annotation() { return mesh_annotation_.get(); }
+  const MeshAnnotationSession* mesh_annotation() const { return mesh_annotation_.get(); }
+  MeshToolSettings& mesh_tools() { return mesh_tools_; }
+  const MeshToolSettings& mesh_tools() const { return mesh_tools_; }
+
   /// The 3D camera for the current frame under view().follow (chase or first person), or
   /// nullopt when the camera is free or there is no pose (or, first person, no intrinsics).
   std::optional<ViewCamera> FollowCamera() const;
@@ -135,6 +150,8 @@ class Workspace : public QObject {
   /// A project or dataset was opened (or reloaded): everything may have changed.
   void Opened();
   void MeshChanged();
+  /// The mesh layer's colours changed, not its geometry (3D labelling).
+  void MeshColorsChanged();
   void VoxelsChanged();
   void GroundMapChanged();
   void FrameChanged(int frame);
@@ -147,11 +164,15 @@ class Workspace : public QObject {
   void Message(const QString& text);
   /// Labelling started or stopped.
   void AnnotationChanged();
+  /// 3D labelling started or stopped.
+  void MeshAnnotationChanged();
   void MarkersChanged();
 
  private:
   struct Job;
   void LoadMesh();
+  /// Saves and ends 3D labelling, leaving the mesh layer as it is.
+  void CloseMeshAnnotation();
   void LoadOctree();
   void LoadGroundMap();
   void UpdateVoxels();
@@ -187,6 +208,8 @@ class Workspace : public QObject {
   CommandStack commands_;
   std::unique_ptr<AnnotationSession> annotation_;
   LabelToolSettings label_tools_;
+  std::unique_ptr<MeshAnnotationSession> mesh_annotation_;
+  MeshToolSettings mesh_tools_;
   std::unique_ptr<Tool> tool_;
   std::vector<std::shared_ptr<Job>> jobs_;
   std::map<std::string, double> load_seconds_;
