@@ -67,8 +67,9 @@ class MainWindow : public QMainWindow {
   /// becomes a message box. Returns whether it started.
   bool StartLabelling(AnnotationSetup setup);
   /// 3D labelling of the open project's mesh (Label > Label the 3D model; `mesh` as `semap
-  /// annotate --mesh`); an error becomes a message box. Returns whether it started.
-  bool StartMeshLabelling(const std::string& mesh = "");
+  /// annotate --mesh`, `labelset` "" = the project's); an error becomes a message box. Returns
+  /// whether it started.
+  bool StartMeshLabelling(const std::string& mesh = "", const std::string& labelset = "");
   LabelView* label_view() const { return label_view_; }
   /// The 3D view (for input in tests) and its camera.
   QWidget* view3d() const;

@@ -96,7 +96,7 @@ void MainWindow::BuildMeshLabelMenu() {
                  });
 }
 
-bool MainWindow::StartMeshLabelling(const std::string& mesh) {
+bool MainWindow::StartMeshLabelling(const std::string& mesh, const std::string& labelset) {
   if (!workspace_->is_open() || !workspace_->model().project_dir()) {
     QMessageBox::information(this, "Label the 3D model", "Open a project with a mesh first.");
     return false;
@@ -106,7 +106,7 @@ bool MainWindow::StartMeshLabelling(const std::string& mesh) {
     const ProjectLayout layout(*model.project_dir());
     MeshAnnotationSetup setup;
     setup.project = layout.dir();
-    setup.labels = model.labels();
+    setup.labels = labelset.empty() ? model.labels() : LabelSet::Load(labelset);
     if (!std::filesystem::exists(layout.AnnotationMesh())) {
       setup.source = MeshToLabel(layout, model.dataset() ? &*model.dataset() : nullptr, mesh);
     }

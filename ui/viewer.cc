@@ -33,7 +33,7 @@ int RunViewer(int argc, char** argv, const ViewerOptions& options) {
     try {
       const LabellingOptions& l = options.labelling;
       if (l.model) {
-        if (!window.StartMeshLabelling(l.mesh)) return 1;
+        if (!window.StartMeshLabelling(l.mesh, l.labelset)) return 1;
       } else if (!window.StartLabelling(MakeAnnotationSetup(
                      options.path, l.labelset, l.from, l.project, l.ground_truth, l.prediction))) {
         return 1;

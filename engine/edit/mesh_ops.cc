@@ -275,12 +275,17 @@ nlohmann::json MeshOp::ToJson() const {
       j["max"] = {max.x(), max.y(), max.z()};
       break;
     case Kind::kFill:
-      j["face"] = face;
-      break;
     case Kind::kPlane:
-      j["face"] = face;
-      j["angle_deg"] = angle_deg;
-      j["distance"] = distance;
+      if (picks_seed()) {
+        j["frame"] = frame;
+        j["points"] = op_json::PointsJson(points);
+      } else {
+        j["face"] = face;
+      }
+      if (kind == Kind::kPlane) {
+        j["angle_deg"] = angle_deg;
+        j["distance"] = distance;
+      }
       break;
     default:
       break;
@@ -338,9 +343,10 @@ void MeshOp::Check(size_t num_faces, const LabelSet& labels, const std::string& 
       Fail(where, "the radius must be in (0, 1000] pixels");
     }
   }
-  if (UsesSeed(kind) && (face < 0 || static_cast<size_t>(face) >= num_faces)) {
-    Fail(where, "face " + std::to_string(face) + " is not one of the mesh's " +
-                    std::to_string(num_faces) + " faces");
+  if (UsesSeed(kind) && !picks_seed() && (face < 0 || static_cast<size_t>(face) >= num_faces)) {
+    Fail(where, face < 0 ? std::string("needs a \"face\", or a \"frame\" and one point")
+                         : "face " + std::to_string(face) + " is not one of the mesh's " +
+                               std::to_string(num_faces) + " faces");
   }
   if (kind == Kind::kBox && !(min.array() <= max.array()).all()) {
     Fail(where, "the box's min must not exceed its max");
@@ -349,6 +355,24 @@ void MeshOp::Check(size_t num_faces, const LabelSet& labels, const std::string& 
     if (!(angle_deg >= 0 && angle_deg <= 90)) Fail(where, "angle_deg must be in [0, 90]");
     if (!(distance >= 0)) Fail(where, "distance must be >= 0");
   }
+}
+
+int FaceNear(const MeshView& view, cv::Point2d pixel, int radius) {
+  const int u0 = static_cast<int>(std::lround(pixel.x));
+  const int v0 = static_cast<int>(std::lround(pixel.y));
+  int best = -1, best_d2 = radius * radius + 1;
+  for (int dv = -radius; dv <= radius; ++dv) {
+    for (int du = -radius; du <= radius; ++du) {
+      const int u = u0 + du, v = v0 + dv, d2 = du * du + dv * dv;
+      if (u < 0 || v < 0 || u >= view.face_ids.cols || v >= view.face_ids.rows || d2 >= best_d2 ||
+          view.face_ids.at<int>(v, u) < 0) {
+        continue;
+      }
+      best = view.face_ids.at<int>(v, u);
+      best_d2 = d2;
+    }
+  }
+  return best;
 }
 
 std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& annotation,
@@ -392,17 +416,21 @@ std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& ann
       return faces;
     }
     case MeshOp::Kind::kFill: {
-      const uint8_t seed_label = annotation.labels[op.face];
-      return Grow(topology, op.face, [&](int f) { return annotation.labels[f] == seed_label; });
+      const int seed = op.picks_seed() ? FaceNear(RequireView(view, op), op.points[0]) : op.face;
+      if (seed < 0) return {};
+      const uint8_t seed_label = annotation.labels[seed];
+      return Grow(topology, seed, [&](int f) { return annotation.labels[f] == seed_label; });
     }
     case MeshOp::Kind::kPlane: {
-      const Eigen::Vector3f n0 = topology.normal(op.face);
-      const Eigen::Vector3f c0 = topology.centroid(op.face);
-      if (n0.isZero()) return {op.face};  // a degenerate seed has no plane
+      const int seed = op.picks_seed() ? FaceNear(RequireView(view, op), op.points[0]) : op.face;
+      if (seed < 0) return {};
+      const Eigen::Vector3f n0 = topology.normal(seed);
+      const Eigen::Vector3f c0 = topology.centroid(seed);
+      if (n0.isZero()) return {seed};  // a degenerate seed has no plane
       // A hair under the cosine, so that 90 degrees admits perpendicular faces.
       const auto cos_tol = static_cast<float>(std::cos(op.angle_deg * M_PI / 180.0) - 1e-6);
       const auto dist = static_cast<float>(op.distance);
-      return Grow(topology, op.face, [&](int f) {
+      return Grow(topology, seed, [&](int f) {
         return std::abs(topology.normal(f).dot(n0)) >= cos_tol &&
                std::abs(n0.dot(topology.centroid(f) - c0)) <= dist;
       });

@@ -16,7 +16,9 @@
 //  - brush: the same with the pixels within `radius` of the stroke (StrokePixels), and with
 //    `through` the centroids within `radius` of it;
 //  - box: the faces whose centroid lies in the axis-aligned world box [min, max];
-//  - fill: the faces connected to `face` through shared edges, all of its label;
+//  - fill: the faces connected to `face` through shared edges, all of its label (instead of
+//    `face`, a script may give "frame" and one point: the face seen there, or the nearest one
+//    within 4 pixels, seeds it; so for plane);
 //  - plane: the faces reached from `face` through shared edges whose normal is within
 //    `angle_deg` of the seed face's (either side: fused meshes have no reliable orientation)
 //    and whose centroid lies within `distance` metres of the seed face's plane;
@@ -111,7 +113,11 @@ struct MeshOp {
   int instance = 0;  ///< given to faces of countable classes (0: none)
 
   bool is_history() const { return kind == Kind::kUndo || kind == Kind::kRedo; }
-  bool needs_view() const { return kind == Kind::kLasso || kind == Kind::kBrush; }
+  /// The seed of a fill or plane op is picked in a view (no face index given).
+  bool picks_seed() const {
+    return (kind == Kind::kFill || kind == Kind::kPlane) && face < 0 && points.size() == 1;
+  }
+  bool needs_view() const { return kind == Kind::kLasso || kind == Kind::kBrush || picks_seed(); }
   nlohmann::json ToJson() const;
   /// Throws semap::Error naming `where` for an unknown op or key or a malformed field.
   static MeshOp FromJson(const nlohmann::json& j, const std::string& where);
@@ -121,6 +127,10 @@ struct MeshOp {
   void Check(size_t num_faces, const LabelSet& labels, const std::string& where) const;
 };
 const char* MeshOpName(MeshOp::Kind kind);
+
+/// The face `view` sees at `pixel`, else the nearest one it sees within `radius` pixels (a
+/// fused mesh has many small holes); -1 when none.
+int FaceNear(const MeshView& view, cv::Point2d pixel, int radius = 4);
 
 /// The faces `op` selects (before the label test of an edit; for previews), ascending.
 /// `view` is needed by lasso and brush (else semap::Error).

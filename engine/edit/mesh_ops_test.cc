@@ -253,6 +253,7 @@ TEST(MeshOp, JsonRoundTripAndErrors) {
       R"({"op": "box-faces", "min": [0, -3, 1], "max": [2, 0, 4], "label": 2})",
       R"({"op": "fill-faces", "face": 12, "label": 0})",
       R"({"op": "plane-faces", "face": 4, "angle_deg": 10, "distance": 0.1, "label": 0})",
+      R"({"op": "fill-faces", "frame": 2, "points": [[100, 50]], "label": 0})",
       R"({"op": "instances-faces", "label": 2})",
       R"({"op": "undo"})"};
   for (const std::string& text : scripts) {
@@ -281,6 +282,7 @@ TEST(MeshOp, JsonRoundTripAndErrors) {
   EXPECT_NE(error(R"({"op": "lasso-faces", "frame": 0, "points": [[1, 2], [3, 4]], "label": 0})")
                 .find("at least 3"),
             std::string::npos);
+  EXPECT_NE(error(R"({"op": "fill-faces", "label": 0})").find("needs a \"face\""), std::string::npos);
   EXPECT_NE(error(R"({"op": "fill-faces", "face": 1, "colour": 3})").find("unknown key"),
             std::string::npos);
   EXPECT_NE(

@@ -1,6 +1,7 @@
 #include "ui/workspace/mesh_annotation.h"
 
 #include <algorithm>
+#include <optional>
 
 #include "core/error.h"
 #include "edit/annotation_store.h"
@@ -281,21 +282,30 @@ std::vector<MeshOp> ParseMeshScript(const nlohmann::json& ops, const MeshAnnotat
 size_t RunMeshScript(const std::vector<MeshOp>& ops, MeshAnnotationSession& session,
                      const Dataset* dataset, const std::vector<Pose>& world_from_ref,
                      double max_depth_m) {
-  size_t changed = 0;
   FaceBufferOptions options;
   options.max_depth_m = max_depth_m;
-  for (const MeshOp& op : ops) {
-    if (!op.needs_view()) {
-      changed += session.Apply(op);
-      continue;
-    }
+  // The frames' views, made before anything runs: a fill or plane seeded at a point where the
+  // frame sees no face is an error, and nothing is applied.
+  std::vector<std::optional<MeshView>> views(ops.size());
+  for (size_t k = 0; k < ops.size(); ++k) {
+    const MeshOp& op = ops[k];
+    if (!op.needs_view()) continue;
     SEMAP_CHECK(dataset != nullptr && op.frame < static_cast<int>(world_from_ref.size()));
-    MeshView view;
+    MeshView& view = views[k].emplace();
     view.camera = dataset->rig().left;
     view.cam_from_world = LeftCamFromWorld(*dataset, world_from_ref[op.frame]);
-    view.face_ids =
-        RenderFaceBuffer(session.mesh(), view.camera, view.cam_from_world, options).face;
-    changed += session.Apply(op, &view);
+    FaceBuffer buffer = RenderFaceBuffer(session.mesh(), view.camera, view.cam_from_world, options);
+    view.face_ids = std::move(buffer.face);
+    view.depth = std::move(buffer.depth);
+    if (op.picks_seed() && FaceNear(view, op.points[0]) < 0) {
+      throw Error("mesh op " + std::to_string(k) + ": frame " + std::to_string(op.frame) +
+                  " sees no face of the mesh near (" + std::to_string(op.points[0].x) + ", " +
+                  std::to_string(op.points[0].y) + ")");
+    }
+  }
+  size_t changed = 0;
+  for (size_t k = 0; k < ops.size(); ++k) {
+    changed += session.Apply(ops[k], views[k] ? &*views[k] : nullptr);
   }
   std::string error;
   if (!session.Save(&error)) throw Error(error);

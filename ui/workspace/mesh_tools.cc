@@ -3,7 +3,6 @@
 #include <Qt>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "core/error.h"
 #include "semantic3d/face_buffer.h"
@@ -48,25 +47,7 @@ bool MeshLabelTool::MakeView(const SceneInput& input) {
   }
 }
 
-int MeshLabelTool::FaceAt(cv::Point2d pixel) const {
-  if (!view_) return -1;
-  // The pixel's face, else the nearest within 4 pixels: a fused mesh is full of small holes.
-  const int u0 = static_cast<int>(std::lround(pixel.x));
-  const int v0 = static_cast<int>(std::lround(pixel.y));
-  int best = -1, best_d2 = std::numeric_limits<int>::max();
-  for (int dv = -4; dv <= 4; ++dv) {
-    for (int du = -4; du <= 4; ++du) {
-      const int u = u0 + du, v = v0 + dv, d2 = du * du + dv * dv;
-      if (u < 0 || v < 0 || u >= view_->face_ids.cols || v >= view_->face_ids.rows || d2 > 16 ||
-          d2 >= best_d2 || view_->face_ids.at<int>(v, u) < 0) {
-        continue;
-      }
-      best = view_->face_ids.at<int>(v, u);
-      best_d2 = d2;
-    }
-  }
-  return best;
-}
+int MeshLabelTool::FaceAt(cv::Point2d pixel) const { return view_ ? FaceNear(*view_, pixel) : -1; }
 
 bool MeshLabelTool::OnSceneInput(const SceneInput& input) {
   MeshAnnotationSession* session = workspace_.mesh_annotation();
