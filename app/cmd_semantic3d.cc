@@ -14,6 +14,7 @@
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/propagation.h"
 #include "semantic3d/semantic3d_sequence.h"
+#include "semantic3d/simplify.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
@@ -228,6 +229,42 @@ void AddPropagateCommand(CLI::App& app) {
     j["mesh"] = mesh_path.string();
     j["labels"] = source.Describe();
     std::printf("%s\n", j.dump(2).c_str());
+  });
+}
+
+void AddSimplifyMeshCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "simplify-mesh",
+      "Label-preserving simplification of a labelled mesh (CGAL edge collapse): label "
+      "boundaries, borders and fusion tile seams are kept exactly, every face keeps its label");
+  struct Args {
+    std::string in, out, label_set = "road13";
+    SimplifyOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("MESH", args->in, "labelled mesh PLY (face labels, optionally instances)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "the simplified labelled mesh PLY")->required();
+  cmd->add_option("--labelset", args->label_set, "label set of the mesh")->capture_default_str();
+  cmd->add_option("--ratio", args->options.face_ratio, "share of the faces to keep, (0, 1]")
+      ->capture_default_str();
+  cmd->add_option("--tile", args->options.tile_m,
+                  "fusion tile side whose seams are kept, metres (0: none)")
+      ->capture_default_str();
+  cmd->callback([args] {
+    const LabelSet labels = LabelSet::Load(args->label_set);
+    const LabelledMesh in = ReadLabelledMesh(args->in, labels);
+    SimplifySummary summary;
+    const TriangleMesh out = SimplifyLabelledMesh(in.mesh, args->options, &summary);
+    const uint8_t void_id = labels.has_void() ? labels.void_id() : 255;
+    std::vector<uint8_t> vertex_labels(out.vertices.size(), void_id);
+    for (size_t f = 0; f < out.faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) vertex_labels[out.faces[f][k]] = out.face_labels[f];
+    }
+    WriteLabelledMesh(args->out, out, out.face_labels, vertex_labels,
+                      std::vector<float>(out.faces.size(), 1.0F), labels, out.face_instances);
+    std::printf("%s\n", summary.ToJson().dump(2).c_str());
   });
 }
 

@@ -25,10 +25,11 @@ void AddOctreeCommand(CLI::App& app);
 void AddOctreeOptions(CLI::App& cmd, OctreeSequenceOptions& options);
 /// groundmap (app/cmd_groundmap.cc): the overhead ground-plane map.
 void AddGroundmapCommand(CLI::App& app);
-/// label-mesh, export-gt, propagate: the labelled 3D model (app/cmd_semantic3d.cc).
+/// label-mesh, export-gt, propagate, simplify-mesh: the labelled 3D model (app/cmd_semantic3d.cc).
 void AddLabelMeshCommand(CLI::App& app);
 void AddExportGtCommand(CLI::App& app);
 void AddPropagateCommand(CLI::App& app);
+void AddSimplifyMeshCommand(CLI::App& app);
 /// train, label: the unary pixel classifier (app/cmd_segmentation.cc).
 void AddTrainCommand(CLI::App& app);
 void AddLabelCommand(CLI::App& app);

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   semap::app::AddLabelMeshCommand(app);
   semap::app::AddExportGtCommand(app);
   semap::app::AddPropagateCommand(app);
+  semap::app::AddSimplifyMeshCommand(app);
   semap::app::AddTrainCommand(app);
   semap::app::AddLabelCommand(app);
   semap::app::AddCrfCommand(app);

@@ -42,6 +42,7 @@ TEST(Cli, VersionHelpAndUsageErrors) {
                               "label-mesh",
                               "export-gt",
                               "propagate",
+                              "simplify-mesh",
                               "train-recursive",
                               "recursive",
                               "view",

@@ -9,6 +9,7 @@
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/mesh_labelling.h"
 #include "semantic3d/semantic3d_sequence.h"
+#include "semantic3d/simplify.h"
 #include "testing.h"
 
 namespace semap {
@@ -336,6 +337,51 @@ TEST(Semantic3dErrors, BadInputIsReportedWithTheFile) {
   FaceBufferOptions f;
   f.max_depth_m = 0.05;
   EXPECT_NE(testing::ErrorOf([&] { f.Check(); }).find("maximum depth"), std::string::npos);
+}
+
+// Simplification keeps every label's region exactly: on a planar grid split into two labels at
+// x = 0, half the faces go, each label's area stays, and no face crosses the boundary.
+TEST(SimplifyLabelledMesh, HalvesTheFacesAndKeepsTheLabelBoundary) {
+  const TriangleMesh grid = GridMesh(41, 10.0, 5.3, 0.0);
+  const auto area = [](const TriangleMesh& m, int label) {
+    double sum = 0;
+    for (size_t f = 0; f < m.num_faces(); ++f) {
+      if (m.face_labels[f] != label) continue;
+      const Eigen::Vector3f& a = m.vertices[m.faces[f][0]];
+      sum += 0.5 * (m.vertices[m.faces[f][1]] - a).cross(m.vertices[m.faces[f][2]] - a).norm();
+    }
+    return sum;
+  };
+  SimplifyOptions options;
+  options.tile_m = 0;
+  SimplifySummary summary;
+  const TriangleMesh simple = SimplifyLabelledMesh(grid, options, &summary);
+  EXPECT_EQ(summary.faces_before, grid.num_faces());
+  EXPECT_LE(simple.num_faces(), grid.num_faces() * 55 / 100);
+  for (int label = 0; label < 2; ++label) {
+    EXPECT_NEAR(area(simple, label), area(grid, label), 1e-3) << label;
+  }
+  for (size_t f = 0; f < simple.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const float x = simple.vertices[simple.faces[f][k]].x();
+      EXPECT_TRUE(simple.face_labels[f] == 0 ? x <= 1e-4F : x >= -1e-4F) << f;
+    }
+  }
+  // A tile seam at x = 5 is kept too: no face crosses it.
+  options.tile_m = 5;
+  const TriangleMesh seamed = SimplifyLabelledMesh(grid, options);
+  for (size_t f = 0; f < seamed.num_faces(); ++f) {
+    int left = 0, right = 0;
+    for (int k = 0; k < 3; ++k) {
+      const float x = seamed.vertices[seamed.faces[f][k]].x();
+      left += x < 5 - 1e-4F;
+      right += x > 5 + 1e-4F;
+    }
+    EXPECT_FALSE(left > 0 && right > 0) << f;
+  }
+  TriangleMesh unlabelled = grid;
+  unlabelled.face_labels.clear();
+  EXPECT_THROW(SimplifyLabelledMesh(unlabelled, options), Error);
 }
 
 }  // namespace
