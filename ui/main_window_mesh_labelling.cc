@@ -6,6 +6,7 @@
 #include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QStatusBar>
+#include <set>
 
 #include "ui/main_window.h"
 #include "ui/view3d.h"
@@ -71,6 +72,22 @@ void MainWindow::BuildMeshLabelMenu() {
       if (MeshAnnotationSession* s = workspace_->mesh_annotation()) act(*s);
     });
   };
+  session_action("Hide the current class (3D)", QKeySequence(Qt::Key_X),
+                 "Stop drawing the current class (or draw it again); the 3D tools do not take "
+                 "what is hidden, so they reach what it covered",
+                 [this](MeshAnnotationSession& s) {
+                   std::set<int> hidden = workspace_->mesh_tools().hidden_classes;
+                   const bool hide = hidden.insert(s.label()).second;
+                   if (!hide) hidden.erase(s.label());
+                   workspace_->SetHiddenClasses(hidden);
+                   Report(QString::fromStdString((hide ? "hidden: " : "shown again: ") +
+                                                 s.labels().at(s.label()).name));
+                 });
+  session_action("Show every class (3D)", QKeySequence("Shift+X"), "Draw the hidden classes again",
+                 [this](MeshAnnotationSession&) {
+                   workspace_->SetHiddenClasses({});
+                   Report("every class shown");
+                 });
   session_action("Undo (3D)", QKeySequence::Undo, "Undo the last 3D edit",
                  [](MeshAnnotationSession& s) { s.Undo(); });
   session_action("Redo (3D)", QKeySequence("Ctrl+Shift+Z"), "Redo the 3D edit undone last",
@@ -140,7 +157,8 @@ void MainWindow::OnMeshAnnotationChanged() {
   connect(session, &MeshAnnotationSession::Saved, this,
           [this] { statusBar()->showMessage("saved the labelled mesh", 3000); });
   Report(QString("labelling %1 faces of %2 with %3 into %4; B brush, P lasso, F fill, G plane, "
-                 "I eyedropper, H hidden faces too, 1-9 0 classes, Ctrl + left drag turns the view")
+                 "I eyedropper, H hidden faces too, X hide the class, 1-9 0 classes, Ctrl + left "
+                 "drag turns the view")
              .arg(session->mesh().num_faces())
              .arg(QString::fromStdString(session->opened_from().filename().string()),
                   QString::fromStdString(session->labels().name()),

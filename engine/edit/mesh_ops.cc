@@ -375,8 +375,10 @@ int FaceNear(const MeshView& view, cv::Point2d pixel, int radius) {
   return best;
 }
 
-std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& annotation,
-                         const MeshOp& op, const MeshView* view) {
+namespace {
+
+std::vector<int> SelectFaces(const MeshTopology& topology, const MeshAnnotation& annotation,
+                             const MeshOp& op, const MeshView* view) {
   switch (op.kind) {
     case MeshOp::Kind::kLasso: {
       const MeshView& v = RequireView(view, op);
@@ -447,6 +449,18 @@ std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& ann
       return {};
   }
   return {};
+}
+
+}  // namespace
+
+std::vector<int> OpFaces(const MeshTopology& topology, const MeshAnnotation& annotation,
+                         const MeshOp& op, const MeshView* view) {
+  std::vector<int> faces = SelectFaces(topology, annotation, op, view);
+  if (view != nullptr && !view->hidden.empty() &&
+      (op.kind == MeshOp::Kind::kLasso || op.kind == MeshOp::Kind::kBrush)) {
+    std::erase_if(faces, [&](int f) { return view->hidden[f] != 0; });
+  }
+  return faces;
 }
 
 FacePatch ComputeMeshEdit(const MeshTopology& topology, const MeshAnnotation& annotation,

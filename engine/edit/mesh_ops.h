@@ -96,6 +96,9 @@ struct MeshView {
   Pose cam_from_world;
   cv::Mat face_ids;  ///< CV_32SC1 of the camera's size, -1 where no face is drawn
   cv::Mat depth;     ///< CV_32FC1 of the same size (+inf where none), or empty
+  /// Per face, faces the view hides (hidden classes: not drawn, so not in face_ids either),
+  /// which lasso and brush never take, through or not; empty: none.
+  std::vector<char> hidden;
 };
 
 struct MeshOp {

@@ -447,6 +447,20 @@ TEST_F(ViewerGuiTest, LabellingTheMeshWithTheMouse) {
   const auto lassoed = count(9);
   QTest::mouseClick(view, Qt::LeftButton, {}, centre + QPoint(w / 2, 0));
   EXPECT_LT(count(9), lassoed);
+  // Hiding a class (X) stops drawing it, and the brush no longer takes it.
+  QTest::keyClick(view, Qt::Key_0);
+  QTest::keyClick(view, Qt::Key_X);
+  const auto shop_signs = count(9);
+  ASSERT_GT(shop_signs, 0);
+  EXPECT_EQ(workspace().mesh()->mesh->num_faces(), session->mesh().num_faces() - shop_signs);
+  QTest::keyClick(view, Qt::Key_2);
+  QTest::keyClick(view, Qt::Key_B);
+  const auto buildings = count(1);
+  drag(outline);
+  EXPECT_EQ(count(9), shop_signs);
+  EXPECT_GT(count(1), buildings);  // what the hidden faces covered
+  QTest::keyClick(view, Qt::Key_X, Qt::ShiftModifier);
+  EXPECT_EQ(workspace().mesh()->mesh->num_faces(), session->mesh().num_faces());
   // Ctrl + drag turns the view and labels nothing.
   ui::ViewState free = workspace().view();
   free.follow = ui::CameraFollow::kFree;

@@ -27,7 +27,6 @@ const char* MeshToolModeName(MeshToolSettings::Mode mode) {
 }
 
 bool MeshLabelTool::MakeView(const SceneInput& input) {
-  const MeshAnnotationSession* session = workspace_.mesh_annotation();
   try {
     auto [camera, world_from_cam] = PinholeOfView(input.camera, input.width, input.height);
     MeshView view;
@@ -35,8 +34,19 @@ bool MeshLabelTool::MakeView(const SceneInput& input) {
     view.cam_from_world = world_from_cam.inverse();
     FaceBufferOptions options;
     options.max_depth_m = 1e4;  // everything the view shows
-    FaceBuffer buffer =
-        RenderFaceBuffer(session->mesh(), view.camera, view.cam_from_world, options);
+    // What the view draws: the session's faces but the hidden classes'.
+    const MeshLayer& layer = *workspace_.mesh();
+    FaceBuffer buffer = RenderFaceBuffer(*layer.mesh, view.camera, view.cam_from_world, options);
+    if (!layer.source_faces.empty()) {
+      for (int v = 0; v < buffer.face.rows; ++v) {
+        int* row = buffer.face.ptr<int>(v);
+        for (int u = 0; u < buffer.face.cols; ++u) {
+          if (row[u] >= 0) row[u] = layer.source_faces[row[u]];
+        }
+      }
+      view.hidden.resize(layer.drawn_face.size());
+      for (size_t f = 0; f < layer.drawn_face.size(); ++f) view.hidden[f] = layer.drawn_face[f] < 0;
+    }
     view.face_ids = std::move(buffer.face);
     view.depth = std::move(buffer.depth);
     view_ = std::move(view);

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "edit/mesh_ops.h"
@@ -28,6 +29,7 @@ struct MeshToolSettings {
   bool through = false;   ///< brush, lasso: hidden faces too
   double angle_deg = 10;  ///< plane
   double distance_m = 0.1;
+  std::set<int> hidden_classes;  ///< not drawn, not taken (Workspace::SetHiddenClasses)
 };
 const char* MeshToolModeName(MeshToolSettings::Mode mode);
 

@@ -389,19 +389,23 @@ void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
   mesh_annotation_ = std::move(session);
   MeshAnnotationSession* s = mesh_annotation_.get();
   connect(s, &MeshAnnotationSession::Message, this, &Workspace::Message);
-  auto layer = std::make_shared<MeshLayer>();
-  layer->name = "hand-labelled";
-  layer->mesh = std::make_shared<TriangleMesh>(s->mesh());
-  layer->coloring = MeshColoring::kLabel;
-  const std::vector<Rgb> palette = LabelPalette(s->labels());
-  layer->colors.per_face = true;
-  for (const uint8_t l : s->annotation().labels) layer->colors.colors.push_back(palette[l]);
-  mesh_ = layer;
-  // Edits recolour their faces only.
-  connect(s, &MeshAnnotationSession::Changed, this, [this, palette](const std::vector<int>& faces) {
-    auto recoloured = std::make_shared<MeshLayer>(*mesh_);
+  ShowMeshAnnotation();
+  // Edits recolour their faces; one that shows or hides a face redraws the layer.
+  connect(s, &MeshAnnotationSession::Changed, this, [this](const std::vector<int>& faces) {
+    const std::vector<uint8_t>& labels = mesh_annotation_->annotation().labels;
+    const std::set<int>& hidden = mesh_tools_.hidden_classes;
     for (const int f : faces) {
-      recoloured->colors.colors[f] = palette[mesh_annotation_->annotation().labels[f]];
+      const bool drawn = mesh_->drawn_face.empty() || mesh_->drawn_face[f] >= 0;
+      if (drawn == !hidden.contains(labels[f])) continue;
+      ShowMeshAnnotation();
+      emit MeshChanged();
+      return;
+    }
+    auto recoloured = std::make_shared<MeshLayer>(*mesh_);
+    const std::vector<Rgb> palette = LabelPalette(mesh_annotation_->labels());
+    for (const int f : faces) {
+      const int drawn = mesh_->drawn_face.empty() ? f : mesh_->drawn_face[f];
+      recoloured->colors.colors[drawn] = palette[labels[f]];
     }
     mesh_ = std::move(recoloured);
     emit MeshColorsChanged();
@@ -412,6 +416,41 @@ void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
   }
   emit MeshChanged();
   emit MeshAnnotationChanged();
+}
+
+void Workspace::ShowMeshAnnotation() {
+  const MeshAnnotationSession& s = *mesh_annotation_;
+  const std::vector<uint8_t>& labels = s.annotation().labels;
+  const std::set<int>& hidden = mesh_tools_.hidden_classes;
+  const std::vector<Rgb> palette = LabelPalette(s.labels());
+  auto layer = std::make_shared<MeshLayer>();
+  layer->name = "hand-labelled";
+  layer->coloring = MeshColoring::kLabel;
+  layer->colors.per_face = true;
+  if (hidden.empty()) {
+    layer->mesh = std::make_shared<TriangleMesh>(s.mesh());
+    for (const uint8_t l : labels) layer->colors.colors.push_back(palette[l]);
+  } else {
+    auto drawn = std::make_shared<TriangleMesh>();
+    drawn->vertices = s.mesh().vertices;
+    layer->drawn_face.assign(labels.size(), -1);
+    for (size_t f = 0; f < labels.size(); ++f) {
+      if (hidden.contains(labels[f])) continue;
+      layer->drawn_face[f] = static_cast<int>(drawn->faces.size());
+      layer->source_faces.push_back(static_cast<int>(f));
+      drawn->faces.push_back(s.mesh().faces[f]);
+      layer->colors.colors.push_back(palette[labels[f]]);
+    }
+    layer->mesh = std::move(drawn);
+  }
+  mesh_ = std::move(layer);
+}
+
+void Workspace::SetHiddenClasses(std::set<int> classes) {
+  mesh_tools_.hidden_classes = std::move(classes);
+  if (!mesh_annotation_) return;
+  ShowMeshAnnotation();
+  emit MeshChanged();
 }
 
 void Workspace::StopMeshAnnotation() {

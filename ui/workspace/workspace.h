@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -49,6 +50,9 @@ struct MeshLayer {
   MeshColoring coloring = MeshColoring::kLabel;  ///< the colouring used
   /// The colouring asked for, when the mesh could not give it (coloring says what it got).
   std::optional<MeshColoring> unavailable;
+  /// 3D labelling with hidden classes: the session face of each face drawn, and the drawn
+  /// face of each session face (-1: hidden). Both empty: the session's faces, all drawn.
+  std::vector<int> source_faces, drawn_face;
 };
 
 class Workspace : public QObject {
@@ -129,6 +133,8 @@ class Workspace : public QObject {
   MeshAnnotationSession* mesh_annotation() { return mesh_annotation_.get(); }
   const MeshAnnotationSession* mesh_annotation() const { return mesh_annotation_.get(); }
   MeshToolSettings& mesh_tools() { return mesh_tools_; }
+  /// Classes the 3D view neither draws nor lets the 3D tools take while labelling the mesh.
+  void SetHiddenClasses(std::set<int> classes);
   const MeshToolSettings& mesh_tools() const { return mesh_tools_; }
 
   /// The 3D camera for the current frame under view().follow (chase or first person), or
@@ -173,6 +179,9 @@ class Workspace : public QObject {
   void LoadMesh();
   /// Saves and ends 3D labelling, leaving the mesh layer as it is.
   void CloseMeshAnnotation();
+  /// The mesh layer of 3D labelling: the session's faces but the hidden classes', coloured by
+  /// label.
+  void ShowMeshAnnotation();
   void LoadOctree();
   void LoadGroundMap();
   void UpdateVoxels();
