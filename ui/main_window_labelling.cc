@@ -72,6 +72,22 @@ void MainWindow::BuildLabelMenu() {
       ShowFrame(next);
     }
   });
+  session_action(
+      "&Pre-label the neighbours through the 3D model", QKeySequence(), [this](AnnotationSession&) {
+        bool ok = false;
+        const int radius = QInputDialog::getInt(
+            this, "Pre-label the neighbours",
+            "Frames on each side that get this frame's labels, lifted onto the fused "
+            "mesh (only frames without labels)",
+            10, 1, 200, 1, &ok);
+        if (!ok) return;
+        try {
+          const int done = workspace_->PrelabelNeighbours(radius);
+          Report(QString("pre-labelled %1 frames from this one").arg(done));
+        } catch (const std::exception& e) {
+          QMessageBox::warning(this, "Cannot pre-label", QString::fromStdString(e.what()));
+        }
+      });
   session_action("New &instance", QKeySequence(Qt::Key_N), [this](AnnotationSession& s) {
     Report(QString("new instance %1").arg(s.NewInstance()));
   });

@@ -390,6 +390,21 @@ FrameStatus AnnotationSession::status(int index) const {
              : FrameStatus::kEmpty;
 }
 
+bool AnnotationSession::Prelabel(int index, const FrameAnnotation& annotation) {
+  SEMAP_CHECK(index >= 0 && index < num_frames()) << index;
+  if (index == index_) return false;
+  const std::string& stem = setup_.frames[index].stem;
+  if (std::filesystem::exists(store_.layout().AnnotationLabels(stem))) return false;
+  const auto cached = frames_.find(index);
+  if (cached != frames_.end()) {
+    if (!cached->second.history->IsClean()) return false;
+    frames_.erase(cached);  // opened before, untouched: it opens from the new file
+  }
+  store_.Write(stem, annotation);
+  SetStatus(index, FrameStatus::kInProgress);
+  return true;
+}
+
 void AnnotationSession::SetStatus(int index, FrameStatus status) {
   status_[frame_info(index).stem] = status;
   try {

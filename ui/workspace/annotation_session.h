@@ -125,6 +125,9 @@ class AnnotationSession : public QObject {
   /// open afterwards.
   void DiscardChanges();
 
+  /// Gives frame `index` these labels as its saved labels (status "in progress") when it has
+  /// none yet: no saved file, not the open frame, no unsaved changes. Returns whether it did.
+  bool Prelabel(int index, const FrameAnnotation& annotation);
   FrameStatus status(int index) const;
   void SetStatus(int index, FrameStatus status);
   /// The next frame after `from` (wrapping) that is not done; -1 when all are.

@@ -1,5 +1,6 @@
 #include "ui/workspace/workspace.h"
 
+#include <QCoreApplication>
 #include <QMetaObject>
 #include <algorithm>
 #include <atomic>
@@ -9,8 +10,11 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "io/frame_labels.h"
+#include "io/image_io.h"
 #include "io/ply.h"
 #include "octree/semantic_octree.h"
+#include "semantic3d/propagation.h"
 
 namespace semap::ui {
 
@@ -379,6 +383,50 @@ void Workspace::StopAnnotation() {
   annotation_.reset();
   SetTool(std::make_unique<InspectTool>(*this));
   emit AnnotationChanged();
+}
+
+int Workspace::PrelabelNeighbours(int radius) {
+  if (!annotation_ || !model_ || !model_->project_dir() || !model_->dataset() ||
+      model_->trajectory().size() != static_cast<size_t>(model_->num_frames())) {
+    throw Error("pre-labelling needs a project's frames being labelled, with their poses");
+  }
+  const ProjectLayout layout(*model_->project_dir());
+  if (!std::filesystem::exists(layout.FusionMesh())) {
+    throw Error(layout.FusionMesh(), "does not exist: the labels are lifted onto the fused mesh");
+  }
+  std::string error;
+  if (annotation_->dirty() && !annotation_->Save(&error)) throw Error(error);
+  const int frame = annotation_->index();
+  std::vector<int> targets;
+  for (int f = std::max(0, frame - radius); f <= std::min(model_->num_frames() - 1, frame + radius);
+       ++f) {
+    if (f != frame && annotation_->status(f) == FrameStatus::kEmpty) targets.push_back(f);
+  }
+  if (targets.empty()) return 0;
+  const Dataset& dataset = *model_->dataset();
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() /
+      ("semap-prelabel-" + std::to_string(QCoreApplication::applicationPid()));
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{scratch};
+  const FrameLabelSource source = ResolveLabelSource("annotations", layout.dir(), dataset);
+  PropagateFrameLabels(dataset, model_->trajectory(), ReadPlyMesh(layout.FusionMesh()), frame,
+                       source, targets, GtExportOptions{}, annotation_->labels(), scratch,
+                       NullProgress());
+  const GtExportLayout exported(scratch);
+  int done = 0;
+  for (const int f : targets) {
+    FrameAnnotation labels;
+    labels.labels = ReadImage(exported.Labels(f));
+    labels.instances = cv::Mat(labels.labels.size(), CV_16UC1, cv::Scalar(0));
+    done += annotation_->Prelabel(f, labels);
+  }
+  return done;
 }
 
 void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {

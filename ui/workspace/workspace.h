@@ -119,6 +119,11 @@ class Workspace : public QObject {
   /// The session, or null when not labelling.
   AnnotationSession* annotation() { return annotation_.get(); }
   const AnnotationSession* annotation() const { return annotation_.get(); }
+  /// Label > Pre-label the neighbours: the open frame's hand labels (saved first) lifted onto
+  /// the project's fused mesh and rendered into the frames up to `radius` away that have no
+  /// labels yet (semantic3d/propagation.h), which start from them. Returns how many frames got
+  /// labels. Throws semap::Error when not labelling a project's frames or it has no fused mesh.
+  int PrelabelNeighbours(int radius);
   LabelToolSettings& label_tools() { return label_tools_; }
   const LabelToolSettings& label_tools() const { return label_tools_; }
 

@@ -1,14 +1,16 @@
 // The workspace on a real (small) project, without a display: opening it, its layers, frames,
-// the inspect tool, background loading and cancelling. One process (ONE_PROCESS): the fixture
-// runs the pipeline once for all cases.
+// the inspect tool, background loading and cancelling, pre-labelling frames through the mesh. One
+// process (ONE_PROCESS): the fixture runs the pipeline once for all cases.
 #include "ui/workspace/workspace.h"
 
 #include <gtest/gtest.h>
 
 #include <QCoreApplication>
 #include <QSignalSpy>
+#include <opencv2/core.hpp>
 
 #include "core/progress.h"
+#include "io/image_io.h"
 #include "octree/semantic_octree.h"
 #include "pipeline/default_pipeline.h"
 #include "synth/sequence.h"
@@ -224,4 +226,43 @@ TEST_F(WorkspaceTest, TheStageRunnerRerunsNothingWithTheProjectsOwnOptions) {
 }
 
 }  // namespace
+// Issue 18: labelling one frame pre-labels its neighbours through the fused mesh; frames that
+// already have labels keep them.
+TEST_F(WorkspaceTest, OneLabelledFramePreLabelsItsNeighbours) {
+  const fs::path copy = *dir_ / "prelabel";
+  fs::copy(project(), copy, fs::copy_options::recursive);
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(copy);
+  workspace.SetFrame(3);
+  workspace.StartAnnotation(MakeAnnotationSetup(copy, "", "gt", {}));
+  AnnotationSession& session = *workspace.annotation();
+  ASSERT_EQ(session.index(), 3);
+  LabelOp dab;  // a change, so that frame 3 has saved hand labels: its ground truth, and a dab
+  dab.points = {{10, 10}};
+  dab.label = 0;
+  session.Apply(dab);
+  // Frame 5 was labelled already: it keeps its labels.
+  ASSERT_TRUE(session.Open(5));
+  session.Apply(dab);
+  const cv::Mat labelled_before = session.annotation().labels.clone();
+  ASSERT_TRUE(session.Open(3));
+  EXPECT_EQ(workspace.PrelabelNeighbours(2), 3);  // frames 1, 2, 4
+  for (const int f : {1, 2, 4}) EXPECT_EQ(session.status(f), FrameStatus::kInProgress) << f;
+  EXPECT_EQ(session.status(0), FrameStatus::kEmpty);
+  // The pre-labels agree with frame 4's ground truth where they label.
+  const auto pre = session.store().Read(session.frame_info(4).stem);
+  ASSERT_TRUE(pre);
+  const cv::Mat truth = ReadImage(*workspace.model().dataset()->frames()[4].gt_labels);
+  const cv::Mat labelled = pre->labels != session.labels().void_id();
+  const int n = cv::countNonZero(labelled);
+  // Measured: 13.9 % of frame 4 labelled (a quarter-size frame of an 8-frame mesh), 99.0 % of
+  // it right (the rest on the fused mesh's edges).
+  EXPECT_GT(n, static_cast<int>(truth.total() / 10));
+  EXPECT_GT(cv::countNonZero(labelled & (pre->labels == truth)), n * 0.97);
+  const auto kept = session.store().Read(session.frame_info(5).stem);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(cv::countNonZero(kept->labels != labelled_before), 0);
+}
+
 }  // namespace semap::ui
