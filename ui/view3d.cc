@@ -190,8 +190,10 @@ bool View3D::ToolInput(SceneInput::Type type, QMouseEvent* event) {
   input.shift = (event->modifiers() & Qt::ShiftModifier) != 0;
   input.control = (event->modifiers() & Qt::ControlModifier) != 0;
   const bool used = workspace_.tool().OnSceneInput(input);
-  scene_.SetOverlay(workspace_.tool().ScenePreview(), input.height);
-  Refresh();
+  if (used) {  // a tool that ignores the button leaves the view to the camera, undrawn
+    scene_.SetOverlay(workspace_.tool().ScenePreview(), input.height);
+    Refresh();
+  }
   return used;
 }
 

@@ -37,15 +37,15 @@ bool MeshLabelTool::MakeView(const SceneInput& input) {
     // What the view draws: the session's faces but the hidden classes'.
     const MeshLayer& layer = *workspace_.mesh();
     FaceBuffer buffer = RenderFaceBuffer(*layer.mesh, view.camera, view.cam_from_world, options);
-    if (!layer.source_faces.empty()) {
+    if (const MeshLayer::FaceMap* map = layer.face_map.get()) {
       for (int v = 0; v < buffer.face.rows; ++v) {
         int* row = buffer.face.ptr<int>(v);
         for (int u = 0; u < buffer.face.cols; ++u) {
-          if (row[u] >= 0) row[u] = layer.source_faces[row[u]];
+          if (row[u] >= 0) row[u] = map->source_faces[row[u]];
         }
       }
-      view.hidden.resize(layer.drawn_face.size());
-      for (size_t f = 0; f < layer.drawn_face.size(); ++f) view.hidden[f] = layer.drawn_face[f] < 0;
+      view.hidden.resize(map->drawn_face.size());
+      for (size_t f = 0; f < map->drawn_face.size(); ++f) view.hidden[f] = map->drawn_face[f] < 0;
     }
     view.face_ids = std::move(buffer.face);
     view.depth = std::move(buffer.depth);

@@ -443,7 +443,7 @@ void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
     const std::vector<uint8_t>& labels = mesh_annotation_->annotation().labels;
     const std::set<int>& hidden = mesh_tools_.hidden_classes;
     for (const int f : faces) {
-      const bool drawn = mesh_->drawn_face.empty() || mesh_->drawn_face[f] >= 0;
+      const bool drawn = !mesh_->face_map || mesh_->face_map->drawn_face[f] >= 0;
       if (drawn == !hidden.contains(labels[f])) continue;
       ShowMeshAnnotation();
       emit MeshChanged();
@@ -452,7 +452,7 @@ void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
     auto recoloured = std::make_shared<MeshLayer>(*mesh_);
     const std::vector<Rgb> palette = LabelPalette(mesh_annotation_->labels());
     for (const int f : faces) {
-      const int drawn = mesh_->drawn_face.empty() ? f : mesh_->drawn_face[f];
+      const int drawn = mesh_->face_map ? mesh_->face_map->drawn_face[f] : f;
       recoloured->colors.colors[drawn] = palette[labels[f]];
     }
     mesh_ = std::move(recoloured);
@@ -481,15 +481,17 @@ void Workspace::ShowMeshAnnotation() {
   } else {
     auto drawn = std::make_shared<TriangleMesh>();
     drawn->vertices = s.mesh().vertices;
-    layer->drawn_face.assign(labels.size(), -1);
+    auto map = std::make_shared<MeshLayer::FaceMap>();
+    map->drawn_face.assign(labels.size(), -1);
     for (size_t f = 0; f < labels.size(); ++f) {
       if (hidden.contains(labels[f])) continue;
-      layer->drawn_face[f] = static_cast<int>(drawn->faces.size());
-      layer->source_faces.push_back(static_cast<int>(f));
+      map->drawn_face[f] = static_cast<int>(drawn->faces.size());
+      map->source_faces.push_back(static_cast<int>(f));
       drawn->faces.push_back(s.mesh().faces[f]);
       layer->colors.colors.push_back(palette[labels[f]]);
     }
     layer->mesh = std::move(drawn);
+    layer->face_map = std::move(map);
   }
   mesh_ = std::move(layer);
 }

@@ -51,8 +51,11 @@ struct MeshLayer {
   /// The colouring asked for, when the mesh could not give it (coloring says what it got).
   std::optional<MeshColoring> unavailable;
   /// 3D labelling with hidden classes: the session face of each face drawn, and the drawn
-  /// face of each session face (-1: hidden). Both empty: the session's faces, all drawn.
-  std::vector<int> source_faces, drawn_face;
+  /// face of each session face (-1: hidden); shared, so that recolouring copies no index.
+  struct FaceMap {
+    std::vector<int> source_faces, drawn_face;
+  };
+  std::shared_ptr<const FaceMap> face_map;  ///< null: the session's faces, all drawn
 };
 
 class Workspace : public QObject {
