@@ -46,6 +46,9 @@ void MainWindow::BuildMeshLabelMenu() {
       {"3D &fill", Qt::Key_F, Mode::kFill, "Click: the connected faces of the clicked label"},
       {"3D &grow on plane", Qt::Key_G, Mode::kPlane,
        "Click a road or facade face: the connected faces on its plane (10 degrees, 0.1 m)"},
+      {"3D b&ox", Qt::Key_O, Mode::kBox,
+       "Drag across the ground from corner to corner: the faces in the world box standing on "
+       "it, 2.5 m high ([ ] change the height; Shift: the ground too)"},
       {"3D &eyedropper", Qt::Key_I, Mode::kEyedropper, "Click: take the face's class"}};
   for (const auto& tool : kTools) {
     QAction* action = mesh_action(tool.name, QKeySequence(tool.key), tool.tip, [this, tool] {
@@ -156,13 +159,15 @@ void MainWindow::OnMeshAnnotationChanged() {
   });
   connect(session, &MeshAnnotationSession::Saved, this,
           [this] { statusBar()->showMessage("saved the labelled mesh", 3000); });
-  Report(QString("labelling %1 faces of %2 with %3 into %4; B brush, P lasso, F fill, G plane, "
-                 "I eyedropper, H hidden faces too, X hide the class, 1-9 0 classes, Ctrl + left "
-                 "drag turns the view")
-             .arg(session->mesh().num_faces())
-             .arg(QString::fromStdString(session->opened_from().filename().string()),
-                  QString::fromStdString(session->labels().name()),
-                  QString::fromStdString(session->layout().AnnotationMesh().string())));
+  Report(
+      QString(
+          "labelling %1 faces of %2 with %3 into %4; B brush, P lasso, F fill, G plane, "
+          "O box, I eyedropper, H hidden faces too, X hide the class, 1-9 0 classes, Ctrl + left "
+          "drag turns the view")
+          .arg(session->mesh().num_faces())
+          .arg(QString::fromStdString(session->opened_from().filename().string()),
+               QString::fromStdString(session->labels().name()),
+               QString::fromStdString(session->layout().AnnotationMesh().string())));
 }
 
 }  // namespace semap::ui

@@ -402,6 +402,7 @@ void SceneRenderer::SetOverlay(const ToolPreview& preview, int view_height) {
     lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
   };
   add(preview.path, preview.closed);
+  for (const auto& [a, b] : preview.segments) add({a, b}, false);
   if (preview.cursor && preview.radius > 0) {
     std::vector<cv::Point2d> circle;
     for (int k = 0; k < 48; ++k) {

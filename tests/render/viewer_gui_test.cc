@@ -461,6 +461,25 @@ TEST_F(ViewerGuiTest, LabellingTheMeshWithTheMouse) {
   EXPECT_GT(count(1), buildings);  // what the hidden faces covered
   QTest::keyClick(view, Qt::Key_X, Qt::ShiftModifier);
   EXPECT_EQ(workspace().mesh()->mesh->num_faces(), session->mesh().num_faces());
+  // The box (O): a drag with Shift across the ground, from near left to far right, takes the
+  // faces in the world box over it, the ground included, shown while dragging; one undo step.
+  QTest::keyClick(view, Qt::Key_8);
+  QTest::keyClick(view, Qt::Key_O);
+  const int boxed_label = session->label();
+  const auto unboxed = count(boxed_label);
+  const std::vector<QPoint> diagonal = {centre + QPoint(-w, h), centre, centre + QPoint(w, -h)};
+  QTest::mousePress(view, Qt::LeftButton, Qt::ShiftModifier, diagonal.front());
+  for (const QPoint& p : diagonal) {
+    QMouseEvent move(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+  }
+  EXPECT_EQ(workspace().tool().ScenePreview().segments.size(), 12u);
+  Screenshot(*window_, "mesh_labelling_box");
+  QTest::mouseRelease(view, Qt::LeftButton, {}, diagonal.back());
+  EXPECT_GT(count(boxed_label), unboxed + 50);
+  EXPECT_TRUE(workspace().tool().ScenePreview().segments.empty());
+  QTest::keyClick(view, Qt::Key_Z, Qt::ControlModifier);
+  EXPECT_EQ(count(boxed_label), unboxed);
   // Ctrl + drag turns the view and labels nothing.
   ui::ViewState free = workspace().view();
   free.follow = ui::CameraFollow::kFree;

@@ -13,6 +13,7 @@
 #include "semantic3d/semantic3d_sequence.h"
 #include "small_street.h"
 #include "testing.h"
+#include "ui/workspace/mesh_tools.h"
 #include "ui/workspace/workspace_testing.h"
 
 namespace semap::ui {
@@ -151,6 +152,21 @@ TEST_F(MeshAnnotationTest, AScriptLabelsTheMeshAndTheExportCarriesItToTheFrames)
   EXPECT_NE(error(R"([{"op": "brush-faces", "frame": 0, "points": [[400, 1]], "label": 0}])")
                 .find("outside the 320x120 image"),
             std::string::npos);
+}
+
+// The box tool's box: the footprint of the two points, standing on the lower one (y is down)
+// from the floor clearance up to the height; with Shift reaching as far below.
+TEST(DraggedBoxTest, StandsOnTheLowerPointOrReachesBelowIt) {
+  MeshToolSettings settings;
+  settings.box_height_m = 2;
+  settings.box_floor_m = 0.1;
+  const Eigen::Vector3d road(1, 1.6, 10), roof(3, 0.2, 14);
+  const auto [min, max] = DraggedBox(road, roof, settings, false);
+  EXPECT_TRUE(min.isApprox(Eigen::Vector3d(1, 0.2 - 2, 10)));
+  EXPECT_TRUE(max.isApprox(Eigen::Vector3d(3, 1.5, 14)));
+  const auto [min_below, max_below] = DraggedBox(roof, road, settings, true);
+  EXPECT_TRUE(min_below.isApprox(min));
+  EXPECT_TRUE(max_below.isApprox(Eigen::Vector3d(3, 3.6, 14)));
 }
 
 }  // namespace

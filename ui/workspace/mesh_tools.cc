@@ -3,6 +3,8 @@
 #include <Qt>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 
 #include "core/error.h"
 #include "semantic3d/face_buffer.h"
@@ -20,11 +22,53 @@ const char* MeshToolModeName(MeshToolSettings::Mode mode) {
       return "fill";
     case MeshToolSettings::Mode::kPlane:
       return "grow plane";
+    case MeshToolSettings::Mode::kBox:
+      return "box";
     case MeshToolSettings::Mode::kEyedropper:
       return "eyedropper";
   }
   return "";
 }
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> DraggedBox(const Eigen::Vector3d& a,
+                                                       const Eigen::Vector3d& b,
+                                                       const MeshToolSettings& settings,
+                                                       bool below) {
+  Eigen::Vector3d min = a.cwiseMin(b), max = a.cwiseMax(b);
+  // y points down: the lower point has the larger y.
+  const double ground = max.y();
+  min.y() = std::min(min.y(), ground) - settings.box_height_m;
+  max.y() = below ? ground + settings.box_height_m : ground - settings.box_floor_m;
+  return {min, max};
+}
+
+namespace {
+
+// The edges of the world box [min, max] seen by `view`, clipped to what lies in front of it.
+ToolPreview::Segments BoxOutline(const Eigen::Vector3d& min, const Eigen::Vector3d& max,
+                                 const MeshView& view) {
+  constexpr double kNear = 0.05;  // metres in front of the camera
+  const auto corner = [&](int k) {
+    const Eigen::Vector3d world((k & 1) ? max.x() : min.x(), (k & 2) ? max.y() : min.y(),
+                                (k & 4) ? max.z() : min.z());
+    return Eigen::Vector3d(view.cam_from_world * world);
+  };
+  ToolPreview::Segments outline;
+  for (int k = 0; k < 8; ++k) {
+    for (const int axis : {1, 2, 4}) {
+      if ((k & axis) != 0) continue;
+      Eigen::Vector3d p = corner(k), q = corner(k | axis);
+      if (p.z() < kNear && q.z() < kNear) continue;
+      if (p.z() < kNear) std::swap(p, q);
+      if (q.z() < kNear) q = p + (q - p) * ((p.z() - kNear) / (p.z() - q.z()));
+      const Vec2 u = view.camera.Project(p), v = view.camera.Project(q);
+      outline.emplace_back(cv::Point2d(u.x(), u.y()), cv::Point2d(v.x(), v.y()));
+    }
+  }
+  return outline;
+}
+
+}  // namespace
 
 bool MeshLabelTool::MakeView(const SceneInput& input) {
   try {
@@ -59,6 +103,35 @@ bool MeshLabelTool::MakeView(const SceneInput& input) {
 
 int MeshLabelTool::FaceAt(cv::Point2d pixel) const { return view_ ? FaceNear(*view_, pixel) : -1; }
 
+std::optional<Eigen::Vector3d> MeshLabelTool::SurfaceAt(cv::Point2d pixel) const {
+  if (!view_) return std::nullopt;
+  const cv::Mat& depth = view_->depth;
+  const int u0 = static_cast<int>(std::lround(pixel.x)),
+            v0 = static_cast<int>(std::lround(pixel.y));
+  constexpr int kRadius = 4;  // as FaceNear
+  double best = kRadius * kRadius + 1;
+  std::optional<Eigen::Vector3d> point;
+  for (int v = std::max(0, v0 - kRadius); v <= std::min(depth.rows - 1, v0 + kRadius); ++v) {
+    for (int u = std::max(0, u0 - kRadius); u <= std::min(depth.cols - 1, u0 + kRadius); ++u) {
+      const float z = depth.at<float>(v, u);
+      const double d2 = (u - u0) * (u - u0) + (v - v0) * (v - v0);
+      if (!std::isfinite(z) || d2 >= best) continue;
+      best = d2;
+      point = view_->cam_from_world.inverse() * view_->camera.Unproject(u, v, z);
+    }
+  }
+  return point;
+}
+
+bool MeshLabelTool::DragBox(cv::Point2d pixel) {
+  const std::optional<Eigen::Vector3d> corner = SurfaceAt(pixel);
+  if (!corner || !box_) return false;
+  std::tie(box_->min, box_->max) =
+      DraggedBox(box_->anchor, *corner, workspace_.mesh_tools(), box_->below);
+  box_->outline = BoxOutline(box_->min, box_->max, *view_);
+  return true;
+}
+
 bool MeshLabelTool::OnSceneInput(const SceneInput& input) {
   MeshAnnotationSession* session = workspace_.mesh_annotation();
   if (session == nullptr) return false;
@@ -83,6 +156,17 @@ bool MeshLabelTool::OnSceneInput(const SceneInput& input) {
         return true;
       }
       if (settings.mode == Mode::kLasso) return true;
+      if (settings.mode == Mode::kBox) {
+        const std::optional<Eigen::Vector3d> anchor = SurfaceAt(input.pixel);
+        if (!anchor) {
+          workspace_.Report("box: press on the mesh, drag to the opposite corner");
+          view_.reset();
+          return true;
+        }
+        box_ = Box{*anchor, *anchor, *anchor, input.shift, {}};
+        DragBox(input.pixel);
+        return true;
+      }
       const int face = FaceAt(input.pixel);
       if (face < 0) {
         workspace_.Report("no face of the mesh under the cursor");
@@ -117,6 +201,7 @@ bool MeshLabelTool::OnSceneInput(const SceneInput& input) {
         op.radius = settings.radius_px;
         session->Apply(op, &*view_, stroke_);
       }
+      if (settings.mode == Mode::kBox) DragBox(input.pixel);
       path_.push_back(input.pixel);
       return true;
     }
@@ -128,6 +213,19 @@ bool MeshLabelTool::OnSceneInput(const SceneInput& input) {
         const size_t changed = session->Apply(op, &*view_);
         workspace_.Report("lasso: " + std::to_string(changed) + " faces");
       }
+      if (settings.mode == Mode::kBox && box_) {
+        DragBox(input.pixel);
+        op.kind = MeshOp::Kind::kBox;
+        op.min = box_->min;
+        op.max = box_->max;
+        const size_t changed = session->Apply(op);
+        const Eigen::Vector3d size = box_->max - box_->min;
+        char text[96];
+        std::snprintf(text, sizeof(text), "box %.1f x %.1f x %.1f m: %zu faces", size.x(), size.y(),
+                      size.z(), changed);
+        workspace_.Report(text);
+      }
+      box_.reset();
       path_.clear();
       view_.reset();
       return true;
@@ -145,11 +243,21 @@ ToolPreview MeshLabelTool::ScenePreview() const {
     preview.path = path_;
     preview.closed = true;
   }
+  if (box_) preview.segments = box_->outline;
   return preview;
 }
 
 bool MeshLabelTool::OnKey(int key) {
   MeshToolSettings& settings = workspace_.mesh_tools();
+  if ((key == Qt::Key_BracketLeft || key == Qt::Key_BracketRight) &&
+      settings.mode == MeshToolSettings::Mode::kBox) {
+    settings.box_height_m =
+        std::clamp(settings.box_height_m * (key == Qt::Key_BracketLeft ? 0.8 : 1.25), 0.1, 100.0);
+    char text[48];
+    std::snprintf(text, sizeof(text), "box height %.2f m", settings.box_height_m);
+    workspace_.Report(text);
+    return true;
+  }
   if (key == Qt::Key_BracketLeft || key == Qt::Key_BracketRight) {
     settings.radius_px =
         std::clamp(settings.radius_px * (key == Qt::Key_BracketLeft ? 0.8 : 1.25), 1.0, 500.0);

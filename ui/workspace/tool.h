@@ -6,6 +6,7 @@
 #include <opencv2/core/types.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ui/workspace/pick.h"
@@ -30,6 +31,8 @@ struct ToolPreview {
   bool closed = false;            ///< draw `path` as a closed polygon
   std::optional<cv::Point2d> cursor;
   double radius = 0;  ///< > 0: a brush circle around the cursor
+  using Segments = std::vector<std::pair<cv::Point2d, cv::Point2d>>;
+  Segments segments;  ///< lines to draw besides (a box's edges)
 };
 
 /// A pointer event in the 3D view, at a pixel of the view (device pixels from the top-left
