@@ -4,12 +4,10 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
-#include "edit/annotation_store.h"
 #include "io/dataset.h"
-#include "io/frame_labels.h"
-#include "io/pfm.h"
 #include "io/ply.h"
 #include "io/project.h"
+#include "pipeline/export_stage.h"
 #include "semantic3d/gt_export.h"
 #include "semantic3d/labelled_mesh_io.h"
 #include "semantic3d/propagation.h"
@@ -129,44 +127,18 @@ void AddExportGtCommand(CLI::App& app) {
     const ProjectLayout layout(project);
     const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
     const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
-    const auto [mesh_path, poses] = ResolveModel(
-        args->in, args->mesh,
-        fs::exists(layout.AnnotationMesh()) ? layout.AnnotationMesh() : layout.LabelledMesh(),
-        dataset, "run 'semap label-mesh' or give --mesh FILE");
+    const auto [mesh_path, poses] =
+        ResolveModel(args->in, args->mesh, ProjectExportMesh(layout), dataset,
+                     "run 'semap label-mesh' or give --mesh FILE");
     const LabelledMesh mesh = ReadLabelledMesh(mesh_path, labels);
     auto [first, end] = ParseFrameRange(args->in.frames);
     if (end < 0 || end > dataset.size()) end = dataset.size();
     std::vector<int> frames;
     for (int i = first; i < end; ++i) frames.push_back(i);
 
-    GtExportInputs inputs;
-    const fs::path depth_dir = args->depth.empty() ? layout.DepthDir() : fs::path(args->depth);
-    if (args->options.depth_check_m > 0) {
-      if (!fs::is_directory(depth_dir)) {
-        throw Error(depth_dir,
-                    "is not a folder of depth maps; --depth-check needs --depth DIR "
-                    "or the project's depth stage");
-      }
-      inputs.depth = [depth_dir](int frame) {
-        const fs::path file = depth_dir / (FrameStem(frame) + ".pfm");
-        return fs::exists(file) ? ReadPfm(file) : cv::Mat();
-      };
-    }
-    if (args->overrides && fs::is_directory(layout.AnnotationLabelsDir())) {
-      const std::optional<std::string> hand_set = AnnotationLabelSet(layout);
-      if (hand_set && *hand_set != labels.name()) {
-        throw Error(layout.AnnotationStatus(), "hand labels of label set " + *hand_set +
-                                                   ", the mesh's is " + labels.name() +
-                                                   " (--no-overrides leaves them out)");
-      }
-      auto store = std::make_shared<AnnotationStore>(layout, labels);
-      const cv::Size size = dataset.image_size();
-      inputs.override_labels = [store, size](int frame) -> std::optional<GtOverride> {
-        std::optional<FrameAnnotation> a = store->Read(FrameStem(frame), size);
-        if (!a) return std::nullopt;
-        return GtOverride{a->labels, a->instances};
-      };
-    }
+    const GtExportInputs inputs = ProjectExportInputs(
+        layout, labels, dataset.image_size(), args->options,
+        args->depth.empty() ? layout.DepthDir() : fs::path(args->depth), args->overrides);
     TerminalProgress progress;
     const GtExportSummary s = ExportGroundTruth(dataset, poses, mesh.mesh, frames, args->options,
                                                 labels, inputs, args->out, progress);

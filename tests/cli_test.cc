@@ -24,31 +24,12 @@ TEST(Cli, VersionHelpAndUsageErrors) {
   EXPECT_EQ(Semap("--version").exit_code, 0);
   const Result help = Semap("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"demo",
-                              "run",
-                              "info",
-                              "synth",
-                              "depth",
-                              "eval-depth",
-                              "odometry",
-                              "eval-odometry",
-                              "fuse",
-                              "eval-labels",
-                              "train",
-                              "label",
-                              "crf",
-                              "octree",
-                              "groundmap",
-                              "label-mesh",
-                              "export-gt",
-                              "propagate",
-                              "simplify-mesh",
-                              "train-recursive",
-                              "recursive",
-                              "view",
-                              "render",
-                              "annotate",
-                              "export-labels"}) {
+  for (const char* command :
+       {"demo",       "run",       "info",          "synth",         "depth",
+        "eval-depth", "odometry",  "eval-odometry", "fuse",          "eval-labels",
+        "train",      "label",     "crf",           "octree",        "groundmap",
+        "label-mesh", "export-gt", "propagate",     "simplify-mesh", "train-recursive",
+        "recursive",  "view",      "render",        "annotate",      "export-labels"}) {
     EXPECT_NE(help.output.find(command), std::string::npos) << command;
     EXPECT_EQ(Semap(std::string(command) + " --help").exit_code, 0) << command;
   }
@@ -103,6 +84,24 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
   EXPECT_NE(second.output.find("(cached)"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "demo/fusion/mesh.ply"));
+  // The export stage renders the labelled mesh into the frames; a hand-labelled mesh takes its
+  // place and re-runs it alone: here one box made every face road (0), so every frame's export
+  // is road where the mesh is seen and void elsewhere.
+  const cv::Mat predicted = cv::imread(out + "/export/labels/000005.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(predicted.empty());
+  EXPECT_GT(cv::countNonZero((predicted != 0) & (predicted != 255)), 0);
+  testing::WriteFile(dir / "mesh_ops.json", R"({"format": "semap-annotation-script", "version": 1,
+    "mesh": [{"op": "box-faces", "min": [-1e4, -1e4, -1e4], "max": [1e4, 1e4, 1e4], "label": 0}]})");
+  const Result annotated =
+      Semap("annotate " + out + " --script " + (dir / "mesh_ops.json").string());
+  ASSERT_EQ(annotated.exit_code, 0) << annotated.output;
+  const Result third = Semap("demo --frames 12 --out " + out);
+  ASSERT_EQ(third.exit_code, 0) << third.output;
+  EXPECT_NE(third.output.find("mesh annotations/mesh_labels.ply"), std::string::npos);
+  const cv::Mat road = cv::imread(out + "/export/labels/000005.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(road.size(), predicted.size());
+  EXPECT_EQ(cv::countNonZero((road != 0) & (road != 255)), 0);
+  EXPECT_EQ(cv::countNonZero(road == 255), cv::countNonZero(predicted == 255));
 }
 
 TEST(Cli, FuseNeedsDepthAndAWritableFolder) {

@@ -34,6 +34,7 @@ inline constexpr char kOctree[] = "octree";
 inline constexpr char kSemantic3d[] = "semantic3d";
 inline constexpr char kGroundmap[] = "groundmap";
 inline constexpr char kRecursive[] = "recursive";
+inline constexpr char kExport[] = "export";
 /// Not a stage: the hand labels of the project (`semap annotate`), a label source like the
 /// labels stage.
 inline constexpr char kAnnotations[] = "annotations";

@@ -2,6 +2,7 @@
 
 #include "pipeline/check_stage.h"
 #include "pipeline/depth_stage.h"
+#include "pipeline/export_stage.h"
 #include "pipeline/fusion_stage.h"
 #include "pipeline/groundmap_stage.h"
 #include "pipeline/labels_stage.h"
@@ -27,6 +28,7 @@ Pipeline MakeDefaultPipeline(const PipelineConfig& requested) {
   pipeline.Add(std::make_unique<FusionStage>(config));
   pipeline.Add(std::make_unique<OctreeStage>(config));
   pipeline.Add(std::make_unique<Semantic3dStage>(config));
+  pipeline.Add(std::make_unique<ExportStage>(config));
   pipeline.Add(std::make_unique<GroundmapStage>(config));
   if (!config.recursive_model.empty()) pipeline.Add(std::make_unique<RecursiveStage>(config));
   return pipeline;

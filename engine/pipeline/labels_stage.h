@@ -22,7 +22,9 @@ class LabelsStage : public ConfiguredStage {
   std::string description() const override {
     return "image labels: texton forest unaries and the contrast-sensitive CRF";
   }
-  nlohmann::json fingerprint() const override { return FileFingerprint(model_); }
+  nlohmann::json fingerprint(const Project* /*project*/) const override {
+    return FileFingerprint(model_);
+  }
   std::vector<std::string> inputs() const override {
     return {stage_names::kCheck, stage_names::kDepth};
   }

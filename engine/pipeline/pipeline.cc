@@ -138,7 +138,7 @@ std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* pro
     };
     field(stage->name());
     field(stage->options().dump());
-    if (const nlohmann::json stamp = stage->fingerprint(); !stamp.is_null()) field(stamp.dump());
+    if (const nlohmann::json stamp = stage->fingerprint(project); !stamp.is_null()) field(stamp.dump());
     bool inputs_ready = true;
     for (const std::string& input : stage->inputs()) {
       inputs_ready = inputs_ready && keys.count(input) > 0;

@@ -17,6 +17,7 @@
 #include "pipeline/stage.h"
 #include "recursive/recursive_labeller.h"
 #include "segmentation/label_sequence.h"
+#include "semantic3d/gt_export.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "stereo/disparity.h"
 
@@ -42,6 +43,8 @@ struct PipelineConfig {
   /// (ResolveLabelSource: "auto", "gt", "project" or a labels folder).
   Semantic3dOptions semantic3d;
   std::string mesh_labels = "auto";
+  /// The export stage: per-frame labels rendered from the labelled mesh.
+  GtExportOptions export_gt;
   /// The overhead ground map and its frame labels (ResolveLabelSource: "auto", "gt",
   /// "project" or a labels folder).
   GroundMapSequenceOptions groundmap;
@@ -63,6 +66,7 @@ struct PipelineConfig {
     v("labelling", self.labelling);
     v("semantic3d", self.semantic3d);
     v("mesh_labels", self.mesh_labels);
+    v("export", self.export_gt);
     v("groundmap", self.groundmap);
     v("groundmap_labels", self.groundmap_labels);
     v("recursive_model", self.recursive_model);

@@ -23,6 +23,7 @@ PipelineConfig NonDefaultConfig() {
   c.labelling.image_crf.expansion.candidate_margin = std::numeric_limits<float>::infinity();
   c.semantic3d.labelling.method = MeshLabelMethod::kVote;
   c.mesh_labels = "gt";
+  c.export_gt.max_depth_m = 40;
   c.groundmap.map.gamma = 2.5;
   c.groundmap.height = GroundMapSequenceOptions::Height::kStereo;
   c.recursive_model = "/models/street.semaprec";
@@ -51,7 +52,7 @@ TEST(PipelineConfigTest, TheStagesRecordsRebuildTheConfig) {
   const PipelineConfig config = NonDefaultConfig();
   Project project = Project::OpenOrCreate(dir / "project");
   const Pipeline pipeline = MakeDefaultPipeline(config);
-  ASSERT_EQ(pipeline.stages().size(), 9u);  // the labels and recursive stages included
+  ASSERT_EQ(pipeline.stages().size(), 10u);  // the labels and recursive stages included
   for (const auto& stage : pipeline.stages()) {
     StageRecord record;
     record.options = stage->options();

@@ -25,7 +25,9 @@ class RecursiveStage : public ConfiguredStage {
   std::string description() const override {
     return "online recursive labelling (objects vs ground, building, vegetation) on an MST";
   }
-  nlohmann::json fingerprint() const override { return FileFingerprint(model_); }
+  nlohmann::json fingerprint(const Project* /*project*/) const override {
+    return FileFingerprint(model_);
+  }
   std::vector<std::string> inputs() const override {
     return {stage_names::kDepth, stage_names::kOdometry};
   }

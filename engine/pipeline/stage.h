@@ -43,9 +43,13 @@ class Stage {
   /// The default pipeline's stages record their part of PipelineConfig::ToJson() here, so that
   /// PipelineConfig::FromProject can rebuild the config from the manifest.
   virtual nlohmann::json options() const = 0;
-  /// What else identifies the inputs the options name, e.g. a model file's FileFingerprint;
-  /// part of the cache key only.
-  virtual nlohmann::json fingerprint() const { return nullptr; }
+  /// What else identifies the inputs the options name, e.g. a model file's FileFingerprint, or
+  /// a file the stage reads from the project (`project`: null before the project exists); part
+  /// of the cache key only.
+  virtual nlohmann::json fingerprint(const Project* project) const {
+    (void)project;
+    return nullptr;
+  }
   /// Names of the stages whose outputs this one reads.
   virtual std::vector<std::string> inputs() const { return {}; }
   /// Names of stages whose outputs this one reads when the pipeline has them (e.g. the labels

@@ -59,6 +59,12 @@ struct GtExportOptions {
   double depth_check_m = 0;  ///< > 0: void where the rendered and the frame's depth differ more
   int hole_max_edges = 200;  ///< boundary loops up to this many edges are holes (0: none)
 
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("max_depth_m", self.max_depth_m);
+    v("depth_check_m", self.depth_check_m);
+    v("hole_max_edges", self.hole_max_edges);
+  }
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
 };
