@@ -51,7 +51,8 @@ fs::path ProjectExportMesh(const ProjectLayout& layout) {
 nlohmann::json ExportStage::fingerprint(const Project* project) const {
   if (project == nullptr) return nullptr;
   const ProjectLayout& layout = project->layout();
-  return {FileFingerprint(ProjectExportMesh(layout)), FileFingerprint(layout.AnnotationStatus())};
+  return {FileFingerprint(ProjectExportMesh(layout)),
+          FolderFingerprint(layout.AnnotationLabelsDir())};
 }
 
 StageRecord ExportStage::Run(StageContext& context) {

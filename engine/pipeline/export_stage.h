@@ -26,7 +26,7 @@ std::filesystem::path ProjectExportMesh(const ProjectLayout& layout);
 /// PROJECT/export in export-gt's layout (semantic3d/gt_export.h), scored against the dataset's
 /// ground truth when it has some. With a hand-labelled mesh that is the frames' ground truth;
 /// with the semantic3d stage's, labels consistent across frames. The labelled mesh and the hand
-/// labels are part of the cache key, so labelling either re-runs the stage.
+/// labels' files are part of the cache key (fingerprint), so labelling either re-runs the stage.
 class ExportStage : public ConfiguredStage {
  public:
   explicit ExportStage(const PipelineConfig& config)

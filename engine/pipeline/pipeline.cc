@@ -46,6 +46,20 @@ nlohmann::json FileFingerprint(const fs::path& path) {
   return {{"path", path.string()}, {"bytes", ec ? 0 : size}, {"time", ec ? 0 : time}};
 }
 
+nlohmann::json FolderFingerprint(const fs::path& dir) {
+  std::error_code ec;
+  std::uintmax_t files = 0, bytes = 0;
+  fs::file_time_type::rep newest = 0;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    ++files;
+    bytes += it->file_size(ec);
+    newest = std::max(newest, it->last_write_time(ec).time_since_epoch().count());
+  }
+  return {{"path", dir.string()}, {"files", files}, {"bytes", bytes}, {"time", newest}};
+}
+
 std::optional<StageRecord> SkipWithoutFrameLabels(const std::string& stage, const std::string& spec,
                                                   const StageContext& context) {
   if (spec != "auto" || HasProjectLabels(context.project.dir()) ||
@@ -138,7 +152,8 @@ std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* pro
     };
     field(stage->name());
     field(stage->options().dump());
-    if (const nlohmann::json stamp = stage->fingerprint(project); !stamp.is_null()) field(stamp.dump());
+    if (const nlohmann::json stamp = stage->fingerprint(project); !stamp.is_null())
+      field(stamp.dump());
     bool inputs_ready = true;
     for (const std::string& input : stage->inputs()) {
       inputs_ready = inputs_ready && keys.count(input) > 0;

@@ -263,5 +263,22 @@ TEST(Pipeline, LeftoversOfAKilledRunAreRemoved) {
   EXPECT_TRUE(fs::exists(dir / "proj/write/out.txt"));
 }
 
+// A folder's fingerprint changes when a file in it is added, rewritten or removed.
+TEST(Pipeline, AFolderFingerprintSeesEveryFile) {
+  testing::ScratchDir dir;
+  const nlohmann::json none = FolderFingerprint(dir / "labels");
+  fs::create_directories(dir / "labels");
+  testing::WriteFile(dir / "labels/000000.png", "a");
+  const nlohmann::json one = FolderFingerprint(dir / "labels");
+  EXPECT_NE(one, none);
+  testing::WriteFile(dir / "labels/000001.png", "b");
+  const nlohmann::json two = FolderFingerprint(dir / "labels");
+  EXPECT_NE(two, one);
+  testing::WriteFile(dir / "labels/000001.png", "bc");
+  EXPECT_NE(FolderFingerprint(dir / "labels"), two);
+  fs::remove(dir / "labels/000001.png");
+  EXPECT_EQ(FolderFingerprint(dir / "labels")["files"], 1);
+}
+
 }  // namespace
 }  // namespace semap

@@ -25,6 +25,9 @@ struct StageContext {
 /// A file's path, size and modification time: stands for its content in a stage's options
 /// (e.g. a model file), so that replacing the file invalidates the stage's cache.
 nlohmann::json FileFingerprint(const std::filesystem::path& path);
+/// The same for a folder's files (recursively): their number, bytes and newest time, so that
+/// writing, replacing or removing any of them changes it.
+nlohmann::json FolderFingerprint(const std::filesystem::path& dir);
 
 /// For a stage that needs frame labels under the label source `spec` ("auto": the labels
 /// stage's, else the ground truth): when there are none, the record of a skipped run, with one
