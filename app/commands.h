@@ -12,6 +12,7 @@ namespace semap::app {
 
 void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
+void AddEditSceneCommand(CLI::App& app);
 void AddRunCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddDepthCommand(CLI::App& app);

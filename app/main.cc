@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   semap::app::AddRunCommand(app);
   semap::app::AddInfoCommand(app);
   semap::app::AddSynthCommand(app);
+  semap::app::AddEditSceneCommand(app);
   semap::app::AddDepthCommand(app);
   semap::app::AddEvalDepthCommand(app);
   semap::app::AddEvalLabelsCommand(app);

@@ -33,7 +33,7 @@ void BM_SynthBuildWorld(benchmark::State& state) {
   const semap::SynthOptions options;
   for (auto _ : state) {
     const semap::SynthSequence sequence(options);
-    benchmark::DoNotOptimize(sequence.world().static_model.num_faces());
+    benchmark::DoNotOptimize(sequence.world().SceneMesh().num_faces());
   }
 }
 BENCHMARK(BM_SynthBuildWorld)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -9,6 +9,12 @@ semap_test_executable(semap_odometry_synth_tests
   DEPS semap::odometry semap::synth
   ONE_PROCESS)
 
+# Scene edits re-rendered: against an independent z-buffer, and byte for byte.
+semap_test_executable(semap_scene_edit_tests
+  SOURCES scene_edit_synth_test.cc
+  DEPS semap::synth semap::semantic3d
+  ONE_PROCESS)
+
 # One project layout (io/project.h): a stage output path spelled out elsewhere fails.
 semap_test_executable(semap_layout_tests SOURCES layout_test.cc DEPS)
 target_compile_definitions(semap_layout_tests PRIVATE SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -104,6 +104,39 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   EXPECT_EQ(cv::countNonZero(road == 255), cv::countNonZero(predicted == 255));
 }
 
+// edit-scene lists what it can edit, refuses a bad edit naming it before writing anything, and
+// records the edits it made in the new dataset.
+TEST(Cli, EditSceneListsRefusesAndRecords) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string(), edited = (dir / "edited").string();
+  ASSERT_EQ(Semap("synth --frames 2 --width 320 --height 97 --out " + world).exit_code, 0);
+  const Result list = Semap("edit-scene " + world + " --list");
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  const size_t row = list.output.find("parked_car");
+  ASSERT_NE(row, std::string::npos) << list.output;
+  const std::string car =
+      std::to_string(std::stoi(list.output.substr(list.output.rfind('\n', row) + 1, row)));
+  testing::WriteFile(dir / "bad.json", R"({"format": "semap-scene-edits", "version": 1,
+    "edits": [{"op": "delete", "instance": )" +
+                                           car + R"(}, {"op": "move", "instance": 60000}]})");
+  const Result bad =
+      Semap("edit-scene " + world + " --edits " + (dir / "bad.json").string() + " --out " + edited);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("edit 1: unknown instance 60000"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(edited));
+  testing::WriteFile(dir / "good.json", R"({"format": "semap-scene-edits", "version": 1,
+    "edits": [{"op": "delete", "instance": )" +
+                                            car + "}]}");
+  const Result good = Semap("edit-scene " + world + " --edits " + (dir / "good.json").string() +
+                            " --out " + edited);
+  ASSERT_EQ(good.exit_code, 0) << good.output;
+  const auto synth = nlohmann::json::parse(testing::ReadFile(dir / "edited/synth.json"));
+  EXPECT_EQ(synth["options"]["scene_edits"]["edits"][0]["instance"], std::stoi(car));
+  const auto instances =
+      nlohmann::json::parse(testing::ReadFile(dir / "edited/world/instances.json"));
+  EXPECT_EQ(instances["instances"][std::stoi(car) - 1].value("deleted", false), true);
+}
+
 TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   testing::ScratchDir dir;
   const std::string world = (dir / "world").string();

@@ -48,7 +48,7 @@ class FusionSynth : public ::testing::Test {
     }
     FusedRun run;
     run.totals = fusion.Finish(NullProgress());
-    run.accuracy = EvaluateMesh(ReadPlyMesh(dir / "mesh.ply"), sequence_->world().static_model.mesh,
+    run.accuracy = EvaluateMesh(ReadPlyMesh(dir / "mesh.ply"), sequence_->world().SceneMesh(),
                                 visible.Points(), 1.5 * options.tsdf.voxel_m);
     std::printf(
         "voxel %.2f m: %zu vertices, %d tiles (%d reloads): accuracy %.2f %%, "

@@ -100,10 +100,7 @@ struct Renderer::Primitive {
 Renderer::Renderer(const World& world, RenderOptions options) : world_(world), options_(options) {
   SEMAP_CHECK(options.chunk_m > 0 && options.near_m > 0 && options.max_distance_m > 0 &&
               options.samples_per_axis >= 1 && options.samples_per_axis <= kMaxSamplesPerAxis);
-  face_normals_.push_back(FaceNormals(world.static_model.mesh));
-  for (const MovingVehicle& vehicle : world.moving_vehicles) {
-    face_normals_.push_back(FaceNormals(vehicle.model.mesh));
-  }
+  for (int m = 0; m < num_models(); ++m) face_normals_.push_back(FaceNormals(ModelAt(m).mesh));
   const TriangleMesh& mesh = world.static_model.mesh;
   std::map<std::pair<int64_t, int64_t>, Chunk> grid;  // ordered: deterministic chunk order
   for (size_t f = 0; f < mesh.num_faces(); ++f) {
@@ -125,10 +122,10 @@ Renderer::Renderer(const World& world, RenderOptions options) : world_(world), o
     chunk.faces.push_back(static_cast<uint32_t>(f));
   }
   for (auto& [key, chunk] : grid) chunks_.push_back(std::move(chunk));
-  for (size_t v = 0; v < world.moving_vehicles.size(); ++v) {
-    const TriangleMesh& car = world.moving_vehicles[v].model.mesh;
+  for (int m = 1; m < num_models(); ++m) {  // one chunk per moving vehicle or placed object
+    const TriangleMesh& car = ModelAt(m).mesh;
     Chunk chunk;
-    chunk.model = static_cast<int>(v) + 1;
+    chunk.model = m;
     chunk.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
     chunk.hi = -chunk.lo;
     for (const auto& p : car.vertices) {
@@ -140,8 +137,15 @@ Renderer::Renderer(const World& world, RenderOptions options) : world_(world), o
   }
 }
 
+int Renderer::num_models() const {
+  return static_cast<int>(1 + world_.moving_vehicles.size() + world_.objects.size());
+}
+
 const Model& Renderer::ModelAt(int model) const {
-  return model == 0 ? world_.static_model : world_.moving_vehicles[model - 1].model;
+  if (model == 0) return world_.static_model;
+  const auto moving = static_cast<int>(world_.moving_vehicles.size());
+  return model <= moving ? world_.moving_vehicles[model - 1].model
+                         : world_.objects[model - 1 - moving].model;
 }
 
 RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_from_cam,
@@ -152,6 +156,9 @@ RenderedView Renderer::Render(const PinholeCamera& camera, const Pose& world_fro
   std::vector<Pose> cam_from_model = {cam_from_world};
   for (const MovingVehicle& vehicle : world_.moving_vehicles) {
     cam_from_model.push_back(cam_from_world * vehicle.WorldFromVehicle(settings.time_s));
+  }
+  for (const PlacedObject& object : world_.objects) {
+    cam_from_model.push_back(cam_from_world * object.world_from_object);
   }
 
   const SamplePattern pattern = MakeSamplePattern(options_.samples_per_axis);

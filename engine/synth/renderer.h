@@ -73,11 +73,12 @@ class Renderer {
 
  private:
   struct Chunk {
-    int model = 0;           ///< 0: static world, k > 0: moving vehicle k - 1
+    int model = 0;  ///< 0: static world, 1..M: moving vehicle k - 1, then the placed objects
     Eigen::Vector3d lo, hi;  ///< bounding box in the model frame
     std::vector<uint32_t> faces;
   };
   struct Primitive;
+  int num_models() const;
   const Model& ModelAt(int model) const;
 
   const World& world_;

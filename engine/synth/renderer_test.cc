@@ -74,6 +74,7 @@ TEST(Renderer, DepthAgreesWithRayCastingTheWorldMesh) {
   const Renderer renderer(world, options);
   const PinholeCamera camera = ScaledKittiCamera(310);
   const Pose world_from_cam = world.world_from_cam[20];
+  const TriangleMesh scene = world.SceneMesh();
   ViewSettings settings;
   settings.time_s = 1e4;  // the moving vehicles have reached the end of their lane, far behind
   const RenderedView view = renderer.Render(camera, world_from_cam, settings);
@@ -81,8 +82,8 @@ TEST(Renderer, DepthAgreesWithRayCastingTheWorldMesh) {
   for (int v = 1; v < camera.height; v += 4) {
     for (int u = 2; u < camera.width; u += 7) {
       const Vec3 ray_in_cam((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
-      const double t = CastRay(world.static_model.mesh, world_from_cam.translation(),
-                               world_from_cam.linear() * ray_in_cam);
+      const double t =
+          CastRay(scene, world_from_cam.translation(), world_from_cam.linear() * ray_in_cam);
       const float depth = view.depth.at<float>(v, u);
       if (!std::isfinite(t)) {
         ++sky_total;

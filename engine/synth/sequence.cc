@@ -7,6 +7,7 @@
 #include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -46,15 +47,20 @@ synth::World MakeWorld(const SynthOptions& options) {
   options.Check();
   const synth::WorldOptions world_options = options.EffectiveWorldOptions();
   const synth::DriveLayout layout = world_options.Layout();
-  if (options.trajectory) {
+  const auto drive = [&] {
+    if (!options.trajectory) {
+      return synth::GenerateDrive(options.frames, options.speed_mps / options.frame_rate_hz,
+                                  options.seed, layout);
+    }
     const std::vector<Pose> poses = LoadTrajectory(options);
     const int frames = std::min(options.frames, static_cast<int>(poses.size()));
-    return synth::BuildWorld(world_options,
-                             synth::DriveAlongPoses(poses, frames, options.seed, layout));
+    return synth::DriveAlongPoses(poses, frames, options.seed, layout);
+  };
+  synth::World world = synth::BuildWorld(world_options, drive());
+  if (!options.edits.empty()) {
+    synth::ApplySceneEdits(world, options.edits, {.any_class = true, .strict = false});
   }
-  return synth::BuildWorld(
-      world_options, synth::GenerateDrive(options.frames, options.speed_mps / options.frame_rate_hz,
-                                          options.seed, layout));
+  return world;
 }
 
 }  // namespace
@@ -62,7 +68,7 @@ synth::World MakeWorld(const SynthOptions& options) {
 nlohmann::json SynthOptions::ToJson() const {
   const SynthOptions& o = *this;
   const synth::WorldOptions& w = o.EffectiveWorldOptions();
-  return {
+  nlohmann::json j = {
       {"frames", o.frames},
       {"seed", o.seed},
       {"frame_rate_hz", o.frame_rate_hz},
@@ -102,6 +108,102 @@ nlohmann::json SynthOptions::ToJson() const {
         {"samples_per_axis", o.render.samples_per_axis},
         {"shade_every_sample", o.render.shade_every_sample}}},
   };
+  if (!o.edits.empty()) j["scene_edits"] = o.edits.ToJson();
+  return j;
+}
+
+SynthOptions SynthOptions::FromJson(const nlohmann::json& j, const std::string& where) {
+  // The keys and their JSON types are those ToJson writes for the defaults.
+  const nlohmann::json schema = SynthOptions().ToJson();
+  const auto check = [&](const nlohmann::json& part, const nlohmann::json& types,
+                         const std::string& prefix) {
+    if (!part.is_object()) throw Error(where + ": " + prefix + " must be an object");
+    for (const auto& [key, value] : part.items()) {
+      if (prefix.empty() && key == "scene_edits") continue;
+      if (!types.contains(key)) throw Error(where + ": unknown option " + prefix + key);
+      const nlohmann::json& type = types[key];
+      const bool ok = key == "trajectory" ? value.is_null() || value.is_string()
+                                          : (type.is_number() && value.is_number()) ||
+                                                (type.is_boolean() && value.is_boolean()) ||
+                                                (type.is_object() && value.is_object());
+      if (!ok)
+        throw Error(where + ": option " + prefix + key + " has the wrong type: " + value.dump());
+    }
+  };
+  check(j, schema, "");
+  if (j.contains("world")) check(j["world"], schema["world"], "world.");
+  if (j.contains("render")) check(j["render"], schema["render"], "render.");
+  SynthOptions o;
+  const auto read = [](const nlohmann::json& part, const char* key, auto& field) {
+    if (part.contains(key)) field = part[key].get<std::remove_reference_t<decltype(field)>>();
+  };
+  read(j, "frames", o.frames);
+  read(j, "seed", o.seed);
+  read(j, "frame_rate_hz", o.frame_rate_hz);
+  read(j, "speed_mps", o.speed_mps);
+  if (j.contains("trajectory") && j["trajectory"].is_string()) {
+    o.trajectory = j["trajectory"].get<std::string>();
+  }
+  read(j, "moving_vehicles", o.moving_vehicles);
+  read(j, "sensor_noise_sigma", o.sensor_noise_sigma);
+  read(j, "exposure_changes", o.exposure_changes);
+  read(j, "width", o.width);
+  read(j, "height", o.height);
+  read(j, "fx", o.fx);
+  read(j, "cx", o.cx);
+  read(j, "cy", o.cy);
+  read(j, "baseline_m", o.baseline_m);
+  read(j, "camera_height_m", o.camera_height_m);
+  read(j, "png_compression", o.png_compression);
+  if (j.contains("world")) {
+    const nlohmann::json& w = j["world"];
+    read(w, "lane_width_m", o.world.lane_width_m);
+    read(w, "parking_width_m", o.world.parking_width_m);
+    read(w, "pavement_width_m", o.world.pavement_width_m);
+    read(w, "kerb_height_m", o.world.kerb_height_m);
+    read(w, "corridor_m", o.world.corridor_m);
+    read(w, "ground_cell_m", o.world.ground_cell_m);
+    read(w, "junction_spacing_m", o.world.junction_spacing_m);
+    read(w, "min_building_height_m", o.world.min_building_height_m);
+    read(w, "max_building_height_m", o.world.max_building_height_m);
+    read(w, "parked_car_density", o.world.parked_car_density);
+    read(w, "pedestrians_per_100m", o.world.pedestrians_per_100m);
+    read(w, "tree_density", o.world.tree_density);
+    read(w, "lamp_spacing_m", o.world.lamp_spacing_m);
+    read(w, "moving_vehicle_spacing_m", o.world.moving_vehicle_spacing_m);
+  }
+  if (j.contains("render")) {
+    const nlohmann::json& r = j["render"];
+    read(r, "max_distance_m", o.render.max_distance_m);
+    read(r, "near_m", o.render.near_m);
+    read(r, "chunk_m", o.render.chunk_m);
+    read(r, "samples_per_axis", o.render.samples_per_axis);
+    read(r, "shade_every_sample", o.render.shade_every_sample);
+  }
+  if (j.contains("scene_edits")) {
+    o.edits = synth::SceneEdits::FromJson(j["scene_edits"], where + ": scene_edits");
+  }
+  if (j.contains("fy") && j["fy"] != j.value("fx", nlohmann::json(o.fx))) {
+    throw Error(where + ": fy must equal fx (square pixels)");
+  }
+  return o;
+}
+
+SynthOptions SynthOptions::OfSequence(const std::filesystem::path& dir) {
+  const std::filesystem::path manifest = dir / "synth.json";
+  if (!std::filesystem::exists(manifest)) {
+    throw Error(dir, "is not a synthetic sequence of `semap synth` (no synth.json)");
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileBytes(manifest));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(manifest, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "semap-synth" || !j.contains("options")) {
+    throw Error(manifest, "is not a semap-synth manifest with \"options\"");
+  }
+  return FromJson(j["options"], manifest.string());
 }
 
 namespace {
@@ -289,14 +391,17 @@ void SynthSequence::WriteStatic(const std::filesystem::path& out_dir) const {
   for (int i = 0; i < num_frames(); ++i) times.push_back(TimeOf(i));
   WriteKittiTimes(sequence_dir / "times.txt", times);
   WriteKittiPoses(out_dir / "poses" / "00.txt", world_.world_from_cam);
-  WritePly(out_dir / "world" / "world_mesh.ply", world_.static_model.mesh);
+  WritePly(out_dir / "world" / "world_mesh.ply", world_.SceneMesh());
 
   nlohmann::json instances = nlohmann::json::array();
+  const std::set<uint32_t> deleted(world_.deleted.begin(), world_.deleted.end());
   for (const synth::InstanceInfo& info : world_.instances) {
-    instances.push_back({{"id", info.id},
-                         {"class", labels_.at(info.label).name},
-                         {"kind", info.kind},
-                         {"moving", info.kind == "moving_car"}});
+    nlohmann::json entry = {{"id", info.id},
+                            {"class", labels_.at(info.label).name},
+                            {"kind", info.kind},
+                            {"moving", info.kind == "moving_car"}};
+    if (deleted.count(info.id)) entry["deleted"] = true;  // by a scene edit; the id stays taken
+    instances.push_back(std::move(entry));
   }
   const nlohmann::json doc = {{"format", "semap-synth-instances"},
                               {"version", 1},
@@ -321,8 +426,8 @@ void SynthSequence::WriteManifest(const std::filesystem::path& out_dir) const {
 SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesystem::path& out_dir,
                                 Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
+  const SynthSequence sequence(options);  // bad options or edits: nothing written
   EnsureWritableDir(out_dir);
-  const SynthSequence sequence(options);
   sequence.WriteStatic(out_dir);
   const std::filesystem::path sequence_dir = out_dir / kSequence;
   progress.BeginStage("synth", sequence.num_frames());
@@ -336,9 +441,15 @@ SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesyst
   SynthSummary summary;
   summary.frames = sequence.num_frames();
   summary.path_length_m = sequence.path_length_m();
-  summary.world_faces = sequence.world().static_model.num_faces();
+  summary.world_faces = sequence.world().SceneMesh().num_faces();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
+}
+
+synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const synth::SceneEdits& edits,
+                                       const synth::SceneEditOptions& options) {
+  synth::World world = MakeWorld(base);
+  return synth::ApplySceneEdits(world, edits, options);
 }
 
 bool SynthSequenceIsCurrent(const std::filesystem::path& dir, const SynthOptions& options) {

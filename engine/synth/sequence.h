@@ -24,6 +24,7 @@
 #include "core/label_set.h"
 #include "core/progress.h"
 #include "synth/renderer.h"
+#include "synth/scene_edit.h"
 #include "synth/world.h"
 
 namespace semap {
@@ -49,6 +50,9 @@ struct SynthOptions {
   /// fields above.
   synth::WorldOptions world;
   synth::RenderOptions render;
+  /// Applied to the world after it is built (synth/scene_edit.h; already checked by `semap
+  /// edit-scene`, so replayed with any_class). In synth.json only when not empty.
+  synth::SceneEdits edits;
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -65,6 +69,12 @@ struct SynthOptions {
   synth::WorldOptions EffectiveWorldOptions() const;
   /// Every option as written to synth.json; equal JSON means an identical sequence.
   nlohmann::json ToJson() const;
+  /// The options ToJson wrote (a key left out keeps its default). Throws semap::Error naming
+  /// `where` and the key for an unknown key or a value of the wrong type.
+  static SynthOptions FromJson(const nlohmann::json& j, const std::string& where);
+  /// The options a sequence was written with: its synth.json's. Throws semap::Error naming the
+  /// file when `dir` holds no synthetic sequence or its manifest is malformed.
+  static SynthOptions OfSequence(const std::filesystem::path& dir);
 };
 
 struct SynthSummary {
@@ -119,6 +129,11 @@ class SynthSequence {
 /// far stay, synth.json is written last) and semap::Error on bad options or write failures.
 SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesystem::path& out_dir,
                                 Progress& progress);
+
+/// Checks `edits` on the world of `base` (its own edits applied first): what `semap edit-scene`
+/// runs before writing anything. Throws semap::Error naming the edit's index within `edits`.
+synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const synth::SceneEdits& edits,
+                                       const synth::SceneEditOptions& options);
 
 /// Whether `dir` holds a complete sequence written with exactly `options` (its synth.json's
 /// options equal options.ToJson()), so that it can be reused instead of written again.

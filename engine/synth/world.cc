@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "core/error.h"
@@ -91,6 +92,80 @@ Pose MovingVehicle::WorldFromVehicle(double time_s) const {
   return pose;
 }
 
+TriangleMesh World::SceneMesh() const {
+  TriangleMesh scene = static_model.mesh;
+  for (const PlacedObject& object : objects) {
+    TriangleMesh placed = object.model.mesh;
+    for (Eigen::Vector3f& v : placed.vertices) {
+      v = (object.world_from_object * v.cast<double>()).cast<float>();
+    }
+    scene.Append(placed);
+  }
+  return scene;
+}
+
+void SplitOffInstances(World& world, const std::vector<uint32_t>& ids) {
+  std::map<uint32_t, size_t> index;  // instance -> position among the new objects
+  std::vector<PlacedObject> split(ids.size());
+  for (size_t k = 0; k < ids.size(); ++k) {
+    index[ids[k]] = k;
+    split[k].instance = ids[k];
+  }
+  const Model& from = world.static_model;
+  Model kept;
+  kept.surfaces = from.surfaces;
+  // The model (k; ids.size(): the kept one) and new index of each vertex; a vertex used by two
+  // models (the builder never shares one) would get a copy in the second, through `shared`.
+  std::vector<int> vertex_model(from.mesh.num_vertices(), -1), vertex_index(vertex_model);
+  std::map<std::pair<size_t, int>, int> shared;
+  std::vector<std::map<uint32_t, uint32_t>> surface_map(ids.size());
+  for (size_t f = 0; f < from.num_faces(); ++f) {
+    const auto it = index.find(from.mesh.face_instances[f]);
+    const size_t k = it == index.end() ? ids.size() : it->second;
+    Model& to = k == ids.size() ? kept : split[k].model;
+    Eigen::Vector3i face;
+    for (int c = 0; c < 3; ++c) {
+      const int v = from.mesh.faces[f][c];
+      const auto add = [&] {
+        to.mesh.vertices.push_back(from.mesh.vertices[v]);
+        return static_cast<int>(to.mesh.vertices.size()) - 1;
+      };
+      if (vertex_model[v] < 0) {
+        vertex_model[v] = static_cast<int>(k);
+        vertex_index[v] = add();
+      }
+      if (vertex_model[v] == static_cast<int>(k)) {
+        face[c] = vertex_index[v];
+      } else {
+        auto [it, inserted] = shared.try_emplace({k, v}, 0);
+        if (inserted) it->second = add();
+        face[c] = it->second;
+      }
+    }
+    to.mesh.faces.push_back(face);
+    to.mesh.face_labels.push_back(from.mesh.face_labels[f]);
+    to.mesh.face_instances.push_back(from.mesh.face_instances[f]);
+    uint32_t surface = from.face_surfaces[f];
+    if (k < ids.size()) {
+      auto [s, inserted] =
+          surface_map[k].try_emplace(surface, static_cast<uint32_t>(to.surfaces.size()));
+      if (inserted) to.surfaces.push_back(from.surfaces[surface]);
+      surface = s->second;
+    }
+    to.face_surfaces.push_back(surface);
+  }
+  for (const PlacedObject& object : split) {
+    if (object.model.num_faces() == 0) {
+      throw Error("synthetic world: instance " + std::to_string(object.instance) +
+                  " has no face in the static model");
+    }
+  }
+  world.static_model = std::move(kept);
+  for (PlacedObject& object : split) world.objects.push_back(std::move(object));
+  std::sort(world.objects.begin(), world.objects.end(),
+            [](const PlacedObject& a, const PlacedObject& b) { return a.instance < b.instance; });
+}
+
 World BuildWorld(const WorldOptions& options, const Drive& drive) {
   options.Check();
   const ClassIds ids = ClassIds::FromLabelSet(LabelSet::Load("road13"));
@@ -136,6 +211,12 @@ World BuildWorld(const WorldOptions& options, const Drive& drive) {
   if (options.moving_vehicles) {
     world.moving_vehicles = PlaceMovingVehicles(context, rng, &world.instances);
   }
+  // The parked vehicles stand apart, each with its pose, for scene edits.
+  std::vector<uint32_t> parked;
+  for (const InstanceInfo& info : world.instances) {
+    if (info.kind == "parked_car") parked.push_back(info.id);
+  }
+  SplitOffInstances(world, parked);
   if (world.instances.size() > 65535) {
     throw Error("synthetic world: " + std::to_string(world.instances.size()) +
                 " object instances do not fit 16-bit instance images; use fewer frames or "

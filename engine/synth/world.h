@@ -60,13 +60,33 @@ struct MovingVehicle {
   Pose WorldFromVehicle(double time_s) const;
 };
 
+/// An object standing still, kept apart from the static model with a pose of its own, so that a
+/// scene edit (synth/scene_edit.h) can move, delete or duplicate it: the parked vehicles, and
+/// any instance an edit takes out of the static model.
+struct PlacedObject {
+  uint32_t instance = 0;
+  Model model;  ///< in its own frame (the world frame for an object split off the static model)
+  Pose world_from_object = Pose::Identity();
+};
+
 struct World {
-  Model static_model;  ///< everything that does not move
+  Model static_model;                 ///< everything that does not move but the placed objects
+  std::vector<PlacedObject> objects;  ///< ascending instance id
   std::vector<MovingVehicle> moving_vehicles;
   std::vector<InstanceInfo> instances;  ///< instances[i].id == i + 1
   std::vector<Pose> world_from_cam;     ///< left camera of each frame
   uint8_t sky_label = 0;                ///< class of pixels where nothing is hit
+  std::vector<uint32_t> deleted;        ///< instances a scene edit removed (ids stay taken)
+
+  /// Everything that stands still, in the world frame: the static model and the placed objects
+  /// at their poses (face labels and instances kept).
+  TriangleMesh SceneMesh() const;
 };
+
+/// Moves the faces of the instances `ids` out of the static model into PlacedObjects (their
+/// frame the world's, so that they render exactly as before), kept in id order among
+/// `world.objects`. Throws semap::Error naming an id the static model has no face of.
+void SplitOffInstances(World& world, const std::vector<uint32_t>& ids);
 
 /// Builds the world around `drive`. Throws semap::Error on bad options (WorldOptions::Check)
 /// or when the world needs more than 65535 instances (the 16-bit instance images).

@@ -19,7 +19,6 @@ namespace {
 
 using testing::ErrorOf;
 
-
 World SmallWorld(uint64_t seed) {
   WorldOptions options;
   options.seed = seed;
@@ -74,30 +73,51 @@ TEST(Drive, GeneratedDriveStartsAtTheOriginWithAJunctionAhead) {
 
 TEST(World, SameSeedGivesTheSameWorldAndAnotherSeedAnother) {
   const World a = SmallWorld(5), b = SmallWorld(5), c = SmallWorld(6);
-  ASSERT_EQ(a.static_model.num_faces(), b.static_model.num_faces());
-  EXPECT_EQ(a.static_model.mesh.vertices, b.static_model.mesh.vertices);
-  EXPECT_EQ(a.static_model.mesh.face_labels, b.static_model.mesh.face_labels);
-  EXPECT_EQ(a.static_model.mesh.face_instances, b.static_model.mesh.face_instances);
-  EXPECT_NE(a.static_model.mesh.vertices, c.static_model.mesh.vertices);
+  const TriangleMesh scene_a = a.SceneMesh(), scene_b = b.SceneMesh();
+  ASSERT_EQ(scene_a.num_faces(), scene_b.num_faces());
+  EXPECT_EQ(scene_a.vertices, scene_b.vertices);
+  EXPECT_EQ(scene_a.face_labels, scene_b.face_labels);
+  EXPECT_EQ(scene_a.face_instances, scene_b.face_instances);
+  EXPECT_NE(scene_a.vertices, c.SceneMesh().vertices);
+}
+
+// The parked cars stand apart from the static model, one object per instance, in id order.
+TEST(World, ParkedCarsArePlacedObjectsOfTheirOwn) {
+  const World world = SmallWorld(1);
+  ASSERT_FALSE(world.objects.empty());
+  uint32_t previous = 0;
+  for (const PlacedObject& object : world.objects) {
+    EXPECT_GT(object.instance, previous);
+    previous = object.instance;
+    EXPECT_EQ(world.instances[object.instance - 1].kind, "parked_car");
+    for (const uint32_t id : object.model.mesh.face_instances) ASSERT_EQ(id, object.instance);
+  }
+  for (const uint32_t id : world.static_model.mesh.face_instances) {
+    ASSERT_TRUE(id == 0 || world.instances[id - 1].kind != "parked_car") << id;
+  }
 }
 
 TEST(World, EveryFaceHasAClassAnInstanceAndASurface) {
   const World world = SmallWorld(1);
   const LabelSet labels = LabelSet::Load("road13");
-  const auto& mesh = world.static_model.mesh;
-  ASSERT_EQ(mesh.face_labels.size(), mesh.num_faces());
-  ASSERT_EQ(mesh.face_instances.size(), mesh.num_faces());
-  ASSERT_EQ(world.static_model.face_surfaces.size(), mesh.num_faces());
   std::vector<int> faces_per_class(labels.num_classes(), 0);
-  for (size_t f = 0; f < mesh.num_faces(); ++f) {
-    ASSERT_TRUE(labels.IsClass(mesh.face_labels[f]));
-    ASSERT_LT(world.static_model.face_surfaces[f], world.static_model.surfaces.size());
-    const uint32_t instance = mesh.face_instances[f];
-    ASSERT_LE(instance, world.instances.size());
-    if (instance > 0) {
-      EXPECT_EQ(world.instances[instance - 1].label, mesh.face_labels[f]);
+  std::vector<const Model*> models = {&world.static_model};
+  for (const PlacedObject& object : world.objects) models.push_back(&object.model);
+  for (const Model* model : models) {
+    const auto& mesh = model->mesh;
+    ASSERT_EQ(mesh.face_labels.size(), mesh.num_faces());
+    ASSERT_EQ(mesh.face_instances.size(), mesh.num_faces());
+    ASSERT_EQ(model->face_surfaces.size(), mesh.num_faces());
+    for (size_t f = 0; f < mesh.num_faces(); ++f) {
+      ASSERT_TRUE(labels.IsClass(mesh.face_labels[f]));
+      ASSERT_LT(model->face_surfaces[f], model->surfaces.size());
+      const uint32_t instance = mesh.face_instances[f];
+      ASSERT_LE(instance, world.instances.size());
+      if (instance > 0) {
+        EXPECT_EQ(world.instances[instance - 1].label, mesh.face_labels[f]);
+      }
+      ++faces_per_class[mesh.face_labels[f]];
     }
-    ++faces_per_class[mesh.face_labels[f]];
   }
   for (const char* name :
        {"road", "building", "vehicle", "pedestrian", "pavement", "tree", "misc-vegetation",
@@ -111,7 +131,7 @@ TEST(World, FacesAreOrientedOutwards) {
   // Objects are unions of closed solids with counter-clockwise faces seen from outside, so
   // each instance encloses a positive signed volume (an inverted part would subtract its own).
   const World world = SmallWorld(2);
-  const auto& mesh = world.static_model.mesh;
+  const TriangleMesh mesh = world.SceneMesh();
   std::vector<double> volume(world.instances.size() + 1, 0.0);
   std::vector<Eigen::Vector3d> reference(world.instances.size() + 1, Eigen::Vector3d::Zero());
   std::vector<bool> has_reference(world.instances.size() + 1, false);
