@@ -123,7 +123,7 @@ void AddEditSceneCommand(CLI::App& app) {
       throw Error(out, "is the dataset being edited; write the edited one elsewhere");
     }
     SynthOptions options = SynthOptions::OfSequence(in);
-    const synth::SceneEdits edits = synth::SceneEdits::Load(args->edits);
+    const SceneEdits edits = SceneEdits::Load(args->edits);
     // Checked on the world before anything is written.
     const synth::SceneEditReport report = CheckSceneEdits(options, edits, args->options);
     for (const std::string& warning : report.warnings) {

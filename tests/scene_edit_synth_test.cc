@@ -29,8 +29,8 @@ uint32_t BiggestParkedCar(const SynthSequence& sequence, int frame) {
   return best;
 }
 
-synth::SceneEdits Edits(const std::string& list) {
-  return synth::SceneEdits::FromJson(
+SceneEdits Edits(const std::string& list) {
+  return SceneEdits::FromJson(
       nlohmann::json::parse(R"({"format": "semap-scene-edits", "version": 1, "edits": [)" + list +
                             "]}"),
       "test");

@@ -4,12 +4,7 @@
 // (synth.json, SynthOptions::edits), so the same JSON gives the identical edited sequence, with
 // exact ground truth rendered after the edit.
 //
-//   {"format": "semap-scene-edits", "version": 1, "edits": [
-//     {"op": "move", "instance": 17, "translate": [1.5, 0, -3.0], "rotate_deg": 90},
-//     {"op": "delete", "instance": 22},
-//     {"op": "duplicate", "instance": 17, "translate": [0, 0, 6.0]},
-//     {"op": "insert", "model": "sedan", "color": [40, 60, 160], "position": [3.0, 0, 25.0],
-//      "yaw_deg": 0}]}
+// The edit list's format is io/scene_edits.h's.
 //
 // Rules:
 //  - `instance` is the id of gt_instances and world/instances.json; ids never change, a
@@ -27,43 +22,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "io/scene_edits.h"
 #include "synth/world.h"
 
 namespace semap::synth {
-
-struct SceneEdit {
-  enum class Op { kMove, kDelete, kDuplicate, kInsert };
-  Op op = Op::kMove;
-  uint32_t instance = 0;                                   ///< move, delete, duplicate
-  Eigen::Vector3d translate = Eigen::Vector3d::Zero();     ///< move, duplicate: metres
-  double rotate_deg = 0;                                   ///< move, duplicate
-  std::string model;                                       ///< insert: VehicleModelNames()
-  Eigen::Vector3d color = Eigen::Vector3d(150, 150, 150);  ///< insert: paint, RGB 0..255
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< insert: ground centre
-  double yaw_deg = 0;                                      ///< insert
-
-  nlohmann::json ToJson() const;
-  /// Throws semap::Error naming `where` for an unknown op or key, a missing or malformed field
-  /// or a non-finite number.
-  static SceneEdit FromJson(const nlohmann::json& j, const std::string& where);
-};
-
-/// The versioned edit list.
-struct SceneEdits {
-  std::vector<SceneEdit> edits;
-
-  bool empty() const { return edits.empty(); }
-  nlohmann::json ToJson() const;
-  /// Throws semap::Error naming `where` and the edit's index ("edit 2: ...").
-  static SceneEdits FromJson(const nlohmann::json& j, const std::string& where);
-  /// Reads a file of the format above; throws semap::Error naming it.
-  static SceneEdits Load(const std::filesystem::path& path);
-};
 
 /// The vehicles an insert can take: "sedan", "hatchback", "suv", "van".
 const std::vector<std::string>& VehicleModelNames();
@@ -92,7 +57,7 @@ std::vector<InstanceBox> InstanceBoxes(const World& world);
 /// unknown instance 99"): an unknown or deleted instance, an unknown model, a non-vehicle
 /// without any_class, a moving vehicle moved, no ground under a vehicle, an overlap with
 /// strict. `world` is then partly edited: apply to a copy to keep the original.
-SceneEditReport ApplySceneEdits(World& world, const SceneEdits& edits,
+SceneEditReport ApplySceneEdits(World& world, const semap::SceneEdits& edits,
                                 const SceneEditOptions& options);
 
 }  // namespace semap::synth

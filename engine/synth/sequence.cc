@@ -181,7 +181,7 @@ SynthOptions SynthOptions::FromJson(const nlohmann::json& j, const std::string& 
     read(r, "shade_every_sample", o.render.shade_every_sample);
   }
   if (j.contains("scene_edits")) {
-    o.edits = synth::SceneEdits::FromJson(j["scene_edits"], where + ": scene_edits");
+    o.edits = SceneEdits::FromJson(j["scene_edits"], where + ": scene_edits");
   }
   if (j.contains("fy") && j["fy"] != j.value("fx", nlohmann::json(o.fx))) {
     throw Error(where + ": fy must equal fx (square pixels)");
@@ -446,7 +446,7 @@ SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesyst
   return summary;
 }
 
-synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const synth::SceneEdits& edits,
+synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const SceneEdits& edits,
                                        const synth::SceneEditOptions& options) {
   synth::World world = MakeWorld(base);
   return synth::ApplySceneEdits(world, edits, options);

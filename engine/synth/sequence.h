@@ -52,7 +52,7 @@ struct SynthOptions {
   synth::RenderOptions render;
   /// Applied to the world after it is built (synth/scene_edit.h; already checked by `semap
   /// edit-scene`, so replayed with any_class). In synth.json only when not empty.
-  synth::SceneEdits edits;
+  SceneEdits edits;
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -132,7 +132,7 @@ SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesyst
 
 /// Checks `edits` on the world of `base` (its own edits applied first): what `semap edit-scene`
 /// runs before writing anything. Throws semap::Error naming the edit's index within `edits`.
-synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const synth::SceneEdits& edits,
+synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const SceneEdits& edits,
                                        const synth::SceneEditOptions& options);
 
 /// Whether `dir` holds a complete sequence written with exactly `options` (its synth.json's
