@@ -4,12 +4,14 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/dataset.h"
 #include "io/ply.h"
 #include "io/project.h"
 #include "pipeline/export_stage.h"
 #include "semantic3d/gt_export.h"
 #include "semantic3d/labelled_mesh_io.h"
+#include "semantic3d/mesh_scene_edit.h"
 #include "semantic3d/propagation.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "semantic3d/simplify.h"
@@ -41,6 +43,27 @@ ModelAndPoses ResolveModel(const ProjectArgs& in, const std::string& mesh_arg,
     out.mesh = mesh_arg.empty() ? fallback : fs::path(mesh_arg);
   }
   if (!fs::exists(out.mesh)) throw Error(out.mesh, std::string("does not exist; ") + missing_hint);
+  return out;
+}
+
+// The labelled mesh a project command works on (ResolveModel, defaulting to the one export-gt
+// renders), with its dataset, label set and poses.
+struct ProjectMesh {
+  ProjectLayout layout{""};
+  Dataset dataset;
+  LabelSet labels;
+  fs::path mesh;
+  std::vector<Pose> poses;
+};
+ProjectMesh OpenProjectMesh(const ProjectArgs& in, const std::string& mesh_arg,
+                            const std::string& label_set) {
+  ProjectMesh out{
+      ProjectLayout(in.project), OpenCommandDataset(in.project, in.dataset), {}, {}, {}};
+  out.labels = ResolveLabelSet(out.dataset, label_set);
+  auto [mesh, poses] = ResolveModel(in, mesh_arg, ProjectExportMesh(out.layout), out.dataset,
+                                    "run 'semap label-mesh' or give --mesh FILE");
+  out.mesh = std::move(mesh);
+  out.poses = std::move(poses);
   return out;
 }
 
@@ -123,13 +146,8 @@ void AddExportGtCommand(CLI::App& app) {
   cmd->add_flag("!--no-overrides", args->overrides,
                 "ignore the frames' 2D hand labels (PROJECT/annotations)");
   cmd->callback([args] {
-    const fs::path project = args->in.project;
-    const ProjectLayout layout(project);
-    const Dataset dataset = OpenCommandDataset(project, args->in.dataset);
-    const LabelSet labels = ResolveLabelSet(dataset, args->label_set);
-    const auto [mesh_path, poses] =
-        ResolveModel(args->in, args->mesh, ProjectExportMesh(layout), dataset,
-                     "run 'semap label-mesh' or give --mesh FILE");
+    const auto [layout, dataset, labels, mesh_path, poses] =
+        OpenProjectMesh(args->in, args->mesh, args->label_set);
     const LabelledMesh mesh = ReadLabelledMesh(mesh_path, labels);
     auto [first, end] = ParseFrameRange(args->in.frames);
     if (end < 0 || end > dataset.size()) end = dataset.size();
@@ -237,6 +255,95 @@ void AddSimplifyMeshCommand(CLI::App& app) {
     WriteLabelledMesh(args->out, out, out.face_labels, vertex_labels,
                       std::vector<float>(out.faces.size(), 1.0F), labels, out.face_instances);
     std::printf("%s\n", summary.ToJson().dump(2).c_str());
+  });
+}
+
+void AddEditMeshCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "edit-mesh",
+      "Edit a reconstructed scene: move, turn, delete or duplicate the vehicles of the "
+      "project's labelled mesh (connected components of vehicle faces), cover the ground they "
+      "leave with a patch labelled from around it (or void), and write "
+      "PROJECT/scene_edits/labelled_mesh.ply; semap export-gt --mesh then gives every frame");
+  struct Args {
+    ProjectArgs in;
+    std::string mesh, edits, out, label_set;
+    MeshSceneEditOptions options;
+    bool list = false, void_vacated = false;
+    double max_depth_m = 30;
+  };
+  auto args = std::make_shared<Args>();
+  AddProjectArgs(*cmd, args->in, "project folder");
+  cmd->add_option("--edits", args->edits, "edit list (semap-scene-edits JSON; no insert)");
+  cmd->add_option("--mesh", args->mesh,
+                  "labelled mesh to edit (default: PROJECT/annotations/mesh_labels.ply when it "
+                  "exists, else PROJECT/semantic3d/labelled_mesh.ply), or 'world'");
+  cmd->add_option("--labelset", args->label_set,
+                  "label set of the mesh (default: the dataset's ground truth's)");
+  cmd->add_option("--out", args->out,
+                  "edited mesh (default: PROJECT/scene_edits/labelled_mesh.ply)");
+  cmd->add_flag("--list", args->list,
+                "list the mesh's vehicles (with --any-class every instance) instead of editing");
+  cmd->add_flag("--void", args->void_vacated,
+                "cover the ground a vehicle leaves with void instead of its surroundings' class");
+  cmd->add_flag("--any-class", args->options.any_class, "edit instances of any class");
+  cmd->add_option("--min-faces", args->options.min_faces,
+                  "a vehicle is a connected part of at least this many vehicle faces")
+      ->capture_default_str();
+  cmd->add_option("--min-extent", args->options.min_extent_m,
+                  "and at least this long across (bounding box diagonal), metres")
+      ->capture_default_str();
+  cmd->add_option("--max-depth", args->max_depth_m,
+                  "depth range of the vacated-pixel count (as export-gt's), metres")
+      ->capture_default_str();
+  cmd->callback([args] {
+    const auto [layout, dataset, labels, mesh_path, poses] =
+        OpenProjectMesh(args->in, args->mesh, args->label_set);
+    LabelledMesh in = ReadLabelledMesh(mesh_path, labels);
+    args->options.fill_vacated = !args->void_vacated;
+    if (args->list) {
+      std::printf("%6s  %-15s %7s  %27s  %16s\n", "id", "class", "faces", "centre x y z (m)",
+                  "size x y z (m)");
+      for (const MeshInstance& m : LabelMeshVehicles(in.mesh, labels, args->options)) {
+        if (!m.vehicle && !args->options.any_class) continue;
+        const Eigen::Vector3d c = (m.lo + m.hi) / 2, size = m.hi - m.lo;
+        std::printf("%6u  %-15s %7zu  %8.2f %8.2f %8.2f  %5.2f %5.2f %5.2f\n", m.id,
+                    labels.at(m.label).name.c_str(), m.faces, c.x(), c.y(), c.z(), size.x(),
+                    size.y(), size.z());
+      }
+      return;
+    }
+    if (args->edits.empty())
+      throw CLI::ValidationError("edit-mesh", "--edits is required (or --list)");
+    const SceneEdits edits = SceneEdits::Load(args->edits);
+    TriangleMesh before = in.mesh;
+    LabelMeshVehicles(before, labels, args->options);  // the ids the edits name
+    TriangleMesh after = before;
+    const MeshSceneEditReport report = ApplyMeshSceneEdits(after, edits, labels, args->options);
+    for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    // Vertex labels: a vertex takes the class of the last face using it.
+    std::vector<uint8_t> vertex_labels(after.num_vertices(), labels.void_id());
+    for (size_t f = 0; f < after.num_faces(); ++f) {
+      for (int c = 0; c < 3; ++c) vertex_labels[after.faces[f][c]] = after.face_labels[f];
+    }
+    const std::vector<float> quality = after.face_quality.empty()
+                                           ? std::vector<float>(after.num_faces(), 1.0f)
+                                           : after.face_quality;
+    const fs::path out = args->out.empty() ? layout.EditedMesh() : fs::path(args->out);
+    const VacatedPixels vacated = CountVacatedPixels(dataset, poses, before, after, report.removed,
+                                                     labels, args->max_depth_m);
+    nlohmann::json j = report.ToJson();
+    j["mesh"] = mesh_path.string();
+    j["out"] = out.string();
+    j["faces"] = {{"before", before.num_faces()}, {"after", after.num_faces()}};
+    j["vacated"] = vacated.ToJson();
+    WriteLabelledMesh(out, after, after.face_labels, vertex_labels, quality, labels,
+                      after.face_instances);
+    if (args->out.empty()) {
+      WriteTextFileAtomically(layout.EditedMeshEdits(), edits.ToJson().dump(1) + "\n");
+      WriteTextFileAtomically(layout.EditedMeshReport(), j.dump(1) + "\n");
+    }
+    std::printf("%s\n", j.dump(2).c_str());
   });
 }
 

@@ -29,6 +29,7 @@ void AddGroundmapCommand(CLI::App& app);
 /// label-mesh, export-gt, propagate, simplify-mesh: the labelled 3D model (app/cmd_semantic3d.cc).
 void AddLabelMeshCommand(CLI::App& app);
 void AddExportGtCommand(CLI::App& app);
+void AddEditMeshCommand(CLI::App& app);
 void AddPropagateCommand(CLI::App& app);
 void AddSimplifyMeshCommand(CLI::App& app);
 /// train, label: the unary pixel classifier (app/cmd_segmentation.cc).

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   semap::app::AddGroundmapCommand(app);
   semap::app::AddLabelMeshCommand(app);
   semap::app::AddExportGtCommand(app);
+  semap::app::AddEditMeshCommand(app);
   semap::app::AddPropagateCommand(app);
   semap::app::AddSimplifyMeshCommand(app);
   semap::app::AddTrainCommand(app);

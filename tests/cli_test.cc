@@ -137,6 +137,36 @@ TEST(Cli, EditSceneListsRefusesAndRecords) {
   EXPECT_EQ(instances["instances"][std::stoi(car) - 1].value("deleted", false), true);
 }
 
+// edit-mesh lists a labelled mesh's vehicles, deletes one, and writes the edited mesh with its
+// edit list and report into the project.
+TEST(Cli, EditMeshListsAndEdits) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string(), project = (dir / "project").string();
+  ASSERT_EQ(Semap("synth --frames 2 --width 320 --height 97 --out " + world).exit_code, 0);
+  const std::string args = " " + project + " --dataset " + world + " --mesh world";
+  const Result list = Semap("edit-mesh" + args + " --list");
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  const size_t row = list.output.find(" vehicle ");
+  ASSERT_NE(row, std::string::npos) << list.output;
+  const std::string car =
+      std::to_string(std::stoi(list.output.substr(list.output.rfind('\n', row) + 1, row)));
+  testing::WriteFile(dir / "edits.json", R"({"format": "semap-scene-edits", "version": 1,
+    "edits": [{"op": "delete", "instance": )" +
+                                             car + "}]}");
+  const Result edited = Semap("edit-mesh" + args + " --edits " + (dir / "edits.json").string());
+  ASSERT_EQ(edited.exit_code, 0) << edited.output;
+  const auto report =
+      nlohmann::json::parse(testing::ReadFile(dir / "project/scene_edits/report.json"));
+  EXPECT_EQ(report["removed"][0], std::stoi(car));
+  EXPECT_TRUE(fs::exists(dir / "project/scene_edits/labelled_mesh.ply"));
+  EXPECT_TRUE(fs::exists(dir / "project/scene_edits/edits.json"));
+  testing::WriteFile(dir / "insert.json", R"({"format": "semap-scene-edits", "version": 1,
+    "edits": [{"op": "insert", "model": "van", "position": [0, 0, 5]}]})");
+  const Result refused = Semap("edit-mesh" + args + " --edits " + (dir / "insert.json").string());
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.output.find("edit 0: insert needs a model library"), std::string::npos);
+}
+
 TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   testing::ScratchDir dir;
   const std::string world = (dir / "world").string();

@@ -56,6 +56,15 @@ fs::path ProjectLayout::AnnotationInstances(const std::string& stem) const {
 }
 fs::path ProjectLayout::AnnotationStatus() const { return AnnotationsDir() / "status.json"; }
 fs::path ProjectLayout::AnnotationMesh() const { return AnnotationsDir() / "mesh_labels.ply"; }
+fs::path ProjectLayout::EditedMesh() const {
+  return StageDir(stage_names::kSceneEdits) / "labelled_mesh.ply";
+}
+fs::path ProjectLayout::EditedMeshEdits() const {
+  return StageDir(stage_names::kSceneEdits) / "edits.json";
+}
+fs::path ProjectLayout::EditedMeshReport() const {
+  return StageDir(stage_names::kSceneEdits) / "report.json";
+}
 fs::path ProjectLayout::AnnotationMeshJournal() const {
   return AnnotationsDir() / "mesh_journal.jsonl";
 }

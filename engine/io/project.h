@@ -38,6 +38,8 @@ inline constexpr char kExport[] = "export";
 /// Not a stage: the hand labels of the project (`semap annotate`), a label source like the
 /// labels stage.
 inline constexpr char kAnnotations[] = "annotations";
+/// Not a stage: the labelled mesh after scene edits (`semap edit-mesh`).
+inline constexpr char kSceneEdits[] = "scene_edits";
 }  // namespace stage_names
 
 /// File names inside the stages' folders, for the modules that write them.
@@ -108,6 +110,11 @@ class ProjectLayout {
   /// and annotations/mesh_journal.jsonl, its edits since it was last saved.
   std::filesystem::path AnnotationMesh() const;
   std::filesystem::path AnnotationMeshJournal() const;
+  /// scene_edits/labelled_mesh.ply: the labelled mesh after `semap edit-mesh`, with
+  /// scene_edits/edits.json (the edit list it applied) and scene_edits/report.json.
+  std::filesystem::path EditedMesh() const;
+  std::filesystem::path EditedMeshEdits() const;
+  std::filesystem::path EditedMeshReport() const;
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

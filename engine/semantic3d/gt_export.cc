@@ -1,8 +1,5 @@
 #include "semantic3d/gt_export.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +18,7 @@
 #include "io/label_image.h"
 #include "io/pfm.h"
 #include "semantic3d/face_buffer.h"
+#include "semantic3d/hole_fill.h"
 #include "semantic3d/semantic3d_sequence.h"
 
 namespace semap {
@@ -264,7 +262,6 @@ nlohmann::json GtExportSummary::ToJson() const {
 }
 
 std::vector<Eigen::Vector3i> HolePatches(const TriangleMesh& mesh, int max_edges, int* loops) {
-  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   std::vector<BoundaryLoop> all = BoundaryLoops(mesh);
   // A component's longest loop is its outer border (a quad's only loop, a fused street's rim);
   // its other loops are holes.
@@ -279,23 +276,8 @@ std::vector<Eigen::Vector3i> HolePatches(const TriangleMesh& mesh, int max_edges
     const BoundaryLoop& loop = all[k];
     if (longest.at(loop.component) == k) continue;
     if (static_cast<int>(loop.vertices.size()) > max_edges) continue;
-    std::vector<K::Point_3> polyline;
-    polyline.reserve(loop.vertices.size());
-    for (const int v : loop.vertices) {
-      const Eigen::Vector3f& p = mesh.vertices[v];
-      polyline.emplace_back(p.x(), p.y(), p.z());
-    }
-    std::vector<std::tuple<int, int, int>> triangles;
-    CGAL::Polygon_mesh_processing::triangulate_hole_polyline(polyline,
-                                                             std::back_inserter(triangles));
-    if (triangles.empty()) {  // CGAL found no triangulation: a fan from the first corner
-      for (size_t i = 1; i + 1 < loop.vertices.size(); ++i) {
-        triangles.emplace_back(0, static_cast<int>(i), static_cast<int>(i + 1));
-      }
-    }
-    for (const auto& [a, b, c] : triangles) {
-      patches.emplace_back(loop.vertices[a], loop.vertices[b], loop.vertices[c]);
-    }
+    const std::vector<Eigen::Vector3i> patch = TriangulatePolyline(mesh, loop.vertices);
+    patches.insert(patches.end(), patch.begin(), patch.end());
     ++covered;
   }
   if (loops != nullptr) *loops = covered;
