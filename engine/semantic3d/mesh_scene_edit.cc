@@ -390,6 +390,11 @@ std::vector<MeshInstance> LabelMeshVehicles(TriangleMesh& mesh, const LabelSet& 
       ++next;
     }
   }
+  return MeshInstancesOf(mesh, labels);
+}
+
+std::vector<MeshInstance> MeshInstancesOf(const TriangleMesh& mesh, const LabelSet& labels) {
+  const std::vector<char> vehicle = VehicleClasses(labels);
   std::map<uint32_t, MeshInstance> instances;
   for (size_t f = 0; f < mesh.num_faces(); ++f) {
     const uint32_t id = mesh.face_instances[f];
@@ -410,6 +415,7 @@ std::vector<MeshInstance> LabelMeshVehicles(TriangleMesh& mesh, const LabelSet& 
     }
   }
   std::vector<MeshInstance> out;
+  out.reserve(instances.size());
   for (auto& [id, m] : instances) out.push_back(m);
   return out;
 }

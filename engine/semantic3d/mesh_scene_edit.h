@@ -55,6 +55,9 @@ struct MeshInstance {
 std::vector<MeshInstance> LabelMeshVehicles(TriangleMesh& mesh, const LabelSet& labels,
                                             const MeshSceneEditOptions& options);
 
+/// The instances of a labelled mesh (face_instances), ascending: class, faces, bounding box.
+std::vector<MeshInstance> MeshInstancesOf(const TriangleMesh& mesh, const LabelSet& labels);
+
 struct MeshSceneEditReport {
   std::vector<uint32_t> new_instances;  ///< per edit: a duplicate's id, else 0
   std::vector<uint32_t> removed;        ///< instances taken from where they stood

@@ -284,8 +284,8 @@ class Editor {
 }  // namespace
 
 const std::vector<std::string>& VehicleModelNames() {
-  static const std::vector<std::string> kNames = {"sedan", "hatchback", "suv", "van"};
-  return kNames;
+  static const std::vector<std::string> names = {"sedan", "hatchback", "suv", "van"};
+  return names;
 }
 
 std::vector<InstanceBox> InstanceBoxes(const World& world) {
@@ -298,6 +298,7 @@ std::vector<InstanceBox> InstanceBoxes(const World& world) {
     }
   }
   std::vector<InstanceBox> boxes;
+  boxes.reserve(bounds.size());
   for (const auto& [id, b] : bounds) boxes.push_back({id, b.lo, b.hi});
   return boxes;
 }

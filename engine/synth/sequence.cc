@@ -43,7 +43,9 @@ std::vector<Pose> LoadTrajectory(const SynthOptions& options) {
   return poses;
 }
 
-synth::World MakeWorld(const SynthOptions& options) {
+}  // namespace
+
+synth::World BuildSynthWorld(const SynthOptions& options) {
   options.Check();
   const synth::WorldOptions world_options = options.EffectiveWorldOptions();
   const synth::DriveLayout layout = world_options.Layout();
@@ -63,7 +65,7 @@ synth::World MakeWorld(const SynthOptions& options) {
   return world;
 }
 
-}  // namespace
+namespace {}  // namespace
 
 nlohmann::json SynthOptions::ToJson() const {
   const SynthOptions& o = *this;
@@ -319,7 +321,7 @@ std::string SynthSummary::BriefReport() const {
 SynthSequence::SynthSequence(const SynthOptions& options)
     : options_(options),
       labels_(LabelSet::Load("road13")),
-      world_(MakeWorld(options)),
+      world_(BuildSynthWorld(options)),
       renderer_(world_, options.render) {}
 
 double SynthSequence::path_length_m() const { return PathLength(world_.world_from_cam); }
@@ -448,7 +450,7 @@ SynthSummary WriteSynthSequence(const SynthOptions& options, const std::filesyst
 
 synth::SceneEditReport CheckSceneEdits(const SynthOptions& base, const SceneEdits& edits,
                                        const synth::SceneEditOptions& options) {
-  synth::World world = MakeWorld(base);
+  synth::World world = BuildSynthWorld(base);
   return synth::ApplySceneEdits(world, edits, options);
 }
 

@@ -124,6 +124,9 @@ class SynthSequence {
   synth::Renderer renderer_;
 };
 
+/// The world of a sequence with `options`, its edits applied (what SynthSequence renders).
+synth::World BuildSynthWorld(const SynthOptions& options);
+
 /// Builds and writes a whole sequence into `out_dir` (see the layout above). Reports stage
 /// "synth" with one unit per frame; throws semap::Cancelled when cancelled (files written so
 /// far stay, synth.json is written last) and semap::Error on bad options or write failures.
