@@ -321,14 +321,6 @@ void AddEditMeshCommand(CLI::App& app) {
     TriangleMesh after = before;
     const MeshSceneEditReport report = ApplyMeshSceneEdits(after, edits, labels, args->options);
     for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    // Vertex labels: a vertex takes the class of the last face using it.
-    std::vector<uint8_t> vertex_labels(after.num_vertices(), labels.void_id());
-    for (size_t f = 0; f < after.num_faces(); ++f) {
-      for (int c = 0; c < 3; ++c) vertex_labels[after.faces[f][c]] = after.face_labels[f];
-    }
-    const std::vector<float> quality = after.face_quality.empty()
-                                           ? std::vector<float>(after.num_faces(), 1.0f)
-                                           : after.face_quality;
     const fs::path out = args->out.empty() ? layout.EditedMesh() : fs::path(args->out);
     const VacatedPixels vacated = CountVacatedPixels(dataset, poses, before, after, report.removed,
                                                      labels, args->max_depth_m);
@@ -337,8 +329,7 @@ void AddEditMeshCommand(CLI::App& app) {
     j["out"] = out.string();
     j["faces"] = {{"before", before.num_faces()}, {"after", after.num_faces()}};
     j["vacated"] = vacated.ToJson();
-    WriteLabelledMesh(out, after, after.face_labels, vertex_labels, quality, labels,
-                      after.face_instances);
+    WriteLabelledMesh(out, after, labels);
     if (args->out.empty()) {
       WriteTextFileAtomically(layout.EditedMeshEdits(), edits.ToJson().dump(1) + "\n");
       WriteTextFileAtomically(layout.EditedMeshReport(), j.dump(1) + "\n");

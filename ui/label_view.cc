@@ -270,7 +270,7 @@ void LabelView::wheelEvent(QWheelEvent* event) {
 }
 
 void LabelView::keyPressEvent(QKeyEvent* event) {
-  if (workspace_.tool().OnKey(event->key())) {
+  if (workspace_.tool().OnKey(event->key(), (event->modifiers() & Qt::ShiftModifier) != 0)) {
     update();
     return;
   }

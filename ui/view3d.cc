@@ -150,7 +150,7 @@ ScenePick View3D::PickAt(const QPoint& position) {
 }
 
 void View3D::keyPressEvent(QKeyEvent* event) {
-  if (workspace_.tool().OnKey(event->key())) {
+  if (workspace_.tool().OnKey(event->key(), (event->modifiers() & Qt::ShiftModifier) != 0)) {
     event->accept();
     return;
   }

@@ -65,6 +65,12 @@ fs::path ProjectLayout::EditedMeshEdits() const {
 fs::path ProjectLayout::EditedMeshReport() const {
   return StageDir(stage_names::kSceneEdits) / "report.json";
 }
+fs::path ProjectLayout::EditedDataset() const {
+  return StageDir(stage_names::kSceneEdits) / "dataset";
+}
+fs::path ProjectLayout::EditedExport() const {
+  return StageDir(stage_names::kSceneEdits) / "export";
+}
 fs::path ProjectLayout::AnnotationMeshJournal() const {
   return AnnotationsDir() / "mesh_journal.jsonl";
 }

@@ -115,6 +115,10 @@ class ProjectLayout {
   std::filesystem::path EditedMesh() const;
   std::filesystem::path EditedMeshEdits() const;
   std::filesystem::path EditedMeshReport() const;
+  /// scene_edits/dataset: a synthetic dataset re-rendered with the viewer's scene edits;
+  /// scene_edits/export: the frames exported from the edited mesh (export-gt's layout).
+  std::filesystem::path EditedDataset() const;
+  std::filesystem::path EditedExport() const;
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

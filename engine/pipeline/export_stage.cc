@@ -51,8 +51,14 @@ fs::path ProjectExportMesh(const ProjectLayout& layout) {
 nlohmann::json ExportStage::fingerprint(const Project* project) const {
   if (project == nullptr) return nullptr;
   const ProjectLayout& layout = project->layout();
-  return {FileFingerprint(ProjectExportMesh(layout)),
-          FolderFingerprint(layout.AnnotationLabelsDir())};
+  // What the pipeline does not make: the hand-labelled mesh (the semantic3d stage's is an
+  // input, in the key through that stage's key; its file does not exist yet when a run plans)
+  // and the hand labels, by their place in the project (opened by another path, the same).
+  nlohmann::json mesh = FileFingerprint(layout.AnnotationMesh());
+  nlohmann::json hand = FolderFingerprint(layout.AnnotationLabelsDir());
+  mesh["path"] = layout.Relative(layout.AnnotationMesh());
+  hand["path"] = layout.Relative(layout.AnnotationLabelsDir());
+  return {mesh, hand};
 }
 
 StageRecord ExportStage::Run(StageContext& context) {

@@ -25,8 +25,8 @@ std::filesystem::path ProjectExportMesh(const ProjectLayout& layout);
 /// (ProjectExportMesh) at the stage poses, the frames' hand labels overriding it:
 /// PROJECT/export in export-gt's layout (semantic3d/gt_export.h), scored against the dataset's
 /// ground truth when it has some. With a hand-labelled mesh that is the frames' ground truth;
-/// with the semantic3d stage's, labels consistent across frames. The labelled mesh and the hand
-/// labels' files are part of the cache key (fingerprint), so labelling either re-runs the stage.
+/// with the semantic3d stage's, labels consistent across frames. The hand-labelled mesh and the
+/// hand labels' files are part of the cache key (fingerprint), so labelling either re-runs it.
 class ExportStage : public ConfiguredStage {
  public:
   explicit ExportStage(const PipelineConfig& config)

@@ -72,6 +72,18 @@ void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& me
   });
 }
 
+void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& mesh,
+                       const LabelSet& labels) {
+  std::vector<uint8_t> vertex_labels(mesh.num_vertices(), labels.void_id());
+  for (size_t f = 0; f < mesh.num_faces() && f < mesh.face_labels.size(); ++f) {
+    for (int c = 0; c < 3; ++c) vertex_labels[mesh.faces[f][c]] = mesh.face_labels[f];
+  }
+  const std::vector<float> quality =
+      mesh.face_quality.empty() ? std::vector<float>(mesh.num_faces(), 1.0f) : mesh.face_quality;
+  WriteLabelledMesh(path, mesh, mesh.face_labels, vertex_labels, quality, labels,
+                    mesh.face_instances);
+}
+
 LabelledMesh ReadLabelledMesh(const std::filesystem::path& path, const LabelSet& labels) {
   LabelledMesh out;
   out.mesh = ReadPlyMesh(path);

@@ -31,6 +31,12 @@ void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& me
                        const std::vector<float>& face_confidence, const LabelSet& labels,
                        const std::vector<uint32_t>& face_instances = {});
 
+/// The same for a mesh carrying its face labels (and instances, and quality, when it has
+/// them): each vertex takes the class of the last face using it, the confidence is
+/// face_quality or 1.
+void WriteLabelledMesh(const std::filesystem::path& path, const TriangleMesh& mesh,
+                       const LabelSet& labels);
+
 /// Reads a labelled mesh (any PLY with a face "label"; vertex labels are optional and void when
 /// absent; the confidence is in mesh.face_quality when the file has a "quality"). Throws
 /// semap::Error naming `path` when it is malformed or has no face labels.

@@ -336,7 +336,7 @@ TEST_F(AnnotationTest, ScriptsAreCheckedWholeAndDoWhatTheToolsDo) {
   click(polygon, {0, 0});
   click(polygon, {60, 0});
   click(polygon, {60, 15});
-  polygon.OnKey(Qt::Key_Return);
+  polygon.OnKey(Qt::Key_Return, false);
   s.SetLabel(5);
   FloodTool flood(workspace);
   click(flood, {90, 60});

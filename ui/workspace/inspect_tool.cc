@@ -113,7 +113,7 @@ bool InspectTool::OnScenePick(const ScenePick& pick) {
   return true;
 }
 
-bool InspectTool::OnKey(int key) {
+bool InspectTool::OnKey(int key, bool /*shift*/) {
   if (key != Qt::Key_Escape || workspace_.markers().empty()) return false;
   workspace_.SetMarkers({});
   workspace_.Report("markers cleared");

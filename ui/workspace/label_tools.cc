@@ -92,7 +92,7 @@ bool BrushTool::OnImage(const ImageInput& input) {
   return false;
 }
 
-bool BrushTool::OnKey(int key) {
+bool BrushTool::OnKey(int key, bool /*shift*/) {
   if (key == Qt::Key_BracketRight || key == Qt::Key_BracketLeft) {
     workspace_.label_tools().Grow(key == Qt::Key_BracketRight ? 1 : -1);
     return true;
@@ -134,7 +134,7 @@ void PolygonTool::Close() {
   vertices_.clear();
 }
 
-bool PolygonTool::OnKey(int key) {
+bool PolygonTool::OnKey(int key, bool /*shift*/) {
   switch (key) {
     case Qt::Key_Return:
     case Qt::Key_Enter:

@@ -47,7 +47,7 @@ class BrushTool : public LabelTool {
   BrushTool(Workspace& workspace, Mode mode) : LabelTool(workspace), mode_(mode) {}
   std::string name() const override;
   bool OnImage(const ImageInput& input) override;
-  bool OnKey(int key) override;
+  bool OnKey(int key, bool shift) override;
   ToolPreview Preview() const override;
 
  private:
@@ -65,7 +65,7 @@ class PolygonTool : public LabelTool {
   PolygonTool(Workspace& workspace, bool take) : LabelTool(workspace), take_(take) {}
   std::string name() const override { return take_ ? "take (polygon)" : "polygon"; }
   bool OnImage(const ImageInput& input) override;
-  bool OnKey(int key) override;
+  bool OnKey(int key, bool shift) override;
   ToolPreview Preview() const override;
 
  private:

@@ -247,7 +247,7 @@ ToolPreview MeshLabelTool::ScenePreview() const {
   return preview;
 }
 
-bool MeshLabelTool::OnKey(int key) {
+bool MeshLabelTool::OnKey(int key, bool /*shift*/) {
   MeshToolSettings& settings = workspace_.mesh_tools();
   if ((key == Qt::Key_BracketLeft || key == Qt::Key_BracketRight) &&
       settings.mode == MeshToolSettings::Mode::kBox) {

@@ -54,7 +54,7 @@ class MeshLabelTool : public Tool {
   std::string name() const override { return "label 3D"; }
   bool OnSceneInput(const SceneInput& input) override;
   ToolPreview ScenePreview() const override;
-  bool OnKey(int key) override;
+  bool OnKey(int key, bool shift) override;
 
  private:
   /// The view's face buffer at the press: the session mesh seen by the input's camera.

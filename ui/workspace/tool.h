@@ -70,9 +70,10 @@ class Tool {
   }
   /// What the tool wants drawn over the 3D view, in view pixels.
   virtual ToolPreview ScenePreview() const { return {}; }
-  /// A key (Qt::Key values); returns whether the tool used it.
-  virtual bool OnKey(int key) {
+  /// A key (Qt::Key values), with Shift held or not; returns whether the tool used it.
+  virtual bool OnKey(int key, bool shift) {
     (void)key;
+    (void)shift;
     return false;
   }
   virtual ToolPreview Preview() const { return {}; }
@@ -90,7 +91,7 @@ class InspectTool : public Tool {
   std::string name() const override { return "inspect"; }
   bool OnImage(const ImageInput& input) override;
   bool OnScenePick(const ScenePick& pick) override;
-  bool OnKey(int key) override;
+  bool OnKey(int key, bool shift) override;
 };
 
 }  // namespace semap::ui

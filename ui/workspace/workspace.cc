@@ -34,6 +34,7 @@ Workspace::~Workspace() {
   // (and annotation() already null for whoever listens).
   annotation_.reset();
   mesh_annotation_.reset();
+  scene_edit_.reset();
   CancelLoads();
   prefetch_.reset();  // waits for the read
   for (const auto& job : jobs_) {
@@ -123,6 +124,11 @@ void Workspace::Open(const std::filesystem::path& path) {
   model_ = std::move(model);
   commands_.Clear();
   if (!same) CloseMeshAnnotation();  // another project: its mesh labels are saved and closed
+  if (!same && scene_edit_) {        // its edits are saved with every change
+    scene_edit_.reset();
+    SetTool(std::make_unique<InspectTool>(*this));
+    emit SceneEditChanged();
+  }
   if (!same) {
     view_.mesh.clear();
     frame_index_ = 0;
@@ -176,7 +182,7 @@ void Workspace::SetLayerVisible(SceneLayer layer, bool visible) {
 
 void Workspace::LoadMesh() {
   // While labelling in 3D the layer is the session's mesh.
-  if (!model_ || !view_.visible(SceneLayer::kMesh) || mesh_annotation_) return;
+  if (!model_ || !view_.visible(SceneLayer::kMesh) || mesh_annotation_ || scene_edit_) return;
   std::optional<size_t> index;
   try {
     index = ChooseMesh(*model_, view_.mesh, view_.coloring);
@@ -209,7 +215,7 @@ void Workspace::LoadMesh() {
         return std::shared_ptr<const MeshLayer>(std::move(layer));
       },
       [this](std::shared_ptr<const MeshLayer> layer) {
-        if (mesh_annotation_) return;  // 3D labelling began meanwhile: its mesh is shown
+        if (mesh_annotation_ || scene_edit_) return;  // 3D labelling or editing began meanwhile
         mesh_ = std::move(layer);
         if (mesh_->unavailable) {
           Report(std::string("this mesh has no ") + MeshColoringName(*mesh_->unavailable) +
@@ -364,6 +370,7 @@ void Workspace::StartAnnotation(AnnotationSetup setup) {
   }
   StopAnnotation();
   StopMeshAnnotation();
+  StopSceneEdit();
   annotation_ = std::make_unique<AnnotationSession>(std::move(setup));
   connect(annotation_.get(), &AnnotationSession::Message, this, &Workspace::Message);
   const int start = annotation_->status(frame_index_) == FrameStatus::kDone
@@ -434,6 +441,7 @@ void Workspace::StartMeshAnnotation(MeshAnnotationSetup setup) {
   auto session = std::make_unique<MeshAnnotationSession>(std::move(setup));
   StopAnnotation();
   StopMeshAnnotation();
+  StopSceneEdit();
   mesh_annotation_ = std::move(session);
   MeshAnnotationSession* s = mesh_annotation_.get();
   connect(s, &MeshAnnotationSession::Message, this, &Workspace::Message);
@@ -525,5 +533,15 @@ void Workspace::SetTool(std::unique_ptr<Tool> tool) {
 }
 
 void Workspace::Report(const std::string& text) { emit Message(QString::fromStdString(text)); }
+
+// Here, not in workspace_scene_edit.cc: RunJob is defined in this file.
+void Workspace::ReRenderGroundTruth() {
+  if (!scene_edit_) throw Error("edit a scene first");
+  RunJob<SceneEditSession::ReRendered>(
+      "ground truth", scene_edit_->ReRenderJob(), [this](SceneEditSession::ReRendered done) {
+        emit SceneReRendered(QString::fromStdString(done.labels.string()),
+                             QString::fromStdString(done.summary));
+      });
+}
 
 }  // namespace semap::ui

@@ -28,6 +28,7 @@
 #include "ui/workspace/mesh_coloring.h"
 #include "ui/workspace/mesh_tools.h"
 #include "ui/workspace/scan_layer.h"
+#include "ui/workspace/scene_edit_session.h"
 #include "ui/workspace/scene_model.h"
 #include "ui/workspace/tool.h"
 #include "ui/workspace/view_camera.h"
@@ -145,6 +146,20 @@ class Workspace : public QObject {
   void SetHiddenClasses(std::set<int> classes);
   const MeshToolSettings& mesh_tools() const { return mesh_tools_; }
 
+  /// Scene editing (ui/workspace/scene_edit_session.h) of the open project: a synthetic
+  /// dataset's world, else the labelled mesh export-gt renders (semantic3d stage or
+  /// annotations). Its scene replaces the mesh layer, coloured by label with the selected
+  /// instance highlighted, the tool becomes SceneEditTool, and labelling stops. Throws
+  /// semap::Error when the scene cannot open (the previous state stays).
+  void StartSceneEdit();
+  void StartSceneEdit(SceneEditSetup setup);
+  void StopSceneEdit();
+  SceneEditSession* scene_edit() { return scene_edit_.get(); }
+  const SceneEditSession* scene_edit() const { return scene_edit_.get(); }
+  /// Writes the edited scene's ground truth in the background (the "ground truth" load:
+  /// LoadProgress, LoadFinished, CancelLoads cancels), then emits SceneReRendered.
+  void ReRenderGroundTruth();
+
   /// The 3D camera for the current frame under view().follow (chase or first person), or
   /// nullopt when the camera is free or there is no pose (or, first person, no intrinsics).
   std::optional<ViewCamera> FollowCamera() const;
@@ -180,6 +195,11 @@ class Workspace : public QObject {
   void AnnotationChanged();
   /// 3D labelling started or stopped.
   void MeshAnnotationChanged();
+  /// Scene editing started or stopped.
+  void SceneEditChanged();
+  /// The edited scene's ground truth was written: its labels folder (gt_labels or the
+  /// export's labels) and a line saying what was written.
+  void SceneReRendered(const QString& labels, const QString& summary);
   void MarkersChanged();
 
  private:
@@ -190,6 +210,8 @@ class Workspace : public QObject {
   /// The mesh layer of 3D labelling: the session's faces but the hidden classes', coloured by
   /// label.
   void ShowMeshAnnotation();
+  /// The mesh layer of scene editing: the session's scene by label, the selection highlighted.
+  void ShowSceneEdit();
   void LoadOctree();
   void LoadGroundMap();
   void UpdateVoxels();
@@ -227,6 +249,7 @@ class Workspace : public QObject {
   LabelToolSettings label_tools_;
   std::unique_ptr<MeshAnnotationSession> mesh_annotation_;
   MeshToolSettings mesh_tools_;
+  std::unique_ptr<SceneEditSession> scene_edit_;
   std::unique_ptr<Tool> tool_;
   std::vector<std::shared_ptr<Job>> jobs_;
   std::map<std::string, double> load_seconds_;

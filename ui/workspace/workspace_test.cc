@@ -13,8 +13,10 @@
 #include "io/image_io.h"
 #include "octree/semantic_octree.h"
 #include "pipeline/default_pipeline.h"
+#include "semantic3d/gt_export.h"
 #include "synth/sequence.h"
 #include "testing.h"
+#include "ui/workspace/scene_edit_tool.h"
 #include "ui/workspace/stage_runner.h"
 #include "ui/workspace/workspace_testing.h"
 
@@ -151,9 +153,9 @@ TEST_F(WorkspaceTest, TwoPicksMeasureTheDistanceBetweenThem) {
   ScenePick nothing;
   EXPECT_TRUE(workspace.tool().OnScenePick(nothing));
   EXPECT_EQ(workspace.markers().size(), 2u);
-  EXPECT_TRUE(workspace.tool().OnKey(Qt::Key_Escape));
+  EXPECT_TRUE(workspace.tool().OnKey(Qt::Key_Escape, false));
   EXPECT_TRUE(workspace.markers().empty());
-  EXPECT_FALSE(workspace.tool().OnKey(Qt::Key_Escape));  // nothing left to clear
+  EXPECT_FALSE(workspace.tool().OnKey(Qt::Key_Escape, false));  // nothing left to clear
   EXPECT_EQ(markers.count(), 4);
 }
 
@@ -223,6 +225,126 @@ TEST_F(WorkspaceTest, TheStageRunnerRerunsNothingWithTheProjectsOwnOptions) {
   for (const StageOutcome& stage : runner.summary()->stages) {
     EXPECT_TRUE(stage.reused) << stage.name << " ran again";
   }
+}
+
+// Edit > Edit the scene on a synthetic project: a click selects a car, Shift+Right moves it a
+// metre, R turns it, Delete removes it, each one undoable edit saved in the project; the
+// re-render writes the edited dataset.
+TEST_F(WorkspaceTest, EditsTheSyntheticSceneWithTheToolAndReRendersIt) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(project());
+  workspace.StartSceneEdit();
+  SceneEditSession* session = workspace.scene_edit();
+  ASSERT_NE(session, nullptr);
+  EXPECT_TRUE(session->synthetic());
+  EXPECT_EQ(workspace.tool().name(), "edit scene");
+  EXPECT_EQ(workspace.mesh()->mesh, session->mesh());
+  // The first vehicle and one of its faces: a click on it selects it.
+  const auto vehicle = std::find_if(session->instances().begin(), session->instances().end(),
+                                    [](const MeshInstance& m) { return m.vehicle; });
+  ASSERT_NE(vehicle, session->instances().end());
+  const uint32_t id = vehicle->id;
+  const Eigen::Vector3d lo = vehicle->lo;
+  const auto& faces = session->mesh()->face_instances;
+  ScenePick pick;
+  pick.kind = ScenePick::Kind::kMeshFace;
+  pick.face = static_cast<int>(std::find(faces.begin(), faces.end(), id) - faces.begin());
+  ASSERT_TRUE(workspace.tool().OnScenePick(pick));
+  EXPECT_EQ(session->selected(), id);
+  ASSERT_TRUE(workspace.tool().OnKey(Qt::Key_Right, true));
+  EXPECT_NEAR(session->Find(id)->lo.x() - lo.x(), 1.0, 1e-4);
+  EXPECT_NEAR(session->Find(id)->lo.z() - lo.z(), 0.0, 1e-4);
+  ASSERT_TRUE(workspace.tool().OnKey(Qt::Key_Up, false));
+  EXPECT_NEAR(session->Find(id)->lo.z() - lo.z(), 0.1, 1e-4);
+  const ProjectLayout layout(project());
+  const auto saved = [&] { return SceneEdits::Load(layout.EditedMeshEdits()).edits.size(); };
+  EXPECT_EQ(saved(), 2u);
+  session->Undo();
+  EXPECT_NEAR(session->Find(id)->lo.z() - lo.z(), 0.0, 1e-4);
+  EXPECT_EQ(saved(), 1u);
+  // Reopened, the session replays the project's edits.
+  workspace.StopSceneEdit();
+  EXPECT_EQ(workspace.scene_edit(), nullptr);
+  EXPECT_EQ(workspace.tool().name(), "inspect");
+  workspace.StartSceneEdit();
+  session = workspace.scene_edit();
+  EXPECT_NEAR(session->Find(id)->lo.x() - lo.x(), 1.0, 1e-4);
+  session->Select(id);
+  ASSERT_TRUE(workspace.tool().OnKey(Qt::Key_Delete, false));
+  EXPECT_EQ(session->Find(id), nullptr);
+  EXPECT_FALSE(session->selected());
+  // Re-render: the edited dataset, where the car is gone from every frame's ground truth.
+  QSignalSpy rendered(&workspace, &Workspace::SceneReRendered);
+  workspace.ReRenderGroundTruth();
+  ASSERT_EQ(rendered.count(), 1);
+  const Dataset edited = Dataset::Open(layout.EditedDataset());
+  EXPECT_EQ(edited.size(), 8);
+  for (int f = 0; f < edited.size(); ++f) {
+    EXPECT_EQ(cv::countNonZero(ReadImage(*edited.frames()[f].gt_instances) == id), 0) << f;
+  }
+  workspace.StopSceneEdit();
+  fs::remove_all(layout.EditedMeshEdits().parent_path());
+}
+
+// On a reconstructed scene (the project's labelled mesh), the vehicles are its connected parts;
+// a deleted one is re-exported out of every frame.
+TEST_F(WorkspaceTest, EditsTheLabelledMeshAndReExportsIt) {
+  Workspace workspace;
+  workspace.SetSynchronous(true);
+  workspace.Open(project());
+  const ProjectLayout layout(project());
+  SceneEditSetup setup;
+  setup.project = project();
+  setup.labels = workspace.model().labels();
+  setup.mesh = layout.LabelledMesh();
+  setup.dataset = workspace.model().dataset();
+  setup.poses = workspace.model().trajectory();
+  workspace.StartSceneEdit(setup);
+  SceneEditSession* session = workspace.scene_edit();
+  ASSERT_FALSE(session->synthetic());
+  const auto vehicle = std::max_element(
+      session->instances().begin(), session->instances().end(),
+      [](const MeshInstance& a, const MeshInstance& b) { return a.faces < b.faces; });
+  ASSERT_NE(vehicle, session->instances().end());
+  ASSERT_TRUE(vehicle->vehicle);
+  const uint32_t id = vehicle->id;
+  SceneEdit edit;
+  edit.op = SceneEdit::Op::kDelete;
+  edit.instance = id;
+  std::string message;
+  ASSERT_TRUE(session->Apply(edit, &message)) << message;
+  EXPECT_EQ(session->Find(id), nullptr);
+  edit.instance = 60000;
+  EXPECT_FALSE(session->Apply(edit, &message));
+  EXPECT_EQ(message, "unknown instance 60000 (semap edit-mesh --list)");
+  QSignalSpy rendered(&workspace, &Workspace::SceneReRendered);
+  workspace.ReRenderGroundTruth();
+  ASSERT_EQ(rendered.count(), 1);
+  EXPECT_TRUE(fs::exists(layout.EditedMesh()));
+  const GtExportLayout exported(layout.EditedExport());
+  for (int f = 0; f < 8; ++f) {
+    EXPECT_EQ(cv::countNonZero(ReadImage(exported.Instances(f)) == id), 0) << f;
+  }
+  workspace.StopSceneEdit();
+  fs::remove_all(layout.EditedMeshEdits().parent_path());
+}
+
+// The drag's ground point: a camera 1.65 m above the road looking along +z sees the road
+// 10 m ahead where the ray through the pixel falls 1.65 / 10 * fx below the principal point.
+TEST(SceneEditTool, TheRayThroughAPixelMeetsTheGround) {
+  PinholeCamera camera;
+  camera.fx = camera.fy = 500;
+  camera.cx = 320;
+  camera.cy = 240;
+  camera.width = 640;
+  camera.height = 480;
+  Pose world_from_cam = Pose::Identity();
+  world_from_cam.translation() = Eigen::Vector3d(2, -1.65, 5);
+  const auto hit = RayOnGround(camera, world_from_cam, {320, 240 + 500 * 1.65 / 10}, 0);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_TRUE(hit->isApprox(Eigen::Vector3d(2, 0, 15), 1e-9)) << hit->transpose();
+  EXPECT_FALSE(RayOnGround(camera, world_from_cam, {320, 100}, 0).has_value());  // sky
 }
 
 }  // namespace
