@@ -30,6 +30,7 @@ add_library(semap_ui STATIC
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
   main_window_labelling.cc
   main_window_mesh_labelling.cc
+  main_window_scene_edit.cc
   run_dialog.cc
   viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)

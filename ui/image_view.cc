@@ -54,7 +54,24 @@ void ImageView::paintEvent(QPaintEvent*) {
     return;
   }
   painter.setRenderHint(QPainter::SmoothPixmapTransform);
-  painter.drawImage(TargetRect(), image_);
+  const QRect target = TargetRect();
+  painter.drawImage(target, image_);
+  // Scene editing: the selected instance's outline over the (left) frame.
+  if (const SceneEditSession* session = workspace_.scene_edit()) {
+    const double scale = static_cast<double>(target.width()) / std::max(1, image_.width());
+    painter.setRenderHint(QPainter::Antialiasing);
+    for (const std::vector<cv::Point>& contour :
+         session->SelectionOutline(workspace_.current_frame())) {
+      QPolygonF polygon;
+      for (const cv::Point& p : contour) {
+        polygon << QPointF(target.x() + (p.x + 0.5) * scale, target.y() + (p.y + 0.5) * scale);
+      }
+      painter.setPen(QPen(Qt::black, 4));
+      painter.drawPolygon(polygon);
+      painter.setPen(QPen(QColor(255, 214, 0), 2));
+      painter.drawPolygon(polygon);
+    }
+  }
 }
 
 void ImageView::Forward(QMouseEvent* event, ImageInput::Type type) {

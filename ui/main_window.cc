@@ -411,6 +411,7 @@ void MainWindow::BuildMenus() {
   UpdateBookmarkMenu();
   stage_menu_ = menuBar()->addMenu("&Pipeline");
   BuildLabelMenu();
+  BuildSceneEditMenu();
   QMenu* help = menuBar()->addMenu("&Help");
   QAction* keys = help->addAction("&Keyboard and mouse", this, [this] {
     if (workspace_->annotation() != nullptr) {

@@ -70,6 +70,9 @@ class MainWindow : public QMainWindow {
   /// annotate --mesh`, `labelset` "" = the project's); an error becomes a message box. Returns
   /// whether it started.
   bool StartMeshLabelling(const std::string& mesh = "", const std::string& labelset = "");
+  /// Scene editing of the open project (Scene > Edit the scene); an error becomes a message
+  /// box. Returns whether it started.
+  bool StartSceneEditing();
   LabelView* label_view() const { return label_view_; }
   /// The 3D view (for input in tests) and its camera.
   QWidget* view3d() const;
@@ -100,6 +103,11 @@ class MainWindow : public QMainWindow {
   void BuildMeshLabelMenu();
   /// Switches the keys and the tools' actions between viewing and 3D labelling.
   void OnMeshAnnotationChanged();
+  /// Scene > Edit the scene and its actions (ui/main_window_scene_edit.cc).
+  void BuildSceneEditMenu();
+  void OnSceneEditChanged();
+  /// A frame's labels before and after the scene edits, side by side, in a dialog.
+  void ShowBeforeAfter(const QString& labels_dir, const QString& summary);
   /// Switches the image tab, the dock and the keys between viewing and labelling.
   void OnAnnotationChanged();
   /// Asks before unsaved labels are lost; false: the user cancelled.
@@ -123,6 +131,7 @@ class MainWindow : public QMainWindow {
   QMenu* label_menu_ = nullptr;
   QList<QAction*> class_actions_;  ///< 1-9, 0 while labelling
   QList<QAction*> mesh_actions_;   ///< enabled while labelling in 3D
+  QList<QAction*> scene_actions_;  ///< enabled while editing the scene
   MapView* map_view_ = nullptr;
   QTabWidget* tabs_ = nullptr;
   Legend* legend_ = nullptr;

@@ -8,6 +8,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDialog>
 #include <QDockWidget>
 #include <QLineEdit>
 #include <QListWidget>
@@ -32,7 +33,10 @@
 #include "gui_testing.h"
 #include "io/image_io.h"
 #include "io/project.h"
+#include "io/scene_edits.h"
+#include "semantic3d/semantic3d_sequence.h"
 #include "testing.h"
+#include "ui/image_view.h"
 #include "ui/legend.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
@@ -499,6 +503,88 @@ TEST_F(ViewerGuiTest, LabellingTheMeshWithTheMouse) {
   Action("Stop labelling the 3D model")->trigger();
   EXPECT_EQ(workspace().mesh_annotation(), nullptr);
   EXPECT_TRUE(fs::exists(ProjectLayout(copy).AnnotationMesh()));
+}
+
+// Scene > Edit the scene: a click on a car selects it (drawn highlighted), Shift+Right moves it
+// a metre, Delete removes it and Ctrl+Z brings it back, each one saved edit; the re-render runs
+// in the background and shows the frame before and after.
+TEST_F(ViewerGuiTest, EditingTheSceneWithTheMouseAndKeys) {
+  SEMAP_REQUIRE_DISPLAY();
+  const fs::path copy = ProjectCopy();
+  Open(copy);
+  Action("Edit the scene")->trigger();
+  ui::SceneEditSession* session = workspace().scene_edit();
+  ASSERT_NE(session, nullptr);
+  ui::ViewState first_person = workspace().view();
+  first_person.follow = ui::CameraFollow::kFirstPerson;
+  first_person.layers = {true,  false, false,
+                         false, false, false};  // the scene alone: no frustum in front
+  workspace().SetView(first_person);
+  workspace().SetFrame(1);
+  QWidget* view = window_->view3d();
+  view->setFocus();
+  // The nearest vehicle whose centre the view shows, and where it shows it.
+  const double ratio = view->devicePixelRatioF();
+  const int width = static_cast<int>(view->width() * ratio);
+  const int height = static_cast<int>(view->height() * ratio);
+  const auto [camera, world_from_cam] = ui::PinholeOfView(window_->camera(), width, height);
+  uint32_t car = 0;
+  QPoint at;
+  double nearest = 1e9;
+  for (const MeshInstance& m : session->instances()) {
+    const Eigen::Vector3d centre = world_from_cam.inverse() * ((m.lo + m.hi) / 2);
+    if (!m.vehicle || centre.z() < 2 || centre.z() > nearest) continue;
+    const Vec2 pixel = camera.Project(centre);
+    if (pixel.x() < 10 || pixel.y() < 10 || pixel.x() > width - 10 || pixel.y() > height - 10) {
+      continue;
+    }
+    nearest = centre.z();
+    car = m.id;
+    at = QPoint(static_cast<int>(pixel.x() / ratio), static_cast<int>(pixel.y() / ratio));
+  }
+  ASSERT_GT(car, 0u);
+  QTest::mouseClick(view, Qt::LeftButton, {}, at);
+  EXPECT_EQ(session->selected(), car);
+  Screenshot(*window_, "scene_edit_selected");
+  const double x = session->Find(car)->lo.x();
+  QTest::keyClick(view, Qt::Key_Right, Qt::ShiftModifier);
+  EXPECT_NEAR(session->Find(car)->lo.x() - x, 1.0, 1e-4);
+  QTest::keyClick(view, Qt::Key_Delete);
+  EXPECT_EQ(session->Find(car), nullptr);
+  QTest::keyClick(view, Qt::Key_Z, Qt::ControlModifier);
+  ASSERT_NE(session->Find(car), nullptr);
+  EXPECT_NEAR(session->Find(car)->lo.x() - x, 1.0, 1e-4);
+  EXPECT_EQ(SceneEdits::Load(ProjectLayout(copy).EditedMeshEdits()).edits.size(), 1u);
+  // A click on it in the image selects it too, and the image outlines it.
+  session->Select(std::nullopt);
+  const ui::SceneModel& model = workspace().model();
+  const PinholeCamera& frame_camera = model.dataset()->rig().left;
+  const Pose cam = LeftCamFromWorld(*model.dataset(), model.trajectory()[1]);
+  const MeshInstance* moved = session->Find(car);
+  const Vec2 seen = frame_camera.Project(cam * ((moved->lo + moved->hi) / 2));
+  auto* image = Find<ui::ImageView>([](ui::ImageView*) { return true; });
+  ASSERT_NE(image, nullptr);
+  const QSize shown =
+      QSize(frame_camera.width, frame_camera.height).scaled(image->size(), Qt::KeepAspectRatio);
+  const double scale = static_cast<double>(shown.width()) / frame_camera.width;
+  const QPoint in_image(
+      (image->width() - shown.width()) / 2 + static_cast<int>(seen.x() * scale),
+      (image->height() - shown.height()) / 2 + static_cast<int>(seen.y() * scale));
+  QTest::mouseClick(image, Qt::LeftButton, {}, in_image);
+  EXPECT_EQ(session->selected(), car);
+  EXPECT_FALSE(session->SelectionOutline(1).empty());
+  Screenshot(*window_, "scene_edit_moved");
+  // Re-render: a background job, then the frame before and after.
+  QSignalSpy rendered(&workspace(), &ui::Workspace::SceneReRendered);
+  Action("Re-render the ground truth")->trigger();
+  ASSERT_TRUE(rendered.wait(120000));
+  auto* dialog = window_->findChild<QDialog*>("before_after");
+  ASSERT_NE(dialog, nullptr);
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(dialog));
+  Screenshot(*dialog, "scene_edit_before_after");
+  dialog->close();
+  Action("Stop editing the scene")->trigger();
+  EXPECT_EQ(workspace().scene_edit(), nullptr);
 }
 
 // Help: F1 shows the keys (taken from the menus) and the mouse.

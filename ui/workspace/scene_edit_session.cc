@@ -1,11 +1,15 @@
 #include "ui/workspace/scene_edit_session.h"
 
 #include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "semantic3d/face_buffer.h"
 #include "semantic3d/gt_export.h"
 #include "semantic3d/labelled_mesh_io.h"
+#include "semantic3d/semantic3d_sequence.h"
 #include "synth/scene_edit.h"
 
 namespace semap::ui {
@@ -37,7 +41,8 @@ class SceneEditSession::EditCommand : public Command {
   void Undo() override {
     SceneEdits edits = session_->edits_;
     edits.edits.pop_back();
-    session_->Adopt(session_->Replay(edits), std::move(edits));
+    State state = session_->Replay(edits);  // before `edits` moves into Adopt
+    session_->Adopt(std::move(state), std::move(edits));
   }
   std::size_t bytes() const override { return sizeof(*this); }
 
@@ -83,6 +88,47 @@ void SceneEditSession::Select(std::optional<uint32_t> id) {
   if (id == selected_) return;
   selected_ = id;
   emit SelectionChanged();
+}
+
+cv::Mat SceneEditSession::FrameFaces(int frame) const {
+  if (!setup_.dataset || frame < 0 || frame >= static_cast<int>(setup_.poses.size())) return {};
+  if (face_cache_.frame != frame || face_cache_.mesh != mesh_.get()) {
+    FaceBufferOptions options;
+    options.max_depth_m = 1e4;
+    face_cache_.faces =
+        RenderFaceBuffer(*mesh_, setup_.dataset->rig().left,
+                         LeftCamFromWorld(*setup_.dataset, setup_.poses[frame]), options)
+            .face;
+    face_cache_.frame = frame;
+    face_cache_.mesh = mesh_.get();
+  }
+  return face_cache_.faces;
+}
+
+std::optional<uint32_t> SceneEditSession::InstanceAt(int frame, cv::Point2d pixel) const {
+  const cv::Mat faces = FrameFaces(frame);
+  const int u = static_cast<int>(std::lround(pixel.x)), v = static_cast<int>(std::lround(pixel.y));
+  if (faces.empty() || u < 0 || v < 0 || u >= faces.cols || v >= faces.rows) return std::nullopt;
+  const int f = faces.at<int>(v, u);
+  if (f < 0 || mesh_->face_instances[f] == 0) return std::nullopt;
+  return mesh_->face_instances[f];
+}
+
+std::vector<std::vector<cv::Point>> SceneEditSession::SelectionOutline(int frame) const {
+  if (!selected_) return {};
+  const cv::Mat faces = FrameFaces(frame);
+  if (faces.empty()) return {};
+  cv::Mat mask(faces.size(), CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < faces.rows; ++v) {
+    const int* row = faces.ptr<int>(v);
+    uint8_t* out = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < faces.cols; ++u) {
+      if (row[u] >= 0 && mesh_->face_instances[row[u]] == *selected_) out[u] = 255;
+    }
+  }
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(mask, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  return outline;
 }
 
 SceneEditSession::State SceneEditSession::Replay(const SceneEdits& edits) const {

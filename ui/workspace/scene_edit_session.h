@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <opencv2/core/types.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +40,7 @@ struct SceneEditSetup {
   LabelSet labels;
   /// A synthetic dataset to edit exactly; else the labelled mesh `mesh` is edited, and the
   /// re-render exports it into `dataset`'s frames at `poses` (world_from_ref, one per frame).
+  /// The image view's selection uses `dataset` and `poses` for both kinds.
   std::optional<std::filesystem::path> synthetic;
   std::filesystem::path mesh;
   std::optional<Dataset> dataset;
@@ -69,6 +71,13 @@ class SceneEditSession : public QObject {
   std::optional<uint32_t> selected() const { return selected_; }
   /// Selects an instance of the scene (nullopt: none); emits SelectionChanged.
   void Select(std::optional<uint32_t> id);
+
+  /// The instance frame `frame`'s left camera sees at `pixel` in the edited scene (the
+  /// dataset's camera at the setup's poses), if any; nullopt without poses.
+  std::optional<uint32_t> InstanceAt(int frame, cv::Point2d pixel) const;
+  /// The outline, in frame pixels, of what frame `frame` sees of the selected instance (empty:
+  /// no selection, or not in view).
+  std::vector<std::vector<cv::Point>> SelectionOutline(int frame) const;
 
   /// Applies one more edit as an undoable command: false, with the reason, when it does not
   /// apply (an unknown instance, a non-vehicle, an overlap is only a warning in `error`).
@@ -107,6 +116,14 @@ class SceneEditSession : public QObject {
   State Step(const SceneEdit& edit) const;
   void Adopt(State state, SceneEdits edits);
   void SaveEdits();
+
+  /// The face buffer of the edited scene in a frame's left camera (cached for one frame).
+  cv::Mat FrameFaces(int frame) const;
+  mutable struct {
+    int frame = -1;
+    const TriangleMesh* mesh = nullptr;
+    cv::Mat faces;
+  } face_cache_;
 
   SceneEditSetup setup_;
   ProjectLayout layout_;

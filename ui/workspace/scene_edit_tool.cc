@@ -41,13 +41,28 @@ void SceneEditTool::Edit(const Eigen::Vector3d& translate, double rotate_deg) {
   workspace_.Report(done ? text + (message.empty() ? "" : "; " + message) : message);
 }
 
+bool SceneEditTool::OnImage(const ImageInput& input) {
+  SceneEditSession* session = workspace_.scene_edit();
+  if (session == nullptr || input.type != ImageInput::Type::kPress || !input.left) return false;
+  const std::optional<uint32_t> id = session->InstanceAt(workspace_.current_frame(), input.pixel);
+  const MeshInstance* instance = id ? session->Find(*id) : nullptr;
+  if (instance == nullptr || !instance->vehicle) {
+    session->Select(std::nullopt);
+    workspace_.Report("no vehicle there");
+    return true;
+  }
+  session->Select(id);
+  workspace_.Report("instance " + std::to_string(*id) + " selected");
+  return true;
+}
+
 bool SceneEditTool::OnScenePick(const ScenePick& pick) {
   SceneEditSession* session = workspace_.scene_edit();
   if (session == nullptr) return false;
   if (pick.kind != ScenePick::Kind::kMeshFace || pick.face < 0 ||
       pick.face >= static_cast<int>(session->mesh()->num_faces())) {
     session->Select(std::nullopt);
-    workspace_.Report("nothing to select there");
+    workspace_.Report("nothing of the scene there: click a vehicle of the mesh");
     return true;
   }
   const uint32_t id = session->mesh()->face_instances[pick.face];

@@ -1,7 +1,9 @@
 #pragma once
 // The 3D view's scene editing tool (Edit > Edit the scene), without a display. It turns input
 // into scene edits on the workspace's SceneEditSession:
-//  - a click on a vehicle selects it (a click on the ground remembers the point for Insert);
+//  - a click on a vehicle selects it, in 3D or in the image (through a face buffer of the
+//    edited scene in the frame's camera); a click on the ground in 3D remembers the point for
+//    Insert;
 //  - a left drag that starts on the selected vehicle moves it on the ground plane, shown as
 //    its box while dragging, one edit on release;
 //  - arrow keys move the selection 0.1 m (Shift: 1 m) along the world's x (left, right) and z
@@ -21,6 +23,7 @@ class SceneEditTool : public Tool {
  public:
   explicit SceneEditTool(Workspace& workspace) : Tool(workspace) {}
   std::string name() const override { return "edit scene"; }
+  bool OnImage(const ImageInput& input) override;
   bool OnScenePick(const ScenePick& pick) override;
   bool OnSceneInput(const SceneInput& input) override;
   ToolPreview ScenePreview() const override;

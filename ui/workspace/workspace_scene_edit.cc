@@ -22,9 +22,9 @@ void Workspace::StartSceneEdit() {
     if (!std::filesystem::exists(setup.mesh)) {
       throw Error(setup.mesh, "does not exist: the scene to edit is the project's labelled mesh");
     }
-    setup.dataset = dataset;
-    setup.poses = model_->trajectory();
   }
+  setup.dataset = dataset;
+  setup.poses = model_->trajectory();
   StartSceneEdit(std::move(setup));
 }
 

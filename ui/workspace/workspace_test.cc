@@ -262,6 +262,7 @@ TEST_F(WorkspaceTest, EditsTheSyntheticSceneWithTheToolAndReRendersIt) {
   EXPECT_EQ(saved(), 2u);
   session->Undo();
   EXPECT_NEAR(session->Find(id)->lo.z() - lo.z(), 0.0, 1e-4);
+  EXPECT_NEAR(session->Find(id)->lo.x() - lo.x(), 1.0, 1e-4);  // replayed from the start
   EXPECT_EQ(saved(), 1u);
   // Reopened, the session replays the project's edits.
   workspace.StopSceneEdit();
