@@ -36,7 +36,7 @@ TEST(ViewerRerun, TheDemoRunFromTheViewerReusesEveryStage) {
   ASSERT_TRUE(finished.wait(120000));
   ASSERT_TRUE(finished.at(0).at(0).toBool()) << finished.at(0).at(1).toString().toStdString();
   ASSERT_TRUE(runner.summary());
-  EXPECT_EQ(runner.summary()->stages.size(), 9u);
+  EXPECT_EQ(runner.summary()->stages.size(), 10u);
   for (const StageOutcome& stage : runner.summary()->stages) {
     EXPECT_TRUE(stage.reused) << stage.name << " ran again";
   }

@@ -107,7 +107,7 @@ class MainWindow : public QMainWindow {
   void BuildSceneEditMenu();
   void OnSceneEditChanged();
   /// A frame's labels before and after the scene edits, side by side, in a dialog.
-  void ShowBeforeAfter(const QString& labels_dir, const QString& summary);
+  void ShowBeforeAfter(const QString& labels_dir, const QString& dataset, const QString& summary);
   /// Switches the image tab, the dock and the keys between viewing and labelling.
   void OnAnnotationChanged();
   /// Asks before unsaved labels are lost; false: the user cancelled.

@@ -166,7 +166,8 @@ void MainWindow::OnSceneEditChanged() {
              .arg(session->edits().edits.size()));
 }
 
-void MainWindow::ShowBeforeAfter(const QString& labels_dir, const QString& summary) {
+void MainWindow::ShowBeforeAfter(const QString& labels_dir, const QString& dataset,
+                                 const QString& summary) {
   Report("re-rendered: " + summary);
   const SceneEditSession* session = workspace_->scene_edit();
   if (session == nullptr || !workspace_->is_open()) return;
@@ -204,10 +205,22 @@ void MainWindow::ShowBeforeAfter(const QString& labels_dir, const QString& summa
   }
   auto* layout = new QVBoxLayout(dialog);
   layout->addLayout(images);
+  layout->addWidget(new QLabel(summary));
+  auto* buttons = new QHBoxLayout;
+  if (!dataset.isEmpty()) {  // a synthetic scene: its edited dataset can be opened
+    auto* open = new QPushButton("Open the edited dataset");
+    open->setObjectName("open_edited");
+    open->setToolTip(dataset);
+    connect(open, &QPushButton::clicked, this, [this, dialog, dataset] {
+      dialog->accept();
+      OpenPath(dataset);
+    });
+    buttons->addWidget(open);
+  }
   auto* close = new QPushButton("Close");
   connect(close, &QPushButton::clicked, dialog, &QDialog::accept);
-  layout->addWidget(new QLabel(summary));
-  layout->addWidget(close);
+  buttons->addWidget(close);
+  layout->addLayout(buttons);
   dialog->show();
 }
 

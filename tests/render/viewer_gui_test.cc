@@ -582,9 +582,13 @@ TEST_F(ViewerGuiTest, EditingTheSceneWithTheMouseAndKeys) {
   ASSERT_NE(dialog, nullptr);
   ASSERT_TRUE(QTest::qWaitForWindowExposed(dialog));
   Screenshot(*dialog, "scene_edit_before_after");
-  dialog->close();
-  Action("Stop editing the scene")->trigger();
-  EXPECT_EQ(workspace().scene_edit(), nullptr);
+  // The edited dataset opens in the window, the moved car where the edit put it.
+  auto* open = dialog->findChild<QPushButton*>("open_edited");
+  ASSERT_NE(open, nullptr);
+  open->click();
+  ASSERT_TRUE(QTest::qWaitFor([&] { return !window_->Loading(); }, 30000));
+  EXPECT_EQ(workspace().scene_edit(), nullptr);  // another source: the editing ended
+  EXPECT_EQ(workspace().model().source(), ProjectLayout(copy).EditedDataset());
 }
 
 // Help: F1 shows the keys (taken from the menus) and the mouse.

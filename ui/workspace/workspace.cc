@@ -540,6 +540,7 @@ void Workspace::ReRenderGroundTruth() {
   RunJob<SceneEditSession::ReRendered>(
       "ground truth", scene_edit_->ReRenderJob(), [this](SceneEditSession::ReRendered done) {
         emit SceneReRendered(QString::fromStdString(done.labels.string()),
+                             QString::fromStdString(done.dataset.string()),
                              QString::fromStdString(done.summary));
       });
 }

@@ -198,8 +198,9 @@ class Workspace : public QObject {
   /// Scene editing started or stopped.
   void SceneEditChanged();
   /// The edited scene's ground truth was written: its labels folder (gt_labels or the
-  /// export's labels) and a line saying what was written.
-  void SceneReRendered(const QString& labels, const QString& summary);
+  /// export's labels), the edited dataset (synthetic scenes; else empty) and a line saying
+  /// what was written.
+  void SceneReRendered(const QString& labels, const QString& dataset, const QString& summary);
   void MarkersChanged();
 
  private:
