@@ -38,18 +38,46 @@ void CheckPngComplete(const std::filesystem::path& path, const std::string& byte
   throw Error(path, "truncated PNG (file ends before its IEND chunk)");
 }
 
+// The size a PNG's IHDR claims, checked against kMaxImageSide before anything is decoded.
+cv::Size PngSize(const std::filesystem::path& path, const unsigned char* header, size_t bytes) {
+  if (bytes < 24) throw Error(path, "truncated PNG (file ends inside its header)");
+  if (std::memcmp(header + 12, "IHDR", 4) != 0)
+    throw Error(path, "PNG without an IHDR header chunk");
+  const uint32_t width = ReadBigEndian32(header + 16), height = ReadBigEndian32(header + 20);
+  if (width == 0 || height == 0 || width > kMaxImageSide || height > kMaxImageSide) {
+    throw Error(path, "PNG header claims " + std::to_string(width) + "x" + std::to_string(height) +
+                          " pixels; Semap reads images of 1 to " + std::to_string(kMaxImageSide) +
+                          " pixels a side");
+  }
+  return {static_cast<int>(width), static_cast<int>(height)};
+}
+
 }  // namespace
 
 cv::Mat ReadImage(const std::filesystem::path& path, ImageMode mode) {
   const std::string bytes = ReadFileBytes(path);
   if (bytes.empty()) throw Error(path, "empty file, expected an image");
-  if (IsPng(bytes)) CheckPngComplete(path, bytes);
+  if (IsPng(bytes)) {
+    PngSize(path, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    CheckPngComplete(path, bytes);
+  }
   int flags = cv::IMREAD_UNCHANGED;
   if (mode == ImageMode::kGray) flags = cv::IMREAD_GRAYSCALE;
   if (mode == ImageMode::kColor) flags = cv::IMREAD_COLOR;
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-  cv::Mat image = cv::imdecode(buffer, flags);
+  cv::Mat image;
+  try {
+    image = cv::imdecode(buffer, flags);
+  } catch (const cv::Exception& e) {  // e.g. a JPEG header past OpenCV's pixel limit
+    throw Error(path, std::string("cannot decode image: ") + e.err);
+  }
   if (image.empty()) throw Error(path, "cannot decode image (truncated or not an image file)");
+  if (image.cols > static_cast<int>(kMaxImageSide) ||
+      image.rows > static_cast<int>(kMaxImageSide)) {
+    throw Error(path, std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                          " pixels; Semap reads images up to " + std::to_string(kMaxImageSide) +
+                          " pixels a side");
+  }
   return image;
 }
 
@@ -59,10 +87,8 @@ cv::Size ReadImageSize(const std::filesystem::path& path) {
     throw Error(path, std::filesystem::exists(path) ? "cannot open image" : "file not found");
   std::array<unsigned char, 24> header{};
   in.read(reinterpret_cast<char*>(header.data()), header.size());
-  if (in.gcount() == 24 && std::memcmp(header.data(), kPngSignature.data(), 8) == 0 &&
-      std::memcmp(header.data() + 12, "IHDR", 4) == 0) {
-    return {static_cast<int>(ReadBigEndian32(header.data() + 16)),
-            static_cast<int>(ReadBigEndian32(header.data() + 20))};
+  if (in.gcount() >= 8 && std::memcmp(header.data(), kPngSignature.data(), 8) == 0) {
+    return PngSize(path, header.data(), static_cast<size_t>(in.gcount()));
   }
   return ReadImage(path).size();
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <opencv2/core/mat.hpp>
@@ -13,6 +14,9 @@ enum class ImageMode {
   kGray,       ///< CV_8UC1
   kColor,      ///< CV_8UC3, BGR
 };
+
+/// The largest image side Semap reads (a PNG header claiming more is refused before decoding).
+inline constexpr uint32_t kMaxImageSide = 16384;
 
 /// Reads a PNG/JPEG/PPM image. Throws semap::Error naming the file when it is missing, empty,
 /// truncated or not an image.

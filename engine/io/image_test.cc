@@ -50,6 +50,24 @@ TEST(ImageIo, MissingEmptyAndTruncatedFilesAreErrors) {
   EXPECT_NE(ErrorOf([&] { ReadImage(dir / "text.png"); }).find("cannot decode"), std::string::npos);
 }
 
+// A PNG whose header claims 100000 x 4 pixels is refused, naming the file, before anything is
+// decoded or allocated (OpenCV would throw from inside a worker thread).
+TEST(ImageIo, AnAbsurdPngHeaderIsRefusedBeforeDecoding) {
+  ScratchDir dir;
+  WriteImage(dir / "ok.png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(7)));
+  std::string bytes = testing::ReadFile(dir / "ok.png");
+  ASSERT_EQ(bytes.substr(12, 4), "IHDR");
+  bytes[16] = 0, bytes[17] = 1, bytes[18] = static_cast<char>(0x86),
+  bytes[19] = static_cast<char>(0xA0);
+  testing::WriteFile(dir / "huge.png", bytes);
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { ReadImage(dir / "huge.png"); }, [&] { ReadImageSize(dir / "huge.png"); }}) {
+    const std::string error = ErrorOf(read);
+    EXPECT_NE(error.find("huge.png"), std::string::npos) << error;
+    EXPECT_NE(error.find("claims 100000x4 pixels"), std::string::npos) << error;
+  }
+}
+
 TEST(Pfm, RoundTripKeepsRowOrderAndSpecialValues) {
   ScratchDir dir;
   cv::Mat depth(3, 4, CV_32FC1);

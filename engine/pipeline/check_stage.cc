@@ -1,6 +1,7 @@
 #include "pipeline/check_stage.h"
 
 #include <cmath>
+#include <exception>
 
 #include "core/error.h"
 #include "core/logging.h"
@@ -14,6 +15,9 @@ StageRecord CheckStage::Run(StageContext& context) {
   std::vector<std::string> problems(n);
   context.progress.BeginStage("check", n);
   const FrameParts parts{.left = true, .right = true, .ground_truth = true};
+  // A bad frame is a problem to record; anything else (no memory, a bug) stops the stage after
+  // the loop: no exception may leave an OpenMP region.
+  std::vector<std::exception_ptr> failures(n);
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n; ++i) {
     if (context.progress.cancelled()) continue;
@@ -21,8 +25,13 @@ StageRecord CheckStage::Run(StageContext& context) {
       dataset.LoadFrame(i, parts);
     } catch (const Error& e) {
       problems[i] = e.what();
+    } catch (...) {
+      failures[i] = std::current_exception();
     }
     context.progress.TryAdvance();
+  }
+  for (const std::exception_ptr& failure : failures) {
+    if (failure) std::rethrow_exception(failure);
   }
   context.progress.ThrowIfCancelled();
   context.progress.EndStage();
