@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <type_traits>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -30,6 +31,30 @@ std::map<std::string, fs::path> ListByStem(const fs::path& dir, const std::strin
     }
   }
   return files;
+}
+
+// The value of `key` in the object `j` (whose keys `prefix` names, e.g. "intrinsics."), of
+// JSON type string, integer or number as T is; `fallback` when missing. Throws semap::Error
+// naming `file` and the key for a missing key without fallback or a value of another type.
+template <class T>
+T Field(const Json& j, const std::string& prefix, const std::string& key, const fs::path& file,
+        std::optional<T> fallback = std::nullopt) {
+  const std::string name = "\"" + prefix + key + "\"";
+  if (!j.is_object())
+    throw Error(file, name + ": " + (prefix.empty() ? "the file" : prefix) + " is not an object");
+  const auto it = j.find(key);
+  if (it == j.end()) {
+    if (fallback) return *fallback;
+    throw Error(file, name + " is missing");
+  }
+  const char* wanted = std::is_same_v<T, std::string> ? "a string"
+                       : std::is_integral_v<T>        ? "an integer"
+                                                      : "a number";
+  const bool ok = std::is_same_v<T, std::string> ? it->is_string()
+                  : std::is_integral_v<T>        ? it->is_number_integer()
+                                                 : it->is_number();
+  if (!ok) throw Error(file, name + " must be " + wanted + ", got " + it->dump());
+  return it->get<T>();
 }
 
 Json ReadJsonFile(const fs::path& path) {
@@ -71,12 +96,16 @@ Dataset Dataset::Open(const fs::path& path) {
     throw Error(path, "not a dataset (expected a folder or a .json manifest)");
   }
   if (fs::exists(path / "synth.json")) {
-    const Json j = ReadJsonFile(path / "synth.json");
-    Dataset d = OpenKittiSequence(path / j.value("sequence", "sequences/00"));
+    const fs::path manifest = path / "synth.json";
+    const Json j = ReadJsonFile(manifest);
+    const auto text = [&](const char* key, std::optional<std::string> fallback) {
+      return Field<std::string>(j, "", key, manifest, std::move(fallback));
+    };
+    Dataset d = OpenKittiSequence(path / text("sequence", "sequences/00"));
     d.kind_ = "synth";
     d.root_ = path;
-    d.gt_label_set_ = j.value("label_set", "road13");
-    if (j.contains("world_mesh")) d.world_mesh_ = path / j["world_mesh"].get<std::string>();
+    d.gt_label_set_ = text("label_set", "road13");
+    if (j.contains("world_mesh")) d.world_mesh_ = path / text("world_mesh", std::nullopt);
     d.LoadGtLabelSet();
     return d;
   }
@@ -178,24 +207,34 @@ Dataset Dataset::OpenManifest(const fs::path& file) {
   d.kind_ = "manifest";
   d.root_ = file;
   try {
-    if (j.at("format").get<std::string>() != "semap-dataset") {
+    if (Field<std::string>(j, "", "format", file) != "semap-dataset") {
       throw Error(file, "not a dataset manifest (format must be \"semap-dataset\")");
     }
-    if (j.at("version").get<int>() != 1) throw Error(file, "unsupported manifest version");
-    const Json& k = j.at("intrinsics");
-    d.rig_.left.fx = k.at("fx").get<double>();
-    d.rig_.left.fy = k.value("fy", d.rig_.left.fx);
-    d.rig_.left.cx = k.at("cx").get<double>();
-    d.rig_.left.cy = k.at("cy").get<double>();
-    d.rig_.baseline_m = j.value("baseline_m", 0.0);
-    if (j.contains("label_set")) d.gt_label_set_ = j["label_set"].get<std::string>();
-    for (const Json& frame : j.at("frames")) {
+    if (Field<int>(j, "", "version", file) != 1) throw Error(file, "unsupported manifest version");
+    if (!j.contains("intrinsics")) throw Error(file, "\"intrinsics\" is missing");
+    const Json& k = j["intrinsics"];
+    d.rig_.left.fx = Field<double>(k, "intrinsics.", "fx", file);
+    d.rig_.left.fy = Field<double>(k, "intrinsics.", "fy", file, d.rig_.left.fx);
+    d.rig_.left.cx = Field<double>(k, "intrinsics.", "cx", file);
+    d.rig_.left.cy = Field<double>(k, "intrinsics.", "cy", file);
+    d.rig_.baseline_m = Field<double>(j, "", "baseline_m", file, 0.0);
+    if (j.contains("label_set")) d.gt_label_set_ = Field<std::string>(j, "", "label_set", file);
+    if (!j.contains("frames") || !j["frames"].is_array()) {
+      throw Error(file, "\"frames\" must be a list of frames");
+    }
+    for (size_t i = 0; i < j["frames"].size(); ++i) {
+      const Json& frame = j["frames"][i];
+      const std::string at = "frames[" + std::to_string(i) + "].";
+      const auto path_of = [&](const char* key) {
+        return base / Field<std::string>(frame, at, key, file);
+      };
       FramePaths f;
-      f.left = base / frame.at("left").get<std::string>();
-      if (frame.contains("right")) f.right = base / frame["right"].get<std::string>();
-      if (frame.contains("gt_labels")) f.gt_labels = base / frame["gt_labels"].get<std::string>();
-      if (frame.contains("gt_depth")) f.gt_depth = base / frame["gt_depth"].get<std::string>();
-      d.times_.push_back(frame.value("time", d.frames_.size() / kDefaultFrameRateHz));
+      f.left = path_of("left");
+      if (frame.contains("right")) f.right = path_of("right");
+      if (frame.contains("gt_labels")) f.gt_labels = path_of("gt_labels");
+      if (frame.contains("gt_depth")) f.gt_depth = path_of("gt_depth");
+      d.times_.push_back(Field<double>(
+          frame, at, "time", file, static_cast<double>(d.frames_.size()) / kDefaultFrameRateHz));
       d.frames_.push_back(std::move(f));
     }
     if (d.frames_.empty()) throw Error(file, "manifest lists no frames");
@@ -207,7 +246,7 @@ Dataset Dataset::OpenManifest(const fs::path& file) {
       throw Error(file, "right images are listed but baseline_m is missing or not positive");
     }
     d.color_ = ReadImage(d.frames_[0].left).channels() >= 3;
-    if (j.contains("poses")) d.AttachPoses(base / j["poses"].get<std::string>());
+    if (j.contains("poses")) d.AttachPoses(base / Field<std::string>(j, "", "poses", file));
   } catch (const Json::exception& e) {
     throw Error(file, std::string("malformed manifest: ") + e.what());
   }

@@ -17,7 +17,6 @@ namespace fs = std::filesystem;
 using testing::ScratchDir;
 using testing::WriteFile;
 
-
 const char* kCalib =
     "P0: 718.856 0 607.1928 0 0 718.856 185.2157 0 0 0 1 0\n"
     "P1: 718.856 0 607.1928 -386.1448 0 718.856 185.2157 0 0 0 1 0\n";
@@ -168,6 +167,30 @@ TEST(Dataset, Manifest) {
     "intrinsics":{"fx":500,"cx":15,"cy":10},"frames":[{"left":"l0.png","right":"r0.png"}]})");
   EXPECT_NE(ErrorOf([&] { Dataset::Open(dir.path()); }).find("baseline_m is missing"),
             std::string::npos);
+}
+
+// Values of the wrong JSON type are errors naming the file and the key, not leaked
+// nlohmann::type_errors (an internal error, exit 3).
+TEST(Dataset, WrongJsonTypesNameTheFileAndTheKey) {
+  ScratchDir dir;
+  WriteImage(dir / "l0.png", cv::Mat(20, 30, CV_8UC3, cv::Scalar(1, 2, 3)));
+  const auto error = [&](const std::string& intrinsics, const std::string& frame) {
+    WriteFile(dir / "dataset.json", R"({"format":"semap-dataset","version":1,"intrinsics":)" +
+                                        intrinsics + R"(,"frames":[)" + frame + "]}");
+    return ErrorOf([&] { Dataset::Open(dir.path()); });
+  };
+  const std::string fx = error(R"({"fx":[],"cx":15,"cy":10})", R"({"left":"l0.png"})");
+  EXPECT_NE(fx.find("dataset.json"), std::string::npos) << fx;
+  EXPECT_NE(fx.find("\"intrinsics.fx\" must be a number, got []"), std::string::npos) << fx;
+  const std::string left = error(R"({"fx":500,"cx":15,"cy":10})", R"({"left":5})");
+  EXPECT_NE(left.find("\"frames[0].left\" must be a string, got 5"), std::string::npos) << left;
+  EXPECT_NE(error("null", R"({"left":"l0.png"})").find("intrinsics. is not an object"),
+            std::string::npos);
+  // synth.json likewise.
+  WriteFile(dir / "synth.json", R"({"format":"semap-synth","version":1,"sequence":5})");
+  const std::string synth = ErrorOf([&] { Dataset::Open(dir.path()); });
+  EXPECT_NE(synth.find("synth.json"), std::string::npos) << synth;
+  EXPECT_NE(synth.find("\"sequence\" must be a string, got 5"), std::string::npos) << synth;
 }
 
 TEST(Dataset, RealKittiMini) {
