@@ -68,6 +68,21 @@ TEST(ImageIo, AnAbsurdPngHeaderIsRefusedBeforeDecoding) {
   }
 }
 
+// A PFM that ends in or right after its header, or with a non-finite scale, is refused:
+// without the final newline the reader once read pixels from past the end.
+TEST(Pfm, AFileEndingInItsHeaderIsTruncated) {
+  ScratchDir dir;
+  const auto error = [&](const char* text) {
+    testing::WriteFile(dir / "d.pfm", text);
+    return ErrorOf([&] { ReadPfm(dir / "d.pfm"); });
+  };
+  EXPECT_NE(error("Pf\n4 2\n-1.0").find("d.pfm: truncated PFM: the file ends in its header"),
+            std::string::npos);
+  EXPECT_NE(error("Pf\n4 2\n-1.0\n").find("d.pfm: truncated PFM: expected 32 bytes"),
+            std::string::npos);
+  EXPECT_NE(error("Pf\n4 2\ninf\n").find("d.pfm:"), std::string::npos);  // no scale parsed
+}
+
 TEST(Pfm, RoundTripKeepsRowOrderAndSpecialValues) {
   ScratchDir dir;
   cv::Mat depth(3, 4, CV_32FC1);

@@ -1,6 +1,7 @@
 #include "io/pfm.h"
 
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -20,13 +21,20 @@ cv::Mat ReadPfm(const std::filesystem::path& path) {
   if (!header || (magic != "Pf" && magic != "PF")) {
     throw Error(path, "not a PFM file (expected a 'Pf' or 'PF' header with width, height, scale)");
   }
-  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0) {
+  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0 ||
+      !std::isfinite(scale)) {
     throw Error(path, "malformed PFM header (size " + std::to_string(width) + "x" +
-                          std::to_string(height) + ")");
+                          std::to_string(height) + ", scale " + std::to_string(scale) + ")");
   }
-  header.get();  // the single whitespace character after the scale
+  // The single whitespace character after the scale; a file ending there has no pixels.
+  const int separator = header.get();
+  if (separator == std::char_traits<char>::eof() || !std::isspace(separator)) {
+    throw Error(path, "truncated PFM: the file ends in its header, before the pixels");
+  }
   const int channels = magic == "PF" ? 3 : 1;
-  const size_t offset = static_cast<size_t>(header.tellg());
+  const auto position = header.tellg();
+  if (position < 0) throw Error(path, "truncated PFM: the file ends in its header");
+  const auto offset = static_cast<size_t>(position);
   const size_t row_bytes = sizeof(float) * channels * width;
   const size_t expected = row_bytes * height;
   if (bytes.size() < offset + expected) {
