@@ -223,6 +223,15 @@ ClassScores ParseNpy(std::string_view bytes, const std::string& source, int expe
         out[i] = static_cast<float>(v);
       }
   }
+  // Probabilities: finite and in [0, 1] (a little float slack above 1).
+  for (uint64_t i = 0; item > 1 && i < values; ++i) {
+    if (out[i] >= 0.0F && out[i] <= 1.0F + 1e-5F) continue;
+    const uint64_t pixel = i / labels;
+    throw Error(source, "the score of label " + std::to_string(i % labels) + " at pixel (" +
+                            std::to_string(pixel % width) + ", " + std::to_string(pixel / width) +
+                            ") is " + std::to_string(out[i]) +
+                            "; class scores are probabilities in [0, 1]");
+  }
   return scores;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/error.h"
@@ -101,6 +102,21 @@ TEST(ClassScores, Float32RoundTripIsExact) {
   }
 }
 
+// Scores that are not probabilities (NaN, infinite, negative, above 1) are refused, naming the
+// file, the pixel and the label.
+TEST(ClassScores, ScoresThatAreNotProbabilitiesAreRefused) {
+  testing::ScratchDir dir;
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(),
+                          std::numeric_limits<float>::infinity(), -0.25F, 1.5F}) {
+    ClassScores scores = RandomScores(5, 3, 4, 1);
+    scores.pixel(2, 1)[3] = bad;
+    WriteClassScores(dir / "s.npz", scores, ScoresEncoding::kFloat32);
+    const std::string error = testing::ErrorOf([&] { ReadClassScores(dir / "s.npz"); });
+    EXPECT_NE(error.find("s.npz"), std::string::npos) << error;
+    EXPECT_NE(error.find("label 3 at pixel (2, 1)"), std::string::npos) << error;
+  }
+}
+
 TEST(ClassScores, NpyHeaderIsWhatNumpyWrites) {
   testing::ScratchDir dir;
   WriteClassScores(dir / "h.npy", ClassScores(3, 2, 5), ScoresEncoding::kFloat32);
@@ -111,13 +127,14 @@ TEST(ClassScores, NpyHeaderIsWhatNumpyWrites) {
 
 TEST(ClassScores, ReadsStoredEntriesOtherDtypesAndNames) {
   testing::ScratchDir dir;
-  // float16 1.0, 0.5, 0.25, -2 and a subnormal (2^-24), shape (1, 1, 5).
+  // float16 1.0, 0.5, 0.25, 0.125 and a subnormal (2^-24), shape (1, 1, 5) (a negative one is
+  // refused: ScoresThatAreNotProbabilitiesAreRefused).
   std::string half;
-  for (uint16_t h : {0x3C00, 0x3800, 0x3400, 0xC000, 0x0001}) Put(half, h, 2);
+  for (uint16_t h : {0x3C00, 0x3800, 0x3400, 0x3000, 0x0001}) Put(half, h, 2);
   const std::string npy = Npy("{'descr':'<f2','fortran_order':False,'shape':(1,1,5)}", half);
   testing::WriteFile(dir / "h.npz", StoredZip("scores.npy", npy));
   const ClassScores s = ReadClassScores(dir / "h.npz");
-  EXPECT_EQ(s.p, (std::vector<float>{1.0F, 0.5F, 0.25F, -2.0F, std::ldexp(1.0F, -24)}));
+  EXPECT_EQ(s.p, (std::vector<float>{1.0F, 0.5F, 0.25F, 0.125F, std::ldexp(1.0F, -24)}));
   // np.savez(f, array) names the single array arr_0.
   testing::WriteFile(dir / "a.npz", StoredZip("arr_0.npy", npy));
   EXPECT_EQ(ReadClassScores(dir / "a.npz").num_labels, 5);
