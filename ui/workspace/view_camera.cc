@@ -64,7 +64,8 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(source, std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "semap-camera") {
+  // (value() with a string default throws on a non-string "format": compare the value itself.)
+  if (!j.is_object() || !j.contains("format") || j["format"] != "semap-camera") {
     throw Error(source, "not a camera file (expected \"format\": \"semap-camera\")");
   }
   if (!j.contains("version") || j["version"] != 1) {

@@ -59,6 +59,12 @@ TEST(ViewCameraTest, BadFilesAreErrorsNamingTheFileAndProblem) {
   };
   EXPECT_NE(error("{").find("cam.json: not valid JSON"), std::string::npos);
   EXPECT_NE(error(R"({"format": "x"})").find("not a camera file"), std::string::npos);
+  // Values of the wrong JSON type are the same error, not a leaked type_error (exit 3).
+  for (const char* text : {R"({"format": 5})", R"({"format": null})", "[]", "5"}) {
+    EXPECT_NE(error(text).find("cam.json: not a camera file"), std::string::npos) << text;
+  }
+  EXPECT_NE(error(R"({"format": "semap-camera", "version": "1"})").find("version \"1\""),
+            std::string::npos);
   EXPECT_NE(error(R"({"format": "semap-camera", "version": 2})").find("version 2"),
             std::string::npos);
   const std::string head = R"({"format": "semap-camera", "version": 1, )";
