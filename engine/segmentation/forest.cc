@@ -71,9 +71,18 @@ void Forest::Validate(int point_channels, int context_channels, const std::strin
   for (const int32_t r : roots_) {
     if (r < 0 || r >= num_nodes) throw Error(source, "forest root out of range");
   }
-  for (const ForestNode& n : nodes_) {
+  for (int64_t i = 0; i < num_nodes; ++i) {
+    const ForestNode& n = nodes_[i];
     if (n.child >= 0) {
       if (n.child + 1 >= num_nodes) throw Error(source, "forest node child out of range");
+      // Children follow their parent (as training lays trees out), so no walk can cycle.
+      if (n.child <= i) {
+        throw Error(source, "forest node " + std::to_string(i) + " points back to node " +
+                                std::to_string(n.child) + " (a cycle: the file is corrupt)");
+      }
+      if (!std::isfinite(n.test.threshold)) {
+        throw Error(source, "forest node " + std::to_string(i) + " has a non-finite threshold");
+      }
       const SplitTest& t = n.test;
       const int limit = t.kind == SplitKind::kPoint ? point_channels : context_channels;
       if (static_cast<int>(t.kind) > 2 || t.a >= limit ||
@@ -82,6 +91,11 @@ void Forest::Validate(int point_channels, int context_channels, const std::strin
       }
     } else if (~n.child >= num_leaves) {
       throw Error(source, "forest leaf index out of range");
+    }
+  }
+  for (const float p : leaves_) {
+    if (!(p >= 0.0F && p <= 1.0F + 1e-5F)) {
+      throw Error(source, "forest leaf with a class probability of " + std::to_string(p));
     }
   }
 }

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/error.h"
+#include "testing.h"
 
 namespace semap {
 namespace {
@@ -72,6 +74,31 @@ TEST(Forest, LearnsASeparableProblem) {
   // Exactly separable: held-out errors come only from thresholds between training values.
   EXPECT_GT(correct, 0.99 * static_cast<double>(test.samples.size()));
   forest.Validate(2, 2, "test");
+}
+
+// A model file's forest whose child pointer goes back up (a cycle: prediction would never
+// end) or whose leaves are not probabilities is refused by Validate, naming the source.
+TEST(Forest, ValidateRefusesCyclesAndLeavesThatAreNotProbabilities) {
+  std::vector<ForestNode> nodes(3);
+  nodes[0].child = 1;  // children 1 and 2
+  nodes[1].child = ~0;
+  nodes[2].child = ~1;
+  const std::vector<float> leaves = {0.5F, 0.5F, 1.0F, 0.0F};
+  EXPECT_NO_THROW(Forest(2, {0}, nodes, leaves).Validate(2, 2, "m.semapseg"));
+  std::vector<ForestNode> cycle = nodes;
+  cycle.push_back({});
+  cycle[1].child = 0;  // node 1 back to 0 and 1
+  cycle[3].child = ~0;
+  const std::string error =
+      testing::ErrorOf([&] { Forest(2, {0}, cycle, leaves).Validate(2, 2, "m.semapseg"); });
+  EXPECT_NE(error.find("m.semapseg: forest node 1 points back to node 0"), std::string::npos)
+      << error;
+  std::vector<float> nan = leaves;
+  nan[2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(testing::ErrorOf([&] {
+              Forest(2, {0}, nodes, nan).Validate(2, 2, "m.semapseg");
+            }).find("class probability of nan"),
+            std::string::npos);
 }
 
 TEST(Forest, DeterministicForASeed) {
