@@ -31,6 +31,7 @@ add_library(semap_ui STATIC
   main_window_labelling.cc
   main_window_mesh_labelling.cc
   main_window_scene_edit.cc
+  main_window_help.cc
   run_dialog.cc
   viewer.cc)
 set_target_properties(semap_ui PROPERTIES AUTOMOC ON)

@@ -16,7 +16,7 @@ target_compile_definitions(semap_gui_tests PRIVATE
 # made with the semap command.
 # One process: the suite makes its project once.
 semap_test_executable(semap_viewer_gui_tests
-  SOURCES viewer_gui_test.cc
+  SOURCES viewer_gui_test.cc viewer_editing_gui_test.cc
   DEPS semap_ui Qt5::Test
   ONE_PROCESS)
 target_compile_definitions(semap_viewer_gui_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")

@@ -131,36 +131,31 @@ std::vector<std::vector<cv::Point>> SceneEditSession::SelectionOutline(int frame
   return outline;
 }
 
-SceneEditSession::State SceneEditSession::Replay(const SceneEdits& edits) const {
+SceneEditSession::State SceneEditSession::Edited(const synth::World* world,
+                                                 const TriangleMesh* mesh,
+                                                 const SceneEdits& edits) const {
   State state;
   if (synthetic_) {
-    auto world = std::make_shared<synth::World>(*base_world_);
-    state.warnings = synth::ApplySceneEdits(*world, edits, {}).warnings;
-    state.mesh = std::make_shared<const TriangleMesh>(world->SceneMesh());
-    state.world = std::move(world);
+    auto edited = std::make_shared<synth::World>(*world);
+    state.warnings = synth::ApplySceneEdits(*edited, edits, {}).warnings;
+    state.mesh = std::make_shared<const TriangleMesh>(edited->SceneMesh());
+    state.world = std::move(edited);
   } else {
-    auto mesh = std::make_shared<TriangleMesh>(*base_mesh_);
-    state.warnings = ApplyMeshSceneEdits(*mesh, edits, setup_.labels, {}).warnings;
-    state.mesh = std::move(mesh);
+    auto edited = std::make_shared<TriangleMesh>(*mesh);
+    state.warnings = ApplyMeshSceneEdits(*edited, edits, setup_.labels, {}).warnings;
+    state.mesh = std::move(edited);
   }
   return state;
+}
+
+SceneEditSession::State SceneEditSession::Replay(const SceneEdits& edits) const {
+  return Edited(base_world_.get(), base_mesh_.get(), edits);
 }
 
 SceneEditSession::State SceneEditSession::Step(const SceneEdit& edit) const {
   SceneEdits one;
   one.edits.push_back(edit);
-  State state;
-  if (synthetic_) {
-    auto world = std::make_shared<synth::World>(*world_);
-    state.warnings = synth::ApplySceneEdits(*world, one, {}).warnings;
-    state.mesh = std::make_shared<const TriangleMesh>(world->SceneMesh());
-    state.world = std::move(world);
-  } else {
-    auto mesh = std::make_shared<TriangleMesh>(*mesh_);
-    state.warnings = ApplyMeshSceneEdits(*mesh, one, setup_.labels, {}).warnings;
-    state.mesh = std::move(mesh);
-  }
-  return state;
+  return Edited(world_.get(), mesh_.get(), one);
 }
 
 void SceneEditSession::Adopt(State state, SceneEdits edits) {

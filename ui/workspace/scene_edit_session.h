@@ -114,6 +114,8 @@ class SceneEditSession : public QObject {
   };
   State Replay(const SceneEdits& edits) const;
   State Step(const SceneEdit& edit) const;
+  /// `edits` applied to a copy of `world` (synthetic) or `mesh`.
+  State Edited(const synth::World* world, const TriangleMesh* mesh, const SceneEdits& edits) const;
   void Adopt(State state, SceneEdits edits);
   void SaveEdits();
 
