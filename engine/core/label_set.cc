@@ -1,6 +1,7 @@
 #include "core/label_set.h"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -92,12 +93,19 @@ LabelSet LabelSet::FromFile(const std::filesystem::path& path) {
   return set;
 }
 
+bool LabelSet::Exists(const std::string& name) {
+  const bool plain = !name.empty() && name.size() <= 64 &&
+                     std::all_of(name.begin(), name.end(),
+                                 [](unsigned char c) { return std::isalnum(c) != 0 || c == '_'; });
+  return plain && std::filesystem::is_regular_file(ResourceDir() / "labels" / (name + ".json"));
+}
+
 LabelSet LabelSet::Load(const std::string& name) {
-  const auto path = ResourceDir() / "labels" / (name + ".json");
-  if (!std::filesystem::exists(path)) {
-    throw Error(path, "unknown label set '" + name + "' (no such file)");
+  if (!Exists(name)) {
+    throw Error("unknown label set '" + name + "' (Semap's are the files in " +
+                (ResourceDir() / "labels").string() + ")");
   }
-  return FromFile(path);
+  return FromFile(ResourceDir() / "labels" / (name + ".json"));
 }
 
 const Label& LabelSet::at(int id) const {

@@ -32,6 +32,10 @@ class LabelSet {
   static LabelSet FromFile(const std::filesystem::path& path);
   /// Loads resources/labels/<name>.json: "road13", "kitti10", "camvid11", "object4".
   static LabelSet Load(const std::string& name);
+  /// Whether `name` is one of Semap's label sets: a plain name (letters, digits, '_') whose
+  /// resources/labels/<name>.json exists. Readers of files that name a set check it, so that an
+  /// unknown name is reported against the file that holds it.
+  static bool Exists(const std::string& name);
 
   const std::string& name() const { return name_; }
   int num_classes() const { return static_cast<int>(classes_.size()); }

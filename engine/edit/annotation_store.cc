@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "core/checksum.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/frame_labels.h"
@@ -19,15 +20,6 @@ namespace semap {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::uint64_t Fnv1a(const std::string& bytes) {
-  std::uint64_t hash = 1469598103934665603ull;
-  for (const unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 std::string Size(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
 

@@ -1,5 +1,8 @@
 #include "io/atomic_file.h"
 
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -9,12 +12,35 @@
 
 namespace semap {
 
+namespace {
+
+constexpr char kTempMark[] = ".partial-";
+
+// Fault injection for the kill tests (tests/kill_test.cc): with SEMAP_KILL_AT_COMMIT=N in the
+// environment, the process kills itself at its N-th commit, its temporary file written and not
+// yet renamed, the moment a kill leaves the most behind.
+void KillAtCommitWhenAsked() {
+  static const long kill_at = [] {
+    const char* value = std::getenv("SEMAP_KILL_AT_COMMIT");
+    return value != nullptr ? std::atol(value) : 0L;
+  }();
+  static std::atomic<long> commits{0};
+  if (kill_at > 0 && ++commits == kill_at) std::raise(SIGKILL);
+}
+
+}  // namespace
+
+bool IsAtomicTempFile(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  return name.starts_with(".") && name.find(kTempMark) != std::string::npos;
+}
+
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
   static thread_local std::mt19937_64 rng{std::random_device{}()};
   const auto dir = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
   EnsureWritableDir(dir);
   std::ostringstream name;
-  name << "." << target_.stem().string() << ".partial-" << std::hex << rng()
+  name << "." << target_.stem().string() << kTempMark << std::hex << rng()
        << target_.extension().string();
   temp_ = dir / name.str();
 }
@@ -27,6 +53,7 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::Commit() {
+  KillAtCommitWhenAsked();
   std::error_code ec;
   std::filesystem::rename(temp_, target_, ec);
   if (ec) throw Error(target_, "cannot write file: " + ec.message());

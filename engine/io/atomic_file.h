@@ -30,6 +30,10 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Whether `path` names an AtomicFile's temporary file: one that a killed process left behind
+/// when it is not being written.
+bool IsAtomicTempFile(const std::filesystem::path& path);
+
 /// Streams `write` into `target` atomically (binary mode). Creates missing parent folders;
 /// throws semap::Error naming the target when it cannot be written.
 void WriteFileAtomically(const std::filesystem::path& target,

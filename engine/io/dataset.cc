@@ -106,7 +106,7 @@ Dataset Dataset::Open(const fs::path& path) {
     d.root_ = path;
     d.gt_label_set_ = text("label_set", "road13");
     if (j.contains("world_mesh")) d.world_mesh_ = path / text("world_mesh", std::nullopt);
-    d.LoadGtLabelSet();
+    d.LoadGtLabelSet(manifest);
     return d;
   }
   if (fs::exists(path / "dataset.json")) return OpenManifest(path / "dataset.json");
@@ -250,13 +250,17 @@ Dataset Dataset::OpenManifest(const fs::path& file) {
   } catch (const Json::exception& e) {
     throw Error(file, std::string("malformed manifest: ") + e.what());
   }
-  d.LoadGtLabelSet();
+  d.LoadGtLabelSet(file);
   d.CheckFirstFrame();
   return d;
 }
 
-void Dataset::LoadGtLabelSet() {
-  if (gt_label_set_) gt_labels_ = LabelSet::Load(*gt_label_set_);
+void Dataset::LoadGtLabelSet(const fs::path& file) {
+  if (!gt_label_set_) return;
+  if (!LabelSet::Exists(*gt_label_set_)) {
+    throw Error(file, "\"label_set\": '" + *gt_label_set_ + "' is not one of Semap's label sets");
+  }
+  gt_labels_ = LabelSet::Load(*gt_label_set_);
 }
 
 void Dataset::AttachPoses(const fs::path& file) {

@@ -71,7 +71,8 @@ class Dataset {
   static Dataset OpenManifest(const std::filesystem::path& file);
   void AttachPoses(const std::filesystem::path& file);
   void CheckFirstFrame() const;
-  void LoadGtLabelSet();
+  /// Loads the label set the manifest `file` names; an unknown one is an error naming `file`.
+  void LoadGtLabelSet(const std::filesystem::path& file);
 
   std::string kind_;
   std::filesystem::path root_;

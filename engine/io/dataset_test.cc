@@ -186,6 +186,12 @@ TEST(Dataset, WrongJsonTypesNameTheFileAndTheKey) {
   EXPECT_NE(left.find("\"frames[0].left\" must be a string, got 5"), std::string::npos) << left;
   EXPECT_NE(error("null", R"({"left":"l0.png"})").find("intrinsics. is not an object"),
             std::string::npos);
+  WriteFile(dir / "dataset.json", R"({"format":"semap-dataset","version":1,"label_set":"nope",
+    "intrinsics":{"fx":500,"cx":15,"cy":10},"baseline_m":0.3,"frames":[{"left":"l0.png"}]})");
+  const std::string set = ErrorOf([&] { Dataset::Open(dir.path()); });
+  EXPECT_NE(set.find("dataset.json: \"label_set\": 'nope' is not one of Semap's"),
+            std::string::npos)
+      << set;
   // synth.json likewise.
   WriteFile(dir / "synth.json", R"({"format":"semap-synth","version":1,"sequence":5})");
   const std::string synth = ErrorOf([&] { Dataset::Open(dir.path()); });
@@ -230,6 +236,25 @@ TEST(Project, ManifestRoundTripAndVersionCheck) {
   EXPECT_DOUBLE_EQ(p.FindStage("depth")->seconds, 1.5);
   WriteFile(dir / "proj/manifest.json", R"({"format":"semap-project","version":99})");
   EXPECT_NE(ErrorOf([&] { Project::Open(dir / "proj"); }).find("version 99 is not supported"),
+            std::string::npos);
+  // Values of the wrong JSON type name the file and the key (they used to leak type_errors).
+  const auto manifest_error = [&](const std::string& text) {
+    WriteFile(dir / "proj/manifest.json", text);
+    return ErrorOf([&] { Project::Open(dir / "proj"); });
+  };
+  const std::string head = R"({"format":"semap-project","version":1,)";
+  EXPECT_NE(
+      manifest_error(head + R"("dataset":5})").find("\"dataset\" must be an object, got a number"),
+      std::string::npos);
+  const std::string key = manifest_error(head + R"("stages":{"depth":{"key":[]}}})");
+  EXPECT_NE(key.find("manifest.json: stages.depth.key: expected a string, got an array"),
+            std::string::npos)
+      << key;
+  EXPECT_NE(manifest_error(head + R"("stages":{"depth":{"key":"k","outputs":[null]}}})")
+                .find("stages.depth.outputs[0]: expected a string"),
+            std::string::npos);
+  EXPECT_NE(manifest_error("[]").find("not a Semap project manifest"), std::string::npos);
+  EXPECT_NE(manifest_error(R"({"format":"semap-project","version":"1"})").find("version \"1\""),
             std::string::npos);
   WriteFile(dir / "proj/manifest.json", R"({"format":"semap-proj)");
   EXPECT_NE(ErrorOf([&] { Project::Open(dir / "proj"); }).find("invalid JSON"), std::string::npos);

@@ -18,7 +18,9 @@
 // Reading starts from the defaults and overwrites the keys present; a key the struct does not
 // list, or a value of the wrong JSON type or out of its C++ type's range, is a semap::Error
 // naming the key with its context ("manifest.json: stages.fusion.options.tsdf.voxel_m: ...").
-// Floating-point infinities and NaN are written as the strings "inf", "-inf" and "nan".
+// Floating-point infinities and NaN are written as the strings "inf", "-inf" and "nan". A field
+// of type nlohmann::json holds a free-form object (a stage's options or summary): it must be an
+// object, and is kept as it is.
 
 #include <array>
 #include <cmath>
@@ -108,7 +110,9 @@ nlohmann::json Encode(const T& value);
 
 template <class T>
 nlohmann::json EncodeValue(const T& value) {
-  if constexpr (std::is_integral_v<T>) {  // bool included
+  if constexpr (std::is_same_v<T, nlohmann::json>) {
+    return value;
+  } else if constexpr (std::is_integral_v<T>) {  // bool included
     return value;
   } else if constexpr (std::is_floating_point_v<T>) {
     return Number(static_cast<double>(value));
@@ -236,7 +240,10 @@ class Reader {
 
   template <class T>
   static void Decode(const nlohmann::json& j, const std::string& where, T& value) {
-    if constexpr (std::is_same_v<T, bool>) {
+    if constexpr (std::is_same_v<T, nlohmann::json>) {
+      if (!j.is_object()) Fail(where, "expected an object, got " + TypeName(j));
+      value = j;
+    } else if constexpr (std::is_same_v<T, bool>) {
       if (!j.is_boolean()) Fail(where, "expected true or false, got " + TypeName(j));
       value = j.get<bool>();
     } else if constexpr (std::is_integral_v<T>) {

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/dataset.h"
+#include "io/json_fields.h"
 #include "io/kitti.h"
 
 namespace semap {
@@ -102,34 +103,30 @@ Project Project::Open(const fs::path& dir) {
   } catch (const Json::exception& e) {
     throw Error(path, std::string("invalid JSON: ") + e.what());
   }
+  if (!j.is_object() || !j.contains("format") || j["format"] != "semap-project") {
+    throw Error(path, "not a Semap project manifest");
+  }
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"] != kVersion) {
+    throw Error(path, "project version " + (j.contains("version") ? j["version"].dump() : "none") +
+                          " is not supported (this Semap reads version " +
+                          std::to_string(kVersion) + ")");
+  }
+  // The free-form parts must still be objects: a stage or the viewer indexes into them.
+  const auto object = [&](const char* key) {
+    if (!j.contains(key)) return Json::object();
+    if (!j[key].is_object()) {
+      throw Error(path, std::string("\"") + key + "\" must be an object, got " +
+                            json::Reader::TypeName(j[key]));
+    }
+    return j[key];
+  };
   Project project;
   project.layout_ = ProjectLayout(dir);
-  try {
-    if (j.at("format").get<std::string>() != "semap-project") {
-      throw Error(path, "not a Semap project manifest");
-    }
-    const int version = j.at("version").get<int>();
-    if (version != kVersion) {
-      throw Error(path, "project version " + std::to_string(version) +
-                            " is not supported (this "
-                            "Semap reads version " +
-                            std::to_string(kVersion) + ")");
-    }
-    project.dataset_ = j.value("dataset", Json::object());
-    project.report_ = j.value("report", Json::object());
-    const Json stages = j.value("stages", Json::object());
-    for (const auto& [name, s] : stages.items()) {
-      StageRecord r;
-      r.key = s.at("key").get<std::string>();
-      r.options = s.value("options", Json::object());
-      r.summary = s.value("summary", Json::object());
-      r.outputs = s.value("outputs", std::vector<std::string>{});
-      r.seconds = s.value("seconds", 0.0);
-      r.finished_at = s.value("finished_at", "");
-      project.stages_[name] = std::move(r);
-    }
-  } catch (const Json::exception& e) {
-    throw Error(path, std::string("malformed project manifest: ") + e.what());
+  project.dataset_ = object("dataset");
+  project.report_ = object("report");
+  const Json stages = object("stages");
+  for (const auto& [name, stage] : stages.items()) {
+    project.stages_[name] = json::Read<StageRecord>(stage, path.string() + ": stages." + name);
   }
   return project;
 }
@@ -147,6 +144,23 @@ const StageRecord* Project::FindStage(const std::string& stage) const {
 
 void Project::RecordStage(const std::string& stage, StageRecord record) {
   stages_[stage] = std::move(record);
+}
+
+void Project::RemoveLeftovers() const {
+  std::error_code ec;
+  fs::remove_all(layout_.dir() / ProjectLayout::kStaging, ec);
+  if (ec) throw Error(layout_.dir() / ProjectLayout::kStaging, "cannot remove: " + ec.message());
+  const fs::path annotations = layout_.AnnotationsDir();
+  std::vector<fs::path> stale;
+  for (auto it = fs::recursive_directory_iterator(layout_.dir(), ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    if (it->path() == annotations) {
+      it.disable_recursion_pending();
+    } else if (IsAtomicTempFile(it->path()) && it->is_regular_file(ec)) {
+      stale.push_back(it->path());
+    }
+  }
+  for (const fs::path& path : stale) fs::remove(path, ec);
 }
 
 void Project::BeginStage(const std::string& stage) {
@@ -187,10 +201,7 @@ void Project::AbortStage() {
 
 void Project::Save() const {
   Json stages = Json::object();
-  for (const auto& [name, r] : stages_) {
-    stages[name] = {{"key", r.key},         {"options", r.options}, {"summary", r.summary},
-                    {"outputs", r.outputs}, {"seconds", r.seconds}, {"finished_at", r.finished_at}};
-  }
+  for (const auto& [name, r] : stages_) stages[name] = json::Write(r);
   const Json j = {{"format", "semap-project"},
                   {"version", kVersion},
                   {"dataset", dataset_},

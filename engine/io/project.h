@@ -139,6 +139,16 @@ struct StageRecord {
   std::vector<std::string> outputs;  ///< paths relative to the project folder
   double seconds = 0;
   std::string finished_at;  ///< ISO 8601 UTC
+
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("key", self.key);
+    v("options", self.options);
+    v("summary", self.summary);
+    v("outputs", self.outputs);
+    v("seconds", self.seconds);
+    v("finished_at", self.finished_at);
+  }
 };
 
 class Project {
@@ -174,6 +184,10 @@ class Project {
   /// staging folder, and the previous outputs and their record stay as they were. Save the
   /// manifest after CommitStage.
   void BeginStage(const std::string& stage);
+  /// Removes what a killed run left behind: the staging folders and the temporary files of
+  /// unfinished writes (io/atomic_file.h), everywhere but annotations/, which the viewer may be
+  /// writing. Pipeline::Run calls it first; only one run may use a project at a time.
+  void RemoveLeftovers() const;
   void CommitStage(const std::string& stage, StageRecord record);
   void AbortStage();
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/label_set.h"
 #include "core/mesh.h"
 #include "io/atomic_file.h"
 #include "io/ply.h"
@@ -198,6 +199,9 @@ SemanticOctree SemanticOctree::Read(const std::filesystem::path& path, Progress&
   const bool crf = in.Get<std::uint8_t>("header") != 0;
   const int num_classes = in.Get<std::uint16_t>("header");
   const std::string label_set = in.GetString(in.Get<std::uint16_t>("header"), "label set name");
+  if (!label_set.empty() && !LabelSet::Exists(label_set)) {
+    in.Fail("names the label set '" + label_set + "', which is not one of Semap's");
+  }
   const auto count = in.Get<std::uint64_t>("header");
   try {
     options.Check();

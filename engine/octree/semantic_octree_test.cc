@@ -23,8 +23,8 @@ std::vector<Eigen::Vector3f> Wall(float x = 5.0F) {
   return points;
 }
 
-SemanticOctree WallTree(std::uint8_t label = 3) {
-  SemanticOctree octree(OctreeOptions{}, kClasses, "test5");
+SemanticOctree WallTree(std::uint8_t label = 3, const std::string& label_set = "object4") {
+  SemanticOctree octree(OctreeOptions{}, kClasses, label_set);
   const auto wall = Wall();
   const std::vector<std::uint8_t> labels(wall.size(), label);
   octree.InsertLabelled(Eigen::Vector3d::Zero(), wall, labels);
@@ -121,7 +121,7 @@ TEST(SemanticOctree, SemanticFileRoundTripsAndRejectsBadFiles) {
   octree.Prune();  // pruned free space must survive the round trip too
   octree.Write(dir / "tree.sot");
   const SemanticOctree back = SemanticOctree::Read(dir / "tree.sot");
-  EXPECT_EQ(back.label_set(), "test5");
+  EXPECT_EQ(back.label_set(), "object4");
   EXPECT_EQ(back.num_classes(), kClasses);
   EXPECT_EQ(back.num_nodes(), octree.num_nodes());
   EXPECT_EQ(back.Stats(), octree.Stats());
@@ -142,6 +142,10 @@ TEST(SemanticOctree, SemanticFileRoundTripsAndRejectsBadFiles) {
   EXPECT_NE(error_of(other_version).find("version 9"), std::string::npos);
   EXPECT_NE(error_of(bytes + "x").find("unexpected bytes"), std::string::npos);
   EXPECT_NE(testing::ErrorOf([&] { SemanticOctree::Read(dir / "missing.sot"); }), "no error");
+  // A label set Semap does not have is the file's problem, not resources/labels/nope.json's.
+  WallTree(2, "nope").Write(dir / "nope.sot");
+  const std::string unknown = testing::ErrorOf([&] { SemanticOctree::Read(dir / "nope.sot"); });
+  EXPECT_NE(unknown.find("nope.sot: names the label set 'nope'"), std::string::npos) << unknown;
 }
 
 TEST(SemanticOctree, OtFileIsReadByOctoMap) {

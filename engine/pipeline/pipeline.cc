@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "io/frame_labels.h"
@@ -14,15 +15,6 @@ namespace semap {
 namespace fs = std::filesystem;
 
 namespace {
-
-// FNV-1a, 64 bit: stable across runs and platforms (std::hash is not).
-uint64_t Fnv1a(const std::string& text, uint64_t hash = 1469598103934665603ull) {
-  for (unsigned char c : text) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 std::string Hex(uint64_t value) {
   char buffer[17];
@@ -187,6 +179,7 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
   const auto start = std::chrono::steady_clock::now();
   const bool is_new = !Project::Exists(project_dir);
   Project project = Project::OpenOrCreate(project_dir);
+  project.RemoveLeftovers();
   project.SetDataset(DescribeDataset(dataset));
   if (is_new) project.Save();  // a project from the start, even if its first stage is cancelled
   const std::vector<StagePlan> plan = Plan(dataset, &project, options);

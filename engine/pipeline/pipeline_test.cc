@@ -253,14 +253,23 @@ TEST(Pipeline, CancelOrFailureKeepsThePreviousOutputsAndRecord) {
 TEST(Pipeline, LeftoversOfAKilledRunAreRemoved) {
   testing::ScratchDir dir;
   const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
-  testing::WriteFile(dir / "proj" / ProjectLayout::kStaging / "write" / ".out.txt.partial-1", "x");
+  const fs::path project = dir / "proj";
+  testing::WriteFile(project / ProjectLayout::kStaging / "write" / ".out.txt.partial-1", "x");
+  // Killed inside the manifest's write, and a stage that will not run again (not in the run).
+  testing::WriteFile(project / ".manifest.partial-2.json", "{");
+  testing::WriteFile(project / ProjectLayout::kStaging / "octree" / "octree.sot", "x");
+  // The viewer's, which may be being written while the run goes on: kept.
+  const fs::path viewer = ProjectLayout(project).AnnotationsDir() / ".status.partial-3.json";
+  testing::WriteFile(viewer, "{");
   Pipeline p;
   p.Add(std::make_unique<CheckStage>());
   p.Add(std::make_unique<WritingStage>("text", WritingStage::End::kFinish));
-  p.Run(dataset, dir / "proj", {}, NullProgress());
-  EXPECT_FALSE(fs::exists(dir / "proj" / ProjectLayout::kStaging));
-  EXPECT_FALSE(fs::exists(dir / "proj/write/.out.txt.partial-1"));
-  EXPECT_TRUE(fs::exists(dir / "proj/write/out.txt"));
+  p.Run(dataset, project, {}, NullProgress());
+  EXPECT_FALSE(fs::exists(project / ProjectLayout::kStaging));
+  EXPECT_FALSE(fs::exists(project / "write/.out.txt.partial-1"));
+  EXPECT_FALSE(fs::exists(project / ".manifest.partial-2.json"));
+  EXPECT_TRUE(fs::exists(viewer));
+  EXPECT_TRUE(fs::exists(project / "write/out.txt"));
 }
 
 // A folder's fingerprint changes when a file in it is added, rewritten or removed.

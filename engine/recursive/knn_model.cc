@@ -5,14 +5,17 @@
 #include <cstring>
 #include <nanoflann.hpp>
 
+#include "core/checksum.h"
 #include "core/error.h"
+#include "core/label_set.h"
 #include "io/atomic_file.h"
 
 namespace semap {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'E', 'M', 'A', 'P', 'R', 'K', 'N'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2 ends with the FNV-1a checksum of every byte before it.
+constexpr std::uint32_t kVersion = 2;
 constexpr float kEpsilon = 0.5F;
 
 template <typename T>
@@ -22,8 +25,8 @@ void Put(std::string& out, const T& value) {
 
 class Reader {
  public:
-  Reader(std::filesystem::path path, std::string bytes)
-      : path_(std::move(path)), bytes_(std::move(bytes)) {}
+  Reader(std::filesystem::path path, std::string_view bytes)
+      : path_(std::move(path)), bytes_(bytes) {}
   template <typename T>
   T Get(const char* what) {
     T value;
@@ -37,10 +40,11 @@ class Reader {
   }
   [[noreturn]] void Fail(const std::string& problem) const { throw Error(path_, problem); }
   bool at_end() const { return pos_ == bytes_.size(); }
+  std::size_t remaining() const { return bytes_.size() - pos_; }
 
  private:
   std::filesystem::path path_;
-  std::string bytes_;
+  std::string_view bytes_;
   std::size_t pos_ = 0;
 };
 
@@ -189,11 +193,13 @@ void RecursiveModel::Save(const std::filesystem::path& path) const {
   Put(out, static_cast<std::uint64_t>(samples.size()));
   for (const FeatureVector& f : samples) Put(out, f);
   out.append(reinterpret_cast<const char*>(labels.data()), labels.size());
+  Put(out, Fnv1a(out));
   WriteFileAtomically(path, [&](std::ostream& os) { os.write(out.data(), out.size()); });
 }
 
 RecursiveModel RecursiveModel::Load(const std::filesystem::path& path) {
-  Reader in(path, ReadFileBytes(path));
+  const std::string bytes = ReadFileBytes(path);
+  Reader in(path, bytes);
   char magic[sizeof(kMagic)];
   in.Read(magic, sizeof(magic), "header");
   if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) {
@@ -209,6 +215,9 @@ RecursiveModel RecursiveModel::Load(const std::filesystem::path& path) {
   if (name_size > 256) in.Fail("label set name of " + std::to_string(name_size) + " bytes");
   m.label_set.resize(name_size);
   in.Read(m.label_set.data(), name_size, "header");
+  if (!LabelSet::Exists(m.label_set)) {
+    in.Fail("names the label set '" + m.label_set + "', which is not one of Semap's");
+  }
   m.num_labels = static_cast<int>(in.Get<std::uint32_t>("header"));
   if (m.num_labels < 1 || m.num_labels > 255) in.Fail("bad label count");
   if (in.Get<std::uint32_t>("header") != kFeatureDims) in.Fail("feature dimension is not 21");
@@ -226,12 +235,27 @@ RecursiveModel RecursiveModel::Load(const std::filesystem::path& path) {
   m.class_counts.resize(m.num_labels);
   for (auto& c : m.class_counts) c = in.Get<std::int64_t>("class counts");
   const auto n = in.Get<std::uint64_t>("header");
-  if (n > (1ULL << 32)) in.Fail("implausible sample count");
+  // Each sample is its features and its label; the checksum follows them.
+  const std::size_t sample_bytes = sizeof(FeatureVector) + 1;
+  if (in.remaining() < sizeof(std::uint64_t) ||
+      n > (in.remaining() - sizeof(std::uint64_t)) / sample_bytes) {
+    in.Fail("truncated: " + std::to_string(n) + " samples claimed, " +
+            std::to_string(in.remaining()) + " bytes left");
+  }
   m.samples.resize(n);
-  for (auto& f : m.samples) f = in.Get<FeatureVector>("samples");
+  for (auto& f : m.samples) {
+    f = in.Get<FeatureVector>("samples");
+    if (!std::all_of(f.begin(), f.end(), [](float v) { return std::isfinite(v); })) {
+      in.Fail("a sample's feature is not finite");
+    }
+  }
   m.labels.resize(n);
   in.Read(m.labels.data(), n, "labels");
-  if (!in.at_end()) in.Fail("trailing bytes after the labels");
+  const std::size_t body = bytes.size() - in.remaining();
+  if (in.Get<std::uint64_t>("checksum") != Fnv1a(std::string_view(bytes).substr(0, body))) {
+    in.Fail("corrupt (checksum mismatch)");
+  }
+  if (!in.at_end()) in.Fail("trailing bytes after the checksum");
   std::vector<std::int64_t> counts(m.num_labels, 0);
   for (std::uint8_t l : m.labels) {
     if (l >= m.num_labels) in.Fail("sample label " + std::to_string(l) + " out of range");

@@ -2,12 +2,15 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/label_set.h"
 #include "io/atomic_file.h"
@@ -204,11 +207,36 @@ TEST(Model, FileRoundTripAndErrors) {
   EXPECT_NE(message(write("cut.srk", bytes.substr(0, bytes.size() - 7))).find("truncated"),
             std::string::npos);
   std::string other = bytes;
-  other[8] = 2;  // version field right after the 8-byte magic
-  EXPECT_NE(message(write("v2.srk", other)).find("version 2"), std::string::npos);
+  other[8] = 9;  // version field right after the 8-byte magic
+  EXPECT_NE(message(write("v9.srk", other)).find("version 9"), std::string::npos);
   EXPECT_NE(message(write("bad.srk", "hello world, not a model")).find("bad magic"),
             std::string::npos);
   EXPECT_NE(message(dir / "absent.srk"), "no error");
+
+  // Hostile edits, re-checksummed where the point is that the reader checks more than the sum.
+  const auto resummed = [](std::string b) {
+    const std::uint64_t sum = Fnv1a(std::string_view(b).substr(0, b.size() - 8));
+    std::memcpy(b.data() + b.size() - 8, &sum, 8);
+    return b;
+  };
+  const std::size_t n = m.samples.size();
+  const std::size_t count_at = bytes.size() - 8 - n * (sizeof(FeatureVector) + 1) - 8;
+  std::string flipped = bytes;
+  flipped[count_at + 8 + 5] ^= 0x40;  // inside the first sample's features
+  EXPECT_NE(message(write("flip.srk", flipped)).find("checksum mismatch"), std::string::npos);
+  std::string huge = bytes;
+  const std::uint64_t claim = 1ULL << 32;  // used to be allocated before reading: bad_alloc
+  std::memcpy(huge.data() + count_at, &claim, 8);
+  EXPECT_NE(message(write("huge.srk", resummed(huge))).find("4294967296 samples claimed"),
+            std::string::npos);
+  std::string nan = bytes;
+  const float not_a_number = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(nan.data() + count_at + 8, &not_a_number, 4);
+  EXPECT_NE(message(write("nan.srk", resummed(nan))).find("not finite"), std::string::npos);
+  std::string unknown = bytes;
+  unknown.replace(unknown.find("object4"), 7, "nopeset");
+  EXPECT_NE(message(write("nope.srk", resummed(unknown))).find("nope.srk: names the label set"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 #include <cstring>
 #include <ostream>
 
+#include "core/checksum.h"
 #include "core/error.h"
+#include "core/label_set.h"
 #include "io/atomic_file.h"
 #include "segmentation/segmentation_model.h"
 
@@ -18,15 +20,6 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "model files are little-endian");
 constexpr char kMagic[8] = {'S', 'E', 'M', 'A', 'P', 'S', 'E', 'G'};
 constexpr char kFormat[] = "semap-segmentation-model";
-
-uint64_t Fnv1a(const char* data, std::size_t n) {
-  uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<uint8_t>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 class Writer {
  public:
@@ -108,7 +101,7 @@ void SegmentationModel::Save(const std::filesystem::path& path) const {
   w.PutArray(forest_.nodes());
   w.Put<uint64_t>(forest_.leaves().size());
   w.PutArray(forest_.leaves());
-  w.Put<uint64_t>(Fnv1a(w.str().data(), w.str().size()));
+  w.Put<uint64_t>(Fnv1a(w.str()));
   WriteFileAtomically(path, [&](std::ostream& out) {
     out.write(w.str().data(), static_cast<std::streamsize>(w.str().size()));
   });
@@ -148,6 +141,10 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path, std::string("malformed segmentation model header: ") + e.what());
   }
+  if (!LabelSet::Exists(m.label_set_)) {
+    throw Error(path, "segmentation model names the label set '" + m.label_set_ +
+                          "', which is not one of Semap's");
+  }
   if (m.class_names_.empty() || m.class_names_.size() > 255 || num_textons < 1 ||
       num_textons > 256 || m.cell_px_ < 1) {
     throw Error(path, "segmentation model header has out-of-range sizes");
@@ -173,7 +170,7 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
     throw Error(path, "segmentation model has " + std::to_string(bytes.size() - r.pos()) +
                           " unexpected trailing bytes");
   }
-  if (stored_hash != Fnv1a(bytes.data(), body)) {
+  if (stored_hash != Fnv1a(std::string_view(bytes).substr(0, body))) {
     throw Error(path, "segmentation model is corrupt (checksum mismatch)");
   }
   m.forest_ = Forest(nc, std::move(roots), std::move(nodes), std::move(leaves));

@@ -142,6 +142,14 @@ TEST(SegmentationModel, BadModelFilesAreErrors) {
   testing::WriteFile(dir / "flip.semapseg", flipped);
   EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "flip.semapseg"); }).find("corrupt"),
             std::string::npos);
+  // An unknown label set is the model's problem, not resources/labels/nopenope.json's.
+  std::string unknown = bytes;
+  unknown.replace(unknown.find("camvid11"), 8, "nopenope");
+  testing::WriteFile(dir / "nope.semapseg", unknown);
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Load(dir / "nope.semapseg");
+            }).find("nope.semapseg: segmentation model names the label set 'nopenope'"),
+            std::string::npos);
   testing::WriteFile(dir / "text.semapseg", "hello");
   EXPECT_NE(ErrorOf([&] {
               SegmentationModel::Load(dir / "text.semapseg");
