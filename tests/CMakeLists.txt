@@ -19,6 +19,15 @@ semap_test_executable(semap_scene_edit_tests
 semap_test_executable(semap_layout_tests SOURCES layout_test.cc DEPS)
 target_compile_definitions(semap_layout_tests PRIVATE SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# SIGKILL at any moment of `semap run`, then a resume (docs/reliability.md). One process: the
+# reference run is made once.
+semap_test_executable(semap_kill_tests
+  SOURCES kill_test.cc
+  DEPS semap::io nlohmann_json::nlohmann_json
+  ONE_PROCESS)
+target_compile_definitions(semap_kill_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
+add_dependencies(semap_kill_tests semap)
+
 semap_test_executable(semap_cli_tests
   SOURCES cli_test.cc
   DEPS nlohmann_json::nlohmann_json opencv_imgcodecs)
