@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.h"
 #include "core/error.h"
@@ -62,6 +63,11 @@ int main(int argc, char** argv) {
     return 130;
   } catch (const semap::Error& e) {
     std::fprintf(stderr, "\nsemap: error: %s\n", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The system refused a file operation (a name too long, no permission, a full disk): the
+    // user's problem to fix, named by its path, not an internal error.
+    std::fprintf(stderr, "\nsemap: error: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nsemap: internal error: %s\n", e.what());

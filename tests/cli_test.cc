@@ -186,6 +186,71 @@ TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   EXPECT_NE(ok.output.find("completeness_pct"), std::string::npos);
 }
 
+// The review's hostile inputs (issue 21), one of each kind, through the command a user would
+// run: each is exit 1 naming the file and the problem, never a crash, a hang or exit 3.
+TEST(Cli, HostileInputsAreErrorsNamingTheFile) {
+  testing::ScratchDir dir;
+  const std::string street = (dir / "street").string();
+  ASSERT_EQ(Semap("synth --frames 3 --out " + street).exit_code, 0);
+  const auto expect_error = [](const Result& r, const std::string& message) {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  };
+  // A PNG whose header claims 100000x100000 pixels (used to abort the check stage, rc 134, and
+  // to be exit 3 at frame 0): the check stage skips the frame naming it; opening the dataset
+  // stops on it at frame 0.
+  const auto claim_huge = [&](const char* frame) {
+    const fs::path png = dir / "street/sequences/00/image_2" / frame;
+    std::string bytes = testing::ReadFile(png);
+    for (const int at : {16, 20}) {  // IHDR width and height, big-endian
+      const char side[4] = {0, 1, static_cast<char>(0x86), static_cast<char>(0xA0)};
+      bytes.replace(at, 4, side, 4);
+    }
+    testing::WriteFile(png, bytes);
+  };
+  const std::string claim = ".png: PNG header claims 100000x100000 pixels";
+  claim_huge("000001.png");
+  const Result check = Semap("run " + street + " --only check --out " + (dir / "p").string());
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(
+      check.output.find("frame 1 skipped: " + street + "/sequences/00/image_2/000001" + claim),
+      std::string::npos)
+      << check.output;
+  claim_huge("000000.png");
+  expect_error(Semap("depth " + street + " --out " + (dir / "depth").string()), "000000" + claim);
+  // A PLY that claims 9e18 records of nothing (used to hang past SIGTERM).
+  testing::WriteFile(dir / "junk.ply",
+                     "ply\nformat binary_little_endian 1.0\nelement junk 9000000000000000000\n"
+                     "element vertex 0\nproperty float x\nend_header\n");
+  expect_error(Semap("simplify-mesh " + (dir / "junk.ply").string() + " --out " +
+                     (dir / "out.ply").string()),
+               "junk.ply");
+  EXPECT_FALSE(fs::exists(dir / "out.ply"));
+  // A dataset.json value of the wrong JSON type (used to leak a type_error, exit 3).
+  testing::WriteFile(
+      dir / "manifest/dataset.json",
+      R"({"format":"semap-dataset","version":1,"intrinsics":{"fx":[]},"frames":[]})");
+  expect_error(Semap("info " + (dir / "manifest").string()), "\"intrinsics.fx\" must be a number");
+  // No valid depth in any frame (black images) used to end in "fusion/mesh.ply: write failed
+  // (disk full?)": now the run finishes, the mesh is empty and the stages that need it say so.
+  const std::string dark = (dir / "dark").string();
+  ASSERT_EQ(Semap("synth --frames 3 --out " + dark).exit_code, 0);
+  for (const char* side : {"image_2", "image_3"}) {
+    for (const auto& image : fs::directory_iterator(dir / "dark/sequences/00" / side)) {
+      cv::imwrite(image.path().string(), cv::Mat(376, 1241, CV_8UC3, cv::Scalar(0, 0, 0)));
+    }
+  }
+  const Result no_depth = Semap("run " + dark + " --out " + (dir / "dark-project").string());
+  EXPECT_EQ(no_depth.exit_code, 0) << no_depth.output;
+  EXPECT_NE(no_depth.output.find("frame 0: no valid depth"), std::string::npos);
+  EXPECT_NE(no_depth.output.find("semantic3d skipped, the fused mesh is empty"), std::string::npos)
+      << no_depth.output;
+  EXPECT_EQ(no_depth.output.find("disk full"), std::string::npos);
+  // A folder name longer than the system allows (used to be a filesystem_error, exit 3).
+  const std::string long_name = (dir / std::string(300, 'n')).string();
+  expect_error(Semap("synth --frames 2 --out " + long_name), "File name too long");
+}
+
 // Hand labels end to end on the command line: a script labels two frames of a synthetic street
 // into a project, they are exported, scored against the ground truth, used by the ground map
 // and to train a classifier; a bad script writes nothing and names the frame and the op.

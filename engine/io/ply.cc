@@ -543,7 +543,8 @@ void PlyMeshStream::Commit() {
     WriteMeshHeader(out, num_vertices_, num_faces_, true, false, false, false);
     for (Body* body : {vertices_.get(), faces_.get()}) {
       std::ifstream in(body->file.temp_path(), std::ios::binary);
-      out << in.rdbuf();
+      // Inserting an empty buffer sets failbit: an empty mesh was reported as a full disk.
+      if (in.peek() != std::ifstream::traits_type::eof()) out << in.rdbuf();
     }
   });
 }

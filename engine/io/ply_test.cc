@@ -99,6 +99,10 @@ TEST(Ply, StreamedMeshEqualsTheWrittenOne) {
   stream.Commit();
   WritePly(dir / "w.ply", mesh);
   EXPECT_EQ(testing::ReadFile(dir / "s.ply"), testing::ReadFile(dir / "w.ply"));
+  // An empty mesh (fusion with no valid depth anywhere) is a mesh, not "disk full?".
+  PlyMeshStream empty(dir / "empty.ply");
+  empty.Commit();
+  EXPECT_EQ(ReadPlyMesh(dir / "empty.ply").num_faces(), 0U);
 }
 
 TEST(Ply, FixedRecordAndValueByValueReadersAgree) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/logging.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
 
@@ -9,6 +10,15 @@ namespace semap {
 
 StageRecord Semantic3dStage::Run(StageContext& context) {
   if (auto skipped = SkipWithoutFrameLabels(name(), labels_, context)) return *skipped;
+  // No surface to label: the run finishes what it can, saying why this stage did nothing.
+  if (const StageRecord* fusion = context.project.FindStage(stage_names::kFusion);
+      fusion != nullptr && fusion->summary.value("faces", 1) == 0) {
+    const char* why = "the fused mesh is empty: no frame gave valid depth";
+    LogWarning(name() + " skipped, " + why + " (the fusion stage's warnings say why).");
+    StageRecord record;
+    record.summary = {{"skipped", why}};
+    return record;
+  }
   Semantic3dOptions options = options_;
   const std::vector<int> bad = BadFrames(context.project);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
