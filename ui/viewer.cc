@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/dataset.h"
+#include "io/json_fields.h"
 #include "io/project.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "ui/main_window.h"
@@ -93,12 +94,7 @@ void RunMeshAnnotationScript(const std::string& source, const LabellingOptions& 
 
 void RunAnnotationScriptCommand(const std::string& source, const LabellingOptions& labelling,
                                 const std::string& script, const std::string& out) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(script));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(script, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = json::ReadFile(script);
   // With --out the results go there and the labels kept for SOURCE stay as they are: the
   // session works in a scratch project.
   fs::path scratch;

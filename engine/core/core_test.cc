@@ -115,7 +115,7 @@ TEST(LabelSet, MalformedFilesNameTheProblem) {
     }
   };
   const std::string head = R"({"format":"semap-labelset","version":1,"name":"t","labels":)";
-  expect_error("{", "invalid JSON");
+  expect_error("{", "not valid JSON");
   expect_error(head + R"([{"id":1,"name":"a","color":[1,2,3]}]})", "without gaps");
   expect_error(head + R"([{"id":0,"name":"a","color":[1,2]}]})", "3 values");
   expect_error(

@@ -21,7 +21,7 @@ Json ReadJson(const std::filesystem::path& path) {
   try {
     return Json::parse(in);
   } catch (const Json::exception& e) {
-    throw Error(path, std::string("invalid JSON: ") + e.what());
+    throw Error(path, std::string("not valid JSON: ") + e.what());
   }
 }
 

@@ -14,6 +14,7 @@
 #include "io/atomic_file.h"
 #include "io/frame_labels.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 #include "io/label_image.h"
 
 namespace semap {
@@ -83,12 +84,7 @@ std::map<std::string, FrameStatus> AnnotationStore::ReadStatus() const {
   std::map<std::string, FrameStatus> status;
   const fs::path path = layout_.AnnotationStatus();
   if (!fs::exists(path)) return status;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = json::ReadFile(path);
   if (!j.is_object() || j.value("format", "") != "semap-annotation-status") {
     throw Error(path, "is not a Semap annotation status file");
   }

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 #include "io/label_image.h"
 #include "io/project.h"
 
@@ -62,14 +63,6 @@ void ForEachCell(const GroundMapSolution& solution, const CellBox& box, int fact
   }
 }
 
-nlohmann::json ReadJson(const fs::path& path) {
-  try {
-    return nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(path, std::string("not valid JSON: ") + e.what());
-  }
-}
-
 double Number(const nlohmann::json& j, const char* key, const fs::path& source) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_number()) {
@@ -81,7 +74,7 @@ double Number(const nlohmann::json& j, const char* key, const fs::path& source) 
 double CameraHeight(const fs::path& dir, const nlohmann::json& map) {
   const fs::path summary = dir / project_files::kSummary;
   if (fs::exists(summary)) {
-    const nlohmann::json s = ReadJson(summary);
+    const nlohmann::json s = json::ReadFile(summary);
     if (s.contains("mean_height_m") && s["mean_height_m"].is_number() &&
         s["mean_height_m"].get<double>() > 0) {
       return s["mean_height_m"].get<double>();
@@ -257,7 +250,7 @@ std::optional<MapCell> GroundMapFile::CellAt(double x, double z) const {
 GroundMapFile ReadGroundMap(const fs::path& dir, std::int64_t max_color_cells) {
   const fs::path json_path = dir / project_files::kGroundMap;
   if (!fs::exists(json_path)) throw Error(json_path, "does not exist");
-  const nlohmann::json j = ReadJson(json_path);
+  const nlohmann::json j = json::ReadFile(json_path);
   if (!j.is_object() || j.value("format", "") != "semap-groundmap") {
     throw Error(json_path, "is not a Semap ground map (format is not \"semap-groundmap\")");
   }

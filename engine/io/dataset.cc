@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 #include "io/kitti.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
@@ -57,15 +58,6 @@ T Field(const Json& j, const std::string& prefix, const std::string& key, const 
   return it->get<T>();
 }
 
-Json ReadJsonFile(const fs::path& path) {
-  const std::string bytes = ReadFileBytes(path);
-  try {
-    return Json::parse(bytes);
-  } catch (const Json::exception& e) {
-    throw Error(path, std::string("invalid JSON: ") + e.what());
-  }
-}
-
 std::optional<fs::path> FindPosesFile(const fs::path& sequence_dir) {
   const fs::path standard = sequence_dir.parent_path().parent_path() / "poses" /
                             (sequence_dir.filename().string() + ".txt");
@@ -89,7 +81,7 @@ Dataset Dataset::Open(const fs::path& path) {
   if (!fs::exists(path)) throw Error(path, "no such file or folder");
   if (fs::is_regular_file(path)) {
     if (path.extension() == ".json") {
-      const Json j = ReadJsonFile(path);
+      const Json j = json::ReadFile(path);
       if (j.value("format", "") == "semap-synth") return Open(path.parent_path());
       return OpenManifest(path);
     }
@@ -97,7 +89,7 @@ Dataset Dataset::Open(const fs::path& path) {
   }
   if (fs::exists(path / "synth.json")) {
     const fs::path manifest = path / "synth.json";
-    const Json j = ReadJsonFile(manifest);
+    const Json j = json::ReadFile(manifest);
     const auto text = [&](const char* key, std::optional<std::string> fallback) {
       return Field<std::string>(j, "", key, manifest, std::move(fallback));
     };
@@ -201,7 +193,7 @@ Dataset Dataset::OpenKittiSequence(const fs::path& dir) {
 }
 
 Dataset Dataset::OpenManifest(const fs::path& file) {
-  const Json j = ReadJsonFile(file);
+  const Json j = json::ReadFile(file);
   const fs::path base = file.parent_path();
   Dataset d;
   d.kind_ = "manifest";

@@ -257,7 +257,7 @@ TEST(Project, ManifestRoundTripAndVersionCheck) {
   EXPECT_NE(manifest_error(R"({"format":"semap-project","version":"1"})").find("version \"1\""),
             std::string::npos);
   WriteFile(dir / "proj/manifest.json", R"({"format":"semap-proj)");
-  EXPECT_NE(ErrorOf([&] { Project::Open(dir / "proj"); }).find("invalid JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { Project::Open(dir / "proj"); }).find("not valid JSON"), std::string::npos);
 }
 
 }  // namespace

@@ -38,8 +38,20 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/atomic_file.h"
 
 namespace semap::json {
+
+/// The JSON in file `path`. Throws semap::Error naming it when it is missing, unreadable or not
+/// JSON (a syntax error, or a number too large for any type).
+inline nlohmann::json ReadFile(const std::filesystem::path& path) {
+  const std::string bytes = ReadFileBytes(path);
+  try {
+    return nlohmann::json::parse(bytes);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number
+    throw Error(path, std::string("not valid JSON: ") + e.what());
+  }
+}
 
 /// The names of an enum's values, in a table the options struct owns.
 template <class E>

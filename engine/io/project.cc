@@ -97,12 +97,7 @@ Project Project::OpenOrCreate(const fs::path& dir) {
 
 Project Project::Open(const fs::path& dir) {
   const fs::path path = ProjectLayout(dir).Manifest();
-  Json j;
-  try {
-    j = Json::parse(ReadFileBytes(path));
-  } catch (const Json::exception& e) {
-    throw Error(path, std::string("invalid JSON: ") + e.what());
-  }
+  const Json j = json::ReadFile(path);
   if (!j.is_object() || !j.contains("format") || j["format"] != "semap-project") {
     throw Error(path, "not a Semap project manifest");
   }

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/json_fields.h"
 
 namespace semap {
 namespace {
@@ -149,13 +150,7 @@ SceneEdits SceneEdits::FromJson(const nlohmann::json& j, const std::string& wher
 }
 
 SceneEdits SceneEdits::Load(const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path, std::string("not valid JSON: ") + e.what());
-  }
-  return FromJson(j, path.string());
+  return FromJson(json::ReadFile(path), path.string());
 }
 
 Eigen::Matrix3d SceneEditYaw(double degrees) {

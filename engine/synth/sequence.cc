@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 #include "io/kitti.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
@@ -196,12 +197,7 @@ SynthOptions SynthOptions::OfSequence(const std::filesystem::path& dir) {
   if (!std::filesystem::exists(manifest)) {
     throw Error(dir, "is not a synthetic sequence of `semap synth` (no synth.json)");
   }
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(manifest));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(manifest, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = json::ReadFile(manifest);
   if (!j.is_object() || j.value("format", "") != "semap-synth" || !j.contains("options")) {
     throw Error(manifest, "is not a semap-synth manifest with \"options\"");
   }
