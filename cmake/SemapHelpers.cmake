@@ -2,9 +2,14 @@
 # `semap_<name>` with the alias `semap::<name>`, headers included as
 # "<name>/file.h" from engine/, and one test executable for its *_test.cc files.
 
-set(SEMAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers
+set(SEMAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 false positives inside nlohmann::json and Eigen.
-  -Wno-maybe-uninitialized)
+  list(APPEND SEMAP_WARNINGS -Wno-maybe-uninitialized)
+else()
+  # SEMAP_CHECK's one-pass loop (core/error.h) leaves its loop variable unmodified on purpose.
+  list(APPEND SEMAP_WARNINGS -Wno-for-loop-analysis)
+endif()
 
 # semap_module(NAME SOURCES a.cc ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [TEST_DEPS ...])
 function(semap_module name)

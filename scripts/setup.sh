@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   clang-format clang-tidy
+  clang libclang-rt-14-dev libomp-dev  # the sanitize preset: ASan, UBSan and libFuzzer
   libeigen3-dev libopencv-dev libopencv-contrib-dev
   libceres-dev libmaxflow-dev liboctomap-dev libcgal-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev zlib1g-dev

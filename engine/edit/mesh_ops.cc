@@ -233,10 +233,10 @@ size_t FacePatch::bytes() const {
 FacePatch FacePatch::Merge(const FacePatch& a, const FacePatch& b) {
   FacePatch out;
   size_t i = 0, j = 0;
-  const auto take = [&out](const FacePatch& p, size_t k, uint8_t before, uint32_t instance_before) {
+  const auto take = [&out](const FacePatch& p, size_t k, uint8_t label, uint32_t instance) {
     out.faces.push_back(p.faces[k]);
-    out.label_before.push_back(before);
-    out.instance_before.push_back(instance_before);
+    out.label_before.push_back(label);
+    out.instance_before.push_back(instance);
     out.label_after.push_back(p.label_after[k]);
     out.instance_after.push_back(p.instance_after[k]);
   };

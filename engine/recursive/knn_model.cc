@@ -35,6 +35,7 @@ class Reader {
   }
   void Read(void* out, std::size_t size, const char* what) {
     if (bytes_.size() - pos_ < size) Fail(std::string("truncated in the ") + what);
+    if (size == 0) return;  // an empty array's data() may be null, which memcpy must not see
     std::memcpy(out, bytes_.data() + pos_, size);
     pos_ += size;
   }

@@ -57,6 +57,7 @@ class Reader {
   }
   void Bytes(void* p, std::size_t n, const char* what) {
     if (n > end_ - pos_) Truncated(what);
+    if (n == 0) return;  // an empty array's data() may be null, which memcpy must not see
     std::memcpy(p, bytes_.data() + pos_, n);
     pos_ += n;
   }

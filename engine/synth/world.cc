@@ -120,8 +120,8 @@ void SplitOffInstances(World& world, const std::vector<uint32_t>& ids) {
   std::map<std::pair<size_t, int>, int> shared;
   std::vector<std::map<uint32_t, uint32_t>> surface_map(ids.size());
   for (size_t f = 0; f < from.num_faces(); ++f) {
-    const auto it = index.find(from.mesh.face_instances[f]);
-    const size_t k = it == index.end() ? ids.size() : it->second;
+    const auto instance = index.find(from.mesh.face_instances[f]);
+    const size_t k = instance == index.end() ? ids.size() : instance->second;
     Model& to = k == ids.size() ? kept : split[k].model;
     Eigen::Vector3i face;
     for (int c = 0; c < 3; ++c) {

@@ -61,7 +61,7 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number
     throw Error(source, std::string("not valid JSON: ") + e.what());
   }
   // (value() with a string default throws on a non-string "format": compare the value itself.)

@@ -1,0 +1,9 @@
+// libFuzzer target: .npz class scores (io/class_scores.h).
+#include "fuzz_support.h"
+#include "io/class_scores.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto path = semap::fuzz::WriteInput(data, size, "000000.npz");
+  semap::fuzz::Expecting([&] { semap::ReadClassScores(path); });
+  return 0;
+}
