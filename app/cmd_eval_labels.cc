@@ -8,6 +8,7 @@
 #include "io/atomic_file.h"
 #include "io/dataset.h"
 #include "io/frame_labels.h"
+#include "io/json_fields.h"
 #include "io/project.h"
 #include "terminal_progress.h"
 
@@ -52,7 +53,8 @@ void AddEvalLabelsCommand(CLI::App& app) {
     std::filesystem::path gt = args->gt, pred = args->pred;
     if (!args->project.empty()) {
       std::optional<Dataset> dataset;
-      const auto path = Project::Open(args->project).dataset().value("path", "");
+      const auto path =
+          json::StringOr(Project::Open(args->project).dataset(), "path", "", args->project);
       if (!path.empty() && !IsPlainImageFolder(path)) dataset = Dataset::Open(path);
       gt = LabelImageFolder(args->gt, args->project, dataset ? &*dataset : nullptr);
       pred = LabelImageFolder(args->pred, args->project, dataset ? &*dataset : nullptr);

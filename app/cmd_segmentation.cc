@@ -9,6 +9,7 @@
 #include "edit/annotation_store.h"
 #include "io/dataset.h"
 #include "io/frame_labels.h"
+#include "io/json_fields.h"
 #include "io/project.h"
 #include "segmentation/image_folder.h"
 #include "segmentation/label_sequence.h"
@@ -91,7 +92,7 @@ void AddTrainCommand(CLI::App& app) {
     fs::path source = args->dataset;
     if (!folders && Project::Exists(args->dataset)) {
       project = ProjectLayout(args->dataset);
-      source = Project::Open(args->dataset).dataset().value("path", "");
+      source = json::StringOr(Project::Open(args->dataset).dataset(), "path", "", args->dataset);
     }
     const bool hand_labels = project && args->labels == "annotations";
     if (hand_labels && IsPlainImageFolder(source)) {

@@ -60,6 +60,10 @@ if [ "$mode" = ci ]; then
   done
 fi
 
+# CI mutates in the same order every time (what it finds, a local --ci run finds too); longer
+# runs take a new random seed each.
+seed=""
+[ "$mode" = ci ] && seed="-seed=1"
 mkdir -p "$build/fuzz/crash"
 failed=()
 printf '%-18s %10s %8s %8s %8s\n' target execs cov ft corpus
@@ -68,7 +72,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   log="$build/fuzz/$t.log"
   # Timeouts of 10 s and 2 GB of memory per input: a reader that hangs or balloons is a finding.
-  if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 $seed \
       -print_final_stats=1 -artifact_prefix="$build/fuzz/crash/$t-" "$work" "tests/fuzz/corpus/$t" \
       >"$log" 2>&1; then
     grep -E -A12 '^==[0-9]+==ERROR|runtime error|terminate called' "$log" | head -n 30 >&2

@@ -176,5 +176,19 @@ TEST_F(KillTest, KilledAtRandomMomentsResumesToTheSameOutputs) {
   ExpectResumesToTheReference(project);
 }
 
+// SIGTERM is a cancel, as Ctrl-C is: exit 130, the running stage's staging folder removed, and
+// the resume as after a kill.
+TEST_F(KillTest, TerminatedIsCancelledCleanly) {
+  const fs::path project = *dir_ / "terminated";
+  char prefix[64];
+  std::snprintf(prefix, sizeof(prefix), "timeout --preserve-status -s TERM %.2f ",
+                0.3 * run_seconds_);
+  const auto r = Semap("run " + Dataset() + " --out " + project.string(), prefix);
+  ASSERT_EQ(r.exit_code, 130) << r.output;
+  EXPECT_NE(r.output.find("semap: cancelled"), std::string::npos) << r.output;
+  EXPECT_EQ(Leftovers(project), std::vector<std::string>{});
+  ExpectResumesToTheReference(project);
+}
+
 }  // namespace
 }  // namespace semap

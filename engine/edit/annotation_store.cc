@@ -85,7 +85,7 @@ std::map<std::string, FrameStatus> AnnotationStore::ReadStatus() const {
   const fs::path path = layout_.AnnotationStatus();
   if (!fs::exists(path)) return status;
   const nlohmann::json j = json::ReadFile(path);
-  if (!j.is_object() || j.value("format", "") != "semap-annotation-status") {
+  if (!json::Has(j, "format", "semap-annotation-status")) {
     throw Error(path, "is not a Semap annotation status file");
   }
   if (!j.contains("frames") || !j["frames"].is_object()) throw Error(path, "has no \"frames\"");

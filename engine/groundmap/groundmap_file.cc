@@ -251,16 +251,16 @@ GroundMapFile ReadGroundMap(const fs::path& dir, std::int64_t max_color_cells) {
   const fs::path json_path = dir / project_files::kGroundMap;
   if (!fs::exists(json_path)) throw Error(json_path, "does not exist");
   const nlohmann::json j = json::ReadFile(json_path);
-  if (!j.is_object() || j.value("format", "") != "semap-groundmap") {
+  if (!json::Has(j, "format", "semap-groundmap")) {
     throw Error(json_path, "is not a Semap ground map (format is not \"semap-groundmap\")");
   }
-  if (j.value("version", 0) != 1) {
-    throw Error(json_path, "is ground map version " + std::to_string(j.value("version", 0)) +
+  if (!json::Has(j, "version", 1)) {
+    throw Error(json_path, "is ground map version " + j.value("version", nlohmann::json()).dump() +
                                "; this Semap reads version 1");
   }
   GroundMapFile map;
   map.dir = dir;
-  const std::string label_set = j.value("label_set", "");
+  const std::string label_set = json::StringOr(j, "label_set", "", json_path.string());
   map.labels = LabelSet::Load(label_set.empty() ? "road13" : label_set);
   map.camera_height_m = CameraHeight(dir, j);
   MapGeoreference& cells = map.cells;

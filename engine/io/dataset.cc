@@ -82,7 +82,7 @@ Dataset Dataset::Open(const fs::path& path) {
   if (fs::is_regular_file(path)) {
     if (path.extension() == ".json") {
       const Json j = json::ReadFile(path);
-      if (j.value("format", "") == "semap-synth") return Open(path.parent_path());
+      if (json::Has(j, "format", "semap-synth")) return Open(path.parent_path());
       return OpenManifest(path);
     }
     throw Error(path, "not a dataset (expected a folder or a .json manifest)");

@@ -42,6 +42,22 @@
 
 namespace semap::json {
 
+/// Whether `j` is an object whose `key` is `expected`; never a type_error for a value of another
+/// type (nlohmann's value("format", "") throws one), so that a format or version check refuses a
+/// hostile file instead of crashing on it.
+inline bool Has(const nlohmann::json& j, const char* key, const nlohmann::json& expected) {
+  return j.is_object() && j.contains(key) && j[key] == expected;
+}
+
+/// `j`'s string `key`, `fallback` when absent; an Error naming `where` and the key when it is
+/// not a string.
+inline std::string StringOr(const nlohmann::json& j, const char* key, const std::string& fallback,
+                            const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) return fallback;
+  if (!j[key].is_string()) throw Error(where + ": \"" + key + "\" must be a string");
+  return j[key].get<std::string>();
+}
+
 /// The JSON in file `path`. Throws semap::Error naming it when it is missing, unreadable or not
 /// JSON (a syntax error, or a number too large for any type).
 inline nlohmann::json ReadFile(const std::filesystem::path& path) {
@@ -122,9 +138,7 @@ nlohmann::json Encode(const T& value);
 
 template <class T>
 nlohmann::json EncodeValue(const T& value) {
-  if constexpr (std::is_same_v<T, nlohmann::json>) {
-    return value;
-  } else if constexpr (std::is_integral_v<T>) {  // bool included
+  if constexpr (std::is_same_v<T, nlohmann::json> || std::is_integral_v<T>) {  // bool included
     return value;
   } else if constexpr (std::is_floating_point_v<T>) {
     return Number(static_cast<double>(value));

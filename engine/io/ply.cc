@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <bit>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <type_traits>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -312,6 +315,23 @@ struct Fields {
   bool is_vertex, is_face, colors;
 };
 
+// A value read as double, converted to its field's type. A value the type cannot hold is an
+// error naming the field: the conversion itself would be undefined (a float vertex index of
+// 4e9, a colour of 300 in an int property, a double coordinate of 1e300). Non-finite floats
+// pass, for the reader's own check of the vertices.
+template <class T>
+T Narrow(double v, const std::filesystem::path& path, const char* field) {
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(v)) return static_cast<T>(v);
+  }
+  if (!(v >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+        v <= static_cast<double>(std::numeric_limits<T>::max()))) {
+    throw Error(path, std::string("PLY ") + field + " value " + std::to_string(v) +
+                          " does not fit its field");
+  }
+  return static_cast<T>(v);
+}
+
 // The value-by-value reader, for any PLY.
 void ReadValues(const std::string& bytes, const Header& header, const std::filesystem::path& path,
                 TriangleMesh* mesh, std::vector<uint8_t>* labels) {
@@ -329,32 +349,38 @@ void ReadValues(const std::string& bytes, const Header& header, const std::files
           continue;
         }
         const double count = body.Read(prop.count_type);
-        if (count < 0 || count > 1 << 20) throw Error(path, "PLY list with invalid length");
+        if (!(count >= 0 && count <= 1 << 20)) {  // NaN too: a float count was cast undefined
+          throw Error(path, "PLY list with invalid length");
+        }
         for (int k = 0; k < static_cast<int>(count); ++k) {
           const double v = body.Read(prop.type);
-          if (static_cast<int>(p) == f.indices) polygon.push_back(static_cast<int>(v));
+          if (static_cast<int>(p) == f.indices)
+            polygon.push_back(Narrow<int>(v, path, "vertex index"));
         }
       }
       if (f.is_vertex) {
-        mesh->vertices.emplace_back(values[f.x], values[f.y], values[f.z]);
+        mesh->vertices.emplace_back(Narrow<float>(values[f.x], path, "coordinate"),
+                                    Narrow<float>(values[f.y], path, "coordinate"),
+                                    Narrow<float>(values[f.z], path, "coordinate"));
         if (f.colors) {
-          mesh->vertex_colors.push_back({static_cast<uint8_t>(values[f.red]),
-                                         static_cast<uint8_t>(values[f.green]),
-                                         static_cast<uint8_t>(values[f.blue])});
+          mesh->vertex_colors.push_back({Narrow<uint8_t>(values[f.red], path, "colour"),
+                                         Narrow<uint8_t>(values[f.green], path, "colour"),
+                                         Narrow<uint8_t>(values[f.blue], path, "colour")});
         }
         if (labels != nullptr && f.label >= 0) {
-          labels->push_back(static_cast<uint8_t>(values[f.label]));
+          labels->push_back(Narrow<uint8_t>(values[f.label], path, "label"));
         }
       } else if (f.is_face) {
         if (polygon.size() < 3) throw Error(path, "PLY face with fewer than 3 vertices");
         for (size_t k = 1; k + 1 < polygon.size(); ++k) {  // fan triangulation
           mesh->faces.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
-          if (f.label >= 0) mesh->face_labels.push_back(static_cast<uint8_t>(values[f.label]));
+          if (f.label >= 0)
+            mesh->face_labels.push_back(Narrow<uint8_t>(values[f.label], path, "label"));
           if (f.instance >= 0) {
-            mesh->face_instances.push_back(static_cast<uint32_t>(values[f.instance]));
+            mesh->face_instances.push_back(Narrow<uint32_t>(values[f.instance], path, "instance"));
           }
           if (f.quality >= 0) {
-            mesh->face_quality.push_back(static_cast<float>(values[f.quality]));
+            mesh->face_quality.push_back(Narrow<float>(values[f.quality], path, "quality"));
           }
         }
       }
@@ -383,15 +409,15 @@ void ReadFixedRecords(const std::string& bytes, const Header& header, const Fixe
       if (with_labels) labels->resize(labels->size() + e.count);
       uint8_t* label = with_labels ? labels->data() + labels->size() - e.count : nullptr;
       for (size_t n = 0; n < e.count; ++n, record += size) {
-        mesh->vertices[first + n] = {static_cast<float>(get(record, f.x)),
-                                     static_cast<float>(get(record, f.y)),
-                                     static_cast<float>(get(record, f.z))};
+        mesh->vertices[first + n] = {Narrow<float>(get(record, f.x), path, "coordinate"),
+                                     Narrow<float>(get(record, f.y), path, "coordinate"),
+                                     Narrow<float>(get(record, f.z), path, "coordinate")};
         if (f.colors) {
-          mesh->vertex_colors[first + n] = {static_cast<uint8_t>(get(record, f.red)),
-                                            static_cast<uint8_t>(get(record, f.green)),
-                                            static_cast<uint8_t>(get(record, f.blue))};
+          mesh->vertex_colors[first + n] = {Narrow<uint8_t>(get(record, f.red), path, "colour"),
+                                            Narrow<uint8_t>(get(record, f.green), path, "colour"),
+                                            Narrow<uint8_t>(get(record, f.blue), path, "colour")};
         }
-        if (with_labels) label[n] = static_cast<uint8_t>(get(record, f.label));
+        if (with_labels) label[n] = Narrow<uint8_t>(get(record, f.label), path, "label");
       }
     } else if (f.is_face) {
       const size_t first = mesh->faces.size();
@@ -405,14 +431,16 @@ void ReadFixedRecords(const std::string& bytes, const Header& header, const Fixe
         const char* indices = record + layout.offsets[ei][f.indices] + 1;  // past the count
         for (int k = 0; k < 3; ++k) {
           mesh->faces[first + n][k] =
-              static_cast<int>(Decode(index_type, indices + k * index_size));
+              Narrow<int>(Decode(index_type, indices + k * index_size), path, "vertex index");
         }
-        if (f.label >= 0) mesh->face_labels[first + n] = static_cast<uint8_t>(get(record, f.label));
+        if (f.label >= 0)
+          mesh->face_labels[first + n] = Narrow<uint8_t>(get(record, f.label), path, "label");
         if (f.instance >= 0) {
-          mesh->face_instances[first + n] = static_cast<uint32_t>(get(record, f.instance));
+          mesh->face_instances[first + n] =
+              Narrow<uint32_t>(get(record, f.instance), path, "instance");
         }
         if (f.quality >= 0) {
-          mesh->face_quality[first + n] = static_cast<float>(get(record, f.quality));
+          mesh->face_quality[first + n] = Narrow<float>(get(record, f.quality), path, "quality");
         }
       }
     }

@@ -251,6 +251,33 @@ TEST(Ply, RejectsHostileHeadersAndValues) {
                                     vertex + "end_header\n" + nan_body)
                 .find("nan.ply: PLY vertex 1 is not finite"),
             std::string::npos);
+  // Values their field's type cannot hold (fuzzing found the float index): converting them was
+  // undefined behaviour.
+  const std::string face = "element face 1\nproperty list uchar float vertex_indices\n";
+  EXPECT_NE(error_of("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex + face +
+                                      "end_header\n" + three + "3 0 1 4e9\n")
+                .find("index.ply: PLY vertex index value 4000000000.000000 does not fit"),
+            std::string::npos);
+  // A float list length of NaN passed the length check (fuzzing found it).
+  std::string nan_count(36 + 4 + 12, '\0');
+  std::memcpy(nan_count.data() + 36, &nan, sizeof(nan));
+  EXPECT_NE(
+      error_of("count.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + vertex +
+                                "element face 1\nproperty list float int vertex_indices\n"
+                                "end_header\n" +
+                                nan_count)
+          .find("count.ply: PLY list with invalid length"),
+      std::string::npos);
+  EXPECT_NE(error_of("colour.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + vertex +
+                                       "property int red\nproperty int green\nproperty int blue\n"
+                                       "end_header\n0 0 0 300 0 0\n")
+                .find("colour.ply: PLY colour value 300.000000 does not fit"),
+            std::string::npos);
+  EXPECT_NE(error_of("far.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\n"
+                     "property double y\nproperty double z\nend_header\n1e300 0 0\n")
+                .find("far.ply: PLY coordinate value"),
+            std::string::npos);
   // The well-formed file still reads.
   testing::WriteFile(dir / "ok.ply",
                      "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex + "end_header\n" + three);

@@ -129,10 +129,10 @@ nlohmann::json SceneEdits::ToJson() const {
 }
 
 SceneEdits SceneEdits::FromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || j.value("format", "") != kFormat) {
+  if (!json::Has(j, "format", kFormat)) {
     throw Error(where + ": not a scene edit list (\"format\": \"" + kFormat + "\")");
   }
-  if (j.value("version", 0) != kVersion) {
+  if (!json::Has(j, "version", kVersion)) {
     throw Error(where + ": version " + j.value("version", nlohmann::json()).dump() +
                 ", this Semap reads version " + std::to_string(kVersion));
   }

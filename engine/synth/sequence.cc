@@ -198,7 +198,7 @@ SynthOptions SynthOptions::OfSequence(const std::filesystem::path& dir) {
     throw Error(dir, "is not a synthetic sequence of `semap synth` (no synth.json)");
   }
   const nlohmann::json j = json::ReadFile(manifest);
-  if (!j.is_object() || j.value("format", "") != "semap-synth" || !j.contains("options")) {
+  if (!json::Has(j, "format", "semap-synth") || !j.contains("options")) {
     throw Error(manifest, "is not a semap-synth manifest with \"options\"");
   }
   return FromJson(j["options"], manifest.string());

@@ -4,16 +4,17 @@
 
 #include "core/error.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 
 namespace semap::ui {
 
 std::vector<ScriptFrame> ParseAnnotationScript(const nlohmann::json& script,
                                                const AnnotationSession& session,
                                                const std::string& source) {
-  if (!script.is_object() || script.value("format", "") != "semap-annotation-script") {
+  if (!json::Has(script, "format", "semap-annotation-script")) {
     throw Error(source, "is not an annotation script (\"format\": \"semap-annotation-script\")");
   }
-  if (script.value("version", 0) != 1) throw Error(source, "annotation script version must be 1");
+  if (!json::Has(script, "version", 1)) throw Error(source, "annotation script version must be 1");
   const auto frames = script.find("frames");
   if (frames == script.end() || !frames->is_array()) throw Error(source, "has no \"frames\" array");
   std::vector<ScriptFrame> parsed;
@@ -34,7 +35,7 @@ std::vector<ScriptFrame> ParseAnnotationScript(const nlohmann::json& script,
     if (frame.index < 0) throw Error(at, "frame " + id.dump() + " is not one of the frames");
     const std::string stem = session.frame_info(frame.index).stem;
     const std::string where = source + ": frame " + stem;
-    frame.from = entry.value("from", "");
+    frame.from = json::StringOr(entry, "from", "", where);
     if (!frame.from.empty() && frame.from != "empty" && frame.from != "prediction" &&
         frame.from != "gt") {
       throw Error(where, "\"from\" must be empty, prediction or gt");
