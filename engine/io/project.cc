@@ -98,10 +98,10 @@ Project Project::OpenOrCreate(const fs::path& dir) {
 Project Project::Open(const fs::path& dir) {
   const fs::path path = ProjectLayout(dir).Manifest();
   const Json j = json::ReadFile(path);
-  if (!j.is_object() || !j.contains("format") || j["format"] != "semap-project") {
+  if (!json::Has(j, "format", "semap-project")) {
     throw Error(path, "not a Semap project manifest");
   }
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"] != kVersion) {
+  if (!json::Has(j, "version", kVersion)) {
     throw Error(path, "project version " + (j.contains("version") ? j["version"].dump() : "none") +
                           " is not supported (this Semap reads version " +
                           std::to_string(kVersion) + ")");

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/json_fields.h"
 
 namespace semap::ui {
 
@@ -64,11 +65,10 @@ ViewCamera ViewCameraFromJson(const std::string& text, const std::string& source
   } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number
     throw Error(source, std::string("not valid JSON: ") + e.what());
   }
-  // (value() with a string default throws on a non-string "format": compare the value itself.)
-  if (!j.is_object() || !j.contains("format") || j["format"] != "semap-camera") {
+  if (!json::Has(j, "format", "semap-camera")) {
     throw Error(source, "not a camera file (expected \"format\": \"semap-camera\")");
   }
-  if (!j.contains("version") || j["version"] != 1) {
+  if (!json::Has(j, "version", 1)) {
     throw Error(source, "camera file version " + j.value("version", nlohmann::json()).dump() +
                             " is not supported (expected 1)");
   }
