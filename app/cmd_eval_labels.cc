@@ -22,7 +22,7 @@ void AddEvalLabelsCommand(CLI::App& app) {
       "and mean IoU (void ground truth ignored)");
   struct Args {
     std::string gt, pred, labelset, pred_labelset, out, project;
-    bool allow_missing = false;
+    bool allow_missing = false, by_drive = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--gt", args->gt,
@@ -46,6 +46,9 @@ void AddEvalLabelsCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "write the figures and the confusion matrix as JSON");
   cmd->add_flag("--allow-missing", args->allow_missing,
                 "score the frames that have a prediction instead of failing on the others");
+  cmd->add_flag("--by-drive", args->by_drive,
+                "also score each drive alone, a drive being the stem's prefix before its first "
+                "'_' (CamVid: 0001TP, 0006R0, 0016E5, Seq05VD): a table of one line per drive");
   cmd->callback([args] {
     const LabelSet gt_set = LabelSet::Load(args->labelset);
     const LabelSet pred_set =
@@ -60,9 +63,15 @@ void AddEvalLabelsCommand(CLI::App& app) {
       pred = LabelImageFolder(args->pred, args->project, dataset ? &*dataset : nullptr);
     }
     TerminalProgress progress;
-    const LabelFolderScores scores =
-        EvaluateLabelFolders(gt, pred, gt_set, pred_set, args->allow_missing, progress);
+    const LabelFolderScores scores = EvaluateLabelFolders(
+        gt, pred, gt_set, pred_set, args->allow_missing, args->by_drive, progress);
     std::printf("%s", scores.matrix.ToTable().c_str());
+    if (args->by_drive) {
+      std::vector<std::pair<std::string, const ConfusionMatrix*>> rows;
+      for (const auto& [drive, matrix] : scores.drives) rows.emplace_back(drive, &matrix);
+      rows.emplace_back("all", &scores.matrix);
+      std::printf("\n%s", SummaryTable(rows).c_str());
+    }
     if (!scores.missing.empty()) {
       std::printf("%zu ground-truth frames without a prediction were skipped\n",
                   scores.missing.size());
@@ -77,6 +86,9 @@ void AddEvalLabelsCommand(CLI::App& app) {
       j["pred_label_set"] = pred_set.name();
       j["missing_predictions"] = scores.missing;
       j["unmatched_predictions"] = scores.unmatched;
+      if (args->by_drive) {
+        for (const auto& [drive, matrix] : scores.drives) j["drives"][drive] = matrix.ToJson();
+      }
       WriteTextFileAtomically(args->out, j.dump(2) + "\n");
       std::printf("wrote %s\n", args->out.c_str());
     }

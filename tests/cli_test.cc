@@ -340,6 +340,19 @@ TEST(Cli, EvalLabelsOnCamvidGroundTruth) {
   EXPECT_EQ(j["summary"]["global_accuracy"], 1.0);
   EXPECT_EQ(j["frames"].size(), 101u);
 
+  // --by-drive: the train split's three drives, each scored alone (issue 20).
+  const Result drives = Semap(
+      "eval-labels --labelset camvid11 --by-drive --gt " + (camvid / "trainannot").string() +
+      " --pred " + (camvid / "trainannot").string() + " --out " + (dir / "drives.json").string());
+  ASSERT_EQ(drives.exit_code, 0) << drives.output;
+  EXPECT_NE(drives.output.find("0006R0               101  100.0 %"), std::string::npos)
+      << drives.output;
+  const auto d = nlohmann::json::parse(testing::ReadFile(dir / "drives.json"))["drives"];
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d["0001TP"]["summary"]["frames"], 62);
+  EXPECT_EQ(d["0006R0"]["summary"]["frames"], 101);
+  EXPECT_EQ(d["0016E5"]["summary"]["frames"], 204);
+
   // Three frames predicted as their ground truth shifted 8 px right, as palette colour PNGs
   // (index 11, void, is black), plus a fourth ground-truth frame without prediction.
   const cv::Mat palette = cv::imread((camvid / "palette11.png").string(), cv::IMREAD_COLOR);

@@ -17,15 +17,17 @@ std::string SizeText(const cv::Mat& m) {
 
 }  // namespace
 
+std::string DriveOfStem(const std::string& stem) { return stem.substr(0, stem.find('_')); }
+
 LabelFolderScores EvaluateLabelFolders(const fs::path& gt_dir, const fs::path& pred_dir,
                                        const LabelSet& gt_labels, const LabelSet& pred_labels,
-                                       bool allow_missing, Progress& progress) {
+                                       bool allow_missing, bool by_drive, Progress& progress) {
   std::optional<LabelMapping> mapping;
   if (pred_labels.name() != gt_labels.name()) mapping = LabelMapping::Load(pred_labels, gt_labels);
   const std::vector<std::string> label_images = {".png", ".pgm", ".ppm"};
   const auto gt_files = FilesByStem(gt_dir, label_images);
   const auto pred_files = FilesByStem(pred_dir, label_images);
-  LabelFolderScores scores{ConfusionMatrix(gt_labels), {}, 0};
+  LabelFolderScores scores{ConfusionMatrix(gt_labels), {}, {}, 0};
   for (const auto& [stem, path] : gt_files) {
     if (!pred_files.contains(stem)) scores.missing.push_back(stem);
   }
@@ -50,6 +52,9 @@ LabelFolderScores EvaluateLabelFolders(const fs::path& gt_dir, const fs::path& p
                                        gt_path.string() + " is " + SizeText(gt));
     }
     scores.matrix.Add(gt, pred, stem);
+    if (by_drive) {
+      scores.drives.try_emplace(DriveOfStem(stem), gt_labels).first->second.Add(gt, pred, stem);
+    }
     progress.Advance();
   }
   progress.EndStage();

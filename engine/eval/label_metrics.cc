@@ -223,4 +223,30 @@ std::string ConfusionMatrix::ToTable() const {
   return out;
 }
 
+std::string SummaryTable(const std::vector<std::pair<std::string, const ConfusionMatrix*>>& rows) {
+  if (rows.empty()) return "";
+  std::string out;
+  std::array<char, 64> cell{};
+  out += "                 frames  global  class-av  mIoU  | recall%";
+  const std::vector<ClassLabelMetrics> first = rows.front().second->PerClass();
+  for (const ClassLabelMetrics& m : first) {
+    std::snprintf(cell.data(), cell.size(), " %6.6s", m.name.c_str());
+    out += cell.data();
+  }
+  out += "\n";
+  for (const auto& [name, matrix] : rows) {
+    const LabelMetricsSummary s = matrix->Summary();
+    std::snprintf(cell.data(), cell.size(), "%-16.16s %7d %6.1f %% %6.1f %% %5.1f  |        ",
+                  name.c_str(), s.frames, 100 * s.global_accuracy, 100 * s.class_average_recall,
+                  100 * s.mean_iou);
+    out += cell.data();
+    for (const ClassLabelMetrics& m : matrix->PerClass()) {
+      std::snprintf(cell.data(), cell.size(), " %6s", Percent(m.recall).c_str());
+      out += cell.data();
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 }  // namespace semap

@@ -85,4 +85,8 @@ class ConfusionMatrix {
   std::vector<std::string> frames_;
 };
 
+/// One line per named matrix (of one label set): frames, global accuracy, class-average recall,
+/// mean IoU and every class's recall, in %; for comparing drives, folds or labellings.
+std::string SummaryTable(const std::vector<std::pair<std::string, const ConfusionMatrix*>>& rows);
+
 }  // namespace semap
