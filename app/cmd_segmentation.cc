@@ -24,7 +24,14 @@ namespace {
 
 void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
   cmd.add_option("--textons", o.num_textons, "k-means textons (2..256)")->capture_default_str();
-  cmd.add_option("--cell", o.cell_px, "context grid cell side, pixels")->capture_default_str();
+  cmd.add_option("--cell", o.features.cell_px, "context grid cell side, pixels")
+      ->capture_default_str();
+  cmd.add_option("--orientation-bins", o.features.orientation_bins,
+                 "gradient-orientation context channels (HOG cells), 0 = none")
+      ->capture_default_str();
+  cmd.add_flag("!--no-normalise", o.features.normalise,
+               "no per-image exposure and white-balance normalisation before the features");
+  cmd.add_flag("!--no-mirror", o.mirror, "train on the images only, not also on their mirrors");
   cmd.add_option("--pixels-per-image", o.pixels_per_image, "training pixels drawn per image")
       ->capture_default_str();
   cmd.add_option("--class-balance", o.class_balance,

@@ -60,7 +60,7 @@ void BM_Features(benchmark::State& state) {
   omp_set_num_threads(1);
   const TrainingImage& t = d.frames.back();
   for (auto _ : state) {
-    FeatureStack f = ComputeFeatures(t.image, d.model.textons(), d.model.cell_px(), nullptr);
+    FeatureStack f = ComputeFeatures(t.image, d.model.textons(), d.model.features(), nullptr);
     benchmark::DoNotOptimize(f.point.data());
   }
 }
@@ -114,7 +114,8 @@ void BM_OpenCvRTreesStride2(benchmark::State& state) {
   std::vector<FeatureStack> stacks;
   cv::Mat samples, responses;
   for (int i = 0; i <= kTrainFrames; ++i) {
-    stacks.push_back(ComputeFeatures(d.frames[i].image, d.model.textons(), 4, nullptr));
+    stacks.push_back(
+        ComputeFeatures(d.frames[i].image, d.model.textons(), d.model.features(), nullptr));
   }
   for (int i = 0; i < kTrainFrames; ++i) {
     const FeatureStack& f = stacks[i];

@@ -17,22 +17,12 @@ ClassScores Classify(const SegmentationModel& model, const cv::Mat& image, const
         "classify: the model was trained with depth cues; give depth (stereo or ground "
         "truth) for every image");
   }
-  const FeatureStack f = ComputeFeatures(image, model.textons(), model.cell_px(),
+  const FeatureStack f = ComputeFeatures(image, model.textons(), model.features(),
                                          model.uses_depth() ? depth : nullptr, stride);
   const int nc = model.num_classes();
-  const int cell = model.cell_px();
   const int gw = (f.width - 1) / stride + 1;
   const int gh = (f.height - 1) / stride + 1;
-  std::vector<float> grid(static_cast<std::size_t>(gw) * gh * nc);
-#pragma omp parallel for schedule(static)
-  for (int gy = 0; gy < gh; ++gy) {
-    const int y = gy * stride;
-    for (int gx = 0; gx < gw; ++gx) {
-      const int x = gx * stride;
-      model.forest().Predict(f.PointAt(x, y), f.context, x / cell, y / cell,
-                             grid.data() + (static_cast<std::size_t>(gy) * gw + gx) * nc);
-    }
-  }
+  std::vector<float> grid = model.forest().PredictGrid(f, stride);
 
   ClassScores scores(f.width, f.height, nc);
   if (stride == 1) {

@@ -10,6 +10,10 @@
 namespace semap {
 namespace {
 
+constexpr float kPi = 3.14159265F;
+// The x derivative of Gaussian sigma 2 in the filter bank's order; the y derivative follows.
+constexpr int kGradientX = 13;
+
 cv::Mat Blur(const cv::Mat& src, double sigma) {
   cv::Mat dst;
   cv::GaussianBlur(src, dst, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
@@ -23,6 +27,28 @@ bool PointAt(const cv::Mat& depth, const PinholeCamera& cam, int x, int y, cv::V
   p = {static_cast<float>((x - cam.cx) / cam.fx * z), static_cast<float>((y - cam.cy) / cam.fy * z),
        z};
   return true;
+}
+
+// PixelFeatureOptions::normalise on Lab planes (L in 0..100).
+void NormalisePhotometry(std::vector<cv::Mat>& lab) {
+  constexpr int kBins = 512;
+  std::vector<int> hist(kBins, 0);
+  const cv::Mat& l = lab[0];
+  for (int y = 0; y < l.rows; ++y) {
+    const float* p = l.ptr<float>(y);
+    for (int x = 0; x < l.cols; ++x) {
+      ++hist[std::clamp(static_cast<int>(p[x] * (kBins / 100.0F)), 0, kBins - 1)];
+    }
+  }
+  const int64_t target = static_cast<int64_t>(0.97 * static_cast<double>(l.total()));
+  int64_t seen = 0;
+  int bin = 0;
+  while (bin < kBins - 1 && (seen += hist[bin]) < target) ++bin;
+  // The scale is bounded so that a black frame is not stretched into noise.
+  const double p97 = std::max(10.0, (bin + 1) * (100.0 / kBins));
+  lab[0].convertTo(lab[0], CV_32F, 100.0 / p97);
+  cv::min(lab[0], 100.0, lab[0]);
+  for (int c = 1; c < 3; ++c) lab[c] -= cv::mean(lab[c])[0];
 }
 
 }  // namespace
@@ -64,7 +90,7 @@ cv::Mat ComputeDepthCues(const DepthCues& cues, cv::Size image_size) {
   return out;
 }
 
-cv::Mat ComputeFilterResponses(const cv::Mat& image) {
+cv::Mat ComputeFilterResponses(const cv::Mat& image, bool normalise) {
   SEMAP_CHECK(image.type() == CV_8UC3 || image.type() == CV_8UC1) << "type " << image.type();
   cv::Mat bgr;
   if (image.channels() == 1) {
@@ -77,6 +103,7 @@ cv::Mat ComputeFilterResponses(const cv::Mat& image) {
   cv::cvtColor(bgr_f, lab, cv::COLOR_BGR2Lab);
   std::vector<cv::Mat> lab_planes;
   cv::split(lab, lab_planes);
+  if (normalise) NormalisePhotometry(lab_planes);
 
   std::vector<cv::Mat> out;
   out.reserve(kNumFilters);
@@ -178,10 +205,13 @@ __attribute__((target_clones("avx2", "default"))) cv::Mat TextonDictionary::Assi
   return out;
 }
 
-FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& textons, int cell_px,
-                             const DepthCues* depth, int point_stride) {
-  SEMAP_CHECK(cell_px >= 1 && textons.size() > 0 && point_stride >= 1);
-  const cv::Mat responses = ComputeFilterResponses(image);
+FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& textons,
+                             const PixelFeatureOptions& options, const DepthCues* depth,
+                             int point_stride) {
+  const int cell_px = options.cell_px;
+  const int bins = options.orientation_bins;
+  SEMAP_CHECK(cell_px >= 1 && textons.size() > 0 && point_stride >= 1 && bins >= 0);
+  const cv::Mat responses = ComputeFilterResponses(image, options.normalise);
   const cv::Mat texton_ids = textons.Assign(responses);
   cv::Mat cues;
   if (depth != nullptr) cues = ComputeDepthCues(*depth, image.size());
@@ -201,7 +231,7 @@ FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& texto
   ctx.cell_px = cell_px;
   ctx.grid_w = (f.width + cell_px - 1) / cell_px;
   ctx.grid_h = (f.height + cell_px - 1) / cell_px;
-  ctx.channels = NumContextChannels(textons.size(), depth != nullptr);
+  ctx.channels = NumContextChannels(textons.size(), options, depth != nullptr);
   const int k = textons.size();
   const std::size_t cells = static_cast<std::size_t>(ctx.grid_w) * ctx.grid_h;
   // Per-cell sums, channel-planar, then divided by the cell's pixel count (edge cells are
@@ -231,8 +261,18 @@ FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& texto
       ++cell_count[cell];
       cell_sum[t[x] * cells + cell] += 1.0F;
       for (int c = 0; c < 3; ++c) cell_sum[(k + c) * cells + cell] += r[c];
+      if (bins > 0) {
+        const float gx = r[kGradientX], gy = r[kGradientX + 1];
+        // Unsigned orientation in [0, pi): the bin of atan2 folded onto the upper half plane.
+        float angle = std::atan2(gy, gx);
+        if (angle < 0) angle += kPi;
+        const int bin = std::min(static_cast<int>(angle * (bins / kPi)), bins - 1);
+        cell_sum[(k + 3 + bin) * cells + cell] += std::sqrt(gx * gx + gy * gy);
+      }
       if (cue != nullptr) {
-        for (int c = 0; c < kNumDepthCues; ++c) cell_sum[(k + 3 + c) * cells + cell] += cue[x][c];
+        for (int c = 0; c < kNumDepthCues; ++c) {
+          cell_sum[(k + 3 + bins + c) * cells + cell] += cue[x][c];
+        }
       }
     }
   }

@@ -3,6 +3,9 @@
 //  - a 17-filter bank (Winn et al. 2005) on CIE Lab: Gaussians sigma 1, 2, 4 on L, a, b (9);
 //    Laplacians of Gaussian sigma 1, 2, 4, 8 on L (4); x and y derivatives of Gaussian sigma
 //    2, 4 on L (4); responses whitened and quantised to textons by nearest k-means centre;
+//    optionally after a per-image photometric normalisation (exposure and white balance);
+//  - gradient orientation: per cell, the mean gradient magnitude in each of a few unsigned
+//    orientation bins (a HOG cell histogram, from the sigma-2 derivative responses);
 //  - pixel location (x / width, y / height);
 //  - with depth: depth, height above the road plane and verticality of the surface normal.
 // The classifier reads two kinds of channel (see FeatureStack): "point" channels at the pixel
@@ -35,14 +38,24 @@ struct DepthCues {
   double camera_height_m = 1.65;
 };
 
+/// How an image's features are computed; a model records the options it was trained with.
+struct PixelFeatureOptions {
+  int cell_px = 4;  ///< side of the context grid's cells, pixels
+  /// Before the filter bank, L is scaled so that its 97th percentile is 100 and a, b are shifted
+  /// to a zero image mean (grey world): a drive at dusk then looks like one at noon.
+  bool normalise = true;
+  /// Gradient-orientation context channels (0 = none, at most 16).
+  int orientation_bins = 6;
+};
+
 /// Depth cue channels (CV_32FC3): depth clipped to [0, 80] m, height above the road clipped to
 /// [-5, 20] m, |n_y| of the surface normal (1 = horizontal surface); all 0 where depth is
 /// unknown. Throws semap::Error when the depth map does not match `image_size`.
 cv::Mat ComputeDepthCues(const DepthCues& cues, cv::Size image_size);
 
 /// The 17 filter responses of a BGR (CV_8UC3) or grey (CV_8UC1) image: CV_32FC(17), in the
-/// order of the header comment.
-cv::Mat ComputeFilterResponses(const cv::Mat& image);
+/// order of the header comment; `normalise` as PixelFeatureOptions::normalise.
+cv::Mat ComputeFilterResponses(const cv::Mat& image, bool normalise);
 
 /// k-means texton dictionary over whitened filter responses.
 class TextonDictionary {
@@ -92,9 +105,9 @@ struct ContextIntegrals {
 };
 
 /// Context channels: one per texton (fraction of the cell's pixels with that texton), then
-/// L, a, b, then the depth cues when present.
-inline int NumContextChannels(int num_textons, bool depth) {
-  return num_textons + 3 + (depth ? kNumDepthCues : 0);
+/// L, a, b, then the orientation bins, then the depth cues when present.
+inline int NumContextChannels(int num_textons, const PixelFeatureOptions& options, bool depth) {
+  return num_textons + 3 + options.orientation_bins + (depth ? kNumDepthCues : 0);
 }
 
 /// All features of one image.
@@ -119,7 +132,8 @@ struct FeatureStack {
 /// Computes the features of a BGR/grey image; `depth` (may be null) adds the depth cues.
 /// Point channels are stored on the grid of every point_stride-th pixel (what a classifier on
 /// that grid reads); the context channels always use every pixel.
-FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& textons, int cell_px,
-                             const DepthCues* depth, int point_stride = 1);
+FeatureStack ComputeFeatures(const cv::Mat& image, const TextonDictionary& textons,
+                             const PixelFeatureOptions& options, const DepthCues* depth,
+                             int point_stride = 1);
 
 }  // namespace semap

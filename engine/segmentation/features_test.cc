@@ -18,25 +18,27 @@ cv::Mat TestImage() {
 }
 
 TEST(Features, FilterBankHasSeventeenChannels) {
-  const cv::Mat r = ComputeFilterResponses(TestImage());
+  const cv::Mat r = ComputeFilterResponses(TestImage(), true);
   EXPECT_EQ(r.type(), CV_32FC(kNumFilters));
   EXPECT_EQ(r.size(), cv::Size(80, 60));
 }
 
 TEST(Features, DeterministicAndOfTheDocumentedLayout) {
   const cv::Mat img = TestImage();
-  const cv::Mat r = ComputeFilterResponses(img);
-  const cv::Mat samples = r.reshape(1, r.rows * r.cols).clone();
+  const cv::Mat samples = ComputeFilterResponses(img, true).reshape(1, img.rows * img.cols).clone();
   const TextonDictionary a = TextonDictionary::Learn(samples, 8, 3);
   const TextonDictionary b = TextonDictionary::Learn(samples, 8, 3);
   EXPECT_EQ(a.centres(), b.centres());
-  const FeatureStack f1 = ComputeFeatures(img, a, 4, nullptr);
-  const FeatureStack f2 = ComputeFeatures(img, a, 4, nullptr);
+  PixelFeatureOptions raw;  // absolute colour, so that the L channel can be checked below
+  raw.normalise = false;
+  const cv::Mat r = ComputeFilterResponses(img, false);
+  const FeatureStack f1 = ComputeFeatures(img, a, raw, nullptr);
+  const FeatureStack f2 = ComputeFeatures(img, a, raw, nullptr);
   EXPECT_EQ(f1.point, f2.point);
   EXPECT_EQ(f1.context.sums, f2.context.sums);
 
   EXPECT_EQ(f1.point_channels, kNumPointChannelsNoDepth);
-  EXPECT_EQ(f1.context.channels, NumContextChannels(8, false));
+  EXPECT_EQ(f1.context.channels, NumContextChannels(8, raw, false));
   EXPECT_EQ(f1.context.grid_w, 20);
   EXPECT_EQ(f1.context.grid_h, 15);
   // Point channels: filter responses first, then the normalised location.
@@ -57,8 +59,52 @@ TEST(Features, DeterministicAndOfTheDocumentedLayout) {
   EXPECT_NEAR(l_mean, lab.at<cv::Vec3f>(0, 0)[0], 1.0);
 }
 
+TEST(Features, NormalisationUndoesExposureAndColourCast) {
+  // The same scene under a darker, bluer light (dusk): 0.55 of the brightness, +25 blue.
+  const cv::Mat day = TestImage();
+  cv::Mat dusk;
+  day.convertTo(dusk, CV_8UC3, 0.55);
+  cv::add(dusk, cv::Scalar(25, 0, 0), dusk);
+  auto colour_gap = [&](bool normalise) {
+    const cv::Mat a = ComputeFilterResponses(day, normalise);
+    const cv::Mat b = ComputeFilterResponses(dusk, normalise);
+    double gap = 0;
+    for (int y = 0; y < a.rows; ++y) {
+      for (int x = 0; x < a.cols; ++x) {
+        for (int c = 0; c < 3; ++c) {  // the sigma-1 Gaussians of L, a, b
+          gap +=
+              std::abs(a.ptr<float>(y)[x * kNumFilters + c] - b.ptr<float>(y)[x * kNumFilters + c]);
+        }
+      }
+    }
+    return gap / static_cast<double>(a.total());
+  };
+  // Measured: 49.2 Lab units apart raw, 11.1 normalised (an 8-bit gain is not a gain in L, so
+  // the gap cannot close completely); deterministic, the bounds leave 10 % either way.
+  const double raw = colour_gap(false), normalised = colour_gap(true);
+  EXPECT_GT(raw, 44.0);
+  EXPECT_LT(normalised, 12.2);
+}
+
+TEST(Features, OrientationBinsHoldTheEdgeDirection) {
+  // A vertical edge: the gradient points along x, orientation 0, bin 0 of 6.
+  cv::Mat img(40, 80, CV_8UC3, cv::Scalar::all(40));
+  img.colRange(40, 80).setTo(cv::Scalar::all(200));
+  const cv::Mat samples = ComputeFilterResponses(img, true).reshape(1, 40 * 80).clone();
+  PixelFeatureOptions options;
+  ASSERT_EQ(options.orientation_bins, 6);
+  const FeatureStack f =
+      ComputeFeatures(img, TextonDictionary::Learn(samples, 4, 1), options, nullptr);
+  const int first = 4 + 3;  // after the 4 texton channels and L, a, b
+  const float at_edge = f.context.RectMean(first, 9, 4, 11, 6);
+  EXPECT_NEAR(at_edge, 18.98F, 0.01F);  // measured; deterministic
+  for (int b = 1; b < 6; ++b)
+    EXPECT_LT(f.context.RectMean(first + b, 9, 4, 11, 6), 0.01F * at_edge);
+  EXPECT_LT(f.context.RectMean(first, 0, 0, 5, 10), 0.01F * at_edge);  // flat: no gradient
+}
+
 TEST(Features, TextonsAreNearestCentres) {
-  const cv::Mat r = ComputeFilterResponses(TestImage());
+  const cv::Mat r = ComputeFilterResponses(TestImage(), true);
   const cv::Mat samples = r.reshape(1, r.rows * r.cols).clone();
   const TextonDictionary t = TextonDictionary::Learn(samples, 6, 1);
   const cv::Mat ids = t.Assign(r);

@@ -347,4 +347,22 @@ Forest Forest::Train(const TrainingSamples& data, const ForestOptions& options,
   return Forest(nc, std::move(roots), std::move(nodes), std::move(leaves));
 }
 
+std::vector<float> Forest::PredictGrid(const FeatureStack& f, int stride) const {
+  SEMAP_CHECK(stride >= 1 && stride % f.point_stride == 0);
+  const int cell = f.context.cell_px;
+  const int gw = (f.width - 1) / stride + 1;
+  const int gh = (f.height - 1) / stride + 1;
+  std::vector<float> grid(static_cast<std::size_t>(gw) * gh * num_classes_);
+#pragma omp parallel for schedule(static)
+  for (int gy = 0; gy < gh; ++gy) {
+    const int y = gy * stride;
+    for (int gx = 0; gx < gw; ++gx) {
+      const int x = gx * stride;
+      Predict(f.PointAt(x, y), f.context, x / cell, y / cell,
+              grid.data() + (static_cast<std::size_t>(gy) * gw + gx) * num_classes_);
+    }
+  }
+  return grid;
+}
+
 }  // namespace semap

@@ -100,6 +100,10 @@ class Forest {
   /// Averages the leaf distributions of all trees into probs[0..num_classes).
   void Predict(const float* point, const ContextIntegrals& ctx, int cell_x, int cell_y,
                float* probs) const;
+  /// Predict at every `stride`-th pixel of every `stride`-th row of `f` (stride a multiple of
+  /// f.point_stride): grid_w x grid_h x num_classes floats, grid_w = (width - 1) / stride + 1.
+  /// Rows run in parallel with OpenMP.
+  std::vector<float> PredictGrid(const FeatureStack& f, int stride) const;
 
   int num_classes() const { return num_classes_; }
   int num_trees() const { return static_cast<int>(roots_.size()); }

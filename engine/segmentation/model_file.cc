@@ -82,7 +82,9 @@ void SegmentationModel::Save(const std::filesystem::path& path) const {
   header["label_set"] = label_set_;
   header["classes"] = class_names_;
   header["uses_depth"] = uses_depth_;
-  header["cell_px"] = cell_px_;
+  header["cell_px"] = features_.cell_px;
+  header["normalise"] = features_.normalise;
+  header["orientation_bins"] = features_.orientation_bins;
   header["num_textons"] = textons_.size();
   header["num_trees"] = forest_.num_trees();
   header["num_nodes"] = forest_.nodes().size();
@@ -137,7 +139,9 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
     m.label_set_ = header.at("label_set").get<std::string>();
     m.class_names_ = header.at("classes").get<std::vector<std::string>>();
     m.uses_depth_ = header.at("uses_depth").get<bool>();
-    m.cell_px_ = header.at("cell_px").get<int>();
+    m.features_.cell_px = header.at("cell_px").get<int>();
+    m.features_.normalise = header.at("normalise").get<bool>();
+    m.features_.orientation_bins = header.at("orientation_bins").get<int>();
     num_textons = header.at("num_textons").get<int>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(path, std::string("malformed segmentation model header: ") + e.what());
@@ -147,7 +151,8 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
                           "', which is not one of Semap's");
   }
   if (m.class_names_.empty() || m.class_names_.size() > 255 || num_textons < 1 ||
-      num_textons > 256 || m.cell_px_ < 1) {
+      num_textons > 256 || m.features_.cell_px < 1 || m.features_.orientation_bins < 0 ||
+      m.features_.orientation_bins > 16) {
     throw Error(path, "segmentation model header has out-of-range sizes");
   }
   m.info_ = nlohmann::json::object();
@@ -176,7 +181,7 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
   }
   m.forest_ = Forest(nc, std::move(roots), std::move(nodes), std::move(leaves));
   m.forest_.Validate(kNumPointChannelsNoDepth + (m.uses_depth_ ? kNumDepthCues : 0),
-                     NumContextChannels(num_textons, m.uses_depth_), path.string());
+                     NumContextChannels(num_textons, m.features_, m.uses_depth_), path.string());
   return m;
 }
 

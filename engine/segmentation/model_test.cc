@@ -133,9 +133,9 @@ TEST(SegmentationModel, BadModelFilesAreErrors) {
         << keep << ": " << e;
   }
   std::string other = bytes;
-  other[8] = 2;  // version field
-  testing::WriteFile(dir / "v2.semapseg", other);
-  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "v2.semapseg"); }).find("version 2"),
+  other[8] = 3;  // version field
+  testing::WriteFile(dir / "v3.semapseg", other);
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "v3.semapseg"); }).find("version 3"),
             std::string::npos);
   std::string flipped = bytes;
   flipped[bytes.size() - 20] ^= 0x40;

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <random>
 
 #include "core/error.h"
@@ -14,21 +15,27 @@ namespace semap {
 void SegmentationOptions::Check() const {
   auto fail = [](const std::string& what) { throw Error("segmentation options: " + what); };
   if (num_textons < 2 || num_textons > 256) fail("num_textons must be in 2..256");
-  if (cell_px < 1 || cell_px > 64) fail("cell_px must be in 1..64");
+  if (features.cell_px < 1 || features.cell_px > 64) fail("cell_px must be in 1..64");
+  if (features.orientation_bins < 0 || features.orientation_bins > 16) {
+    fail("orientation_bins must be in 0..16");
+  }
   if (texton_images < 1) fail("texton_images must be at least 1");
   if (texton_samples < num_textons) fail("texton_samples must be at least num_textons");
   if (pixels_per_image < 1) fail("pixels_per_image must be at least 1");
   if (!(class_balance >= 0 && class_balance <= 1)) fail("class_balance must be in [0, 1]");
   forest.Check();
-  if (NumContextChannels(num_textons, true) > 256) fail("too many context channels");
+  if (NumContextChannels(num_textons, features, true) > 256) fail("too many context channels");
 }
 
 nlohmann::json SegmentationOptions::ToJson() const {
   return {{"num_textons", num_textons},
-          {"cell_px", cell_px},
+          {"cell_px", features.cell_px},
+          {"normalise", features.normalise},
+          {"orientation_bins", features.orientation_bins},
           {"texton_images", texton_images},
           {"texton_samples", texton_samples},
           {"pixels_per_image", pixels_per_image},
+          {"mirror", mirror},
           {"class_balance", class_balance},
           {"seed", seed},
           {"forest", forest.ToJson()}};
@@ -48,6 +55,18 @@ void SegmentationModel::CheckLabelSet(const LabelSet& labels, const std::string&
 }
 
 namespace {
+
+// The mirror image of a training image, depth cues included.
+TrainingImage Mirrored(TrainingImage t) {
+  cv::flip(t.image, t.image, 1);
+  cv::flip(t.labels, t.labels, 1);
+  if (t.depth) {
+    cv::flip(t.depth->depth_m, t.depth->depth_m, 1);
+    t.depth->camera.cx = t.image.cols - 1 - t.depth->camera.cx;
+  }
+  t.source += " (mirrored)";
+  return t;
+}
 
 void CheckTrainingImage(const TrainingImage& t, const LabelSet& labels) {
   if (t.image.empty()) throw Error(t.source, "empty training image");
@@ -91,7 +110,7 @@ cv::Mat SampleFilterResponses(const TrainingSet& set, const SegmentationOptions&
       if (t.image.type() != CV_8UC3 && t.image.type() != CV_8UC1) {
         throw Error(t.source, "training image must be 8-bit BGR or grey");
       }
-      const cv::Mat r = ComputeFilterResponses(t.image);
+      const cv::Mat r = ComputeFilterResponses(t.image, options.features.normalise);
       std::mt19937 rng(options.seed + static_cast<uint32_t>(i));
       std::uniform_int_distribution<int> px(0, r.cols - 1), py(0, r.rows - 1);
       for (int s = 0; s < per_image; ++s) {
@@ -120,28 +139,36 @@ SegmentationModel SegmentationModel::Train(const TrainingSet& set, const LabelSe
   SegmentationModel model;
   model.label_set_ = labels.name();
   for (const Label& l : labels.classes()) model.class_names_.push_back(l.name);
-  model.cell_px_ = options.cell_px;
+  model.features_ = options.features;
   model.textons_ = TextonDictionary::Learn(SampleFilterResponses(set, options, progress),
                                            options.num_textons, options.seed);
 
+  // The images the forest learns from: every training image, then the mirrors.
+  TrainingSet all = set;
+  if (options.mirror) {
+    all.size = 2 * set.size;
+    all.load = [&set](int i) {
+      return i < set.size ? set.load(i) : Mirrored(set.load(i - set.size));
+    };
+  }
   TrainingSamples data;
   data.num_classes = labels.num_classes();
-  data.images.resize(set.size);
-  std::vector<std::vector<TrainingSamples::Sample>> samples(set.size);
-  std::vector<std::vector<float>> points(set.size);
-  std::vector<int> has_depth(set.size, 0);
-  progress.BeginStage("features", set.size);
+  data.images.resize(all.size);
+  std::vector<std::vector<TrainingSamples::Sample>> samples(all.size);
+  std::vector<std::vector<float>> points(all.size);
+  std::vector<int> has_depth(all.size, 0);
+  progress.BeginStage("features", all.size);
   std::atomic<bool> failed{false};
   std::string error;
 #pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < set.size; ++i) {
+  for (int i = 0; i < all.size; ++i) {
     if (failed) continue;
     try {
-      const TrainingImage t = set.load(i);
+      const TrainingImage t = all.load(i);
       CheckTrainingImage(t, labels);
       has_depth[i] = t.depth.has_value() ? 1 : 0;
       FeatureStack f =
-          ComputeFeatures(t.image, model.textons_, options.cell_px, t.depth ? &*t.depth : nullptr);
+          ComputeFeatures(t.image, model.textons_, options.features, t.depth ? &*t.depth : nullptr);
       std::vector<int> labelled;
       for (int y = 0; y < t.labels.rows; ++y) {
         const uint8_t* l = t.labels.ptr<uint8_t>(y);
@@ -155,8 +182,8 @@ SegmentationModel SegmentationModel::Train(const TrainingSet& set, const LabelSe
         std::swap(labelled[s], labelled[std::uniform_int_distribution<int>(
                                    s, static_cast<int>(labelled.size()) - 1)(rng)]);
         const int x = labelled[s] % t.labels.cols, y = labelled[s] / t.labels.cols;
-        samples[i].push_back({i, static_cast<int16_t>(x / options.cell_px),
-                              static_cast<int16_t>(y / options.cell_px),
+        samples[i].push_back({i, static_cast<int16_t>(x / options.features.cell_px),
+                              static_cast<int16_t>(y / options.features.cell_px),
                               t.labels.at<uint8_t>(y, x)});
         const float* p = f.PointAt(x, y);
         points[i].insert(points[i].end(), p, p + f.point_channels);
@@ -173,15 +200,17 @@ SegmentationModel SegmentationModel::Train(const TrainingSet& set, const LabelSe
   progress.EndStage();
 
   const int depth_images = static_cast<int>(std::count(has_depth.begin(), has_depth.end(), 1));
-  if (depth_images != 0 && depth_images != set.size) {
-    throw Error("segmentation training: " + std::to_string(depth_images) + " of " +
-                std::to_string(set.size) +
+  if (depth_images != 0 && depth_images != all.size) {
+    // Counted among the originals: a mirror has its original's depth.
+    throw Error("segmentation training: " + std::to_string(depth_images / (all.size / set.size)) +
+                " of " + std::to_string(set.size) +
                 " training images have depth; give depth for all images or for none");
   }
   model.uses_depth_ = depth_images > 0;
   data.point_channels = kNumPointChannelsNoDepth + (model.uses_depth_ ? kNumDepthCues : 0);
-  data.context_channels = NumContextChannels(options.num_textons, model.uses_depth_);
-  for (int i = 0; i < set.size; ++i) {
+  data.context_channels =
+      NumContextChannels(options.num_textons, options.features, model.uses_depth_);
+  for (int i = 0; i < all.size; ++i) {
     data.samples.insert(data.samples.end(), samples[i].begin(), samples[i].end());
     data.point.insert(data.point.end(), points[i].begin(), points[i].end());
   }

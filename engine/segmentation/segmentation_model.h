@@ -1,7 +1,7 @@
 #pragma once
-// The unary pixel classifier: textons + a randomised forest over texton, colour, location and
-// optional depth features (features.h, forest.h), trained on labelled images, saved as a
-// versioned binary model file (docs/file-formats.md, "Segmentation model").
+// The unary pixel classifier: textons + a randomised forest over texton, colour, orientation,
+// location and optional depth features (features.h, forest.h), trained on labelled images,
+// saved as a versioned binary model file (docs/file-formats.md, "Segmentation model").
 
 #include <filesystem>
 #include <functional>
@@ -19,11 +19,14 @@
 namespace semap {
 
 struct SegmentationOptions {
-  int num_textons = 64;         ///< k-means clusters, 2..256
-  int cell_px = 4;              ///< side of the context grid's cells, pixels
+  int num_textons = 64;  ///< k-means clusters, 2..256
+  PixelFeatureOptions features;
   int texton_images = 40;       ///< training images (evenly spread) sampled for k-means
   int texton_samples = 60000;   ///< filter-response vectors clustered
   int pixels_per_image = 2000;  ///< labelled training pixels drawn per image
+  /// Each training image also trains as its mirror image (left and right traffic, kerbs and
+  /// buildings on either side); doubles the training pixels.
+  bool mirror = true;
   /// Sample weights are frequency^-class_balance: 0 = none (best global accuracy), 1 = every
   /// class weighs the same in training (best class-average recall).
   double class_balance = 0.5;
@@ -53,7 +56,7 @@ struct TrainingSet {
 
 class SegmentationModel {
  public:
-  static constexpr uint32_t kFileVersion = 1;
+  static constexpr uint32_t kFileVersion = 2;
 
   /// Learns textons, then the forest. Every image must have depth cues or none must (throws
   /// semap::Error otherwise, or for a label image of another size or with ids outside
@@ -71,7 +74,7 @@ class SegmentationModel {
   const std::vector<std::string>& class_names() const { return class_names_; }
   int num_classes() const { return static_cast<int>(class_names_.size()); }
   bool uses_depth() const { return uses_depth_; }
-  int cell_px() const { return cell_px_; }
+  const PixelFeatureOptions& features() const { return features_; }
   const TextonDictionary& textons() const { return textons_; }
   const Forest& forest() const { return forest_; }
   /// Options and training statistics as recorded in the file.
@@ -85,7 +88,7 @@ class SegmentationModel {
   std::string label_set_;
   std::vector<std::string> class_names_;
   bool uses_depth_ = false;
-  int cell_px_ = 4;
+  PixelFeatureOptions features_;
   TextonDictionary textons_;
   Forest forest_;
   nlohmann::json info_;
