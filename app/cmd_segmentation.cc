@@ -29,8 +29,9 @@ void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
   cmd.add_option("--orientation-bins", o.features.orientation_bins,
                  "gradient-orientation context channels (HOG cells), 0 = none")
       ->capture_default_str();
-  cmd.add_flag("!--no-normalise", o.features.normalise,
-               "no per-image exposure and white-balance normalisation before the features");
+  cmd.add_flag("--normalise", o.features.normalise,
+               "normalise every image's exposure and white balance before the features (for "
+               "drives under different light, e.g. CamVid's dusk drive)");
   cmd.add_flag("!--no-mirror", o.mirror, "train on the images only, not also on their mirrors");
   cmd.add_option("--pixels-per-image", o.pixels_per_image, "training pixels drawn per image")
       ->capture_default_str();

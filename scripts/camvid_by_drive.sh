@@ -7,7 +7,8 @@
 # For each drive: `semap train` on the other two drives' images, `semap label` on the drive's.
 # The three folds' predictions are pooled and scored by `semap eval-labels --by-drive`, one line
 # per held-out drive. The CRF (Potts, then Potts + P^N) runs on every N-th image of each drive
-# (default 4), beside the unary scored on the same images. TRAIN_ARGS go to every `semap train`.
+# (default 4), beside the unary scored on the same images. TRAIN_ARGS go to every `semap train`
+# (docs/results.md used `-- --normalise`).
 # Needs ../shared/data/camvid and a built semap (build/release/app/semap, or $SEMAP).
 set -euo pipefail
 shopt -s nullglob

@@ -42,8 +42,10 @@ struct DepthCues {
 struct PixelFeatureOptions {
   int cell_px = 4;  ///< side of the context grid's cells, pixels
   /// Before the filter bank, L is scaled so that its 97th percentile is 100 and a, b are shifted
-  /// to a zero image mean (grey world): a drive at dusk then looks like one at noon.
-  bool normalise = true;
+  /// to a zero image mean (grey world): a drive at dusk then looks like one at noon. Off by
+  /// default: it helps CamVid's dusk drive but costs the synthetic street 8.8 points
+  /// (docs/results.md, "CamVid by drive").
+  bool normalise = false;
   /// Gradient-orientation context channels (0 = none, at most 16).
   int orientation_bins = 6;
 };

@@ -97,7 +97,7 @@ TEST(Features, OrientationBinsHoldTheEdgeDirection) {
       ComputeFeatures(img, TextonDictionary::Learn(samples, 4, 1), options, nullptr);
   const int first = 4 + 3;  // after the 4 texton channels and L, a, b
   const float at_edge = f.context.RectMean(first, 9, 4, 11, 6);
-  EXPECT_NEAR(at_edge, 18.98F, 0.01F);  // measured; deterministic
+  EXPECT_NEAR(at_edge, 15.31F, 0.01F);  // measured; deterministic
   for (int b = 1; b < 6; ++b)
     EXPECT_LT(f.context.RectMean(first + b, 9, 4, 11, 6), 0.01F * at_edge);
   EXPECT_LT(f.context.RectMean(first, 0, 0, 5, 10), 0.01F * at_edge);  // flat: no gradient
