@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
     --crf-every) crf_every="$2"; shift 2 ;;
     --skip-val) val=0; shift ;;
     --) shift; train_args=("$@"); break ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
