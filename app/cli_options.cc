@@ -282,6 +282,10 @@ void AddRecursiveOptions(CLI::App& cmd, RecursiveOptions& options, const std::st
   cmd.add_option(p + "evidence-floor", options.evidence_floor,
                  "floor of the previous frame's marginals used as evidence")
       ->capture_default_str();
+  cmd.add_option(p + "knn-approximation", options.knn_approximation,
+                 "approximate k-NN: each neighbour's squared distance is within (1 + this) of the "
+                 "exact one; 0 = exact")
+      ->capture_default_str();
 }
 
 }  // namespace semap::app

@@ -1,8 +1,9 @@
 // The recursive labeller per 1241x376 synthetic frame on ONE core (OpenCV limited to one
 // thread): each stage alone (own SLIC, features, k-NN, MST, tree BP) and the whole labeller on
 // consecutive frames with perfect poses; OpenCV ximgproc's SLIC at the same region size as the
-// superpixel baseline. The model is trained on a six-frame sequence of another seed, written to
-// a temporary folder.
+// superpixel baseline. The model is trained on a 60-frame sequence of another seed (36,847
+// samples, as the docs/results.md accuracy table), written to a temporary folder; the k-NN runs
+// exact (Arg 0) and with the default approximation (Arg 4) in the same run.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -31,9 +32,9 @@ const BenchData& Data() {
   static const BenchData data = [] {
     cv::setNumThreads(1);
     const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / "semap_recursive_bench";
+        std::filesystem::temp_directory_path() / "semap_recursive_bench_60";
     SynthOptions train;
-    train.frames = 6;
+    train.frames = 60;
     train.seed = 11;
     train.moving_vehicles = true;
     if (!std::filesystem::exists(dir / "synth.json"))
@@ -98,15 +99,16 @@ void BM_Knn(benchmark::State& state) {
   const Superpixels sp = ComputeSuperpixels(d.frames[0].left.color, {});
   const FrameNodes nodes =
       ComputeFrameNodes(d.frames[0].left.color, d.frames[0].left.depth, d.camera, sp, {});
-  const KnnClassifier knn(d.model);
+  const KnnClassifier knn(d.model, static_cast<float>(state.range(0)));
   std::vector<float> p(d.model.num_labels);
   for (auto _ : state) {
     for (const FeatureVector& f : nodes.features) knn.Posterior(f, p);
     benchmark::DoNotOptimize(p.data());
   }
   state.counters["samples"] = d.model.samples.size();
+  state.counters["nodes"] = nodes.size();
 }
-BENCHMARK(BM_Knn)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Knn)->Arg(0)->Arg(4)->Unit(benchmark::kMillisecond);
 
 void BM_Mst(benchmark::State& state) {
   const BenchData& d = Data();

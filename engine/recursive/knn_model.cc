@@ -17,6 +17,7 @@ constexpr char kMagic[8] = {'S', 'E', 'M', 'A', 'P', 'R', 'K', 'N'};
 // Version 2 ends with the FNV-1a checksum of every byte before it.
 constexpr std::uint32_t kVersion = 2;
 constexpr float kEpsilon = 0.5F;
+constexpr int kMaxK = 64;
 
 template <typename T>
 void Put(std::string& out, const T& value) {
@@ -124,10 +125,13 @@ struct KnnClassifier::Index {
   std::unique_ptr<Tree> tree;
 };
 
-KnnClassifier::KnnClassifier(const RecursiveModel& model)
-    : model_(model), index_(std::make_unique<Index>()) {
+KnnClassifier::KnnClassifier(const RecursiveModel& model, float approximation)
+    : model_(model), approximation_(approximation), index_(std::make_unique<Index>()) {
   if (model.samples.empty()) throw Error("the recursive model has no training samples");
-  if (model.k < 1) throw Error("k-NN needs k >= 1");
+  if (model.k < 1 || model.k > kMaxK) throw Error("k-NN needs k in [1, 64]");
+  if (!(approximation >= 0) || !std::isfinite(approximation)) {
+    throw Error("k-NN approximation must be finite and >= 0");
+  }
   for (int d = 0; d < kFeatureDims; ++d) {
     const bool image = d < kImageFeatureDims;
     if (model.feature_set == FeatureSet::kAll ||
@@ -162,19 +166,29 @@ KnnClassifier::KnnClassifier(const RecursiveModel& model)
 
 KnnClassifier::~KnnClassifier() = default;
 
-void KnnClassifier::Posterior(const FeatureVector& feature, std::span<float> posterior) const {
+int KnnClassifier::Neighbours(const FeatureVector& feature, std::span<std::uint32_t> ids,
+                              std::span<float> squared_distances) const {
   float query[kFeatureDims];
   for (std::size_t k = 0; k < dims_.size(); ++k) {
     query[k] = (feature[dims_[k]] - mean_[k]) * inv_std_[k];
   }
   const int k = std::min<int>(model_.k, static_cast<int>(model_.samples.size()));
-  std::uint32_t ids[64];
-  float dist[64];
-  SEMAP_CHECK(k <= 64) << "k = " << k;
-  const std::size_t found = index_->tree->knnSearch(query, k, ids, dist);
+  SEMAP_CHECK(ids.size() >= static_cast<std::size_t>(k) &&
+              squared_distances.size() >= static_cast<std::size_t>(k));
+  nanoflann::KNNResultSet<float, std::uint32_t> result(k);
+  result.init(ids.data(), squared_distances.data());
+  // The first argument (a check count) is ignored by nanoflann.
+  index_->tree->findNeighbors(result, query, nanoflann::SearchParams(0, approximation_));
+  return static_cast<int>(result.size());
+}
+
+void KnnClassifier::Posterior(const FeatureVector& feature, std::span<float> posterior) const {
+  std::uint32_t ids[kMaxK];
+  float dist[kMaxK];
+  const int found = Neighbours(feature, ids, dist);
   std::vector<int> counts(model_.num_labels, 0);
-  for (std::size_t i = 0; i < found; ++i) ++counts[model_.labels[ids[i]]];
-  NormalisedKnnPosterior(counts, model_.class_counts, static_cast<int>(found), posterior);
+  for (int i = 0; i < found; ++i) ++counts[model_.labels[ids[i]]];
+  NormalisedKnnPosterior(counts, model_.class_counts, found, posterior);
 }
 
 void RecursiveModel::Save(const std::filesystem::path& path) const {
@@ -226,7 +240,7 @@ RecursiveModel RecursiveModel::Load(const std::filesystem::path& path) {
   if (set > 2) in.Fail("unknown feature set " + std::to_string(set));
   m.feature_set = static_cast<FeatureSet>(set);
   m.k = static_cast<int>(in.Get<std::uint32_t>("header"));
-  if (m.k < 1 || m.k > 64) in.Fail("k = " + std::to_string(m.k) + " outside [1, 64]");
+  if (m.k < 1 || m.k > kMaxK) in.Fail("k = " + std::to_string(m.k) + " outside [1, 64]");
   m.pairwise = in.Get<PairwiseWeights>("header");
   try {
     m.pairwise.Check();

@@ -65,20 +65,32 @@ struct RecursiveModel {
 
 /// The kd-tree over a model's samples, normalised per dimension (zero mean, unit variance) and
 /// restricted to its feature set. Keeps a reference to the model.
+///
+/// `approximation` = eps > 0 makes the search approximate (nanoflann's eps): a branch is skipped
+/// unless it may hold a point whose squared distance is below the current k-th one divided by
+/// 1 + eps, so the i-th neighbour found is within a factor 1 + eps of the exact i-th squared
+/// distance. In 21 dimensions the exact search visits most leaves; see
+/// RecursiveOptions::knn_approximation for the measured trade-off.
 class KnnClassifier {
  public:
-  /// Throws semap::Error for a model without samples or with k < 1.
-  explicit KnnClassifier(const RecursiveModel& model);
+  /// Throws semap::Error for a model without samples, with k outside [1, 64], or a negative or
+  /// non-finite approximation.
+  explicit KnnClassifier(const RecursiveModel& model, float approximation = 0.0F);
   ~KnnClassifier();
   KnnClassifier(const KnnClassifier&) = delete;
   KnnClassifier& operator=(const KnnClassifier&) = delete;
 
+  /// The model's k (at most the sample count) nearest samples of `feature`, nearest first: their
+  /// indices and squared normalised distances (spans of at least k entries). Returns the count.
+  int Neighbours(const FeatureVector& feature, std::span<std::uint32_t> ids,
+                 std::span<float> squared_distances) const;
   /// Eq. (4) posterior of one feature vector (num_labels values).
   void Posterior(const FeatureVector& feature, std::span<float> posterior) const;
 
  private:
   struct Index;
   const RecursiveModel& model_;
+  float approximation_;
   std::vector<int> dims_;
   std::vector<float> mean_, inv_std_;
   std::unique_ptr<Index> index_;

@@ -28,6 +28,9 @@ void RecursiveOptions::Check() const {
   if (!(evidence_floor > 0) || !(evidence_floor < 1)) {
     throw Error("evidence floor must be in (0, 1)");
   }
+  if (!(knn_approximation >= 0) || !std::isfinite(knn_approximation)) {
+    throw Error("k-NN approximation must be finite and >= 0");
+  }
 }
 
 cv::Mat FrameLabelling::LabelImage(std::uint8_t void_id) const {
@@ -58,7 +61,7 @@ std::vector<float> FrameLabelling::PixelMarginals(int num_labels) const {
 }
 
 RecursiveLabeller::RecursiveLabeller(const RecursiveModel& model, RecursiveOptions options)
-    : model_(model), options_(std::move(options)), knn_(model) {
+    : model_(model), options_(options), knn_(model, options_.knn_approximation) {
   options_.Check();
   model_.pairwise.Check();
 }

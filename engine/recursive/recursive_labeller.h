@@ -30,6 +30,11 @@ struct RecursiveOptions {
   /// Floor of an evidence node's previous marginal, so that one confident old node cannot veto
   /// the current frame's data: its unary is at most -log(evidence_floor).
   float evidence_floor = 0.02F;
+  /// nanoflann's eps for the k-NN unary (KnnClassifier): each neighbour's squared distance is
+  /// within a factor 1 + eps of the exact one; 0 = exact. Chosen on a development street (seed 7,
+  /// model of seed 11), where eps 4 cut the k-NN from 17.1 to 4.4 ms per frame and changed global
+  /// accuracy by +0.2 points (docs/results.md).
+  float knn_approximation = 4.0F;
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
   nlohmann::json ToJson() const { return json::Write(*this); }
@@ -41,6 +46,7 @@ struct RecursiveOptions {
     v("max_jump_m", self.max_jump_m);
     v("max_jump_deg", self.max_jump_deg);
     v("evidence_floor", self.evidence_floor);
+    v("knn_approximation", self.knn_approximation);
   }
 };
 

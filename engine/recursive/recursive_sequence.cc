@@ -170,7 +170,7 @@ RecursiveModel TrainRecursiveModel(const Dataset& dataset, const RecursiveDepthS
       ++fit.class_counts[model.labels[s]];
     }
     RecursiveLabeller labeller(fit, options.labeller);
-    const KnnClassifier knn(fit);
+    const KnnClassifier knn(fit, options.labeller.knn_approximation);
     for (std::size_t f = 1; f < frames.size(); f += 2) {
       FrameLabelling& l = frames[f].labelling;
       l.unary_posterior.resize(static_cast<std::size_t>(l.nodes.size()) * fit.num_labels);

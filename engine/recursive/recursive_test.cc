@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -9,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "core/checksum.h"
 #include "core/error.h"
@@ -98,23 +100,32 @@ TEST(Knn, PosteriorFollowsEquationFour) {
   EXPECT_GT(p[1], p[2]);
 }
 
-RecursiveModel ToyModel() {
-  // Two well-separated clusters in the Lab mean; everything else equal.
+// A four-class model of n samples; draw(i, rng) gives sample i's features and label.
+template <class Draw>
+RecursiveModel MakeModel(int n, unsigned seed, Draw draw) {
   RecursiveModel m;
   m.num_labels = 4;
   m.class_counts.assign(4, 0);
-  std::mt19937 rng(3);
-  std::normal_distribution<float> noise(0, 1);
-  for (int i = 0; i < 200; ++i) {
-    FeatureVector f{};
-    const int label = i % 2 == 0 ? 0 : 3;
-    for (float& v : f) v = noise(rng);
-    f[kFeatureLabMean] += label == 0 ? -10 : 10;
+  std::mt19937 rng(seed);
+  for (int i = 0; i < n; ++i) {
+    const auto [f, label] = draw(i, rng);
     m.samples.push_back(f);
     m.labels.push_back(static_cast<std::uint8_t>(label));
     ++m.class_counts[label];
   }
   return m;
+}
+
+RecursiveModel ToyModel() {
+  // Two well-separated clusters in the Lab mean; everything else equal.
+  return MakeModel(200, 3, [](int i, std::mt19937& rng) {
+    std::normal_distribution<float> noise(0, 1);
+    FeatureVector f{};
+    const int label = i % 2 == 0 ? 0 : 3;
+    for (float& v : f) v = noise(rng);
+    f[kFeatureLabMean] += label == 0 ? -10 : 10;
+    return std::pair{f, label};
+  });
 }
 
 TEST(Knn, ClassifiesClustersAndRespectsFeatureSet) {
@@ -129,6 +140,66 @@ TEST(Knn, ClassifiesClustersAndRespectsFeatureSet) {
   KnnClassifier(m).Posterior(q, p);
   EXPECT_LT(p[3], 0.9);
   EXPECT_GT(p[3], 0.05);
+}
+
+// Squared distances of `q` to every sample in the classifier's normalised space (all 21
+// dimensions, zero mean and unit variance per dimension over the samples), ascending.
+std::vector<float> BruteForceSquaredDistances(const RecursiveModel& m, const FeatureVector& q) {
+  std::vector<double> mean(kFeatureDims, 0), sd(kFeatureDims, 0);
+  for (const FeatureVector& f : m.samples) {
+    for (int d = 0; d < kFeatureDims; ++d) mean[d] += f[d] / double(m.samples.size());
+  }
+  for (const FeatureVector& f : m.samples) {
+    for (int d = 0; d < kFeatureDims; ++d) {
+      sd[d] += (f[d] - mean[d]) * (f[d] - mean[d]) / double(m.samples.size());
+    }
+  }
+  std::vector<float> out;
+  for (const FeatureVector& f : m.samples) {
+    double sum = 0;
+    for (int d = 0; d < kFeatureDims; ++d) sum += std::pow((f[d] - q[d]) / std::sqrt(sd[d]), 2);
+    out.push_back(static_cast<float>(sum));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Knn, ExactSearchMatchesBruteForceAndApproximationKeepsItsBound) {
+  // Unit-free scales per dimension (1-4), so that the normalisation matters.
+  auto random_feature = [](std::mt19937& rng) {
+    std::normal_distribution<float> noise(0, 1);
+    FeatureVector f{};
+    for (int d = 0; d < kFeatureDims; ++d) f[d] = noise(rng) * static_cast<float>(1 + d % 4);
+    return f;
+  };
+  RecursiveModel m = MakeModel(3000, 5, [&](int i, std::mt19937& rng) {
+    return std::pair{random_feature(rng), i % 4};
+  });
+  m.k = 10;
+  std::mt19937 rng(6);
+  const KnnClassifier exact(m, 0.0F), approximate(m, 4.0F);
+  std::uint32_t ids[10];
+  float exact_d[10], approx_d[10];
+  int differing = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const FeatureVector q = random_feature(rng);
+    const std::vector<float> truth = BruteForceSquaredDistances(m, q);
+    ASSERT_EQ(exact.Neighbours(q, ids, exact_d), 10);
+    ASSERT_EQ(approximate.Neighbours(q, ids, approx_d), 10);
+    for (int i = 0; i < 10; ++i) {
+      // float against double normalisation: relative 1e-4.
+      EXPECT_NEAR(exact_d[i], truth[i], 1e-4 * truth[i]) << "trial " << trial << " rank " << i;
+      EXPECT_GE(approx_d[i], truth[i] * (1 - 1e-4F));
+      EXPECT_LE(approx_d[i], 5.0F * truth[i] * (1 + 1e-4F));
+      differing += approx_d[i] > exact_d[i] * (1 + 1e-4F) ? 1 : 0;
+    }
+  }
+  // The approximate search does skip true neighbours (else it bought nothing): 150 of the 500
+  // ranks differ, deterministic for this seed; the bound leaves room for another compiler's
+  // rounding in the tree's split values.
+  EXPECT_GE(differing, 50) << differing;
+  EXPECT_THROW(KnnClassifier(m, -1.0F), Error);
+  EXPECT_THROW(KnnClassifier(m, std::nanf("")), Error);
 }
 
 TEST(Mst, MatchesBruteForcePrimOnRandomPoints) {
