@@ -234,6 +234,9 @@ void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& pr
                  "alpha-expansion label pruning: a pixel may take labels within this unary margin "
                  "of its best, or its neighbours' labels (inf = exact)")
       ->capture_default_str();
+  cmd.add_option(p + "coarse-levels", o.coarse_levels,
+                 "solve on 2x2 blocks first, this many levels coarser, and expand from there")
+      ->capture_default_str();
 }
 
 void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::string& prefix) {

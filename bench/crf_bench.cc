@@ -1,18 +1,20 @@
-// The image CRF at the KITTI size (1241 x 376, 13 labels of road13), on one core: alpha-expansion
-// (at most 3 sweeps) with the contrast-sensitive Potts term alone and with Robust P^N over three
-// mean-shift segmentations, exact and with the image CRF's label pruning (candidate margin);
-// building the energy; the segmentations; and the baseline of one plain Boykov-Kolmogorov
-// max-flow over the same 8-connected grid. Target (issue #6): expansion with P^N at most 1.5 s
-// per frame. Read the CPU column (one thread throughout).
+// The image CRF on one core: its minimisation (segmentation/image_crf.h's MinimiseImageEnergy)
+// under several solver settings, with the contrast-sensitive Potts term alone and with Robust P^N
+// over three mean-shift segmentations; building the energy; the segmentations; and the baseline
+// of one plain Boykov-Kolmogorov max-flow over the same 8-connected grid. Targets: expansion with
+// P^N at most 1.5 s per 1241x376 frame (issue #6), and about 0.55 s per 480x360 CamVid image on
+// a CamVid model's uncertain scores (issue #20). Read the CPU column (one thread throughout).
 //
-// Two scenes (first benchmark argument):
-//  0 "forest": the real workload, the class scores of a texton forest (defaults of `semap
-//    train`) trained on 8 frames of synthetic seed 1 and run on frame 20 of seed 2;
+// Synthetic scenes at the KITTI size (1241 x 376, 13 labels of road13), first argument:
+//  0 "forest": the class scores of a texton forest (defaults of `semap train`) trained on 8
+//    frames of synthetic seed 1 and run on frame 20 of seed 2;
 //  1 "noisy", the hard case: the frame's ground truth corrupted by spatially smooth noise
 //    (Gaussian noise per class blurred over ~10 px, classes under 1 % dropped), so that the
 //    unary argmin is wrong in large blobs.
-// Counters: accuracy of the unary argmin and of the CRF, final energy, graph nodes and time per
-// solved move.
+// CamVid (BM_CamvidCrf, BM_CamvidPlainMaxflow): every image of SEMAP_BENCH_CAMVID_IMAGES with
+// its scores SEMAP_BENCH_CAMVID_SCORES/<stem>.npz (camvid11, e.g. `semap label` with a CamVid
+// model on a held-out drive); skipped with a message when unset.
+// Counters: accuracy of the unary argmin and of the CRF, final energy, graph nodes.
 
 #include <benchmark/benchmark.h>
 #include <maxflow/graph.h>
@@ -27,6 +29,7 @@
 
 #include "core/label_set.h"
 #include "io/class_scores.h"
+#include "io/image_io.h"
 #include "segmentation/image_crf.h"
 #include "segmentation/segmentation_model.h"
 #include "synth/sequence.h"
@@ -133,27 +136,39 @@ cv::Mat ToImage(const std::vector<semap::crf::Label>& labels, cv::Size size) {
   return image;
 }
 
-// Arguments: scene, with Robust P^N (0/1), candidate margin in tenths of a nat (30 is the image
-// CRF's default; -1: exact expansion).
+// Solver settings (the last benchmark argument): 0 exact expansion (3 sweeps); 1 the image CRF's
+// settings before issue #20 (candidate margin 3, 3 sweeps); 2 margin 2, 1 sweep; 3 the current
+// defaults (margin 2, 1 sweep, 2 coarse levels); 4 margin 3, 1 sweep, 2 coarse levels.
+semap::ImageCrfOptions Solver(std::int64_t which) {
+  struct Setting {
+    int sweeps;
+    float margin;
+    int coarse_levels;
+  };
+  constexpr float kExact = std::numeric_limits<float>::infinity();
+  constexpr Setting kSettings[] = {
+      {3, kExact, 0}, {3, 3.0F, 0}, {1, 2.0F, 0}, {1, 2.0F, 2}, {1, 3.0F, 2}};
+  const Setting& setting = kSettings[which];
+  semap::ImageCrfOptions o;
+  o.expansion = {.max_sweeps = setting.sweeps, .candidate_margin = setting.margin};
+  o.coarse_levels = setting.coarse_levels;
+  return o;
+}
+
+// Arguments: scene, with Robust P^N (0/1), solver settings.
 void BM_Expansion(benchmark::State& state) {
   omp_set_num_threads(1);
   const Scene& scene = TheScene(static_cast<int>(state.range(0)));
   const bool robust_pn = state.range(1) != 0;
-  const semap::ImageCrfOptions options;
-  semap::crf::ExpansionOptions expansion = options.expansion;
-  expansion.candidate_margin = state.range(2) < 0 ? std::numeric_limits<float>::infinity()
-                                                  : static_cast<float>(state.range(2)) / 10.0F;
+  const semap::ImageCrfOptions options = Solver(state.range(2));
   const std::vector<cv::Mat> none;
   const semap::crf::Energy energy =
       semap::BuildImageEnergy(scene.scores, scene.bgr, robust_pn ? scene.segments : none, options);
   semap::crf::ExpansionSummary summary;
   std::vector<semap::crf::Label> labels;
   for (auto _ : state) {
-    labels.clear();
-    summary = semap::crf::AlphaExpansion(energy, labels, expansion);
+    summary = semap::MinimiseImageEnergy(energy, scene.bgr.cols, scene.bgr.rows, options, labels);
   }
-  int solved = 0;
-  for (const double s : summary.move_seconds) solved += s > 0.0 ? 1 : 0;
   if (std::getenv("SEMAP_BENCH_VERBOSE") != nullptr) {
     for (std::size_t k = 0; k < summary.move_seconds.size(); ++k) {
       std::fprintf(stderr, "move %zu (label %zu): %.3f s, energy %.1f\n", k, k % 13,
@@ -165,15 +180,14 @@ void BM_Expansion(benchmark::State& state) {
   state.counters["energy"] = summary.final_energy;
   state.counters["energy_drop_pct"] =
       100.0 * (summary.initial_energy - summary.final_energy) / summary.initial_energy;
-  state.counters["nodes_per_move"] = static_cast<double>(summary.graph_nodes) / std::max(solved, 1);
-  state.counters["ms_per_move"] = 1e3 * summary.seconds / std::max(solved, 1);
+  state.counters["graph_nodes"] = static_cast<double>(summary.graph_nodes);
   state.counters["unary_acc_pct"] =
       100.0 * Accuracy(ToImage(energy.UnaryArgmin(), scene.bgr.size()), scene.truth);
   state.counters["crf_acc_pct"] = 100.0 * Accuracy(ToImage(labels, scene.bgr.size()), scene.truth);
 }
 BENCHMARK(BM_Expansion)
-    ->ArgNames({"scene", "pn", "margin_x10"})
-    ->ArgsProduct({{0, 1}, {0, 1}, {20, 30, 40, -1}})
+    ->ArgNames({"scene", "pn", "solver"})
+    ->ArgsProduct({{0, 1}, {0, 1}, {0, 1, 2, 3, 4}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
@@ -198,28 +212,30 @@ void BM_MeanShiftSegmentations(benchmark::State& state) {
 }
 BENCHMARK(BM_MeanShiftSegmentations)->Unit(benchmark::kMillisecond)->Iterations(2);
 
-// Baseline: one binary cut (label 0 against the rest) over the scene's Potts grid, graph built
-// and solved, which is what one expansion move over every pixel costs without higher-order
-// terms.
+// One binary cut (label 0 against the rest) over an energy's Potts edges, graph built and
+// solved: what one expansion move over every pixel costs without higher-order terms.
+double PlainMaxflow(const semap::crf::Energy& energy) {
+  using Graph = maxflow::Graph<float, float, float>;
+  Graph graph(energy.num_nodes(), static_cast<int>(energy.edges().size()));
+  graph.add_node(energy.num_nodes());
+  for (int i = 0; i < energy.num_nodes(); ++i) {
+    const auto u = energy.unary(i);
+    float rest = u[1];
+    for (int l = 2; l < energy.num_labels(); ++l) rest = std::min(rest, u[l]);
+    graph.add_tweights(i, rest, u[0]);
+  }
+  for (const auto& e : energy.edges()) {
+    graph.add_edge(static_cast<int>(e.i), static_cast<int>(e.j), e.weight, e.weight);
+  }
+  return graph.maxflow();
+}
+
+// Baseline of the synthetic scenes.
 void BM_PlainMaxflowBaseline(benchmark::State& state) {
   const Scene& scene = TheScene(static_cast<int>(state.range(0)));
   const std::vector<cv::Mat> none;
   const semap::crf::Energy energy = semap::BuildImageEnergy(scene.scores, scene.bgr, none, {});
-  using Graph = maxflow::Graph<float, float, float>;
-  for (auto _ : state) {
-    Graph graph(energy.num_nodes(), static_cast<int>(energy.edges().size()));
-    graph.add_node(energy.num_nodes());
-    for (int i = 0; i < energy.num_nodes(); ++i) {
-      const auto u = energy.unary(i);
-      float rest = u[1];
-      for (int l = 2; l < energy.num_labels(); ++l) rest = std::min(rest, u[l]);
-      graph.add_tweights(i, rest, u[0]);
-    }
-    for (const auto& e : energy.edges()) {
-      graph.add_edge(static_cast<int>(e.i), static_cast<int>(e.j), e.weight, e.weight);
-    }
-    benchmark::DoNotOptimize(graph.maxflow());
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(PlainMaxflow(energy));
 }
 BENCHMARK(BM_PlainMaxflowBaseline)
     ->ArgName("scene")
@@ -227,5 +243,84 @@ BENCHMARK(BM_PlainMaxflowBaseline)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
+
+// The CamVid images and scores of the environment (empty when unset).
+const std::vector<Scene>& CamvidScenes() {
+  static const std::vector<Scene> scenes = [] {
+    std::vector<Scene> out;
+    const char* images = std::getenv("SEMAP_BENCH_CAMVID_IMAGES");
+    const char* scores = std::getenv("SEMAP_BENCH_CAMVID_SCORES");
+    if (images == nullptr || scores == nullptr) return out;
+    for (const std::filesystem::path& image : semap::ListImageFiles(images)) {
+      Scene s;
+      s.bgr = semap::ReadImage(image, semap::ImageMode::kColor);
+      s.scores = semap::ReadClassScores(
+          std::filesystem::path(scores) / (image.stem().string() + ".npz"), 11);
+      for (const auto& params : semap::ImageCrfOptions().segmentations) {
+        s.segments.push_back(semap::MeanShiftSegments(s.bgr, params));
+      }
+      out.push_back(std::move(s));
+    }
+    return out;
+  }();
+  return scenes;
+}
+
+// Arguments: with Robust P^N (0/1), solver settings. Time per image (the mean over the set).
+void BM_CamvidCrf(benchmark::State& state) {
+  omp_set_num_threads(1);
+  const auto& scenes = CamvidScenes();
+  if (scenes.empty()) {
+    state.SkipWithError("set SEMAP_BENCH_CAMVID_IMAGES and SEMAP_BENCH_CAMVID_SCORES");
+    return;
+  }
+  const semap::ImageCrfOptions options = Solver(state.range(1));
+  std::vector<semap::crf::Energy> energies;
+  const std::vector<cv::Mat> none;
+  for (const Scene& s : scenes) {
+    energies.push_back(
+        semap::BuildImageEnergy(s.scores, s.bgr, state.range(0) != 0 ? s.segments : none, options));
+  }
+  double energy = 0.0;
+  std::vector<semap::crf::Label> labels;
+  for (auto _ : state) {
+    energy = 0.0;
+    for (std::size_t k = 0; k < scenes.size(); ++k) {
+      energy += semap::MinimiseImageEnergy(energies[k], scenes[k].bgr.cols, scenes[k].bgr.rows,
+                                           options, labels)
+                    .final_energy;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(scenes.size()));
+  state.counters["images"] = static_cast<double>(scenes.size());
+  state.counters["mean_energy"] = energy / static_cast<double>(scenes.size());
+  state.counters["s_per_image"] = benchmark::Counter(
+      static_cast<double>(scenes.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CamvidCrf)
+    ->ArgNames({"pn", "solver"})
+    ->ArgsProduct({{0, 1}, {1, 3, 4}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// Baseline of the CamVid set, per image.
+void BM_CamvidPlainMaxflow(benchmark::State& state) {
+  const auto& scenes = CamvidScenes();
+  if (scenes.empty()) {
+    state.SkipWithError("set SEMAP_BENCH_CAMVID_IMAGES and SEMAP_BENCH_CAMVID_SCORES");
+    return;
+  }
+  std::vector<semap::crf::Energy> energies;
+  for (const Scene& s : scenes)
+    energies.push_back(semap::BuildImageEnergy(s.scores, s.bgr, {}, {}));
+  for (auto _ : state) {
+    for (const auto& e : energies) benchmark::DoNotOptimize(PlainMaxflow(e));
+  }
+  state.counters["s_per_image"] = benchmark::Counter(
+      static_cast<double>(scenes.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CamvidPlainMaxflow)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "crf/coarsen.h"
 #include "segmentation/superpixels.h"
 
 namespace semap {
@@ -17,6 +18,37 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// Alpha-expansion on a width x height grid energy from the solution of its 2x2-block energy,
+// recursively `levels` deep. A block's unary sums four pixels', so the candidate margin grows
+// with it. The summary covers every level.
+crf::ExpansionSummary CoarseToFine(const crf::Energy& energy, int width, int height, int levels,
+                                   crf::ExpansionOptions expansion, std::vector<crf::Label>& labels,
+                                   Progress& progress) {
+  labels.clear();
+  crf::ExpansionSummary coarse_summary;
+  if (levels > 0 && width > 1 && height > 1) {
+    const auto start = Clock::now();
+    const std::vector<std::uint32_t> blocks = crf::GridBlocks(width, height);
+    const int coarse_width = (width + 1) / 2, coarse_height = (height + 1) / 2;
+    const crf::Energy coarse = crf::CoarsenEnergy(energy, blocks, coarse_width * coarse_height);
+    crf::ExpansionOptions coarse_expansion = expansion;
+    coarse_expansion.candidate_margin *= 4.0F;
+    std::vector<crf::Label> coarse_labels;
+    coarse_summary = CoarseToFine(coarse, coarse_width, coarse_height, levels - 1, coarse_expansion,
+                                  coarse_labels, progress);
+    labels.resize(blocks.size());
+    for (std::size_t i = 0; i < blocks.size(); ++i) labels[i] = coarse_labels[blocks[i]];
+    coarse_summary.seconds = Seconds(start);
+  }
+  crf::ExpansionSummary summary = crf::AlphaExpansion(energy, labels, expansion, progress);
+  if (coarse_summary.seconds > 0) {
+    summary.initial_energy = energy.Evaluate(energy.UnaryArgmin());
+    summary.seconds += coarse_summary.seconds;
+    summary.graph_nodes += coarse_summary.graph_nodes;
+  }
+  return summary;
 }
 
 }  // namespace
@@ -36,6 +68,7 @@ void ImageCrfOptions::Check() const {
     if (!(s.scale > 0.05 && s.scale <= 1)) fail("mean-shift scale must be in (0.05, 1]");
   }
   expansion.Check();
+  if (coarse_levels < 0 || coarse_levels > 4) fail("coarse levels must be in [0, 4]");
 }
 
 crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
@@ -98,7 +131,7 @@ crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
     SEMAP_CHECK(ids.type() == CV_32SC1 && ids.cols == w && ids.rows == h)
         << "image CRF: segmentation of the wrong size or type";
     const int* id = ids.ptr<int>();
-    const int count = *std::max_element(id, id + w * h) + 1;
+    const int count = *std::max_element(id, id + static_cast<std::ptrdiff_t>(w) * h) + 1;
     // Counting sort of pixels by segment.
     start.assign(count + 1, 0);
     for (int p = 0; p < w * h; ++p) ++start[id[p] + 1];
@@ -111,13 +144,13 @@ crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
       if (nodes.size() < 2) continue;
       cv::Vec3d mean(0, 0, 0);
       for (const int p : nodes) {
-        const cv::Vec3b c = bgr.at<cv::Vec3b>(p / w, p % w);
+        const cv::Vec3b& c = bgr.at<cv::Vec3b>(p / w, p % w);
         mean += cv::Vec3d(c[0], c[1], c[2]);
       }
       mean /= static_cast<double>(nodes.size());
       double spread = 0.0;
       for (const int p : nodes) {
-        const cv::Vec3b c = bgr.at<cv::Vec3b>(p / w, p % w);
+        const cv::Vec3b& c = bgr.at<cv::Vec3b>(p / w, p % w);
         spread += cv::norm(cv::Vec3d(c[0], c[1], c[2]) - mean, cv::NORM_L2SQR);
       }
       spread /= static_cast<double>(nodes.size());
@@ -130,6 +163,15 @@ crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
     }
   }
   return energy;
+}
+
+crf::ExpansionSummary MinimiseImageEnergy(const crf::Energy& energy, int width, int height,
+                                          const ImageCrfOptions& options,
+                                          std::vector<crf::Label>& labels, Progress& progress) {
+  SEMAP_CHECK(static_cast<long long>(width) * height == energy.num_nodes())
+      << "image CRF: " << width << "x" << height << " grid for " << energy.num_nodes() << " nodes";
+  return CoarseToFine(energy, width, height, options.coarse_levels, options.expansion, labels,
+                      progress);
 }
 
 ImageCrfResult LabelImageCrf(const ClassScores& scores, const cv::Mat& bgr,
@@ -149,7 +191,8 @@ ImageCrfResult LabelImageCrf(const ClassScores& scores, const cv::Mat& bgr,
   result.cliques = static_cast<int>(energy.cliques().size());
 
   std::vector<crf::Label> labels;
-  result.expansion = crf::AlphaExpansion(energy, labels, options.expansion, progress);
+  result.expansion =
+      MinimiseImageEnergy(energy, scores.width, scores.height, options, labels, progress);
   result.final_parts = energy.EvaluateParts(labels);
   result.labels.create(scores.height, scores.width, CV_8UC1);
   std::transform(labels.begin(), labels.end(), result.labels.ptr<std::uint8_t>(),

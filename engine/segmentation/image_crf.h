@@ -37,11 +37,18 @@ struct ImageCrfOptions {
   /// Q = pn_truncation * |c| (at most 0.5).
   float pn_truncation = 0.1F;
 
-  /// Candidate margin 3: a pixel may take a label whose probability is at least e^-3 (5 %) of
-  /// its most probable one's, or one of its neighbours' labels. Measured on forest scores
-  /// (bench/crf_bench.cc, docs/results.md): ~20x faster than exact expansion with P^N, final
-  /// energy within 0.3 % of the exact one's.
-  crf::ExpansionOptions expansion = {.candidate_margin = 3.0F};
+  /// Candidate margin 2: a pixel may take a label whose probability is at least e^-2 (14 %) of
+  /// its most probable one's, or one of its neighbours' labels, or the dominant label of one of
+  /// its segments. One sweep over the labels, from the solution of the energy restricted to 4x4
+  /// and then 2x2 blocks (coarse_levels). Measured in bench/crf_bench.cc (docs/results.md, "Image
+  /// CRF speed"), against the earlier settings (margin 3, 3 sweeps from the unary argmin), with
+  /// P^N: 2.8-3x faster on CamVid model scores (480x360 and 1241x376) with the final energy
+  /// within 0.05 %, 1.6-3.3x on synthetic scores within 0.1 %.
+  crf::ExpansionOptions expansion = {.max_sweeps = 1, .candidate_margin = 2.0F};
+  /// Coarse-to-fine: solve the energy restricted to 2x2 blocks first (crf/coarsen.h), this
+  /// many times coarser, each level starting from the next coarser one's solution, and expand
+  /// the pixels from there. 0 = expand the pixels from the unary argmin.
+  int coarse_levels = 2;
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -60,11 +67,14 @@ struct ImageCrfOptions {
     v("pn_theta_beta", self.pn_theta_beta);
     v("pn_truncation", self.pn_truncation);
     v("expansion", self.expansion);
+    v("coarse_levels", self.coarse_levels);
   }
 };
 
 struct ImageCrfResult {
   cv::Mat labels;  ///< CV_8UC1 label indices
+  /// The whole minimisation: initial_energy is the unary argmin's, seconds include the coarse
+  /// levels; the per-move entries are the pixel level's.
   crf::ExpansionSummary expansion;
   crf::Energy::Parts final_parts;
   double build_seconds = 0.0;         ///< energy construction (without segmentations)
@@ -76,6 +86,14 @@ struct ImageCrfResult {
 /// per segmentation, from which Robust P^N cliques are made (may be empty).
 crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
                              const std::vector<cv::Mat>& segments, const ImageCrfOptions& options);
+
+/// Minimises an image energy over width x height pixels as LabelImageCrf does: coarse-to-fine
+/// when options.coarse_levels > 0, then alpha-expansion over the pixels. `labels` gets one label
+/// per pixel.
+crf::ExpansionSummary MinimiseImageEnergy(const crf::Energy& energy, int width, int height,
+                                          const ImageCrfOptions& options,
+                                          std::vector<crf::Label>& labels,
+                                          Progress& progress = NullProgress());
 
 /// Labels one image: segmentations (when options.segmentations is not empty), energy, and
 /// alpha-expansion from the unary argmin. `bgr` is CV_8UC3 of the scores' size.

@@ -101,7 +101,7 @@ TEST(ImageCrfTest, PairwiseAndHigherOrderTermsRepairTheUnaryLabelling) {
   std::printf("accuracy unary %.3f, Potts %.3f, Potts + P^N %.3f; %s\n", acc_u, acc_p, acc_f,
               f.expansion.BriefReport().c_str());
   std::printf("segmentations %.3f s, build %.3f s\n", f.segmentation_seconds, f.build_seconds);
-  // Measured: unary 0.62, Potts 0.86, Potts + P^N 0.99 (seeded); the margins leave room.
+  // Measured: unary 0.53, Potts 0.94, Potts + P^N 1.00 (seeded); the margins leave room.
   EXPECT_LT(acc_u, 0.8);
   EXPECT_GT(acc_p, acc_u + 0.1);
   EXPECT_GT(acc_f, acc_p);
@@ -114,19 +114,23 @@ TEST(ImageCrfTest, PairwiseAndHigherOrderTermsRepairTheUnaryLabelling) {
   }
 }
 
-TEST(ImageCrfTest, DefaultLabelPruningMatchesExactExpansion) {
+TEST(ImageCrfTest, DefaultSolverMatchesExactExpansion) {
   const Scene scene = MakeScene();
-  const ImageCrfOptions pruned;  // candidate margin 3 by default
+  const ImageCrfOptions fast;  // margin 2, one sweep, from the 4x4- and 2x2-block solutions
   ImageCrfOptions exact;
-  exact.expansion.candidate_margin = std::numeric_limits<float>::infinity();
-  const ImageCrfResult p = LabelImageCrf(scene.scores, scene.bgr, pruned);
+  exact.expansion = {.max_sweeps = 3, .candidate_margin = std::numeric_limits<float>::infinity()};
+  exact.coarse_levels = 0;
+  const ImageCrfResult p = LabelImageCrf(scene.scores, scene.bgr, fast);
   const ImageCrfResult e = LabelImageCrf(scene.scores, scene.bgr, exact);
   const double excess = p.expansion.final_energy / e.expansion.final_energy - 1.0;
-  std::printf("pruned: %s\nexact:  %s\nenergy %+.4f %%, accuracy %.4f vs %.4f\n",
+  std::printf("default: %s\nexact:   %s\nenergy %+.4f %%, accuracy %.4f vs %.4f\n",
               p.expansion.BriefReport().c_str(), e.expansion.BriefReport().c_str(), 100.0 * excess,
               Accuracy(p.labels, scene.truth), Accuracy(e.labels, scene.truth));
-  // Measured: the same energy (to 1e-6) and accuracy, in half the time; the bounds leave room
-  // for other seeds.
+  // Both start from the unary argmin's energy, the coarse levels included.
+  EXPECT_NEAR(p.expansion.initial_energy, e.expansion.initial_energy,
+              1e-9 * std::abs(e.expansion.initial_energy));
+  // Measured: the same energy (to 1e-6) and accuracy (1.0) from 0.39x the graph nodes of the
+  // exact expansion; the bounds leave room for other seeds.
   EXPECT_LT(excess, 0.003);
   EXPECT_GT(Accuracy(p.labels, scene.truth), Accuracy(e.labels, scene.truth) - 0.003);
 }
