@@ -7,12 +7,15 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/dataset.h"
+#include "io/json_fields.h"
 #include "io/project.h"
 #include "pipeline/default_pipeline.h"
 #include "recursive/recursive_sequence.h"
 #include "segmentation/segmentation_model.h"
 #include "segmentation/training_set.h"
+#include "stereo/depth_sequence.h"
 #include "synth/sequence.h"
 #include "terminal_progress.h"
 
@@ -27,18 +30,32 @@ struct DemoModels {
   double seconds = 0;
 };
 
+// How the models are made, recorded beside them; models made another way are not reused.
+nlohmann::json Recipe(const StereoOptions& stereo) {
+  return {{"commands",
+           {"semap train --dataset dataset --frame-step 2 --out street.semapseg",
+            "semap depth dataset --out depth",
+            "semap train-recursive dataset --depth depth --model street.semaprec"}},
+          {"stereo", json::Write(stereo)}};
+}
+
 // The demo's models are trained on a second street (the next seed), so the labels of the demo's
 // street are predictions, not a replay of its ground truth; they are reused while that street
-// is unchanged.
-DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progress& progress) {
+// and the recipe are unchanged. The recursive labeller learns from the depth it will be run on,
+// the depth stage's SGBM maps, not from the street's ground-truth depth.
+DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo,
+                           const fs::path& dir, Progress& progress) {
   SynthOptions options = demo;
   options.seed = demo.seed + 1;
   options.frames = std::min(demo.frames, 40);
   const auto start = std::chrono::steady_clock::now();
   const fs::path world = dir / "dataset";
+  const fs::path recipe_file = dir / "recipe.json";
   DemoModels models{dir / "street.semapseg", dir / "street.semaprec"};
   const bool current = SynthSequenceIsCurrent(world, options);
-  if (current && fs::exists(models.segmentation) && fs::exists(models.recursive)) {
+  const nlohmann::json recipe = Recipe(stereo);
+  if (current && fs::exists(models.segmentation) && fs::exists(models.recursive) &&
+      fs::exists(recipe_file) && nlohmann::json::parse(ReadFileBytes(recipe_file)) == recipe) {
     std::printf("reusing the models trained on %s\n", world.string().c_str());
     return models;
   }
@@ -51,9 +68,16 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const fs::path& dir, Progre
   training.frame_step = 2;
   const TrainingSet set = TrainingSetFromDataset(dataset, labels, training);
   SegmentationModel::Train(set, labels, SegmentationOptions{}, progress).Save(models.segmentation);
+  // The training folder is laid out as a project of the training street: its depth stage's maps.
+  const fs::path depth_dir = ProjectLayout(dir).DepthDir();
+  DepthSequenceOptions depth;
+  depth.stereo = stereo;
+  ComputeDepthSequence(dataset, depth, depth_dir, progress);
   nlohmann::json report;
-  TrainRecursiveModel(dataset, RecursiveDepthSource{}, RecursiveTrainOptions{}, report, progress)
+  TrainRecursiveModel(dataset, RecursiveDepthSource{depth_dir}, RecursiveTrainOptions{}, report,
+                      progress)
       .Save(models.recursive);
+  WriteTextFileAtomically(recipe_file, recipe.dump(2));
   models.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("trained the image classifier and the recursive labeller on %s (%.1f s)\n",
               world.string().c_str(), models.seconds);
@@ -86,9 +110,10 @@ void AddDemoCommand(CLI::App& app) {
       synth_seconds = s.seconds;
       std::printf("%s\n", s.BriefReport().c_str());
     }
-    const DemoModels models = TrainDemoModels(*options, project / "training", progress);
-    const Dataset dataset = Dataset::Open(world);
     PipelineConfig config;
+    const DemoModels models =
+        TrainDemoModels(*options, config.stereo, project / "training", progress);
+    const Dataset dataset = Dataset::Open(world);
     // The labels stage labels every frame; the octree, mesh and map take its labels. The octree's
     // range matches the fused surface's.
     config.label_model = models.segmentation.string();

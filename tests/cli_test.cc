@@ -78,10 +78,16 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   }
   EXPECT_EQ(manifest["dataset"]["frames"], 12);
   EXPECT_TRUE(fs::exists(dir / "demo/dataset/world/world_mesh.ply"));
-  // A second run reuses the world and every stage.
+  // The recursive labeller learns from the training street's SGBM depth, and the recipe says so.
+  EXPECT_TRUE(fs::exists(dir / "demo/training/depth/000000.pfm"));
+  const auto recipe = nlohmann::json::parse(testing::ReadFile(dir / "demo/training/recipe.json"));
+  EXPECT_NE(recipe["commands"].dump().find("train-recursive dataset --depth depth"),
+            std::string::npos);
+  // A second run reuses the world, the models and every stage.
   const Result second = Semap("demo --frames 12 --out " + out);
   ASSERT_EQ(second.exit_code, 0) << second.output;
   EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
+  EXPECT_NE(second.output.find("reusing the models trained on"), std::string::npos);
   EXPECT_NE(second.output.find("(cached)"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "demo/fusion/mesh.ply"));
   // The export stage renders the labelled mesh into the frames; a hand-labelled mesh takes its
