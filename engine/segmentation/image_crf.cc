@@ -28,22 +28,24 @@ crf::ExpansionSummary CoarseToFine(const crf::Energy& energy, int width, int hei
                                    Progress& progress) {
   labels.clear();
   crf::ExpansionSummary coarse_summary;
-  if (levels > 0 && width > 1 && height > 1) {
+  const bool coarse = levels > 0 && width > 1 && height > 1;
+  if (coarse) {
     const auto start = Clock::now();
     const std::vector<std::uint32_t> blocks = crf::GridBlocks(width, height);
     const int coarse_width = (width + 1) / 2, coarse_height = (height + 1) / 2;
-    const crf::Energy coarse = crf::CoarsenEnergy(energy, blocks, coarse_width * coarse_height);
+    const crf::Energy coarse_energy =
+        crf::CoarsenEnergy(energy, blocks, coarse_width * coarse_height);
     crf::ExpansionOptions coarse_expansion = expansion;
     coarse_expansion.candidate_margin *= 4.0F;
     std::vector<crf::Label> coarse_labels;
-    coarse_summary = CoarseToFine(coarse, coarse_width, coarse_height, levels - 1, coarse_expansion,
-                                  coarse_labels, progress);
+    coarse_summary = CoarseToFine(coarse_energy, coarse_width, coarse_height, levels - 1,
+                                  coarse_expansion, coarse_labels, progress);
     labels.resize(blocks.size());
     for (std::size_t i = 0; i < blocks.size(); ++i) labels[i] = coarse_labels[blocks[i]];
     coarse_summary.seconds = Seconds(start);
   }
   crf::ExpansionSummary summary = crf::AlphaExpansion(energy, labels, expansion, progress);
-  if (coarse_summary.seconds > 0) {
+  if (coarse) {
     summary.initial_energy = energy.Evaluate(energy.UnaryArgmin());
     summary.seconds += coarse_summary.seconds;
     summary.graph_nodes += coarse_summary.graph_nodes;

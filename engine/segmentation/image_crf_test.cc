@@ -135,6 +135,32 @@ TEST(ImageCrfTest, DefaultSolverMatchesExactExpansion) {
   EXPECT_GT(Accuracy(p.labels, scene.truth), Accuracy(e.labels, scene.truth) - 0.003);
 }
 
+// Odd sizes leave half blocks at the right and bottom edges, at every coarse level.
+TEST(ImageCrfTest, CoarseToFineHandlesOddSizes) {
+  const Scene scene = MakeScene();
+  const cv::Rect crop(0, 0, 157, 119);
+  ClassScores scores(crop.width, crop.height, scene.scores.num_labels);
+  for (int y = 0; y < crop.height; ++y) {
+    for (int x = 0; x < crop.width; ++x) {
+      const auto from = scene.scores.pixel(x, y);
+      std::copy(from.begin(), from.end(), scores.pixel(x, y).begin());
+    }
+  }
+  const cv::Mat bgr = scene.bgr(crop).clone();
+  ImageCrfOptions exact;
+  exact.expansion = {.max_sweeps = 3, .candidate_margin = std::numeric_limits<float>::infinity()};
+  exact.coarse_levels = 0;
+  const ImageCrfResult p = LabelImageCrf(scores, bgr, {});
+  const ImageCrfResult e = LabelImageCrf(scores, bgr, exact);
+  ASSERT_EQ(p.labels.size(), crop.size());
+  EXPECT_NEAR(p.final_parts.total(), p.expansion.final_energy,
+              1e-6 * std::abs(p.expansion.final_energy));
+  const double excess = p.expansion.final_energy / e.expansion.final_energy - 1.0;
+  std::printf("157x119: energy %+.5f %% against exact expansion\n", 100.0 * excess);
+  // Measured: the exact energy (+0.00000 %) here too; the bound leaves room for other seeds.
+  EXPECT_LT(excess, 0.003);
+}
+
 TEST(ImageCrfTest, RejectsBadOptions) {
   const Scene scene = MakeScene();
   ImageCrfOptions options;
