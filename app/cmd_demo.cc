@@ -30,7 +30,8 @@ struct DemoModels {
   double seconds = 0;
 };
 
-// How the models are made, recorded beside them; models made another way are not reused.
+// How the models are made, recorded beside them; models made another way (or beside an
+// unreadable recipe) are not reused.
 nlohmann::json Recipe(const StereoOptions& stereo) {
   return {{"commands",
            {"semap train --dataset dataset --frame-step 2 --out street.semapseg",
@@ -55,7 +56,8 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo
   const bool current = SynthSequenceIsCurrent(world, options);
   const nlohmann::json recipe = Recipe(stereo);
   if (current && fs::exists(models.segmentation) && fs::exists(models.recursive) &&
-      fs::exists(recipe_file) && nlohmann::json::parse(ReadFileBytes(recipe_file)) == recipe) {
+      fs::exists(recipe_file) &&
+      nlohmann::json::parse(ReadFileBytes(recipe_file), nullptr, false) == recipe) {
     std::printf("reusing the models trained on %s\n", world.string().c_str());
     return models;
   }

@@ -146,8 +146,13 @@ semap::ImageCrfOptions Solver(std::int64_t which) {
     int coarse_levels;
   };
   constexpr float kExact = std::numeric_limits<float>::infinity();
-  constexpr Setting kSettings[] = {
-      {3, kExact, 0}, {3, 3.0F, 0}, {1, 2.0F, 0}, {1, 2.0F, 2}, {1, 3.0F, 2}};
+  const semap::ImageCrfOptions defaults;
+  const Setting kSettings[] = {
+      {3, kExact, 0},
+      {3, 3.0F, 0},
+      {1, 2.0F, 0},
+      {defaults.expansion.max_sweeps, defaults.expansion.candidate_margin, defaults.coarse_levels},
+      {1, 3.0F, 2}};
   const Setting& setting = kSettings[which];
   semap::ImageCrfOptions o;
   o.expansion = {.max_sweeps = setting.sweeps, .candidate_margin = setting.margin};
