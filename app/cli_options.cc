@@ -222,6 +222,10 @@ void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& pr
   cmd.add_option(p + "theta-v", o.theta_v, "contrast-dependent Potts cost")->capture_default_str();
   cmd.add_option(p + "theta-beta", o.theta_beta, "contrast scale (0 = from the image)")
       ->capture_default_str();
+  cmd.add_option(p + "boundary-costs", o.boundary_costs,
+                 "class-weighted Potts: one cost per class, comma-separated (a boundary between "
+                 "classes a and b costs (a + b) / 2 times the Potts weight; default 1 each)")
+      ->delimiter(',');
   cmd.add_option(p + "pn-theta-p", o.pn_theta_p, "Robust P^N: constant part of gamma_max / |c|^a")
       ->capture_default_str();
   cmd.add_option(p + "pn-theta-v", o.pn_theta_v, "Robust P^N: colour-consistency part")
@@ -253,6 +257,11 @@ void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::stri
   cmd.add_flag_function(
       p + "float-scores", [&o](std::int64_t) { o.scores_encoding = ScoresEncoding::kFloat32; },
       "write scores as float32 instead of uint8");
+  cmd.add_option(
+         p + "class-weighting", o.class_weighting,
+         "class-weighted Potts from the model's training frequencies: boundaries of class c "
+         "cost min(1, (K f_c)^x) (0 = plain Potts; --boundary-costs overrides)")
+      ->capture_default_str();
   AddImageCrfOptions(cmd, o.image_crf, prefix);
 }
 

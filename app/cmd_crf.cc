@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "core/label_set.h"
 #include "segmentation/image_folder.h"
+#include "segmentation/segmentation_model.h"
 #include "terminal_progress.h"
 
 namespace semap::app {
@@ -18,7 +19,8 @@ void AddCrfCommand(CLI::App& app) {
       "Image CRF over class scores: IMAGES/<stem>.png + SCORES/<stem>.npz -> "
       "OUT/index/<stem>.png (ids), OUT/color/<stem>.png, OUT/crf.json (energies, times)");
   struct Args {
-    std::string images, scores, out, labelset, mode = "pn";
+    std::string images, scores, out, labelset, mode = "pn", model;
+    double class_weighting = 1.5;
     ImageCrfOptions crf;
   };
   auto args = std::make_shared<Args>();
@@ -30,10 +32,21 @@ void AddCrfCommand(CLI::App& app) {
   cmd->add_option("--crf", args->mode, "terms: potts (pairwise only) or pn (pairwise + Robust P^N)")
       ->check(CLI::IsMember({"potts", "pn"}))
       ->capture_default_str();
+  cmd->add_option("--model", args->model,
+                  "segmentation model that made the scores: its training class frequencies weight "
+                  "the Potts boundaries (see --class-weighting)");
+  cmd->add_option("--class-weighting", args->class_weighting,
+                  "with --model: boundaries of class c cost min(1, (K f_c)^x) (0 = plain Potts)")
+      ->capture_default_str();
   AddImageCrfOptions(*cmd, args->crf, "");
   cmd->callback([args] {
     const LabelSet labels = LabelSet::Load(args->labelset);
     if (args->mode == "potts") args->crf.segmentations.clear();
+    if (!args->model.empty() && args->crf.boundary_costs.empty()) {
+      const SegmentationModel model = SegmentationModel::Load(args->model);
+      model.CheckLabelSet(labels, args->model);
+      args->crf.boundary_costs = model.BoundaryCosts(args->class_weighting);
+    }
     TerminalProgress progress;
     const nlohmann::json summary =
         CrfImageFolder(args->images, args->scores, labels, args->crf, args->out, progress);

@@ -61,7 +61,7 @@ fold() {
     mkdir -p "$f/crf_images"
     for image in "$test/crf_images"/*.png; do ln -sf "$(realpath "$image")" "$f/crf_images/"; done
     "$semap" crf "$f/crf_images" --scores "$f/unary/scores" --labelset camvid11 --crf "$crf" \
-      --out "$f/$crf" > "$f/$crf.log" 2>&1
+      --model "$f/model.semapseg" --out "$f/$crf" > "$f/$crf.log" 2>&1
   done
 }
 
@@ -108,7 +108,11 @@ if [ "$val" = 1 ]; then
     --out "$out/val/model.semapseg" "${train_args[@]}" > "$out/val/train.log" 2>&1
   "$semap" label "$camvid/val" --model "$out/val/model.semapseg" --out "$out/val/unary" \
     > "$out/val/label.log" 2>&1
-  echo "== train -> val (val shares its drive with train)"
-  "$semap" eval-labels --labelset camvid11 --gt "$camvid/valannot" --pred "$out/val/unary/index" \
-    --out "$out/val/unary.json" | tail -n 1
+  "$semap" crf "$camvid/val" --scores "$out/val/unary/scores" --labelset camvid11 --crf pn \
+    --model "$out/val/model.semapseg" --out "$out/val/pn" > "$out/val/pn.log" 2>&1
+  echo "== train -> val (val shares its drive with train): unary, then Potts + P^N"
+  for pred in unary pn; do
+    "$semap" eval-labels --labelset camvid11 --gt "$camvid/valannot" --pred "$out/val/$pred/index" \
+      --out "$out/val/$pred.json" | tail -n 1
+  done
 fi

@@ -43,6 +43,7 @@ class ExpansionSolver {
         num_labels_(e.num_labels()),
         hub_degree_(options.hub_degree),
         prune_(options.prune_dominated_nodes),
+        max_distance_(e.MaxDistance()),
         max_gain_(e.num_nodes(), 0.0F),
         gain_left_(e.num_nodes(), 0.0F),
         state_(e.num_nodes(), NodeState::kOut),
@@ -66,8 +67,8 @@ class ExpansionSolver {
       edge_weight_[fill[edge.i]++] = edge.weight;
       edge_neighbour_[fill[edge.j]] = edge.i;
       edge_weight_[fill[edge.j]++] = edge.weight;
-      max_gain_[edge.i] += edge.weight;
-      max_gain_[edge.j] += edge.weight;
+      max_gain_[edge.i] += max_distance_ * edge.weight;
+      max_gain_[edge.j] += max_distance_ * edge.weight;
     }
 
     member_begin_.assign(n + 1, 0);
@@ -214,10 +215,10 @@ class ExpansionSolver {
   }
 
   // Marks as fixed every variable whose unary increase for alpha exceeds what it could still
-  // gain (exact: it keeps its label in every optimal move). An edge of weight w to a node that
-  // keeps its label gains nothing by taking alpha (labels differ) or loses w (labels agree)
-  // instead of the w that max_gain_ allows, so each fixed node lowers its neighbours' possible
-  // gain and fixing cascades.
+  // gain (exact: it keeps its label in every optimal move). An edge of weight w to a node j that
+  // keeps its label gains i exactly w (d(l_i, l_j) - d(alpha, l_j)) instead of the w d_max that
+  // max_gain_ allows (with Potts: nothing when the labels differ, -w when they agree), so each
+  // fixed node lowers its neighbours' possible gain and fixing cascades.
   void FixDominatedNodes(Label alpha, const std::vector<Label>& labels) {
     fixed_queue_.clear();
     auto dominated = [&](std::uint32_t i) {
@@ -225,7 +226,8 @@ class ExpansionSolver {
       return u[alpha] - u[labels[i]] > gain_left_[i];
     };
     auto kept_edge = [&](std::uint32_t i, std::uint32_t j, float w) {
-      return labels[i] == labels[j] ? 2.0F * w : w;
+      const Label lj = labels[j];
+      return w * (max_distance_ - energy_.Distance(labels[i], lj) + energy_.Distance(alpha, lj));
     };
     for (const std::uint32_t i : vars_) {
       float gain = max_gain_[i];
@@ -259,23 +261,33 @@ class ExpansionSolver {
 
   void AddEdgesOf(std::uint32_t i, Label alpha, const std::vector<Label>& labels) {
     const int gi = graph_node_[i];
+    const Label li = labels[i];
     for (std::uint32_t k = edge_begin_[i]; k < edge_begin_[i + 1]; ++k) {
       const std::uint32_t j = edge_neighbour_[k];
       const float w = edge_weight_[k];
+      const Label lj = labels[j];
       if (state_[j] == NodeState::kVariable) {
         if (j < i) continue;  // each edge once
-        if (labels[i] == labels[j]) {
-          graph_->add_edge(gi, graph_node_[j], w, w);
+        if (li == lj) {
+          // E(0,0) = E(1,1) = 0, E(0,1) = E(1,0) = w d(l, alpha).
+          const float b = w * energy_.Distance(li, alpha);
+          graph_->add_edge(gi, graph_node_[j], b, b);
         } else {
-          // E(0,0) = E(0,1) = E(1,0) = w, E(1,1) = 0  ==  w [t_j = 0] + w [t_i = 0, t_j = 1].
-          cost_keep_[graph_node_[j]] += w;
-          graph_->add_edge(gi, graph_node_[j], w, 0.0F);
+          // E(0,0) = a = w d(l_i, l_j), E(0,1) = b = w d(l_i, alpha), E(1,0) = c = w d(alpha, l_j),
+          // E(1,1) = 0  ==  c [t_j = 0] + (a - c) [t_i = 0] + (b + c - a) [t_i = 0, t_j = 1],
+          // with b + c - a >= 0 by the triangle inequality (Potts: a = b = c = w).
+          const float a = w * energy_.Distance(li, lj);
+          const float b = w * energy_.Distance(li, alpha);
+          const float c = w * energy_.Distance(alpha, lj);
+          cost_keep_[graph_node_[j]] += c;
+          cost_keep_[gi] += a - c;
+          graph_->add_edge(gi, graph_node_[j], std::max(0.0F, b + c - a), 0.0F);
         }
-      } else if (labels[j] == alpha) {  // costs w unless i takes alpha too
-        cost_keep_[gi] += w;
-      } else {  // j keeps: costs w if i takes alpha, or if i keeps another label
-        if (labels[i] != labels[j]) cost_keep_[gi] += w;
-        cost_take_[gi] += w;
+      } else if (lj == alpha) {  // costs w d(l_i, alpha) unless i takes alpha too
+        cost_keep_[gi] += w * energy_.Distance(li, alpha);
+      } else {  // j keeps its label
+        cost_keep_[gi] += w * energy_.Distance(li, lj);
+        cost_take_[gi] += w * energy_.Distance(alpha, lj);
       }
     }
   }
@@ -429,9 +441,9 @@ class ExpansionSolver {
         const double w = edge_weight_[k];
         if (moving_[j]) {
           if (j < i) continue;  // both end at alpha; count the edge once
-          if (from != labels[j]) delta -= w;
+          delta -= w * energy_.Distance(from, labels[j]);
         } else {
-          delta += w * ((alpha != labels[j] ? 1 : 0) - (from != labels[j] ? 1 : 0));
+          delta += w * (energy_.Distance(alpha, labels[j]) - energy_.Distance(from, labels[j]));
         }
       }
       for (std::uint32_t k = member_begin_[i]; k < member_begin_[i + 1]; ++k) {
@@ -464,6 +476,7 @@ class ExpansionSolver {
   int num_labels_;
   int hub_degree_;
   bool prune_;
+  float max_distance_;  // the largest d(a, b) of the energy
   // Incident edges of node i: edge_neighbour_/edge_weight_[edge_begin_[i] .. edge_begin_[i+1]).
   std::vector<std::uint32_t> edge_begin_;
   std::vector<std::uint32_t> edge_neighbour_;

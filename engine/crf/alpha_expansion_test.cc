@@ -19,6 +19,8 @@ struct RandomProblem {
   bool nonnegative_unaries = false;
   /// Large unary spreads let pruning fix nodes inside cliques, which exercises that path.
   float unary_scale = 1.0F;
+  /// Class-weighted Potts: a boundary cost in [0, 2] per label, one label in four free (0).
+  bool class_weighted = false;
 };
 
 Energy MakeRandomEnergy(const RandomProblem& p, std::mt19937& rng) {
@@ -41,6 +43,11 @@ Energy MakeRandomEnergy(const RandomProblem& p, std::mt19937& rng) {
     std::vector<float> weights(members.size());
     for (float& w : weights) w = 0.5F + weight(rng);
     energy.AddRobustPn(members, 1.0F + 2.0F * weight(rng), 0.2F + 2.0F * weight(rng), weights);
+  }
+  if (p.class_weighted) {
+    std::vector<float> costs(p.labels);
+    for (float& c : costs) c = weight(rng) < 0.25F ? 0.0F : 2.0F * weight(rng);
+    energy.SetBoundaryCosts(costs);
   }
   return energy;
 }
@@ -80,8 +87,12 @@ TEST(AlphaExpansionTest, TwoLabelsReachTheGlobalMinimumWithHigherOrderTerms) {
   std::mt19937 rng(7);
   for (int trial = 0; trial < 200; ++trial) {
     const float scale = trial % 2 == 0 ? 1.0F : 8.0F;
-    const Energy energy =
-        MakeRandomEnergy({.nodes = 10, .labels = 2, .cliques = 3, .unary_scale = scale}, rng);
+    const Energy energy = MakeRandomEnergy({.nodes = 10,
+                                            .labels = 2,
+                                            .cliques = 3,
+                                            .unary_scale = scale,
+                                            .class_weighted = trial >= 100},
+                                           rng);
     std::vector<Label> labels;
     // Odd trials chain two-member copies of each auxiliary node (hub_degree 2).
     const ExpansionSummary summary =
@@ -94,13 +105,17 @@ TEST(AlphaExpansionTest, TwoLabelsReachTheGlobalMinimumWithHigherOrderTerms) {
 }
 
 TEST(AlphaExpansionTest, ResultAdmitsNoImprovingExpansionMove) {
-  // Checks the graph construction of every move, Robust P^N included: at convergence no move
-  // found by enumeration may beat the labelling the cuts reached.
+  // Checks the graph construction of every move, Robust P^N and class-weighted Potts included: at
+  // convergence no move found by enumeration may beat the labelling the cuts reached.
   std::mt19937 rng(11);
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     const float scale = trial % 2 == 0 ? 1.0F : 8.0F;
-    const Energy energy =
-        MakeRandomEnergy({.nodes = 9, .labels = 4, .cliques = 3, .unary_scale = scale}, rng);
+    const Energy energy = MakeRandomEnergy({.nodes = 9,
+                                            .labels = 4,
+                                            .cliques = 3,
+                                            .unary_scale = scale,
+                                            .class_weighted = trial >= 200},
+                                           rng);
     std::vector<Label> labels(energy.num_nodes());
     for (Label& l : labels) l = std::uniform_int_distribution<Label>(0, 3)(rng);
     const ExpansionSummary summary =
@@ -173,6 +188,19 @@ TEST(AlphaExpansionTest, EnergyNeverIncreasesAndPruningIsExact) {
   const ExpansionSummary c = AlphaExpansion(energy, single_hub, {.max_sweeps = 5, .hub_degree = 0});
   EXPECT_NEAR(a.final_energy, c.final_energy, 1e-4 * std::abs(c.final_energy));
 
+  // Dominance pruning stays exact with class-weighted Potts (its bound uses the largest d).
+  Energy weighted = energy;
+  const std::vector<float> costs = {1.0F, 0.2F, 1.6F, 0.0F, 0.7F};
+  weighted.SetBoundaryCosts(costs);
+  std::vector<Label> weighted_pruned;
+  std::vector<Label> weighted_full;
+  const ExpansionSummary wa = AlphaExpansion(weighted, weighted_pruned, {.max_sweeps = 5});
+  const ExpansionSummary wb =
+      AlphaExpansion(weighted, weighted_full, {.max_sweeps = 5, .prune_dominated_nodes = false});
+  EXPECT_LT(wa.final_energy, wa.initial_energy);
+  EXPECT_NEAR(wa.final_energy, wb.final_energy, 1e-4 * std::abs(wb.final_energy));
+  EXPECT_LT(wa.graph_nodes, wb.graph_nodes);
+
   // Label pruning: unaries are 0/1 plus unit noise, so a margin of 2 keeps the true label a
   // candidate at almost every node.
   for (const float margin : {1.0F, 2.0F}) {
@@ -197,8 +225,12 @@ TEST(AlphaExpansionTest, CandidateListsWithEveryLabelAreExactExpansion) {
   // it; it must reproduce exact expansion move for move.
   std::mt19937 rng(13);
   for (int trial = 0; trial < 100; ++trial) {
-    const Energy energy = MakeRandomEnergy(
-        {.nodes = 9, .labels = 4, .cliques = 3, .unary_scale = trial % 2 == 0 ? 1.0F : 8.0F}, rng);
+    const Energy energy = MakeRandomEnergy({.nodes = 9,
+                                            .labels = 4,
+                                            .cliques = 3,
+                                            .unary_scale = trial % 2 == 0 ? 1.0F : 8.0F,
+                                            .class_weighted = trial % 4 >= 2},
+                                           rng);
     std::vector<Label> exact;
     std::vector<Label> listed;
     const ExpansionSummary a = AlphaExpansion(energy, exact, {.max_sweeps = 5});
@@ -288,6 +320,10 @@ TEST(AlphaExpansionTest, RejectsBadInput) {
   const std::vector<float> one_weight = {1.0F};
   EXPECT_THROW(energy.AddRobustPn(nodes, 1.0F, 1.0F, one_weight), std::invalid_argument);
   EXPECT_THROW(energy.AddRobustPn(nodes, 1.0F, 0.0F), std::invalid_argument);
+  const std::vector<float> three_costs = {1.0F, 1.0F, 1.0F};
+  const std::vector<float> negative_cost = {1.0F, -0.5F};
+  EXPECT_THROW(energy.SetBoundaryCosts(three_costs), std::invalid_argument);
+  EXPECT_THROW(energy.SetBoundaryCosts(negative_cost), std::invalid_argument);
   std::vector<Label> wrong_size(2, 0);
   EXPECT_THROW(energy.Evaluate(wrong_size), std::invalid_argument);
   EXPECT_THROW(AlphaExpansion(energy, wrong_size), std::exception);
@@ -311,6 +347,21 @@ TEST(EnergyTest, RobustPnCostIsLinearThenTruncated) {
   EXPECT_DOUBLE_EQ(energy.Evaluate(x), 3.0);
   x[2] = 0;
   EXPECT_DOUBLE_EQ(energy.Evaluate(x), 3.0);
+}
+
+TEST(EnergyTest, ClassWeightedPottsCostsTheMeanOfTheTwoLabelsCosts) {
+  Energy energy(3, 3);
+  energy.AddPottsEdge(0, 1, 2.0F);
+  energy.AddPottsEdge(1, 2, 1.0F);
+  const std::vector<Label> x = {0, 1, 2};
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 3.0);  // plain Potts: every boundary costs its weight
+  EXPECT_FLOAT_EQ(energy.MaxDistance(), 1.0F);
+  const std::vector<float> costs = {1.0F, 0.0F, 0.5F};
+  energy.SetBoundaryCosts(costs);
+  // 2 (1 + 0) / 2 + 1 (0 + 0.5) / 2
+  EXPECT_DOUBLE_EQ(energy.Evaluate(x), 1.25);
+  EXPECT_FLOAT_EQ(energy.Distance(2, 2), 0.0F);
+  EXPECT_FLOAT_EQ(energy.MaxDistance(), 0.75F);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@ Energy CoarsenEnergy(const Energy& fine, std::span<const std::uint32_t> group, i
   }
   const int labels = fine.num_labels();
   Energy coarse(num_groups, labels);
+  coarse.SetBoundaryCosts(fine.boundary_costs());
   for (int i = 0; i < fine.num_nodes(); ++i) {
     const auto from = fine.unary(i);
     const auto to = coarse.unary(static_cast<int>(group[i]));

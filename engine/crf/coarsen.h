@@ -3,7 +3,8 @@
 // constant on groups of nodes gives an energy over the groups that is exact on those labellings:
 //
 //   U_g(l)     = sum_{i in g} U_i(l)
-//   w_gh       = sum of the weights of the edges between g and h (edges inside a group vanish)
+//   w_gh       = sum of the weights of the edges between g and h (edges inside a group vanish),
+//                with the same boundary costs
 //   psi_c      = the same gamma_max and Q, each member g weighing the sum of its nodes' weights
 //                (a clique inside one group vanishes)
 //

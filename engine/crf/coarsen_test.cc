@@ -9,8 +9,8 @@ namespace semap::crf {
 namespace {
 
 // A random energy over 30 nodes, 4 labels, with edges inside and between groups and cliques
-// that span one or several groups.
-Energy RandomEnergy(std::mt19937& rng) {
+// that span one or several groups; optionally class-weighted Potts.
+Energy RandomEnergy(std::mt19937& rng, bool class_weighted) {
   Energy e(30, 4);
   std::uniform_real_distribution<float> u(-1.0F, 2.0F), w(0.0F, 1.0F);
   for (float& v : e.unaries()) v = u(rng);
@@ -31,13 +31,17 @@ Energy RandomEnergy(std::mt19937& rng) {
     }
     if (members.size() >= 2) e.AddRobustPn(members, 1.0F + 2.0F * w(rng), 0.5F + w(rng), weights);
   }
+  if (class_weighted) {
+    const std::vector<float> costs = {1.0F, 0.0F, 0.4F, 1.7F};
+    e.SetBoundaryCosts(costs);
+  }
   return e;
 }
 
 TEST(CoarsenEnergyTest, EqualsTheFineEnergyOnGroupConstantLabellings) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 20; ++trial) {
-    const Energy fine = RandomEnergy(rng);
+    const Energy fine = RandomEnergy(rng, trial % 2 == 1);
     // Groups: nodes 0-2 together (the clique inside one group), the rest in random groups of 7.
     std::vector<std::uint32_t> group(30);
     std::uniform_int_distribution<std::uint32_t> pick(1, 6);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +37,27 @@ void Energy::AddPottsEdge(int i, int j, float weight) {
   }
   if (weight == 0.0F) return;
   edges_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), weight});
+}
+
+void Energy::SetBoundaryCosts(std::span<const float> costs) {
+  if (!costs.empty() && costs.size() != static_cast<std::size_t>(num_labels_)) {
+    throw std::invalid_argument("crf::Energy: " + std::to_string(costs.size()) +
+                                " boundary costs for " + std::to_string(num_labels_) + " labels");
+  }
+  for (const float c : costs) {
+    if (!std::isfinite(c) || c < 0.0F) {
+      throw std::invalid_argument("crf::Energy: boundary costs must be finite and >= 0");
+    }
+  }
+  boundary_costs_.assign(costs.begin(), costs.end());
+}
+
+float Energy::MaxDistance() const {
+  if (boundary_costs_.empty()) return num_labels_ > 1 ? 1.0F : 0.0F;
+  std::vector<float> sorted = boundary_costs_;
+  if (sorted.size() < 2) return 0.0F;
+  std::partial_sort(sorted.begin(), sorted.begin() + 2, sorted.end(), std::greater<>());
+  return 0.5F * (sorted[0] + sorted[1]);
 }
 
 void Energy::AddRobustPn(std::span<const int> nodes, float gamma_max, float truncation,
@@ -96,7 +118,7 @@ Energy::Parts Energy::EvaluateParts(std::span<const Label> labels) const {
     parts.unary += unary(i)[l];
   }
   for (const PottsEdge& e : edges_) {
-    if (labels[e.i] != labels[e.j]) parts.pairwise += e.weight;
+    parts.pairwise += static_cast<double>(e.weight) * Distance(labels[e.i], labels[e.j]);
   }
   for (const RobustPnClique& c : cliques_) parts.higher_order += CliqueCost(c, labels);
   return parts;

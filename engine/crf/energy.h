@@ -2,10 +2,16 @@
 // A pairwise + higher-order discrete energy over an arbitrary node set, the shared model of every
 // CRF in Semap (image grid, overhead map, mesh vertices, octree leaves):
 //
-//   E(x) = sum_i U_i(x_i) + sum_(i,j) w_ij [x_i != x_j] + sum_c psi_c(x_c)
+//   E(x) = sum_i U_i(x_i) + sum_(i,j) w_ij d(x_i, x_j) + sum_c psi_c(x_c)
 //
-// with unary tables U (node-major, num_labels costs per node), Potts edges of weight w_ij >= 0
-// and Robust P^N cliques (Kohli, Ladicky, Torr, IJCV 2009)
+// with unary tables U (node-major, num_labels costs per node), Potts edges of weight w_ij >= 0,
+// the class-weighted Potts distance
+//
+//   d(a, b) = [a != b] (lambda_a + lambda_b) / 2      (lambda_l >= 0 per label, 1 by default),
+//
+// a metric (so alpha-expansion moves stay exact) that lets a label's boundaries cost less than
+// others' (thin classes, such as poles, are then not smoothed away), and Robust P^N cliques
+// (Kohli, Ladicky, Torr, IJCV 2009)
 //
 //   psi_c(x_c) = min( gamma_max, min_l (gamma_max / Q) * N_l(x_c) ),
 //   N_l(x_c)   = sum_{i in c, x_i != l} v_i    (v_i >= 0 per-node weights, 1 by default),
@@ -70,6 +76,19 @@ class Energy {
   void AddRobustPn(std::span<const int> nodes, float gamma_max, float truncation,
                    std::span<const float> weights = {});
 
+  /// Sets the boundary cost lambda_l of every label (num_labels values, finite and >= 0; empty =
+  /// 1 for every label, plain Potts). Throws std::invalid_argument otherwise.
+  void SetBoundaryCosts(std::span<const float> costs);
+  /// lambda per label; empty when every label's is 1.
+  std::span<const float> boundary_costs() const { return boundary_costs_; }
+  /// d(a, b) above.
+  float Distance(Label a, Label b) const {
+    if (a == b) return 0.0F;
+    return boundary_costs_.empty() ? 1.0F : 0.5F * (boundary_costs_[a] + boundary_costs_[b]);
+  }
+  /// The largest d(a, b) over all pairs of labels.
+  float MaxDistance() const;
+
   std::span<const PottsEdge> edges() const { return edges_; }
   std::span<const RobustPnClique> cliques() const { return cliques_; }
   std::span<const std::uint32_t> clique_nodes(const RobustPnClique& c) const {
@@ -101,6 +120,7 @@ class Energy {
   int num_nodes_;
   int num_labels_;
   std::vector<float> unaries_;
+  std::vector<float> boundary_costs_;
   std::vector<PottsEdge> edges_;
   std::vector<RobustPnClique> cliques_;
   std::vector<std::uint32_t> clique_nodes_;

@@ -20,6 +20,9 @@ Forest BuildForest(const Energy& energy) {
   if (!energy.cliques().empty()) {
     throw std::invalid_argument("tree BP: the energy has Robust P^N cliques");
   }
+  if (!energy.boundary_costs().empty()) {
+    throw std::invalid_argument("tree BP: the energy has class-weighted Potts edges");
+  }
   const int n = energy.num_nodes();
   std::vector<int> root(n);
   std::iota(root.begin(), root.end(), 0);

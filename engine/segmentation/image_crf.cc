@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "core/error.h"
 #include "crf/coarsen.h"
@@ -61,6 +62,9 @@ void ImageCrfOptions::Check() const {
   if (!(unary_weight > 0)) fail("unary weight must be > 0");
   if (!(min_probability > 0 && min_probability < 1)) fail("minimum probability must be in (0, 1)");
   if (!(theta_p >= 0 && theta_v >= 0 && theta_beta >= 0)) fail("Potts weights must be >= 0");
+  for (const float c : boundary_costs) {
+    if (!(c >= 0 && std::isfinite(c))) fail("boundary costs must be finite and >= 0");
+  }
   if (!(pn_truncation > 0 && pn_truncation <= 0.5F)) fail("P^N truncation must be in (0, 0.5]");
   if (!(pn_theta_p >= 0 && pn_theta_v >= 0 && pn_theta_beta >= 0 && pn_size_exponent >= 0)) {
     fail("P^N weights must be >= 0");
@@ -80,7 +84,13 @@ crf::Energy BuildImageEnergy(const ClassScores& scores, const cv::Mat& bgr,
   const int labels = scores.num_labels;
   SEMAP_CHECK(bgr.type() == CV_8UC3 && bgr.cols == w && bgr.rows == h)
       << "image CRF: image " << bgr.cols << "x" << bgr.rows << " vs scores " << w << "x" << h;
+  if (!options.boundary_costs.empty() &&
+      options.boundary_costs.size() != static_cast<std::size_t>(labels)) {
+    throw Error("image CRF: " + std::to_string(options.boundary_costs.size()) +
+                " boundary costs for scores of " + std::to_string(labels) + " classes");
+  }
   crf::Energy energy(w * h, labels);
+  energy.SetBoundaryCosts(options.boundary_costs);
 
   auto unaries = energy.unaries();
   const float floor = options.min_probability;

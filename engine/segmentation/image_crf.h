@@ -2,6 +2,8 @@
 // The street-level image CRF (METHODS.md section 4): pixels of a 4- or 8-connected grid,
 // unaries -log p from a classifier's class scores, a contrast-sensitive Potts pairwise term
 //   g(i,j) = theta_p + theta_v exp(-theta_beta ||I_i - I_j||^2),
+// optionally class-weighted (a boundary between classes a and b costs g(i,j) (lambda_a +
+// lambda_b) / 2, crf/energy.h), so that thin classes are not smoothed away,
 // and Robust P^N potentials over the segments of several unsupervised mean-shift
 // segmentations, minimised by alpha-expansion (crf/alpha_expansion.h).
 
@@ -24,6 +26,8 @@ struct ImageCrfOptions {
   /// 0 = from the image: 1 / (2 mean ||I_i - I_j||^2) over neighbouring pixels (colour in
   /// 8-bit units).
   float theta_beta = 0.0F;
+  /// lambda per class of the scores (class-weighted Potts); empty = 1 for every class.
+  std::vector<float> boundary_costs;
 
   /// Robust P^N over the segments of these segmentations (empty = pairwise CRF only).
   std::vector<MeanShiftParams> segmentations = {
@@ -60,6 +64,7 @@ struct ImageCrfOptions {
     v("theta_p", self.theta_p);
     v("theta_v", self.theta_v);
     v("theta_beta", self.theta_beta);
+    v("boundary_costs", self.boundary_costs);
     v("segmentations", self.segmentations);
     v("pn_size_exponent", self.pn_size_exponent);
     v("pn_theta_p", self.pn_theta_p);

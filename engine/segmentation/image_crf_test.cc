@@ -161,6 +161,39 @@ TEST(ImageCrfTest, CoarseToFineHandlesOddSizes) {
   EXPECT_LT(excess, 0.003);
 }
 
+TEST(ImageCrfTest, ClassWeightedPottsKeepsAThinClass) {
+  // A flat 120x60 image, class 0 everywhere but a 2-pixel column of class 1 (x = 40, 41), whose
+  // pixels score 0.55 for class 1 against 0.25 for class 0. 4-connected Potts of constant weight
+  // 1: the column saves 2 log(0.55 / 0.25) = 1.58 per row, and its two boundary edges cost 2 per
+  // row with plain Potts, so the CRF removes it; with class 1's boundary cost 0 an edge between
+  // the classes costs (0 + 1) / 2, 1 per row, so the column stays.
+  const int w = 120;
+  const int h = 60;
+  const cv::Mat bgr(h, w, CV_8UC3, cv::Scalar(90, 90, 90));
+  ClassScores scores(w, h, 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const bool column = x == 40 || x == 41;
+      const auto p = scores.pixel(x, y);
+      p[0] = column ? 0.25F : 0.7F;
+      p[1] = column ? 0.55F : 0.1F;
+      p[2] = 0.2F;
+    }
+  }
+  ImageCrfOptions options;
+  options.neighbourhood = 4;
+  options.theta_p = 1.0F;
+  options.theta_v = 0.0F;
+  options.segmentations.clear();
+  auto column_pixels = [&](const ImageCrfOptions& o) {
+    const cv::Mat labels = LabelImageCrf(scores, bgr, o).labels;
+    return cv::countNonZero(labels == 1);
+  };
+  EXPECT_EQ(column_pixels(options), 0);
+  options.boundary_costs = {1.0F, 0.0F, 1.0F};
+  EXPECT_EQ(column_pixels(options), 2 * h);
+}
+
 TEST(ImageCrfTest, RejectsBadOptions) {
   const Scene scene = MakeScene();
   ImageCrfOptions options;
@@ -168,6 +201,11 @@ TEST(ImageCrfTest, RejectsBadOptions) {
   EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
   options = {};
   options.pn_truncation = 0.7F;
+  EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
+  options = {};
+  options.boundary_costs = {1.0F, 0.5F};  // the scores have 4 classes
+  EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
+  options.boundary_costs = {1.0F, 0.5F, -1.0F, 1.0F};
   EXPECT_THROW(LabelImageCrf(scene.scores, scene.bgr, options), Error);
 }
 

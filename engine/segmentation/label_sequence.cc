@@ -58,6 +58,9 @@ void LabelSequenceOptions::Check() const {
   if (stride < 1 || stride > 16) throw Error("labelling: the stride must be in [1, 16]");
   if (depth_dir && gt_depth) throw Error("labelling: give a depth folder or ground-truth depth");
   if (!(camera_height_m > 0)) throw Error("labelling: the camera height must be > 0");
+  if (!(class_weighting >= 0 && class_weighting <= 8)) {
+    throw Error("labelling: the class weighting must be in [0, 8]");
+  }
   if (first_frame < 0 || (end_frame >= 0 && end_frame <= first_frame)) {
     throw Error("labelling: empty frame range");
   }
@@ -93,6 +96,8 @@ ImageLabelling LabelImage(const SegmentationModel& model, const cv::Mat& bgr,
   if (options.crf != LabelSequenceOptions::Crf::kNone) {
     ImageCrfOptions crf = options.image_crf;
     if (options.crf == LabelSequenceOptions::Crf::kPotts) crf.segmentations.clear();
+    if (crf.boundary_costs.empty())
+      crf.boundary_costs = model.BoundaryCosts(options.class_weighting);
     const ImageCrfResult r = LabelImageCrf(out.scores, bgr, crf);
     out.labels = r.labels;
     out.energy_unary_argmin = r.expansion.initial_energy;

@@ -27,6 +27,10 @@ struct LabelSequenceOptions {
   Crf crf = Crf::kPn;
   /// Terms and solver of the CRF (its segmentations are used only by kPn).
   ImageCrfOptions image_crf;
+  /// When image_crf.boundary_costs is empty: the class-weighted Potts costs of the model's
+  /// training frequencies with this exponent (SegmentationModel::BoundaryCosts; 0 = plain
+  /// Potts). Chosen on the inner pairs of the CamVid by-drive folds (docs/results.md).
+  double class_weighting = 1.5;
   /// 3D cues for a model trained with them: depth maps <depth_dir>/%06d.pfm (metres, e.g. the
   /// depth stage's), or the dataset's ground-truth depth.
   std::optional<std::filesystem::path> depth_dir;
@@ -51,6 +55,7 @@ struct LabelSequenceOptions {
     v("stride", self.stride);
     v("crf", self.crf, kCrfNames);
     v("image_crf", self.image_crf);
+    v("class_weighting", self.class_weighting);
     v("camera_height_m", self.camera_height_m);
     v("scores_encoding", self.scores_encoding, kEncodingNames);
     v("first_frame", self.first_frame);

@@ -117,6 +117,31 @@ TEST(SegmentationModel, SaveLoadRoundTripIsBitIdentical) {
   EXPECT_EQ(testing::ReadFile(dir / "m.semapseg"), testing::ReadFile(dir / "again.semapseg"));
 }
 
+TEST(SegmentationModel, BoundaryCostsFollowTheTrainingFrequencies) {
+  ScratchDir dir;
+  SegmentationModel::Train(ToySet(4), CamVid(), SmallOptions(), NullProgress())
+      .Save(dir / "m.semapseg");
+  const SegmentationModel m = SegmentationModel::Load(dir / "m.semapseg");
+  const auto counts = m.info()["training"]["class_samples"].get<std::vector<double>>();
+  ASSERT_EQ(counts.size(), 11U);
+  double total = 0.0;
+  for (const double c : counts) total += c;
+  const std::vector<float> costs = m.BoundaryCosts(1.0);
+  ASSERT_EQ(costs.size(), 11U);
+  int rare = 0;
+  for (int c = 0; c < 11; ++c) {
+    // K f_c below 1: the share itself (exponent 1); classes without samples keep 1.
+    const double share = 11.0 * counts[c] / total;
+    const double expected = counts[c] == 0 ? 1.0 : std::min(1.0, share);
+    EXPECT_NEAR(costs[c], expected, 1e-6) << m.class_names()[c];
+    rare += counts[c] > 0 && share < 1.0;
+  }
+  EXPECT_GT(rare, 0);  // the toy scenes' small classes (the car) are rarer than average
+  EXPECT_TRUE(m.BoundaryCosts(0.0).empty());
+  const std::vector<float> half = m.BoundaryCosts(0.5);
+  for (int c = 0; c < 11; ++c) EXPECT_NEAR(half[c], std::sqrt(costs[c]), 1e-6);
+}
+
 TEST(SegmentationModel, BadModelFilesAreErrors) {
   ScratchDir dir;
   const SegmentationModel m =

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -39,6 +40,25 @@ nlohmann::json SegmentationOptions::ToJson() const {
           {"class_balance", class_balance},
           {"seed", seed},
           {"forest", forest.ToJson()}};
+}
+
+std::vector<float> SegmentationModel::BoundaryCosts(double exponent) const {
+  const auto training = info_.find("training");
+  if (exponent == 0.0 || training == info_.end() || !training->contains("class_samples")) {
+    return {};
+  }
+  const auto counts = (*training)["class_samples"].get<std::vector<double>>();
+  if (counts.size() != class_names_.size()) return {};
+  double total = 0.0;
+  for (const double c : counts) total += c;
+  std::vector<float> costs(counts.size(), 1.0F);
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    if (counts[c] > 0 && total > 0) {
+      const double share = static_cast<double>(counts.size()) * counts[c] / total;
+      costs[c] = static_cast<float>(std::min(1.0, std::pow(share, exponent)));
+    }
+  }
+  return costs;
 }
 
 void SegmentationModel::CheckLabelSet(const LabelSet& labels, const std::string& source) const {

@@ -80,6 +80,13 @@ class SegmentationModel {
   /// Options and training statistics as recorded in the file.
   const nlohmann::json& info() const { return info_; }
 
+  /// Class-weighted Potts costs for the image CRF (ImageCrfOptions::boundary_costs) from the
+  /// class frequencies of the training samples: lambda_c = min(1, (K f_c)^exponent) for K
+  /// classes, so the classes rarer than average (poles, signs, pedestrians) have cheaper
+  /// boundaries. A class without samples gets 1. Empty (plain Potts) for exponent 0 or a model
+  /// without training statistics.
+  std::vector<float> BoundaryCosts(double exponent) const;
+
   /// Throws semap::Error naming `source` when `labels` is not the label set the model was
   /// trained on (by name and class names).
   void CheckLabelSet(const LabelSet& labels, const std::string& source) const;
