@@ -35,6 +35,20 @@ void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
   AddChoice(cmd, "--stereo-mode", options.mode, StereoOptions::kModeNames, "SGBM variant");
   cmd.add_option("--max-depth", options.max_depth_m, "largest valid depth, metres")
       ->capture_default_str();
+  DisparityRefineOptions& r = options.refine;
+  cmd.add_option("--min-confidence", r.min_confidence,
+                 "drop disparities of lower confidence (texture x agreement with the 5x5 median x "
+                 "5x5 disparity range; stereo/refine.h)")
+      ->capture_default_str();
+  cmd.add_flag("--fill", r.fill,
+               "fill invalid pixels along each row from the farther of the two valid sides "
+               "(100 % density; filled pixels get confidence 0)");
+  cmd.add_option("--texture-grey", r.texture_grey,
+                 "texture confidence scale: mean |dI/dx| (grey levels) at 63 %")
+      ->capture_default_str();
+  cmd.add_option("--disparity-sigma", r.disparity_sigma_px,
+                 "disparity noise at confidence 1, pixels (for the depth sigma maps)")
+      ->capture_default_str();
 }
 
 void AddOdometryOptions(CLI::App& cmd, OdometryOptions& options) {

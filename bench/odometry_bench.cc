@@ -69,7 +69,25 @@ void BM_SgbmDisparity(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     const auto& [left, right] = frames.color[i++ % kFrames];
-    benchmark::DoNotOptimize(ComputeDisparity(left, right, options));
+    benchmark::DoNotOptimize(ComputeSgbm(left, right, options));
+  }
+  cv::setNumThreads(-1);
+}
+
+// The whole stereo stage beside BM_SgbmDisparity: confidence (Arg 0), with thresholding and the
+// background fill (Arg 1).
+void BM_Stereo(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frames& frames = SyntheticFrames();
+  StereoOptions options;
+  if (state.range(0) == 1) {
+    options.refine.min_confidence = 0.1F;
+    options.refine.fill = true;
+  }
+  int i = 0;
+  for (auto _ : state) {
+    const auto& [left, right] = frames.color[i++ % kFrames];
+    benchmark::DoNotOptimize(ComputeStereo(left, right, options));
   }
   cv::setNumThreads(-1);
 }
@@ -77,6 +95,7 @@ void BM_SgbmDisparity(benchmark::State& state) {
 BENCHMARK(BM_OdometryWindowedBa)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_OdometryFrameToFrame)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_SgbmDisparity)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->ArgName("threads");
+BENCHMARK(BM_Stereo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->ArgName("fill");
 
 }  // namespace
 }  // namespace semap

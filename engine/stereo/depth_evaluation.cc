@@ -22,7 +22,7 @@ DisparityMetrics EvaluateMiddlebury(const fs::path& scene_dir, StereoOptions opt
   if (calib.ndisp > options.num_disparities) options.num_disparities = (calib.ndisp + 15) / 16 * 16;
   options.Check();
   DisparityEvaluator evaluator;
-  evaluator.Add(ComputeDisparity(left, right, options), truth);
+  evaluator.Add(ComputeStereo(left, right, options).disparity, truth);
   return evaluator.Result();
 }
 
@@ -52,7 +52,7 @@ LidarDepthMetrics EvaluateAgainstLidar(const Dataset& dataset, int frame,
   options.Check();
   const Frame f = dataset.LoadFrame(frame);
   const cv::Mat depth =
-      DepthFromDisparity(ComputeDisparity(f.left, f.right, options), dataset.rig(), options);
+      DepthFromDisparity(ComputeStereo(f.left, f.right, options).disparity, dataset.rig(), options);
   // Tr maps velodyne points to cam0; the left camera may sit beside cam0 (colour KITTI).
   const Pose left_from_velo =
       dataset.rig().reference_from_left.inverse() * *dataset.cam_from_velo();

@@ -21,10 +21,17 @@ fs::path DepthMapPath(const fs::path& dir, int frame) {
   return dir / name;
 }
 
+fs::path DepthSigmaPath(const fs::path& dir, int frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.sigma.pfm", frame);
+  return dir / name;
+}
+
 nlohmann::json DepthSequenceSummary::ToJson() const {
   nlohmann::json j = {{"frames", frames},
                       {"skipped", skipped},
                       {"sgbm_ms_per_frame", std::round(sgbm_ms_per_frame)},
+                      {"refine_ms_per_frame", std::round(refine_ms_per_frame)},
                       {"valid_pct", std::round(valid_pct * 10) / 10}};
   if (!accuracy.is_null()) j["accuracy"] = accuracy;
   return j;
@@ -43,7 +50,7 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
   const StereoRig& rig = dataset.rig();
   DepthEvaluator evaluator({0, 10, 20, 40, 80}, rig.baseline_m * rig.left.fx);
   DepthSequenceSummary summary;
-  double sgbm_seconds = 0;
+  double sgbm_seconds = 0, refine_seconds = 0;
   int64_t valid = 0, pixels = 0;
   const bool evaluate = dataset.has_gt_depth();
   progress.BeginStage("depth", end - options.first_frame);
@@ -58,12 +65,22 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
     const Frame frame =
         dataset.LoadFrame(i, {.left = true, .right = true, .ground_truth = evaluate});
     const auto start = std::chrono::steady_clock::now();
-    const cv::Mat disparity = ComputeDisparity(frame.left, frame.right, options.stereo);
-    sgbm_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const cv::Mat depth = DepthFromDisparity(disparity, rig, options.stereo);
+    const cv::Mat sgbm = ComputeSgbm(frame.left, frame.right, options.stereo);
+    const auto matched = std::chrono::steady_clock::now();
+    const RefinedDisparity stereo =
+        RefineDisparity(frame.left, sgbm, options.stereo.block_size, options.stereo.refine);
+    sgbm_seconds += std::chrono::duration<double>(matched - start).count();
+    refine_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - matched).count();
+    const cv::Mat depth = DepthFromDisparity(stereo.disparity, rig, options.stereo);
     const fs::path path = DepthMapPath(out_dir, i);
     WritePfm(path, depth);
     summary.outputs.push_back(path.filename().string());
+    if (options.write_sigma) {
+      const fs::path sigma = DepthSigmaPath(out_dir, i);
+      WritePfm(sigma, DepthSigma(depth, stereo.confidence, rig, options.stereo.refine));
+      summary.outputs.push_back(sigma.filename().string());
+    }
     valid += cv::countNonZero(depth);
     pixels += depth.total();
     if (evaluate && !frame.gt_depth.empty()) evaluator.Add(depth, frame.gt_depth);
@@ -82,6 +99,7 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
   }
   progress.EndStage();
   summary.sgbm_ms_per_frame = summary.frames > 0 ? 1000 * sgbm_seconds / summary.frames : 0;
+  summary.refine_ms_per_frame = summary.frames > 0 ? 1000 * refine_seconds / summary.frames : 0;
   summary.valid_pct = pixels > 0 ? 100.0 * valid / pixels : 0;
   if (evaluate) {
     nlohmann::json bands = nlohmann::json::array();

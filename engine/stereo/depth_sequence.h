@@ -18,6 +18,7 @@ struct DepthSequenceOptions {
   int end_frame = -1;         ///< one past the last frame; -1 = to the end
   std::vector<int> skip;      ///< frames to leave out (e.g. found unreadable)
   bool write_clouds = false;  ///< also write <out>/clouds/%06d.ply in the world frame
+  bool write_sigma = true;    ///< also write <out>/%06d.sigma.pfm (DepthSigma, metres)
   int cloud_stride = 2;       ///< every n-th pixel row and column in the clouds
 };
 
@@ -25,6 +26,7 @@ struct DepthSequenceSummary {
   int frames = 0;   ///< frames with a depth map
   int skipped = 0;  ///< frames without a right image or listed in skip
   double sgbm_ms_per_frame = 0;
+  double refine_ms_per_frame = 0;    ///< confidence, thresholding, filling, sigma not included
   double valid_pct = 0;              ///< pixels with a valid depth
   nlohmann::json accuracy;           ///< per-band errors against ground truth (empty when none)
   std::vector<std::string> outputs;  ///< written files, relative to the output folder
@@ -39,5 +41,7 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
 
 /// <dir>/%06d.pfm
 std::filesystem::path DepthMapPath(const std::filesystem::path& dir, int frame);
+/// <dir>/%06d.sigma.pfm: the depth's standard deviation per pixel (stereo/refine.h).
+std::filesystem::path DepthSigmaPath(const std::filesystem::path& dir, int frame);
 
 }  // namespace semap

@@ -23,9 +23,10 @@ void StereoOptions::Check() const {
   if (!(min_depth_m > 0) || !(max_depth_m > min_depth_m)) {
     fail("need 0 < min_depth_m < max_depth_m");
   }
+  refine.Check();
 }
 
-cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options) {
+cv::Mat ComputeSgbm(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options) {
   SEMAP_CHECK(left.size() == right.size() && left.type() == right.type())
       << "left " << left.cols << "x" << left.rows << " right " << right.cols << "x" << right.rows;
   SEMAP_CHECK(left.type() == CV_8UC1 || left.type() == CV_8UC3);
@@ -56,6 +57,12 @@ cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const Stereo
   const float invalid = static_cast<float>(options.min_disparity) - 1.0f;
   disparity.setTo(-1.0f, disparity <= invalid);
   return disparity;
+}
+
+RefinedDisparity ComputeStereo(const cv::Mat& left, const cv::Mat& right,
+                               const StereoOptions& options) {
+  return RefineDisparity(left, ComputeSgbm(left, right, options), options.block_size,
+                         options.refine);
 }
 
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const StereoRig& rig,

@@ -8,6 +8,7 @@
 
 #include "core/camera.h"
 #include "io/json_fields.h"
+#include "stereo/refine.h"
 
 namespace semap {
 
@@ -37,6 +38,8 @@ struct StereoOptions {
   bool pad_left_border = true;
   double min_depth_m = 1.0;  ///< depths outside [min, max] are invalid
   double max_depth_m = 80.0;
+  /// Confidence, thresholding and filling after SGBM (stereo/refine.h).
+  DisparityRefineOptions refine;
 
   static constexpr json::Names kModeNames{std::to_array<json::Named<Mode>>(
       {{Mode::kSgbm, "sgbm"}, {Mode::kSgbm3Way, "sgbm3way"}, {Mode::kHh, "hh"}})};
@@ -60,13 +63,18 @@ struct StereoOptions {
     v("pad_left_border", self.pad_left_border);
     v("min_depth_m", self.min_depth_m);
     v("max_depth_m", self.max_depth_m);
+    v("refine", self.refine);
   }
 };
 
-/// Sub-pixel (1/16 px) disparity of the left image, CV_32FC1 in pixels; invalid pixels are
-/// negative. `left` and `right` are rectified CV_8UC1 or CV_8UC3 images of the same size.
-/// Thread-safe.
-cv::Mat ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options);
+/// OpenCV's SGBM alone: sub-pixel (1/16 px) disparity of the left image, CV_32FC1 in pixels;
+/// invalid pixels are negative. `left` and `right` are rectified CV_8UC1 or CV_8UC3 images of
+/// the same size. Thread-safe.
+cv::Mat ComputeSgbm(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options);
+
+/// The stereo stage: ComputeSgbm, then confidence, thresholding and filling (options.refine).
+RefinedDisparity ComputeStereo(const cv::Mat& left, const cv::Mat& right,
+                               const StereoOptions& options);
 
 /// Metric depth (CV_32FC1, metres along the optical axis, 0 = invalid) from a disparity map:
 /// z = B f / d, with d <= 0 and depths outside the options' range invalid.

@@ -29,7 +29,7 @@ TEST(Disparity, RecoversAConstantSubPixelShift) {
   options.num_disparities = 32;
   for (double shift : {7.0, 12.25, 20.5}) {
     const auto [left, right] = ShiftedPair(shift);
-    const cv::Mat d = ComputeDisparity(left, right, options);
+    const cv::Mat d = ComputeSgbm(left, right, options);
     // Evaluate away from the borders (the left num_disparities columns cannot be matched).
     const cv::Mat inner = d(cv::Rect(40, 10, 250, 180));
     int valid = 0;
