@@ -93,6 +93,12 @@ void AddFusionOptions(CLI::App& cmd, FusionOptions& options) {
       ->capture_default_str();
   AddChoice(cmd, "--weighting", options.tsdf.weighting, TsdfOptions::kWeightingNames,
             "TSDF observation weight");
+  cmd.add_option("--sigma-ref", options.tsdf.sigma_ref_m,
+                 "with --weighting sigma: the depth sigma of weight 1, metres")
+      ->capture_default_str();
+  cmd.add_option("--sigma-truncation", options.tsdf.sigma_truncation,
+                 "with --weighting sigma: truncation at least this many depth sigmas")
+      ->capture_default_str();
   cmd.add_option("--tile", options.tile_m, "side of the rolling grid's tiles, metres")
       ->capture_default_str();
   AddChoice(cmd, "--mesh", options.mesh, FusionOptions::kMeshNames, "surface extraction");

@@ -46,6 +46,12 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
   const bool evaluate = options.evaluate && dataset.world_mesh() && dataset.has_gt_depth();
   const PinholeCamera& camera = dataset.rig().left;
   const double max_depth = options.fusion.tsdf.max_depth_m;
+  const bool by_sigma = options.fusion.tsdf.weighting == TsdfOptions::Weighting::kSigma;
+  if (by_sigma && !options.depth_dir) {
+    throw Error(dataset.root(),
+                "sigma weighting needs depth maps with sigma (the depth stage's), not "
+                "ground-truth depth");
+  }
 
   RollingTsdf fusion(options.fusion, out_dir);
   SurfaceSampler visible(options.fusion.tsdf.voxel_m);
@@ -66,6 +72,7 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
     const Frame frame = dataset.LoadFrame(
         i, {.left = true, .right = false, .ground_truth = !options.depth_dir || evaluate});
     cv::Mat depth = frame.gt_depth;
+    cv::Mat sigma;
     std::filesystem::path source = dataset.frames()[i].gt_depth.value_or("");
     if (options.depth_dir) {
       source = DepthMapPath(*options.depth_dir, i);
@@ -74,6 +81,16 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
         continue;
       }
       depth = ReadPfm(source);
+      if (by_sigma) {
+        const std::filesystem::path sigma_file = DepthSigmaPath(*options.depth_dir, i);
+        if (!std::filesystem::exists(sigma_file)) {
+          throw Error(sigma_file, "missing: sigma weighting needs the depth stage's sigma maps");
+        }
+        sigma = ReadPfm(sigma_file);
+        if (sigma.type() != CV_32FC1 || sigma.size() != depth.size()) {
+          throw Error(sigma_file, "is not a one-channel map of the depth map's size");
+        }
+      }
     }
     if (depth.type() != CV_32FC1 || depth.size() != dataset.image_size()) {
       throw Error(source, "depth map is " + std::to_string(depth.cols) + "x" +
@@ -83,7 +100,8 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
                               " with 1");
     }
     const Pose world_from_left = world_from_ref[i] * dataset.rig().reference_from_left;
-    const FrameOutcome outcome = fusion.Integrate(depth, frame.left, camera, world_from_left);
+    const FrameOutcome outcome =
+        fusion.Integrate(depth, frame.left, camera, world_from_left, sigma);
     if (!outcome.fused) {
       skip(i, outcome.problem);
       continue;

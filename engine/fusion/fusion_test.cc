@@ -190,6 +190,48 @@ TEST(Fusion, PlaneZeroLevelSetWithinAFractionOfAVoxel) {
   EXPECT_LT(worst, 0.1 * options.tsdf.voxel_m);
 }
 
+TEST(Fusion, SigmaWeightingTrustsTheSurerDepth) {
+  // One plane seen twice from the same place, at 4.0 m with sigma 1 cm and at 4.3 m with sigma
+  // 10 cm, 0.1 m voxels, 0.4 m truncation. The voxels on the optical axis, as truncated
+  // distances (tsdf_near, weight; tsdf_far, weight), the near one's weight falling behind its
+  // surface from one voxel on:
+  //   constant: z = 4.1: (-0.25, 1; 0.5, 1) -> 0.125; z = 4.2: (-0.5, 2/3; 0.25, 1) -> -0.05;
+  //             the zero crossing at 4.1 + 0.1 * 0.125 / 0.175 = 4.1714 m.
+  //   sigma, weights min(1, (5 cm / sigma)^2) = 1 and 0.25: z = 4.0: (0, 1; 0.75, 0.25) -> 0.15;
+  //             z = 4.1: (-0.25, 1; 0.5, 0.25) -> -0.1; the crossing at 4.06 m.
+  const PinholeCamera camera = SmallCamera();
+  const Vec3 n(0, 0, 1);
+  const cv::Mat near = PlaneDepth(camera, n, 4.0), far = PlaneDepth(camera, n, 4.3);
+  const cv::Mat sure(near.size(), CV_32FC1, cv::Scalar(0.01F));
+  const cv::Mat unsure(near.size(), CV_32FC1, cv::Scalar(0.1F));
+  auto fused_depth = [&](TsdfOptions::Weighting weighting) {
+    testing::ScratchDir dir;
+    FusionOptions options = SmallOptions();
+    options.tsdf.max_depth_m = 10;
+    options.tile_m = 12.8;
+    options.tsdf.weighting = weighting;
+    RollingTsdf fusion(options, dir.path());
+    EXPECT_TRUE(fusion.Integrate(near, {}, camera, Pose::Identity(), sure).fused);
+    EXPECT_TRUE(fusion.Integrate(far, {}, camera, Pose::Identity(), unsure).fused);
+    fusion.Finish(NullProgress());
+    const TriangleMesh mesh = ReadPlyMesh(dir / "mesh.ply");
+    EXPECT_GT(mesh.num_vertices(), 500u);
+    double sum = 0;
+    for (const auto& v : mesh.vertices) sum += v.z();
+    return sum / static_cast<double>(mesh.num_vertices());
+  };
+  // Every vertex lies on the crossing (fronto-parallel plane); float accumulation: 1e-4 m.
+  EXPECT_NEAR(fused_depth(TsdfOptions::Weighting::kConstant), 4.1714, 1e-4);
+  EXPECT_NEAR(fused_depth(TsdfOptions::Weighting::kSigma), 4.06, 1e-4);
+
+  // Sigma weighting without a sigma map is an error.
+  testing::ScratchDir dir;
+  FusionOptions options = SmallOptions();
+  options.tsdf.weighting = TsdfOptions::Weighting::kSigma;
+  RollingTsdf fusion(options, dir.path());
+  EXPECT_THROW(fusion.Integrate(near, {}, camera, Pose::Identity()), Error);
+}
+
 TEST(Fusion, TileRollOutAndInIsLossless) {
   testing::ScratchDir a, b;
   FusionOptions options = SmallOptions();

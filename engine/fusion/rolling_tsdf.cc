@@ -53,7 +53,8 @@ fs::path RollingTsdf::TilePath(TileId id, const std::string& extension) const {
 }
 
 FrameOutcome RollingTsdf::Integrate(const cv::Mat& depth_m, const cv::Mat& color,
-                                    const PinholeCamera& camera, const Pose& world_from_cam) {
+                                    const PinholeCamera& camera, const Pose& world_from_cam,
+                                    const cv::Mat& sigma_m) {
   const auto start = std::chrono::steady_clock::now();
   FrameOutcome outcome;
   ++frames_since_fused_;
@@ -76,10 +77,13 @@ FrameOutcome RollingTsdf::Integrate(const cv::Mat& depth_m, const cv::Mat& color
   const TileId centre = TileOf(
       (position / options_.tsdf.block_m()).array().floor().cast<int>().matrix(), tile_blocks);
   if (centre != centre_) MoveTo(centre);
-  outcome.stats = active_.Integrate(depth_m, color, camera, world_from_cam, [&](const BlockKey& b) {
-    const TileId t = TileOf(b, tile_blocks);
-    return std::abs(t.x - centre.x) <= 1 && std::abs(t.z - centre.z) <= 1;
-  });
+  outcome.stats = active_.Integrate(
+      depth_m, color, camera, world_from_cam,
+      [&](const BlockKey& b) {
+        const TileId t = TileOf(b, tile_blocks);
+        return std::abs(t.x - centre.x) <= 1 && std::abs(t.z - centre.z) <= 1;
+      },
+      sigma_m);
   outcome.fused = outcome.stats.valid_pixels > 0;
   if (!outcome.fused) outcome.problem = "no valid depth (NaN, inf, zero or beyond range)";
   totals_.peak_blocks = std::max(totals_.peak_blocks, active_.num_blocks());

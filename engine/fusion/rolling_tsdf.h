@@ -72,7 +72,7 @@ class RollingTsdf {
   /// tiles out and in as the camera changes tile. A pose that is not finite or jumps (see
   /// FusionOptions::max_jump_m) skips the frame: fused = false with the problem.
   FrameOutcome Integrate(const cv::Mat& depth_m, const cv::Mat& color, const PinholeCamera& camera,
-                         const Pose& world_from_cam);
+                         const Pose& world_from_cam, const cv::Mat& sigma_m = {});
 
   /// Writes the tiles in memory, meshes every tile and writes the tile PLYs and the merged
   /// mesh. Reports stage "mesh" with one unit per tile. Call once, last.

@@ -31,6 +31,9 @@ void TsdfOptions::Check() const {
   if (!(max_weight > 0)) fail("maximum weight must be > 0");
   if (pixel_stride < 1 || pixel_stride > 8) fail("pixel stride must be in [1, 8]");
   if (label_classes < 0 || label_classes > 64) fail("label classes must be in [0, 64]");
+  if (!(sigma_ref_m > 0) || !(sigma_truncation >= 0)) {
+    fail("sigma reference must be > 0 m and sigma truncation >= 0");
+  }
 }
 
 bool VoxelBlock::operator==(const VoxelBlock& other) const {
@@ -139,7 +142,8 @@ std::vector<BlockKey> TsdfVolume::TouchedBlocks(const cv::Mat& depth_m, const Pi
 
 IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& color,
                                        const PinholeCamera& camera, const Pose& world_from_cam,
-                                       const std::function<bool(const BlockKey&)>& allow) {
+                                       const std::function<bool(const BlockKey&)>& allow,
+                                       const cv::Mat& sigma_m) {
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height) {
     throw Error("depth map: expected CV_32FC1 of " + std::to_string(camera.width) + "x" +
                 std::to_string(camera.height) + " pixels, got type " +
@@ -149,6 +153,10 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
   if (!color.empty() &&
       (color.size() != depth_m.size() || (color.type() != CV_8UC3 && color.type() != CV_8UC1))) {
     throw Error("colour image: expected CV_8UC1 or CV_8UC3 of the depth map's size");
+  }
+  const bool by_sigma = options_.weighting == TsdfOptions::Weighting::kSigma;
+  if (by_sigma && (sigma_m.type() != CV_32FC1 || sigma_m.size() != depth_m.size())) {
+    throw Error("depth sigma map: sigma weighting needs CV_32FC1 of the depth map's size");
   }
   IntegrationStats stats;
   std::vector<VoxelBlock*> blocks;
@@ -174,6 +182,8 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
   const float voxel = static_cast<float>(options_.voxel_m);
   const float max_weight = static_cast<float>(options_.max_weight);
   const bool inverse_square = options_.weighting == TsdfOptions::Weighting::kInverseSquare;
+  const auto sigma_ref = static_cast<float>(options_.sigma_ref_m);
+  const auto sigma_truncation = static_cast<float>(options_.sigma_truncation);
   const int width = depth_m.cols, height = depth_m.rows;
   const int64_t n = static_cast<int64_t>(blocks.size());
 #pragma omp parallel for schedule(dynamic, 8)
@@ -193,12 +203,22 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
           const float d = depth_m.at<float>(v, u);
           if (!ValidDepth(d, max_depth)) continue;
           const float sdf = d - p.z();
-          if (sdf < -trunc) continue;
-          const float tsdf = std::min(1.0f, sdf * inv_trunc);
           float w = inverse_square ? std::min(1.0f, inv_z * inv_z) : 1.0f;
+          float t = trunc, inv_t = inv_trunc;
+          if (by_sigma) {
+            const float sigma = sigma_m.at<float>(v, u);
+            if (!(sigma > 0)) continue;
+            w = std::min(1.0f, sigma_ref * sigma_ref / (sigma * sigma));
+            if (sigma_truncation * sigma > trunc) {
+              t = sigma_truncation * sigma;
+              inv_t = 1.0f / t;
+            }
+          }
+          if (sdf < -t) continue;
+          const float tsdf = std::min(1.0f, sdf * inv_t);
           // Behind the surface the observation is less certain (thin objects, grazing rays
           // near silhouettes): the weight falls linearly from one voxel to the truncation.
-          if (sdf < -voxel) w *= (trunc + sdf) / (trunc - voxel);
+          if (sdf < -voxel) w *= (t + sdf) / (t - voxel);
           Voxel& cell = block.voxels[VoxelBlock::Index(x, y, z)];
           const float total = cell.weight + w;
           cell.tsdf = (cell.tsdf * cell.weight + tsdf * w) / total;

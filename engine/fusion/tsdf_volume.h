@@ -29,6 +29,10 @@ struct TsdfOptions {
   enum class Weighting {
     kConstant,       ///< every observation counts 1
     kInverseSquare,  ///< min(1, (1 m / z)^2): stereo depth error grows with z^2
+    /// min(1, (sigma_ref / sigma)^2) from each pixel's depth sigma (the depth stage's
+    /// %06d.sigma.pfm), the inverse variance; the truncation behind the surface grows to
+    /// sigma_truncation * sigma where that exceeds the fixed one.
+    kSigma,
   };
   double voxel_m = 0.1;          ///< voxel side, metres, in [0.005, 1]
   double truncation_voxels = 6;  ///< truncation distance in voxels, in [1, 32]
@@ -36,8 +40,10 @@ struct TsdfOptions {
   /// synthetic street SGBM meshes are 94 % accurate at 12 m, 72 % at 20 m (docs/results.md).
   double max_depth_m = 12;
   Weighting weighting = Weighting::kConstant;
-  double max_weight = 100;  ///< cap of the accumulated weight (adapts to change), > 0
-  int pixel_stride = 4;     ///< every n-th pixel row/column allocates blocks, [1, 8]
+  double sigma_ref_m = 0.05;    ///< kSigma: depth sigma of weight 1, metres, > 0
+  double sigma_truncation = 3;  ///< kSigma: truncation at least this many sigmas, >= 0
+  double max_weight = 100;      ///< cap of the accumulated weight (adapts to change), > 0
+  int pixel_stride = 4;         ///< every n-th pixel row/column allocates blocks, [1, 8]
   /// Per-class score slots per voxel for the semantic stages (0 = none); fusion allocates,
   /// keeps and stores them but does not fill them. At most 64.
   int label_classes = 0;
@@ -47,14 +53,18 @@ struct TsdfOptions {
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
   nlohmann::json ToJson() const { return json::Write(*this); }
-  static constexpr json::Names kWeightingNames{std::to_array<json::Named<Weighting>>(
-      {{Weighting::kConstant, "constant"}, {Weighting::kInverseSquare, "inverse-square"}})};
+  static constexpr json::Names kWeightingNames{
+      std::to_array<json::Named<Weighting>>({{Weighting::kConstant, "constant"},
+                                             {Weighting::kInverseSquare, "inverse-square"},
+                                             {Weighting::kSigma, "sigma"}})};
   template <class Self, class Visitor>
   static void Fields(Self& self, Visitor& v) {
     v("voxel_m", self.voxel_m);
     v("truncation_voxels", self.truncation_voxels);
     v("max_depth_m", self.max_depth_m);
     v("weighting", self.weighting, kWeightingNames);
+    v("sigma_ref_m", self.sigma_ref_m);
+    v("sigma_truncation", self.sigma_truncation);
     v("max_weight", self.max_weight);
     v("pixel_stride", self.pixel_stride);
     v("label_classes", self.label_classes);
@@ -103,11 +113,13 @@ class TsdfVolume {
   /// Fuses one depth map (CV_32FC1 metres along the optical axis; NaN, inf, <= 0 and beyond
   /// max_depth are ignored) seen by `camera` at `world_from_cam`. `color` is empty, CV_8UC1 or
   /// CV_8UC3 (BGR) of the same size. Blocks are allocated around the observed surfaces only
-  /// where `allow` (when given) returns true. Parallel over blocks. Throws semap::Error when the
-  /// images do not match the camera.
+  /// where `allow` (when given) returns true. `sigma_m` (CV_32FC1 metres, the depth's standard
+  /// deviation per pixel) is required by Weighting::kSigma and ignored otherwise. Parallel over
+  /// blocks. Throws semap::Error when the images do not match the camera.
   IntegrationStats Integrate(const cv::Mat& depth_m, const cv::Mat& color,
                              const PinholeCamera& camera, const Pose& world_from_cam,
-                             const std::function<bool(const BlockKey&)>& allow = {});
+                             const std::function<bool(const BlockKey&)>& allow = {},
+                             const cv::Mat& sigma_m = {});
 
   const VoxelBlock* Find(const BlockKey& key) const;
   size_t num_blocks() const { return blocks_.size(); }
