@@ -1,6 +1,6 @@
 #pragma once
-// Beyond the raw SGBM disparity: a confidence per pixel, edge-aware filling of the pixels SGBM
-// rejects, and the depth uncertainty that follows from both.
+// Beyond the raw SGBM disparity: a confidence per pixel, filling of the pixels SGBM rejects from
+// their background side, and the depth uncertainty that follows from both.
 //
 //   confidence c = texture(g) * consistency(r) * flatness(q) at pixels SGBM accepted (its
 //   left-right and uniqueness checks), 0 elsewhere, with
