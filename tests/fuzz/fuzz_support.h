@@ -21,16 +21,18 @@ namespace semap::fuzz {
 
 /// A folder of this process's own for the files the readers open, removed at exit.
 inline const std::filesystem::path& ScratchDir() {
-  static const std::filesystem::path dir = [] {
+  // Never destroyed: the exit handler is registered before the path is constructed, so it runs
+  // after a static path's destructor would have (ASan caught the use after free).
+  static const std::filesystem::path* const dir = [] {
     std::string pattern = (std::filesystem::temp_directory_path() / "semap-fuzz-XXXXXX").string();
     if (mkdtemp(pattern.data()) == nullptr) std::abort();
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(ScratchDir(), ec);
     });
-    return std::filesystem::path(pattern);
+    return new std::filesystem::path(pattern);
   }();
-  return dir;
+  return *dir;
 }
 
 /// Writes the input to ScratchDir()/`name` and returns its path.
