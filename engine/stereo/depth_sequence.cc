@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "eval/depth_metrics.h"
 #include "io/atomic_file.h"
+#include "io/frame_labels.h"
 #include "io/pfm.h"
 #include "io/ply.h"
 #include "stereo/point_cloud.h"
@@ -15,16 +16,10 @@
 namespace semap {
 namespace fs = std::filesystem;
 
-fs::path DepthMapPath(const fs::path& dir, int frame) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06d.pfm", frame);
-  return dir / name;
-}
+fs::path DepthMapPath(const fs::path& dir, int frame) { return dir / (FrameStem(frame) + ".pfm"); }
 
 fs::path DepthSigmaPath(const fs::path& dir, int frame) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06d.sigma.pfm", frame);
-  return dir / name;
+  return dir / (FrameStem(frame) + ".sigma.pfm");
 }
 
 nlohmann::json DepthSequenceSummary::ToJson() const {
