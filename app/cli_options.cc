@@ -51,6 +51,21 @@ void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
       ->capture_default_str();
 }
 
+void AddDepthConsistencyOptions(CLI::App& cmd, DepthConsistencyOptions& options) {
+  cmd.add_option("--multiview", options.neighbours,
+                 "test each depth map against this many frames on either side, through the "
+                 "poses; keep the depths they confirm (0: off)")
+      ->capture_default_str();
+  cmd.add_option("--multiview-sigma", options.agree_sigma,
+                 "a neighbour confirms a depth within this many combined depth sigmas")
+      ->capture_default_str();
+  cmd.add_option("--multiview-agree", options.min_agree,
+                 "neighbours that must confirm a depth (fewer where fewer see it)")
+      ->capture_default_str();
+  cmd.add_flag("!--multiview-no-average", options.average,
+               "keep each frame's own depth instead of averaging the confirming ones");
+}
+
 void AddOdometryOptions(CLI::App& cmd, OdometryOptions& options) {
   cmd.add_flag("!--no-ba", options.bundle_adjustment,
                "frame-to-frame PnP only, without windowed bundle adjustment");

@@ -13,6 +13,7 @@
 #include "recursive/recursive_labeller.h"
 #include "segmentation/label_sequence.h"
 #include "semantic3d/semantic3d_sequence.h"
+#include "stereo/consistency.h"
 #include "stereo/disparity.h"
 #include "synth/sequence.h"
 
@@ -20,6 +21,8 @@ namespace semap::app {
 
 // Options shared by several subcommands, registered as command-line flags.
 void AddStereoOptions(CLI::App& cmd, StereoOptions& options);
+/// The multi-view test of the depth maps (stereo/consistency.h): --multiview etc.
+void AddDepthConsistencyOptions(CLI::App& cmd, DepthConsistencyOptions& options);
 void AddOdometryOptions(CLI::App& cmd, OdometryOptions& options);
 void AddSynthOptions(CLI::App& cmd, SynthOptions& options);
 void AddFusionOptions(CLI::App& cmd, FusionOptions& options);

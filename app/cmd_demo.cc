@@ -32,20 +32,27 @@ struct DemoModels {
 
 // How the models are made, recorded beside them; models made another way (or beside an
 // unreadable recipe) are not reused.
-nlohmann::json Recipe(const StereoOptions& stereo) {
+nlohmann::json Recipe(const StereoOptions& stereo, const DepthConsistencyOptions& consistency) {
+  char depth[160];
+  std::snprintf(
+      depth, sizeof(depth),
+      "semap depth dataset --out depth --min-confidence %g --multiview %d --poses dataset",
+      stereo.refine.min_confidence, consistency.neighbours);
   return {{"commands",
-           {"semap train --dataset dataset --frame-step 2 --out street.semapseg",
-            "semap depth dataset --out depth",
+           {"semap train --dataset dataset --frame-step 2 --out street.semapseg", depth,
             "semap train-recursive dataset --depth depth --model street.semaprec"}},
-          {"stereo", json::Write(stereo)}};
+          {"stereo", json::Write(stereo)},
+          {"depth_consistency", json::Write(consistency)}};
 }
 
 // The demo's models are trained on a second street (the next seed), so the labels of the demo's
 // street are predictions, not a replay of its ground truth; they are reused while that street
 // and the recipe are unchanged. The recursive labeller learns from the depth it will be run on,
-// the depth stage's SGBM maps, not from the street's ground-truth depth.
+// the depth stage's maps (SGBM and the multi-view test, here through the street's own poses),
+// not from the street's ground-truth depth.
 DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo,
-                           const fs::path& dir, Progress& progress) {
+                           const DepthConsistencyOptions& consistency, const fs::path& dir,
+                           Progress& progress) {
   SynthOptions options = demo;
   options.seed = demo.seed + 1;
   options.frames = std::min(demo.frames, 40);
@@ -54,7 +61,7 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo
   const fs::path recipe_file = dir / "recipe.json";
   DemoModels models{dir / "street.semapseg", dir / "street.semaprec"};
   const bool current = SynthSequenceIsCurrent(world, options);
-  const nlohmann::json recipe = Recipe(stereo);
+  const nlohmann::json recipe = Recipe(stereo, consistency);
   if (current && fs::exists(models.segmentation) && fs::exists(models.recursive) &&
       fs::exists(recipe_file) &&
       nlohmann::json::parse(ReadFileBytes(recipe_file), nullptr, false) == recipe) {
@@ -72,8 +79,9 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo
   SegmentationModel::Train(set, labels, SegmentationOptions{}, progress).Save(models.segmentation);
   // The training folder is laid out as a project of the training street: its depth stage's maps.
   const fs::path depth_dir = ProjectLayout(dir).DepthDir();
-  DepthSequenceOptions depth;
-  depth.stereo = stereo;
+  DepthSequenceOptions depth{.stereo = stereo, .consistency = consistency};
+  if (consistency.enabled())
+    depth.world_from_ref = PoseSource{"dataset"}.Resolve(nullptr, &dataset);
   ComputeDepthSequence(dataset, depth, depth_dir, progress);
   nlohmann::json report;
   TrainRecursiveModel(dataset, RecursiveDepthSource{depth_dir}, RecursiveTrainOptions{}, report,
@@ -113,8 +121,8 @@ void AddDemoCommand(CLI::App& app) {
       std::printf("%s\n", s.BriefReport().c_str());
     }
     PipelineConfig config;
-    const DemoModels models =
-        TrainDemoModels(*options, config.stereo, project / "training", progress);
+    const DemoModels models = TrainDemoModels(*options, config.stereo, config.depth_consistency,
+                                              project / "training", progress);
     const Dataset dataset = Dataset::Open(world);
     // The labels stage labels every frame; the octree, mesh and map take its labels. The octree's
     // range matches the fused surface's.

@@ -17,7 +17,7 @@ void AddDepthCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "depth", "Disparity by SGBM and metric depth maps (PFM, metres) for a range of frames");
   struct Args {
-    std::string dataset, out, frames = "0:";
+    std::string dataset, out, frames = "0:", poses = "dataset";
     DepthSequenceOptions options;
   };
   auto args = std::make_shared<Args>();
@@ -27,9 +27,16 @@ void AddDepthCommand(CLI::App& app) {
   cmd->add_flag("--ply", args->options.write_clouds,
                 "also write coloured point clouds (world frame when poses exist)");
   AddStereoOptions(*cmd, args->options.stereo);
+  AddDepthConsistencyOptions(*cmd, args->options.consistency);
+  cmd->add_option("--poses", args->poses,
+                  std::string("poses of the multi-view test: ") + kPosesHelp)
+      ->capture_default_str();
   cmd->callback([args] {
     const Dataset dataset = Dataset::Open(args->dataset);
     std::tie(args->options.first_frame, args->options.end_frame) = ParseFrameRange(args->frames);
+    if (args->options.consistency.enabled()) {
+      args->options.world_from_ref = CommandPoses(args->poses, dataset, args->out);
+    }
     TerminalProgress progress;
     const DepthSequenceSummary s =
         ComputeDepthSequence(dataset, args->options, args->out, progress);
@@ -44,8 +51,9 @@ void AddEvalDepthCommand(CLI::App& app) {
       "KITTI frame against its LiDAR scan, or a dataset with ground-truth depth (by distance "
       "band)");
   struct Args {
-    std::string path, frames = "0:", json;
+    std::string path, frames = "0:", json, poses = "dataset";
     StereoOptions stereo;
+    DepthConsistencyOptions consistency;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PATH", args->path, "Middlebury scene folder or dataset")->required();
@@ -54,9 +62,19 @@ void AddEvalDepthCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--json", args->json, "also write the figures to this JSON file");
   AddStereoOptions(*cmd, args->stereo);
+  AddDepthConsistencyOptions(*cmd, args->consistency);
+  cmd->add_option("--poses", args->poses,
+                  std::string("poses of the multi-view test (a dataset): ") + kPosesHelp)
+      ->capture_default_str();
   cmd->callback([args] {
     nlohmann::json result;
     const fs::path path = args->path;
+    const bool single_pair = fs::exists(path / "disp0.pfm") || !Dataset::Open(path).has_gt_depth();
+    if (args->consistency.enabled() && single_pair) {
+      throw Error(path,
+                  "--multiview needs a sequence with ground-truth depth (a Middlebury scene or a "
+                  "LiDAR frame is scored alone)");
+    }
     if (fs::exists(path / "disp0.pfm")) {
       result = {{"middlebury", path.filename().string()},
                 {"metrics", EvaluateMiddlebury(path, args->stereo).ToJson()}};
@@ -65,8 +83,13 @@ void AddEvalDepthCommand(CLI::App& app) {
       auto [first, end] = ParseFrameRange(args->frames);
       if (end < 0) end = dataset.size();
       if (dataset.has_gt_depth()) {
-        DepthSequenceOptions options{
-            .stereo = args->stereo, .first_frame = first, .end_frame = end};
+        DepthSequenceOptions options{.stereo = args->stereo,
+                                     .consistency = args->consistency,
+                                     .first_frame = first,
+                                     .end_frame = end};
+        if (options.consistency.enabled()) {
+          options.world_from_ref = CommandPoses(args->poses, dataset, fs::path());
+        }
         const fs::path scratch = fs::temp_directory_path() / "semap-eval-depth";
         TerminalProgress progress;
         const DepthSequenceSummary s = ComputeDepthSequence(dataset, options, scratch, progress);
@@ -74,7 +97,9 @@ void AddEvalDepthCommand(CLI::App& app) {
         result = {{"dataset", path.string()},
                   {"frames", s.frames},
                   {"metrics", s.accuracy},
-                  {"sgbm_ms_per_frame", s.sgbm_ms_per_frame}};
+                  {"sgbm_ms_per_frame", s.sgbm_ms_per_frame},
+                  {"consistency_ms_per_frame", s.consistency_ms_per_frame},
+                  {"consistency_dropped_pct", s.consistency_dropped_pct}};
       } else {
         int frame = first;
         while (frame < end &&

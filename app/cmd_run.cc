@@ -29,6 +29,7 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_flag("--given-poses", args->config.given_poses,
                 "later stages use the dataset's poses instead of the odometry's");
   AddStereoOptions(*cmd, args->config.stereo);
+  AddDepthConsistencyOptions(*cmd, args->config.depth_consistency);
   cmd->add_flag("--gt-depth", args->config.gt_depth,
                 "the fusion stage fuses the dataset's ground-truth depth");
   cmd->add_option("--label-model", args->config.label_model,

@@ -8,7 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "odometry/visual_odometry.h"
+#include "stereo/consistency.h"
 #include "stereo/disparity.h"
+#include "stereo/refine.h"
 #include "synth/sequence.h"
 
 namespace semap {
@@ -18,6 +20,7 @@ constexpr int kFrames = 40;
 
 struct Frames {
   StereoRig rig;
+  std::vector<Pose> world_from_left;
   std::vector<std::pair<cv::Mat, cv::Mat>> gray;
   std::vector<std::pair<cv::Mat, cv::Mat>> color;
 };
@@ -37,6 +40,7 @@ const Frames& SyntheticFrames() {
       cv::cvtColor(views.right.color, r, cv::COLOR_BGR2GRAY);
       f.gray.emplace_back(l, r);
       f.color.emplace_back(views.left.color, views.right.color);
+      f.world_from_left.push_back(sequence.WorldFromLeft(i));
     }
     return f;
   }();
@@ -92,10 +96,44 @@ void BM_Stereo(benchmark::State& state) {
   cv::setNumThreads(-1);
 }
 
+// The depth stage's multi-view test of one depth map against `k` frames on either side (Arg),
+// one core: with BM_Stereo, the whole stage per frame.
+void BM_DepthConsistency(benchmark::State& state) {
+  const Frames& frames = SyntheticFrames();
+  static const std::vector<PosedDepth> views = [&] {
+    StereoOptions options;
+    options.refine.min_confidence = 0.05F;
+    std::vector<PosedDepth> v;
+    for (int i = 0; i < kFrames; ++i) {
+      const auto& [left, right] = frames.color[i];
+      const RefinedDisparity stereo = ComputeStereo(left, right, options);
+      const cv::Mat depth = DepthFromDisparity(stereo.disparity, frames.rig, options);
+      v.push_back({depth, DepthSigma(depth, stereo.confidence, frames.rig, options.refine),
+                   frames.world_from_left[i]});
+    }
+    return v;
+  }();
+  cv::setNumThreads(1);
+  const int k = static_cast<int>(state.range(0));
+  DepthConsistencyOptions options;
+  options.neighbours = k;
+  int i = k;
+  for (auto _ : state) {
+    std::vector<PosedDepth> neighbours;
+    for (int j = i - k; j <= i + k; ++j) {
+      if (j != i) neighbours.push_back(views[j]);
+    }
+    benchmark::DoNotOptimize(MakeDepthConsistent(views[i], neighbours, frames.rig.left, options));
+    i = i + 1 < kFrames - k ? i + 1 : k;
+  }
+  cv::setNumThreads(-1);
+}
+
 BENCHMARK(BM_OdometryWindowedBa)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_OdometryFrameToFrame)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_SgbmDisparity)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->ArgName("threads");
 BENCHMARK(BM_Stereo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->ArgName("fill");
+BENCHMARK(BM_DepthConsistency)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->ArgName("k");
 
 }  // namespace
 }  // namespace semap

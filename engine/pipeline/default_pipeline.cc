@@ -22,9 +22,10 @@ Pipeline MakeDefaultPipeline(const PipelineConfig& requested) {
   }
   Pipeline pipeline;
   pipeline.Add(std::make_unique<CheckStage>());
+  // Odometry first: the depth stage's multi-view test reads its poses.
+  pipeline.Add(std::make_unique<OdometryStage>(config));
   pipeline.Add(std::make_unique<DepthStage>(config));
   if (!config.label_model.empty()) pipeline.Add(std::make_unique<LabelsStage>(config));
-  pipeline.Add(std::make_unique<OdometryStage>(config));
   pipeline.Add(std::make_unique<FusionStage>(config));
   pipeline.Add(std::make_unique<OctreeStage>(config));
   pipeline.Add(std::make_unique<Semantic3dStage>(config));

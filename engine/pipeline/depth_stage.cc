@@ -3,12 +3,17 @@
 #include <cmath>
 
 #include "pipeline/check_stage.h"
+#include "pipeline/odometry_stage.h"
 
 namespace semap {
 
 StageRecord DepthStage::Run(StageContext& context) {
   DepthSequenceOptions options;
   options.stereo = options_;
+  options.consistency = consistency_;
+  if (consistency_.enabled()) {
+    options.world_from_ref = StagePoses(context.project, context.dataset, given_poses_);
+  }
   options.skip = BadFrames(context.project);
   const auto dir = context.project.StageDir(name());
   const DepthSequenceSummary result =
@@ -17,7 +22,13 @@ StageRecord DepthStage::Run(StageContext& context) {
   for (const std::string& file : result.outputs) record.outputs.push_back(name() + "/" + file);
   record.summary = {{"frames", result.frames},
                     {"valid_pct", std::round(result.valid_pct * 10) / 10},
-                    {"sgbm_ms_per_frame", std::round(result.sgbm_ms_per_frame)}};
+                    {"sgbm_ms_per_frame", std::round(result.sgbm_ms_per_frame)},
+                    {"refine_ms_per_frame", std::round(result.refine_ms_per_frame)}};
+  if (consistency_.enabled()) {
+    record.summary["consistency_ms_per_frame"] = std::round(result.consistency_ms_per_frame);
+    record.summary["consistency_dropped_pct"] =
+        std::round(result.consistency_dropped_pct * 10) / 10;
+  }
   if (!result.accuracy.is_null()) {
     record.summary["median_rel_error_pct"] =
         std::round(result.accuracy["median_rel_error_pct"].get<double>() * 100) / 100;

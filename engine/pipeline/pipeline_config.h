@@ -19,13 +19,19 @@
 #include "segmentation/label_sequence.h"
 #include "semantic3d/gt_export.h"
 #include "semantic3d/semantic3d_sequence.h"
+#include "stereo/consistency.h"
 #include "stereo/disparity.h"
 
 namespace semap {
 
 /// Options of every stage of `semap run`, each with documented defaults.
 struct PipelineConfig {
-  StereoOptions stereo;
+  /// The depth stage drops depths of stereo confidence below 0.05 and keeps those its
+  /// multi-view test over 4 frames on either side confirms (poses as for fusion: given_poses).
+  /// Chosen on the development streets: docs/results.md, "Multi-view consistency". The single
+  /// commands (`semap depth`, `semap eval-depth`) default to plain SGBM.
+  StereoOptions stereo = {.refine = {.min_confidence = 0.05F}};
+  DepthConsistencyOptions depth_consistency = {.neighbours = 4};
   OdometryOptions odometry;
   FusionOptions fusion;
   /// The octree stage (depth source and poses as for fusion: gt_depth, given_poses).
@@ -57,6 +63,7 @@ struct PipelineConfig {
   template <class Self, class Visitor>
   static void Fields(Self& self, Visitor& v) {
     v("stereo", self.stereo);
+    v("depth_consistency", self.depth_consistency);
     v("odometry", self.odometry);
     v("fusion", self.fusion);
     v("octree", self.octree);

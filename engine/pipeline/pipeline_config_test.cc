@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+#include <vector>
+
 #include "pipeline/default_pipeline.h"
 #include "testing.h"
 
@@ -28,6 +32,7 @@ PipelineConfig NonDefaultConfig() {
   c.groundmap.height = GroundMapSequenceOptions::Height::kStereo;
   c.recursive_model = "/models/street.semaprec";
   c.recursive.superpixels.region_size_px = 16;
+  c.depth_consistency.min_agree = 2;
   return c;
 }
 
@@ -80,6 +85,27 @@ TEST(PipelineConfigTest, StagesThatRanWithDifferentOptionsAreNamed) {
   old.RecordStage("depth", depth);
   EXPECT_NE(testing::ErrorOf([&] { PipelineConfig::FromProject(old); }).find("num_disparities"),
             std::string::npos);
+}
+
+TEST(PipelineConfigTest, TheDepthStageReadsTheOdometryPosesForItsMultiViewTest) {
+  auto names = [](const Pipeline& p) {
+    std::vector<std::string> out;
+    for (const auto& stage : p.stages()) out.push_back(stage->name());
+    return out;
+  };
+  const Pipeline by_default = MakeDefaultPipeline(PipelineConfig{});
+  const std::vector<std::string> order = names(by_default);
+  ASSERT_GE(order.size(), 3u);
+  EXPECT_EQ(order[1], stage_names::kOdometry);
+  EXPECT_EQ(order[2], stage_names::kDepth);
+  EXPECT_EQ(
+      by_default.Selected({stage_names::kDepth}),
+      (std::set<std::string>{stage_names::kCheck, stage_names::kOdometry, stage_names::kDepth}));
+  // Without the test the depth stage needs no poses.
+  PipelineConfig single;
+  single.depth_consistency.neighbours = 0;
+  EXPECT_EQ(MakeDefaultPipeline(single).Selected({stage_names::kDepth}),
+            (std::set<std::string>{stage_names::kCheck, stage_names::kDepth}));
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 semap_module(stereo
-  SOURCES depth_evaluation.cc depth_sequence.cc disparity.cc point_cloud.cc refine.cc
+  SOURCES consistency.cc depth_evaluation.cc depth_sequence.cc disparity.cc point_cloud.cc refine.cc
   PUBLIC_DEPS semap::eval
-  PRIVATE_DEPS opencv_calib3d opencv_imgproc)
+  PRIVATE_DEPS opencv_calib3d opencv_imgproc
+  TEST_DEPS semap::synth)

@@ -6,14 +6,22 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "core/pose.h"
 #include "core/progress.h"
 #include "io/dataset.h"
+#include "stereo/consistency.h"
 #include "stereo/disparity.h"
 
 namespace semap {
 
 struct DepthSequenceOptions {
   StereoOptions stereo;
+  /// Multi-view test of each depth map against its neighbours' (stereo/consistency.h); needs
+  /// world_from_ref.
+  DepthConsistencyOptions consistency;
+  /// Pose of each frame's reference camera (dataset convention), indexed by frame; needed only
+  /// for the consistency test.
+  std::vector<Pose> world_from_ref;
   int first_frame = 0;
   int end_frame = -1;         ///< one past the last frame; -1 = to the end
   std::vector<int> skip;      ///< frames to leave out (e.g. found unreadable)
@@ -26,10 +34,12 @@ struct DepthSequenceSummary {
   int frames = 0;   ///< frames with a depth map
   int skipped = 0;  ///< frames without a right image or listed in skip
   double sgbm_ms_per_frame = 0;
-  double refine_ms_per_frame = 0;    ///< confidence, thresholding, filling, sigma not included
-  double valid_pct = 0;              ///< pixels with a valid depth
-  nlohmann::json accuracy;           ///< per-band errors against ground truth (empty when none)
-  std::vector<std::string> outputs;  ///< written files, relative to the output folder
+  double refine_ms_per_frame = 0;       ///< confidence, thresholding, filling, sigma not included
+  double consistency_ms_per_frame = 0;  ///< the multi-view test
+  double consistency_dropped_pct = 0;   ///< of the depths a neighbour tested, those dropped
+  double valid_pct = 0;                 ///< pixels with a valid depth
+  nlohmann::json accuracy;              ///< per-band errors against ground truth (empty when none)
+  std::vector<std::string> outputs;     ///< written files, relative to the output folder
   nlohmann::json ToJson() const;
 };
 
