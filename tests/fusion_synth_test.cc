@@ -72,13 +72,15 @@ TEST_F(FusionSynth, GroundTruthDepthAndPosesGiveAnAccurateCompleteMesh) {
   options.tile_m = 20;  // the 32 m drive crosses tile borders
   options.tsdf.max_depth_m = 20;
   const FusedRun tetrahedra = Fuse(options);
-  EXPECT_GE(tetrahedra.totals.tiles, 4);
-  EXPECT_GE(tetrahedra.accuracy.accuracy_pct, 95.0);
-  EXPECT_GE(tetrahedra.accuracy.completeness_pct, 90.0);
+  EXPECT_EQ(tetrahedra.totals.tiles, 6);  // 32 m of drive and 20 m of range over 20 m tiles
+  // Measured, the same on every run: 97.50 / 94.91 % (tetrahedra), 96.72 / 94.90 % (cubes); 0.3
+  // points of room for float differences between CPUs.
+  EXPECT_NEAR(tetrahedra.accuracy.accuracy_pct, 97.50, 0.3);
+  EXPECT_NEAR(tetrahedra.accuracy.completeness_pct, 94.91, 0.3);
   options.mesh = MeshMethod::kCubes;
   const FusedRun cubes = Fuse(options);
-  EXPECT_GE(cubes.accuracy.accuracy_pct, 95.0);
-  EXPECT_GE(cubes.accuracy.completeness_pct, 90.0);
+  EXPECT_NEAR(cubes.accuracy.accuracy_pct, 96.72, 0.3);
+  EXPECT_NEAR(cubes.accuracy.completeness_pct, 94.90, 0.3);
   EXPECT_LT(cubes.totals.vertices, tetrahedra.totals.vertices);
 }
 

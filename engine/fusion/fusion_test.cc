@@ -150,16 +150,20 @@ TEST_P(SphereTest, WatertightWeldedAndOutwardAcrossTiles) {
   const TriangleMesh mesh = ReadPlyMesh(dir / "mesh.ply");
   ASSERT_GT(mesh.num_faces(), 1000u);
   ExpectWatertight(mesh);
+  // Measured, the same on every run (tetrahedra / cubes): volume 1.0251 / 1.0241 of the
+  // sphere's (positive: the faces point outward), largest vertex error 0.532 / 0.376 voxels,
+  // mean 0.116 / 0.109 voxels. The bounds sit just outside, for float differences.
+  const bool tetrahedra = GetParam() == MeshMethod::kTetrahedra;
   const double exact = 4.0 / 3 * M_PI * std::pow(kRadius, 3);
-  EXPECT_NEAR(SignedVolume(mesh), exact, 0.03 * exact);  // positive: outward-facing
+  EXPECT_NEAR(SignedVolume(mesh) / exact, tetrahedra ? 1.0251 : 1.0241, 0.002);
   double worst = 0, sum = 0;
   for (const auto& v : mesh.vertices) {
     const double e = std::abs((v.cast<double>() - kSphereCentre).norm() - kRadius);
     worst = std::max(worst, e);
     sum += e;
   }
-  EXPECT_LT(worst, 0.6 * options.tsdf.voxel_m);
-  EXPECT_LT(sum / mesh.num_vertices(), 0.15 * options.tsdf.voxel_m);
+  EXPECT_NEAR(worst / options.tsdf.voxel_m, tetrahedra ? 0.532 : 0.376, 0.01);
+  EXPECT_NEAR(sum / mesh.num_vertices() / options.tsdf.voxel_m, tetrahedra ? 0.116 : 0.109, 0.003);
   EXPECT_EQ(mesh.vertex_colors.size(), mesh.num_vertices());
 }
 

@@ -427,9 +427,10 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   ASSERT_TRUE(s.evaluation.contains("after_crf"));
   // A map from exact labels on an (almost) flat street: the back-projection is right except
   // where objects' ground contact and class boundaries are blurred by the 10 cm cells, and where
-  // it sends the road seen under a car to the car's footprint. Measured: 91.4 % (95.9 % before
-  // ground seen under objects stopped voting).
-  EXPECT_GT(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.9);
+  // it sends the road seen under a car to the car's footprint. Measured: 91.42 %, the same on
+  // every run (95.9 % before ground seen under objects stopped voting). The bounds here leave
+  // 0.3 points for float differences between CPUs.
+  EXPECT_NEAR(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.9142, 0.003);
   // From above, against the world's own labels (issue 26): the depth vote, with the dataset's
   // exact depth, against the flat-world vote on the same frames.
   ASSERT_TRUE(s.top_down.contains("accuracy"));
@@ -437,12 +438,12 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   options.map.vote = GroundMapOptions::Vote::kHomography;
   const GroundMapSequenceSummary flat = BuildGroundMapSequence(
       dataset, dataset.poses(), options, dir_->path() / "flat", NullProgress());
-  // Measured on these 8 small frames: 98.3 % and 0.6 % of shadow cells (94.2 % and 0.4 % while
-  // the road seen under cars still voted), against 69.8 % and 22.9 % for the flat world.
-  EXPECT_GT(s.top_down["accuracy"].get<double>(), 0.95);
-  EXPECT_LT(s.top_down["shadow_share"].get<double>(), 0.01);
-  EXPECT_LT(flat.top_down["accuracy"].get<double>(), 0.8);
-  EXPECT_GT(flat.top_down["shadow_share"].get<double>(), 0.15);
+  // Measured on these 8 small frames: 98.32 % and 0.64 % of shadow cells (94.2 % and 0.4 %
+  // while the road seen under cars still voted), against 69.75 % and 22.87 % for the flat world.
+  EXPECT_NEAR(s.top_down["accuracy"].get<double>(), 0.9832, 0.003);
+  EXPECT_NEAR(s.top_down["shadow_share"].get<double>(), 0.0064, 0.001);
+  EXPECT_NEAR(flat.top_down["accuracy"].get<double>(), 0.6975, 0.003);
+  EXPECT_NEAR(flat.top_down["shadow_share"].get<double>(), 0.2287, 0.003);
 }
 
 TEST_F(GroundMapSequenceTest, BadInputErrors) {

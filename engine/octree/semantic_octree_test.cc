@@ -89,8 +89,9 @@ TEST(SemanticOctree, CountsHalveInsteadOfOverflowing) {
   octree.InsertLabelled(Eigen::Vector3d::Zero(), point, std::vector<std::uint8_t>{0});
   octree.ForEachLeaf([&](const OctreeLeaf& leaf) {
     if (!leaf.occupied) return true;
-    // 300 x 255 = 76500 > 65535: halved once at the 258th point, so 76500 - 32895 = 43605.
-    EXPECT_GT(leaf.scores[1], 32768);
+    // 257 x 255 = 65535 fills the count; the 258th point halves it to 32767 before adding its
+    // 255, and the remaining 42 add theirs: 32767 + 43 x 255 = 43732.
+    EXPECT_EQ(leaf.scores[1], 43732);
     EXPECT_EQ(leaf.scores[0], 255);
     EXPECT_EQ(leaf.label, 1);
     return true;

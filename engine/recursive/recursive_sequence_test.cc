@@ -67,10 +67,12 @@ TEST(RecursiveSequence, RecursionWithPerfectOdometryBeatsSingleFrame) {
   const double recursive = Global(s.evaluation["recursive"]);
   std::printf("single %.1f %%, recursive %.1f %%, coverage %.1f %%\n", single, recursive,
               s.evaluation["coverage_pct"].get<double>());
-  // Measured with seeds 11 / 23: single 88.9 %, recursive 89.8 % (coverage 64.4 %); the bounds
-  // leave room for small changes while requiring a real gain from the recursion.
-  EXPECT_GT(single, 60.0);
-  EXPECT_GE(recursive, single + 0.3);  // measured +0.9 points
+  // Measured with seeds 11 / 23, the same on every run: single 88.3 %, recursive 89.1 %
+  // (coverage 64.4 %). Half a point of room for float differences between CPUs (OpenCV picks
+  // its SIMD paths at run time); the recursion must keep most of its gain.
+  EXPECT_NEAR(single, 88.3, 0.5);
+  EXPECT_NEAR(recursive, 89.1, 0.5);
+  EXPECT_GE(recursive, single + 0.5);  // measured +0.8 points
   EXPECT_TRUE(std::filesystem::exists(out / "index" / "000015.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "color" / "000015.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "scores" / "000015.npz"));

@@ -73,12 +73,13 @@ TEST_F(LabelSequenceTest, LabelsEveryFrameAndTheCrfHelps) {
   ASSERT_TRUE(fs::exists(out / "evaluation.json"));
   const double unary = s.scores["unary"]["global_pct"].get<double>();
   const double crf = s.scores["crf"]["global_pct"].get<double>();
-  // Measured 85.6 % unary and 89.1 % after the default CRF (Potts + Robust P^N; 89.0 % with
-  // Potts alone) on these quarter-size frames (a small forest trained on 8 frames of another
-  // street; energy 30.4k -> 16.2k per frame). The bounds leave a few points for other builds'
-  // float differences; the CRF must not be worse.
-  EXPECT_GT(unary, 80.0);
-  EXPECT_GE(crf, unary - 0.5);
+  // Measured 85.0 % unary and 89.3 % after the default CRF (class-weighted Potts + Robust P^N)
+  // on these quarter-size frames (a small forest trained on 8 frames of another street), the
+  // same on every run. Half a point of room for float differences between CPUs; the CRF must
+  // keep most of its 4.3-point gain.
+  EXPECT_NEAR(unary, 85.0, 0.5);
+  EXPECT_NEAR(crf, 89.3, 0.5);
+  EXPECT_GE(crf, unary + 3.5);
   EXPECT_LT(s.energy_crf, s.energy_unary_argmin);
 }
 
