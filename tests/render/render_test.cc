@@ -45,13 +45,13 @@ void AddBox(TriangleMesh& mesh, const Eigen::Vector3f& lo, const Eigen::Vector3f
   }
 }
 
-// A street: road (0) between pavements (3), a building (1), a car (2) and a tree trunk (5);
-// y points down as in KITTI, the road at y = 0.
+// A street (road13): road (0) between pavements (4), a building (1), a car (2) and a tree
+// trunk (5); y points down as in KITTI, the road at y = 0.
 TriangleMesh Street() {
   TriangleMesh mesh;
   AddBox(mesh, {-4, 0, -5}, {4, 0.1f, 45}, 0);
-  AddBox(mesh, {-7, -0.15f, -5}, {-4, 0.1f, 45}, 3);
-  AddBox(mesh, {4, -0.15f, -5}, {7, 0.1f, 45}, 3);
+  AddBox(mesh, {-7, -0.15f, -5}, {-4, 0.1f, 45}, 4);
+  AddBox(mesh, {4, -0.15f, -5}, {7, 0.1f, 45}, 4);
   AddBox(mesh, {7, -9, 5}, {15, 0.1f, 25}, 1);
   AddBox(mesh, {1, -1.5f, 15}, {2.8f, 0, 19.5f}, 2);
   AddBox(mesh, {-6, -4, 22}, {-5.4f, 0, 22.6f}, 5);
