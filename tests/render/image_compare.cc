@@ -15,6 +15,10 @@ Comparison CompareImages(const cv::Mat& rendered, const cv::Mat& baseline) {
   c.same_size = true;
   cv::Mat absdiff;
   cv::absdiff(rendered, baseline, absdiff);
+  const cv::Scalar channel_means = cv::mean(absdiff);
+  c.mean_difference = 0;
+  for (int i = 0; i < absdiff.channels(); ++i) c.mean_difference += channel_means[i];
+  c.mean_difference /= absdiff.channels();
   std::vector<cv::Mat> channels;
   cv::split(absdiff, channels);
   cv::Mat per_pixel = channels[0];
@@ -51,7 +55,8 @@ std::string CheckAgainstBaseline(const cv::Mat& rendered, const std::string& nam
   message << name << " differs from " << baseline << ": "
           << (c.same_size ? std::to_string(100 * c.differing_fraction) + " % of pixels beyond " +
                                 std::to_string(kChannelTolerance) + " levels (max " +
-                                std::to_string(c.max_channel_difference) + ")"
+                                std::to_string(c.max_channel_difference) + "), mean difference " +
+                                std::to_string(c.mean_difference) + " levels"
                           : std::string("different size"))
           << "; rendered and difference images in " << out_dir;
   return message.str();

@@ -318,15 +318,26 @@ TEST(RenderTest, ImageViewGroundTruthOverPrediction) {
   EXPECT_EQ(CheckAgainstBaseline(both, "image_overlays"), "");
 }
 
-TEST(ImageCompareTest, ToleratesSmallShiftsAndCatchesAChangedRegion) {
-  cv::Mat a(100, 100, CV_8UC3, cv::Scalar(50, 100, 150));
-  cv::Mat b = a + cv::Scalar(20, 20, 20);  // within the per-channel tolerance
+TEST(ImageCompareTest, ToleratesAMovedEdgePixelAndCatchesSmallLayersAndShifts) {
+  const cv::Mat a(100, 100, CV_8UC3, cv::Scalar(50, 100, 150));
+  cv::Mat b = a.clone();
+  b(cv::Rect(0, 0, 20, 1)).setTo(cv::Scalar(0, 0, 0));  // 0.2 %: anti-aliased edges moved
   EXPECT_TRUE(CompareImages(a, b).matches());
+  b(cv::Rect(0, 0, 30, 1)).setTo(cv::Scalar(0, 0, 0));  // 0.3 %: a thin layer lost
+  EXPECT_FALSE(CompareImages(a, b).matches());
+  b = a.clone();
   b(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(0, 0, 0));  // 1 % of the pixels
   const Comparison c = CompareImages(a, b);
   EXPECT_FALSE(c.matches());
   EXPECT_NEAR(c.differing_fraction, 0.01, 1e-9);
   EXPECT_EQ(c.difference.at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 255));
+  // Every pixel 2 levels off passes; every pixel 3 levels off (within the per-pixel
+  // tolerance) fails on the mean.
+  EXPECT_TRUE(CompareImages(a, a + cv::Scalar(2, 2, 2)).matches());
+  const Comparison shifted = CompareImages(a, a + cv::Scalar(3, 3, 3));
+  EXPECT_EQ(shifted.differing_fraction, 0.0);
+  EXPECT_NEAR(shifted.mean_difference, 3.0, 1e-9);
+  EXPECT_FALSE(shifted.matches());
   EXPECT_FALSE(CompareImages(a, cv::Mat(10, 10, CV_8UC3)).matches());
 }
 
