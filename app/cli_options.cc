@@ -1,7 +1,9 @@
 #include "cli_options.h"
 
 #include <array>
+#include <charconv>
 #include <memory>
+#include <string_view>
 
 #include "core/error.h"
 #include "io/project.h"
@@ -235,18 +237,26 @@ std::filesystem::path ProjectDepthDir(const std::filesystem::path& project,
 }
 
 std::pair<int, int> ParseFrameRange(const std::string& text) {
-  try {
-    const size_t colon = text.find(':');
-    if (colon == std::string::npos) {
-      const int n = std::stoi(text);
-      return {n, n + 1};
+  // A whole non-negative number; an empty part is `empty` when that is not negative (":B").
+  const auto number = [&text](std::string_view part, int empty) {
+    if (part.empty() && empty >= 0) return empty;
+    int value = -1;
+    const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), value);
+    if (error != std::errc() || end != part.data() + part.size() || value < 0) {
+      throw Error("--frames '" + text + "': expected A:B, A: or N (frame numbers from 0)");
     }
-    const int first = colon == 0 ? 0 : std::stoi(text.substr(0, colon));
-    const int end = colon + 1 == text.size() ? -1 : std::stoi(text.substr(colon + 1));
-    return {first, end};
-  } catch (const std::exception&) {
-    throw Error("--frames '" + text + "': expected A:B, A: or N");
+    return value;
+  };
+  const std::string_view all = text;
+  const size_t colon = all.find(':');
+  if (colon == std::string_view::npos) {
+    const int n = number(all, -1);
+    return {n, n + 1};
   }
+  // "A:" runs to the end (-1); the end is exclusive.
+  const int first = number(all.substr(0, colon), 0);
+  const std::string_view last = all.substr(colon + 1);
+  return {first, last.empty() ? -1 : number(last, -1)};
 }
 
 void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& prefix) {

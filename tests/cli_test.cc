@@ -110,6 +110,54 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   EXPECT_EQ(cv::countNonZero(road == 255), cv::countNonZero(predicted == 255));
 }
 
+// The JSON a command printed last (its figures).
+nlohmann::json PrintedJson(const Result& r) {
+  const size_t start = r.output.rfind("\n{\n");
+  return nlohmann::json::parse(r.output.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+// depth writes the maps of exactly the frames asked for, tests them across views with
+// --multiview, and names a bad range or poses file.
+TEST(Cli, DepthWritesTheFramesAskedForAndTestsThemAcrossViews) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string();
+  ASSERT_EQ(Semap("synth --frames 6 --width 320 --height 97 --out " + world).exit_code, 0);
+  const Result plain = Semap("depth " + world + " --frames 1:5 --out " + (dir / "plain").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const Result many =
+      Semap("depth " + world + " --frames 1:5 --multiview 1 --out " + (dir / "many").string());
+  ASSERT_EQ(many.exit_code, 0) << many.output;
+  for (int i = 0; i < 6; ++i) {
+    for (const char* suffix : {".pfm", ".sigma.pfm"}) {
+      const fs::path file = dir / "many" / ("00000" + std::to_string(i) + suffix);
+      EXPECT_EQ(fs::exists(file), i >= 1 && i < 5) << file;
+    }
+  }
+  const nlohmann::json one = PrintedJson(plain), two = PrintedJson(many);
+  EXPECT_EQ(two["frames"], 4);
+  EXPECT_EQ(one["consistency_dropped_pct"], 0.0);
+  // Measured on this street (4 frames of 320x97): median relative error 3.70 % alone, 3.20 %
+  // with one neighbour on either side; 1.0 % of the tested depths dropped.
+  EXPECT_LT(two["accuracy"]["median_rel_error_pct"].get<double>(),
+            one["accuracy"]["median_rel_error_pct"].get<double>() - 0.3);
+  EXPECT_GT(two["consistency_dropped_pct"].get<double>(), 0.0);
+  for (const auto& [frames, message] : std::vector<std::pair<std::string, std::string>>{
+           {"5:2", "frame range 5:2 is empty"},
+           {"0:9", "frame range 0:9 is outside the dataset's 0:6"},
+           {"1:4x", "--frames '1:4x': expected A:B, A: or N"},
+           {"-1:3", "--frames '-1:3': expected A:B, A: or N"}}) {
+    const Result bad =
+        Semap("depth " + world + " --frames " + frames + " --out " + (dir / "bad").string());
+    EXPECT_EQ(bad.exit_code, 1) << frames;
+    EXPECT_NE(bad.output.find(message), std::string::npos) << bad.output;
+  }
+  const Result no_poses = Semap("depth " + world + " --multiview 1 --poses " +
+                                (dir / "none.txt").string() + " --out " + (dir / "bad").string());
+  EXPECT_EQ(no_poses.exit_code, 1);
+  EXPECT_NE(no_poses.output.find("none.txt: file not found"), std::string::npos) << no_poses.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 // edit-scene lists what it can edit, refuses a bad edit naming it before writing anything, and
 // records the edits it made in the new dataset.
 TEST(Cli, EditSceneListsRefusesAndRecords) {

@@ -53,8 +53,10 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
   options.stereo.Check();
   options.consistency.Check();
   const int end = options.end_frame < 0 ? dataset.size() : options.end_frame;
-  if (options.first_frame < 0 || end > dataset.size() || options.first_frame >= end) {
-    throw Error("frame range " + std::to_string(options.first_frame) + ":" + std::to_string(end) +
+  const std::string range = std::to_string(options.first_frame) + ":" + std::to_string(end);
+  if (options.first_frame >= end) throw Error("frame range " + range + " is empty");
+  if (options.first_frame < 0 || end > dataset.size()) {
+    throw Error("frame range " + range +
                 " is outside the dataset's 0:" + std::to_string(dataset.size()));
   }
   const int k = options.consistency.neighbours;
