@@ -119,7 +119,11 @@ std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& d
   if (!std::filesystem::is_directory(dir)) throw Error(dir, "is not a folder");
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    if (entry.is_regular_file() && IsImageFile(entry.path())) files.push_back(entry.path());
+    // Hidden files are left out: a write cut short leaves its temporary ".name.tmp-*.png".
+    if (entry.is_regular_file() && IsImageFile(entry.path()) &&
+        !entry.path().filename().string().starts_with(".")) {
+      files.push_back(entry.path());
+    }
   }
   if (files.empty()) {
     throw Error(dir, "empty folder: no images (.png, .jpg, .jpeg, .ppm, .pgm or .bmp)");

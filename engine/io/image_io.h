@@ -32,8 +32,9 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image, int png
 /// True for the image files Semap reads: .png, .jpg, .jpeg, .ppm, .pgm, .bmp (any case).
 bool IsImageFile(const std::filesystem::path& path);
 
-/// Image files directly in `dir`, sorted by name; no image is opened. Throws semap::Error naming
-/// `dir` when it is missing or holds no images.
+/// Image files directly in `dir`, sorted by name, hidden ones (e.g. an interrupted write's
+/// temporary file) left out; no image is opened. Throws semap::Error naming `dir` when it is
+/// missing or holds no images.
 std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
 
 /// The files directly in `dir` whose extension is one of `extensions` (".png", lower case), by

@@ -52,6 +52,27 @@ TEST(ImageIo, MissingEmptyAndTruncatedFilesAreErrors) {
 
 // A PNG whose header claims 100000 x 4 pixels is refused, naming the file, before anything is
 // decoded or allocated (OpenCV would throw from inside a worker thread).
+TEST(ImageIo, ListImageFilesSortsTheImagesAndSkipsEverythingElse) {
+  testing::ScratchDir dir;
+  const cv::Mat pixel(1, 1, CV_8UC1, cv::Scalar(7));
+  for (const char* name : {"b.png", "a.JPG", "c.pgm", ".b.tmp-1f.png"}) {
+    WriteImage(dir / name, pixel);
+  }
+  testing::WriteFile(dir / "notes.txt", "not an image");
+  std::filesystem::create_directories(dir / "sub.png");  // a folder, whatever its name
+  const std::vector<std::filesystem::path> files = ListImageFiles(dir.path());
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[0].filename(), "a.JPG");  // byte order: upper case first
+  EXPECT_EQ(files[1].filename(), "b.png");
+  EXPECT_EQ(files[2].filename(), "c.pgm");
+  EXPECT_NE(testing::ErrorOf([&] { ListImageFiles(dir / "none"); }).find("is not a folder"),
+            std::string::npos);
+  std::filesystem::create_directories(dir / "empty");
+  testing::WriteFile(dir / "empty" / ".hidden.png", "x");
+  EXPECT_NE(testing::ErrorOf([&] { ListImageFiles(dir / "empty"); }).find("no images"),
+            std::string::npos);
+}
+
 TEST(ImageIo, AnAbsurdPngHeaderIsRefusedBeforeDecoding) {
   ScratchDir dir;
   WriteImage(dir / "ok.png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(7)));
