@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -192,6 +193,57 @@ TEST(ImageCrfTest, ClassWeightedPottsKeepsAThinClass) {
   EXPECT_EQ(column_pixels(options), 0);
   options.boundary_costs = {1.0F, 0.0F, 1.0F};
   EXPECT_EQ(column_pixels(options), 2 * h);
+}
+
+// The energy of a 3x2 image by hand: unaries -w log max(p, floor), Potts edges theta_p +
+// theta_v exp(-beta |dI|^2) to the right, below and (8-connected) on both diagonals scaled by
+// 1/sqrt(2), and one P^N clique per segment of at least two pixels.
+TEST(BuildImageEnergy, UnariesEdgesAndCliquesHaveTheirKnownValues) {
+  cv::Mat bgr(2, 3, CV_8UC3, cv::Scalar(10, 10, 10));
+  bgr.at<cv::Vec3b>(0, 2) = {20, 10, 10};  // 10 grey levels off in one channel: |dI|^2 = 100
+  ClassScores scores(3, 2, 2);
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 3; ++x) {
+      scores.pixel(x, y)[0] = 0.75F;
+      scores.pixel(x, y)[1] = 0.25F;
+    }
+  }
+  scores.pixel(1, 1)[0] = 1.0F;
+  scores.pixel(1, 1)[1] = 0.0F;  // clamped to min_probability
+  ImageCrfOptions options;
+  options.unary_weight = 2.0F;
+  options.theta_p = 0.5F;
+  options.theta_v = 4.0F;
+  options.theta_beta = 0.01F;
+  // Segments: pixels 0, 1, 3, 4 (the left 2x2) in one, 2 and 5 each alone (no clique).
+  cv::Mat ids = (cv::Mat_<int>(2, 3) << 0, 0, 1, 0, 0, 2);
+  const crf::Energy energy = BuildImageEnergy(scores, bgr, {ids}, options);
+  ASSERT_EQ(energy.num_nodes(), 6);
+  ASSERT_EQ(energy.num_labels(), 2);
+  EXPECT_NEAR(energy.unary(0)[0], -2 * std::log(0.75), 1e-6);
+  EXPECT_NEAR(energy.unary(0)[1], -2 * std::log(0.25), 1e-6);
+  EXPECT_NEAR(energy.unary(4)[1], -2 * std::log(1e-3), 1e-4);
+  // 4 right + 3 down + 2 + 2 diagonal edges; the three touching pixel 2 see the colour step.
+  std::map<std::pair<int, int>, float> weight;
+  for (const crf::PottsEdge& e : energy.edges()) weight[{e.i, e.j}] = e.weight;
+  ASSERT_EQ(weight.size(), 11u);
+  const float flat = 0.5F + 4.0F, step = 0.5F + 4.0F * std::exp(-0.01F * 100);
+  const float diagonal = static_cast<float>(M_SQRT1_2);
+  EXPECT_NEAR(weight.at({0, 1}), flat, 1e-6);
+  EXPECT_NEAR(weight.at({1, 2}), step, 1e-6);
+  EXPECT_NEAR(weight.at({2, 5}), step, 1e-6);
+  EXPECT_NEAR(weight.at({0, 3}), flat, 1e-6);
+  EXPECT_NEAR(weight.at({0, 4}), diagonal * flat, 1e-6);
+  EXPECT_NEAR(weight.at({1, 5}), diagonal * flat, 1e-6);
+  EXPECT_NEAR(weight.at({2, 4}), diagonal * step, 1e-6);
+  for (const auto& [i, j] : std::vector<std::pair<int, int>>{{3, 4}, {4, 5}, {1, 4}}) {
+    EXPECT_NEAR(weight.at({i, j}), flat, 1e-6) << i << "-" << j;
+  }
+  EXPECT_NEAR(weight.at({1, 3}), diagonal * flat, 1e-6);
+  ASSERT_EQ(energy.cliques().size(), 1u);
+  const auto members = energy.clique_nodes(energy.cliques()[0]);
+  EXPECT_EQ(std::vector<std::uint32_t>(members.begin(), members.end()),
+            (std::vector<std::uint32_t>{0, 1, 3, 4}));
 }
 
 TEST(ImageCrfTest, RejectsBadOptions) {
