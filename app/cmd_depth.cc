@@ -69,8 +69,9 @@ void AddEvalDepthCommand(CLI::App& app) {
   cmd->callback([args] {
     nlohmann::json result;
     const fs::path path = args->path;
-    const bool single_pair = fs::exists(path / "disp0.pfm") || !Dataset::Open(path).has_gt_depth();
-    if (args->consistency.enabled() && single_pair) {
+    // Only a sequence with ground truth is scored frame by frame (opened again below).
+    if (args->consistency.enabled() &&
+        (fs::exists(path / "disp0.pfm") || !Dataset::Open(path).has_gt_depth())) {
       throw Error(path,
                   "--multiview needs a sequence with ground-truth depth (a Middlebury scene or a "
                   "LiDAR frame is scored alone)");
