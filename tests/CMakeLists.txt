@@ -34,6 +34,14 @@ semap_test_executable(semap_cli_tests
 target_compile_definitions(semap_cli_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
 add_dependencies(semap_cli_tests semap)
 
+# Every dataset and project command on one small street, made once: one process.
+semap_test_executable(semap_cli_commands_tests
+  SOURCES cli_commands_test.cc
+  DEPS nlohmann_json::nlohmann_json opencv_imgcodecs
+  ONE_PROCESS)
+target_compile_definitions(semap_cli_commands_tests PRIVATE SEMAP_BINARY="$<TARGET_FILE:semap>")
+add_dependencies(semap_cli_commands_tests semap)
+
 if(SEMAP_BUILD_UI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
   # The viewer's stage runner re-runs a demo project made on the command line: nothing runs.

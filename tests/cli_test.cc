@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "semap_cli.h"
 #include "testing.h"
 
 namespace semap {
@@ -16,9 +17,8 @@ namespace fs = std::filesystem;
 
 using Result = testing::CommandResult;
 
-Result Semap(const std::string& arguments) {
-  return testing::RunCommand(std::string(SEMAP_BINARY) + " " + arguments);
-}
+using testing::PrintedJson;
+using testing::Semap;
 
 TEST(Cli, VersionHelpAndUsageErrors) {
   EXPECT_EQ(Semap("--version").exit_code, 0);
@@ -108,12 +108,6 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   ASSERT_EQ(road.size(), predicted.size());
   EXPECT_EQ(cv::countNonZero((road != 0) & (road != 255)), 0);
   EXPECT_EQ(cv::countNonZero(road == 255), cv::countNonZero(predicted == 255));
-}
-
-// The JSON a command printed last (its figures).
-nlohmann::json PrintedJson(const Result& r) {
-  const size_t start = r.output.rfind("\n{\n");
-  return nlohmann::json::parse(r.output.substr(start == std::string::npos ? 0 : start + 1));
 }
 
 // depth writes the maps of exactly the frames asked for, tests them across views with

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "io/atomic_file.h"
+#include "semap_cli.h"
 #include "testing.h"
 
 namespace semap {
@@ -19,9 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-testing::CommandResult Semap(const std::string& arguments, const std::string& prefix = "") {
-  return testing::RunCommand(prefix + SEMAP_BINARY + " " + arguments);
-}
+using testing::Semap;
 
 // `j` without the timings that every run measures anew ("seconds", "crf_seconds",
 // "vote_ms_per_frame", "ms_per_frame": {...}).
