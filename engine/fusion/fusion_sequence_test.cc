@@ -19,18 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class FuseSequenceTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::ScratchDir;
-    WriteSynthSequence(testing::SmallStreetOptions(8), dir_->path() / "street", NullProgress());
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static Dataset Street() { return Dataset::Open(dir_->path() / "street"); }
-  static testing::ScratchDir* dir_;
-};
-
-testing::ScratchDir* FuseSequenceTest::dir_ = nullptr;
+class FuseSequenceTest : public testing::SmallStreetTest<8> {};
 
 TEST_F(FuseSequenceTest, FusesTheTruthAndSkipsTheFramesItCannotUse) {
   const Dataset street = Street();
@@ -38,7 +27,7 @@ TEST_F(FuseSequenceTest, FusesTheTruthAndSkipsTheFramesItCannotUse) {
   poses[5].translation().x() = std::numeric_limits<double>::quiet_NaN();
   FusionSequenceOptions options;
   options.skip = {2};
-  const fs::path out = dir_->path() / "truth";
+  const fs::path out = Dir() / "truth";
   const FusionSequenceSummary summary = FuseSequence(street, poses, options, out, NullProgress());
   EXPECT_EQ(summary.frames, 6);
   EXPECT_EQ(summary.skipped, 2);
@@ -65,7 +54,7 @@ TEST_F(FuseSequenceTest, FusesTheTruthAndSkipsTheFramesItCannotUse) {
 
 TEST_F(FuseSequenceTest, ReadsADepthFolderAndNamesAMissingOrMisSizedMap) {
   const Dataset street = Street();
-  const fs::path depth = dir_->path() / "depth";
+  const fs::path depth = Dir() / "depth";
   fs::create_directories(depth);
   for (int i = 0; i < street.size(); ++i) {
     if (i == 3) continue;  // a frame the depth stage could not make
@@ -75,7 +64,7 @@ TEST_F(FuseSequenceTest, ReadsADepthFolderAndNamesAMissingOrMisSizedMap) {
   options.depth_dir = depth;
   options.evaluate = false;
   const FusionSequenceSummary summary =
-      FuseSequence(street, street.poses(), options, dir_->path() / "folder", NullProgress());
+      FuseSequence(street, street.poses(), options, Dir() / "folder", NullProgress());
   EXPECT_EQ(summary.frames, 7);
   ASSERT_EQ(summary.warnings.size(), 1U);
   EXPECT_EQ(summary.warnings[0]["frame"], 3);
@@ -83,12 +72,12 @@ TEST_F(FuseSequenceTest, ReadsADepthFolderAndNamesAMissingOrMisSizedMap) {
 
   WritePfm(DepthMapPath(depth, 3), cv::Mat(10, 20, CV_32FC1, cv::Scalar(5)));
   const std::string error = testing::ErrorOf(
-      [&] { FuseSequence(street, street.poses(), options, dir_->path() / "bad", NullProgress()); });
+      [&] { FuseSequence(street, street.poses(), options, Dir() / "bad", NullProgress()); });
   EXPECT_NE(error.find("000003.pfm"), std::string::npos) << error;
   EXPECT_NE(error.find("depth map is 20x10"), std::string::npos) << error;
   EXPECT_NE(testing::ErrorOf([&] {
               FuseSequence(street, {street.poses().begin(), street.poses().begin() + 4}, options,
-                           dir_->path() / "few", NullProgress());
+                           Dir() / "few", NullProgress());
             }).find("4 poses for 8 frames"),
             std::string::npos);
 }

@@ -18,18 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class OctreeSequenceTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::ScratchDir;
-    WriteSynthSequence(testing::SmallStreetOptions(6), dir_->path() / "street", NullProgress());
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static Dataset Street() { return Dataset::Open(dir_->path() / "street"); }
-  static testing::ScratchDir* dir_;
-};
-
-testing::ScratchDir* OctreeSequenceTest::dir_ = nullptr;
+class OctreeSequenceTest : public testing::SmallStreetTest<6> {};
 
 TEST_F(OctreeSequenceTest, BuildsScoresAndWritesTheLabelledTree) {
   const Dataset street = Street();
@@ -37,7 +26,7 @@ TEST_F(OctreeSequenceTest, BuildsScoresAndWritesTheLabelledTree) {
   options.gt_labels = true;
   options.skip = {4};
   options.eval_stride = 2;
-  const fs::path out = dir_->path() / "labelled";
+  const fs::path out = Dir() / "labelled";
   const OctreeSequenceSummary summary =
       BuildOctreeSequence(street, street.poses(), options, out, NullProgress());
   EXPECT_EQ(summary.frames, 5);
@@ -74,7 +63,7 @@ TEST_F(OctreeSequenceTest, BuildsScoresAndWritesTheLabelledTree) {
 
 TEST_F(OctreeSequenceTest, OccupancyAloneFromADepthFolderAndItsErrors) {
   const Dataset street = Street();
-  const fs::path depth = dir_->path() / "depth";
+  const fs::path depth = Dir() / "depth";
   fs::create_directories(depth);
   for (int i = 0; i < street.size(); ++i) {
     WritePfm(DepthMapPath(depth, i), street.LoadFrame(i, {.ground_truth = true}).gt_depth);
@@ -83,7 +72,7 @@ TEST_F(OctreeSequenceTest, OccupancyAloneFromADepthFolderAndItsErrors) {
   options.depth_dir = depth;
   options.stride = 8;
   const OctreeSequenceSummary summary =
-      BuildOctreeSequence(street, street.poses(), options, dir_->path() / "plain", NullProgress());
+      BuildOctreeSequence(street, street.poses(), options, Dir() / "plain", NullProgress());
   EXPECT_EQ(summary.frames, 6);
   EXPECT_EQ(summary.labelled_points, 0);
   EXPECT_TRUE(summary.crf.is_null());
@@ -92,16 +81,15 @@ TEST_F(OctreeSequenceTest, OccupancyAloneFromADepthFolderAndItsErrors) {
 
   EXPECT_NE(testing::ErrorOf([&] {
               BuildOctreeSequence(street, {street.poses().begin(), street.poses().begin() + 2},
-                                  options, dir_->path() / "few", NullProgress());
+                                  options, Dir() / "few", NullProgress());
             }).find("2 poses"),
             std::string::npos);
   WritePfm(DepthMapPath(depth, 2), cv::Mat(4, 4, CV_32FC1, cv::Scalar(3)));
-  const std::string error = testing::ErrorOf([&] {
-    BuildOctreeSequence(street, street.poses(), options, dir_->path() / "bad", NullProgress());
-  });
+  const std::string error = testing::ErrorOf(
+      [&] { BuildOctreeSequence(street, street.poses(), options, Dir() / "bad", NullProgress()); });
   EXPECT_NE(error.find("depth map of frame 2 does not match the images"), std::string::npos)
       << error;
-  EXPECT_FALSE(fs::exists(dir_->path() / "bad" / project_files::kSemanticOctree));
+  EXPECT_FALSE(fs::exists(Dir() / "bad" / project_files::kSemanticOctree));
 }
 
 }  // namespace

@@ -51,18 +51,7 @@ TEST(EvaluateFaceLabels, ComparesEachNearFaceWithTheNearestReferenceFace) {
   EXPECT_DOUBLE_EQ(tight.confusion.Summary().global_accuracy, 1.0);
 }
 
-class Semantic3dSequenceTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::ScratchDir;
-    WriteSynthSequence(testing::SmallStreetOptions(6), dir_->path() / "street", NullProgress());
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static Dataset Street() { return Dataset::Open(dir_->path() / "street"); }
-  static testing::ScratchDir* dir_;
-};
-
-testing::ScratchDir* Semantic3dSequenceTest::dir_ = nullptr;
+class Semantic3dSequenceTest : public testing::SmallStreetTest<6> {};
 
 // The world mesh rendered into the frames is their ground truth: its own face labels score
 // (nearly) every covered pixel right, a mesh labelled road everywhere only the road's share.
@@ -103,7 +92,7 @@ TEST_F(Semantic3dSequenceTest, LabellingTheWorldMeshFromItsGroundTruthGivesItsLa
   truth.ground_truth = true;
   Semantic3dOptions options;
   options.labelling.method = MeshLabelMethod::kVote;
-  const fs::path out = dir_->path() / "vote";
+  const fs::path out = Dir() / "vote";
   const Semantic3dSummary summary = LabelMeshSequence(street, street.poses(), *street.world_mesh(),
                                                       truth, options, out, NullProgress());
   const TriangleMesh world = ReadPlyMesh(*street.world_mesh());
@@ -134,13 +123,13 @@ TEST_F(Semantic3dSequenceTest, LabellingTheWorldMeshFromItsGroundTruthGivesItsLa
 
   EXPECT_NE(testing::ErrorOf([&] {
               LabelMeshSequence(street, {street.poses().begin(), street.poses().begin() + 3},
-                                *street.world_mesh(), truth, options, dir_->path() / "few",
+                                *street.world_mesh(), truth, options, Dir() / "few",
                                 NullProgress());
             }).find("3 poses for 6 frames"),
             std::string::npos);
   EXPECT_NE(testing::ErrorOf([&] {
-              LabelMeshSequence(street, street.poses(), dir_->path() / "no.ply", truth, options,
-                                dir_->path() / "none", NullProgress());
+              LabelMeshSequence(street, street.poses(), Dir() / "no.ply", truth, options,
+                                Dir() / "none", NullProgress());
             }).find("no.ply"),
             std::string::npos);
 }

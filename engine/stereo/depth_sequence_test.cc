@@ -15,18 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class DepthSequenceTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::ScratchDir;
-    WriteSynthSequence(testing::SmallStreetOptions(12), dir_->path() / "street", NullProgress());
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static Dataset Street() { return Dataset::Open(dir_->path() / "street"); }
-  static testing::ScratchDir* dir_;
-};
-
-testing::ScratchDir* DepthSequenceTest::dir_ = nullptr;
+class DepthSequenceTest : public testing::SmallStreetTest<12> {};
 
 double MedianError(const DepthSequenceSummary& s) {
   return s.accuracy.at("median_rel_error_pct").get<double>();
@@ -38,19 +27,19 @@ TEST_F(DepthSequenceTest, TheMultiViewTestAveragesNoiseAndDropsOutliers) {
   plain.stereo.num_disparities = 64;
   plain.skip = {5};
   const DepthSequenceSummary one =
-      ComputeDepthSequence(street, plain, dir_->path() / "plain", NullProgress());
+      ComputeDepthSequence(street, plain, Dir() / "plain", NullProgress());
   DepthSequenceOptions multiview = plain;
   multiview.consistency.neighbours = 2;
   multiview.world_from_ref = PoseSource{"dataset"}.Resolve(nullptr, &street);
   const DepthSequenceSummary many =
-      ComputeDepthSequence(street, multiview, dir_->path() / "multiview", NullProgress());
+      ComputeDepthSequence(street, multiview, Dir() / "multiview", NullProgress());
   std::printf("median %.2f -> %.2f %%, bad-2 %.2f -> %.2f %%, dropped %.2f %%\n", MedianError(one),
               MedianError(many), one.accuracy.at("bad_2px_pct").get<double>(),
               many.accuracy.at("bad_2px_pct").get<double>(), many.consistency_dropped_pct);
   EXPECT_EQ(one.frames, 11);
   EXPECT_EQ(many.frames, 11);
   EXPECT_EQ(many.outputs, one.outputs);  // the same depth and sigma maps, frame 5 left out
-  EXPECT_FALSE(fs::exists(DepthMapPath(dir_->path() / "multiview", 5)));
+  EXPECT_FALSE(fs::exists(DepthMapPath(Dir() / "multiview", 5)));
   // Deterministic (a fixed street, SGBM's result does not depend on its threads). Measured:
   // median relative error 3.85 % -> 3.20 %, bad-2 px 6.09 % -> 5.33 %, 1.14 % of the tested
   // depths dropped.
@@ -61,8 +50,8 @@ TEST_F(DepthSequenceTest, TheMultiViewTestAveragesNoiseAndDropsOutliers) {
   EXPECT_LT(many.consistency_dropped_pct, 3.0);
   EXPECT_EQ(one.consistency_dropped_pct, 0.0);
   // A kept depth's sigma shrinks when neighbours confirm it.
-  const cv::Mat sigma_one = ReadPfm(DepthSigmaPath(dir_->path() / "plain", 6));
-  const cv::Mat sigma_many = ReadPfm(DepthSigmaPath(dir_->path() / "multiview", 6));
+  const cv::Mat sigma_one = ReadPfm(DepthSigmaPath(Dir() / "plain", 6));
+  const cv::Mat sigma_many = ReadPfm(DepthSigmaPath(Dir() / "multiview", 6));
   EXPECT_LT(cv::mean(sigma_many, sigma_many > 0)[0], 0.8 * cv::mean(sigma_one, sigma_one > 0)[0]);
 }
 
@@ -72,7 +61,7 @@ TEST_F(DepthSequenceTest, TheMultiViewTestNeedsAPoseForEveryFrame) {
   options.consistency.neighbours = 2;
   options.world_from_ref.resize(5, Pose::Identity());
   EXPECT_NE(testing::ErrorOf([&] {
-              ComputeDepthSequence(street, options, dir_->path() / "no_poses", NullProgress());
+              ComputeDepthSequence(street, options, Dir() / "no_poses", NullProgress());
             }).find("needs a pose for every frame up to 12, got 5"),
             std::string::npos);
 }
