@@ -5,4 +5,4 @@ semap_module(io
           middlebury.cc pfm.cc ply.cc project.cc scene_edits.cc text_parse.cc
   PUBLIC_DEPS semap::core nlohmann_json::nlohmann_json
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc ZLIB::ZLIB
-  TEST_DEPS ZLIB::ZLIB)
+  TEST_DEPS ZLIB::ZLIB semap::synth)

@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include "core/error.h"
 #include "io/dataset.h"
+#include "recursive/recursive_labeller.h"
 #include "synth/sequence.h"
 #include "testing.h"
 
@@ -98,6 +102,59 @@ TEST(RecursiveSequence, FallsBackToSingleFrameOnOdometryFailure) {
       RunRecursiveLabelling(f.test, f.model, {}, {}, {}, run, out.path(), NullProgress());
   EXPECT_EQ(none.fallbacks, 7);
   EXPECT_EQ(Global(none.evaluation["single"]), Global(none.evaluation["recursive"]));
+}
+
+// Mean over nodes of the largest marginal: how sure the labelling is.
+double MeanConfidence(const FrameLabelling& l, int num_labels) {
+  double sum = 0;
+  const size_t nodes = l.marginals.size() / num_labels;
+  for (size_t n = 0; n < nodes; ++n) {
+    sum += *std::max_element(l.marginals.begin() + n * num_labels,
+                             l.marginals.begin() + (n + 1) * num_labels);
+  }
+  return sum / nodes;
+}
+
+// The labeller's inference frame by frame: a frame with no previous one (or a lost pose) is
+// exactly its single-frame inference; with a pose, the previous frame's marginals join the tree
+// as evidence, and the same view seen again from the same place is labelled more surely.
+TEST(RecursiveLabeller, EvidenceFromThePreviousFrameSharpensTheMarginals) {
+  const Fixture& f = Shared();
+  const int k = f.model.num_labels;
+  RecursiveLabeller labeller(f.model, SmallLabeller());
+  const PinholeCamera& camera = f.test.rig().left;
+  const Frame frame = f.test.LoadFrame(5, {.right = false, .ground_truth = true});
+  const Pose pose = f.test.poses()[5] * f.test.rig().reference_from_left;
+
+  const FrameLabelling first = labeller.Label(frame.left, frame.gt_depth, camera, pose);
+  EXPECT_FALSE(first.used_previous);
+  EXPECT_EQ(first.evidence_nodes, 0);
+  const FrameLabelling first_alone = labeller.SingleFrame(first);
+  EXPECT_EQ(first_alone.labels, first.labels);
+  EXPECT_EQ(first_alone.marginals, first.marginals);
+  const size_t nodes = first.labels.size();
+  ASSERT_GT(nodes, 50U);
+  ASSERT_EQ(first.marginals.size(), nodes * k);
+  for (size_t n = 0; n < nodes; ++n) {
+    double sum = 0;
+    for (int c = 0; c < k; ++c) sum += first.marginals[n * k + c];
+    ASSERT_NEAR(sum, 1.0, 1e-4) << "node " << n;
+  }
+
+  const FrameLabelling again = labeller.Label(frame.left, frame.gt_depth, camera, pose);
+  EXPECT_TRUE(again.used_previous);
+  // Every node of the previous frame is re-seen at the same place. Measured: mean confidence
+  // rises from 0.951 to 0.976 with seeds 11 / 23 (the bound keeps 60 % of the gain).
+  EXPECT_GT(again.evidence_nodes, static_cast<int>(nodes) / 2);
+  std::printf("mean confidence %.3f alone, %.3f with the same view as evidence\n",
+              MeanConfidence(first, k), MeanConfidence(again, k));
+  EXPECT_GT(MeanConfidence(again, k), MeanConfidence(first, k) + 0.015);
+  EXPECT_EQ(labeller.SingleFrame(again).marginals, first.marginals);
+
+  const FrameLabelling lost = labeller.Label(frame.left, frame.gt_depth, camera, std::nullopt);
+  EXPECT_FALSE(lost.used_previous);
+  EXPECT_EQ(lost.marginals, first.marginals);
+  EXPECT_THROW(labeller.Label(frame.left, cv::Mat(3, 3, CV_32FC1), camera, pose), Error);
 }
 
 TEST(RecursiveSequence, RejectsAPoseCountOtherThanTheFrameCount) {
