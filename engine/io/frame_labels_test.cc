@@ -9,22 +9,12 @@
 #include "io/project.h"
 #include "small_street.h"
 #include "testing.h"
+#include "tiny_sequence.h"
 
 namespace semap {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A KITTI sequence of two grey frames, without ground truth.
-Dataset PlainSequence(const fs::path& dir) {
-  testing::WriteFile(dir / "calib.txt",
-                     "P0: 500 0 32 0 0 500 16 0 0 0 1 0\nP1: 500 0 32 -250 0 500 16 0 0 0 1 0\n");
-  for (const char* name : {"000000.png", "000001.png"}) {
-    WriteImage(dir / "image_0" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
-    WriteImage(dir / "image_1" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
-  }
-  return Dataset::Open(dir);
-}
 
 class ResolveLabelSourceTest : public testing::SmallStreetTest<3> {};
 
@@ -86,7 +76,7 @@ TEST_F(ResolveLabelSourceTest, EachSpellingResolvesInTheProject) {
 
 TEST(ResolveLabelSource, ADatasetWithoutGroundTruthSaysWhatToDo) {
   testing::ScratchDir dir;
-  const Dataset plain = PlainSequence(dir / "plain");
+  const Dataset plain = Dataset::Open(testing::WriteTinySequence(dir / "plain", 2));
   const fs::path project = dir / "project";
   EXPECT_NE(testing::ErrorOf([&] {
               ResolveLabelSource("gt", project, plain);

@@ -5,10 +5,10 @@
 
 #include "core/error.h"
 #include "io/dataset.h"
-#include "io/image_io.h"
 #include "io/kitti.h"
 #include "io/project.h"
 #include "testing.h"
+#include "tiny_sequence.h"
 
 namespace semap {
 namespace {
@@ -23,12 +23,7 @@ Pose At(double x) {
 
 // A KITTI sequence of two frames, with ground-truth poses 1 m apart when `poses`.
 Dataset TwoFrames(const fs::path& dir, bool poses) {
-  testing::WriteFile(dir / "calib.txt",
-                     "P0: 500 0 32 0 0 500 16 0 0 0 1 0\nP1: 500 0 32 -250 0 500 16 0 0 0 1 0\n");
-  for (const char* name : {"000000.png", "000001.png"}) {
-    WriteImage(dir / "image_0" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
-    WriteImage(dir / "image_1" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
-  }
+  testing::WriteTinySequence(dir, 2);
   if (poses) WriteKittiPoses(dir / "poses.txt", {At(0), At(1)});
   return Dataset::Open(dir);
 }

@@ -6,26 +6,16 @@
 #include <set>
 
 #include "core/error.h"
-#include "io/image_io.h"
 #include "pipeline/check_stage.h"
 #include "testing.h"
+#include "tiny_sequence.h"
 
 namespace semap {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path MakeSequence(const fs::path& dir, int frames) {
-  testing::WriteFile(dir / "calib.txt",
-                     "P0: 500 0 32 0 0 500 16 0 0 0 1 0\nP1: 500 0 32 -250 0 500 16 0 0 0 1 0\n");
-  for (int i = 0; i < frames; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof(name), "%06d.png", i);
-    WriteImage(dir / "image_0" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(i)));
-    WriteImage(dir / "image_1" / name, cv::Mat(32, 64, CV_8UC1, cv::Scalar(i)));
-  }
-  return dir;
-}
+using testing::WriteTinySequence;
 
 // Counts its runs; its options are settable to test cache invalidation.
 class CountingStage : public Stage {
@@ -56,7 +46,7 @@ Pipeline MakePipeline(int* runs, int option) {
 
 TEST(Pipeline, CachesStagesAndRerunsWhatChanged) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 4));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 4));
   int runs = 0;
   const auto first = MakePipeline(&runs, 1).Run(dataset, dir / "proj", {}, NullProgress());
   EXPECT_EQ(runs, 1);
@@ -98,7 +88,7 @@ class OptionalReaderStage : public Stage {
 
 TEST(Pipeline, OptionalInputInvalidatesOnlyWhenPresent) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 2));
   int counts = 0, reads = 0;
   auto run = [&](std::optional<int> count_option) {
     Pipeline p;
@@ -121,7 +111,7 @@ TEST(Pipeline, OptionalInputInvalidatesOnlyWhenPresent) {
 
 TEST(Pipeline, BadFrameIsSkippedNotFatal) {
   testing::ScratchDir dir;
-  MakeSequence(dir / "seq", 5);
+  WriteTinySequence(dir / "seq", 5);
   testing::WriteFile(dir / "seq/image_1/000002.png", "garbage");
   const Dataset dataset = Dataset::Open(dir / "seq");
   int runs = 0;
@@ -132,7 +122,7 @@ TEST(Pipeline, BadFrameIsSkippedNotFatal) {
 
 TEST(Pipeline, CancelLeavesNoRecordOfTheStage) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 3));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 3));
   Progress progress;
   progress.Cancel();
   int runs = 0;
@@ -162,7 +152,7 @@ class ChainStage : public Stage {
 // Issue 21 / 23 B5: --only runs the named stages and what they need, never what comes after.
 TEST(Pipeline, OnlyRunsTheNamedStagesAndTheInputsTheyNeed) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 2));
   std::vector<std::string> ran;
   Pipeline p;
   p.Add(std::make_unique<CheckStage>());
@@ -223,7 +213,7 @@ class WritingStage : public Stage {
 // Issue 23 B4: a cancelled or failed re-run keeps the previous outputs and their record.
 TEST(Pipeline, CancelOrFailureKeepsThePreviousOutputsAndRecord) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 2));
   const auto run = [&](const std::string& text, WritingStage::End end) {
     Pipeline p;
     p.Add(std::make_unique<CheckStage>());
@@ -252,7 +242,7 @@ TEST(Pipeline, CancelOrFailureKeepsThePreviousOutputsAndRecord) {
 // A killed run leaves its staging folder; the next run of the stage starts from an empty one.
 TEST(Pipeline, LeftoversOfAKilledRunAreRemoved) {
   testing::ScratchDir dir;
-  const Dataset dataset = Dataset::Open(MakeSequence(dir / "seq", 2));
+  const Dataset dataset = Dataset::Open(WriteTinySequence(dir / "seq", 2));
   const fs::path project = dir / "proj";
   testing::WriteFile(project / ProjectLayout::kStaging / "write" / ".out.txt.partial-1", "x");
   // Killed inside the manifest's write, and a stage that will not run again (not in the run).
