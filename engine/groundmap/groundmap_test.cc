@@ -215,6 +215,42 @@ TEST(GroundMap, TheDepthVotePutsACarOnItsFootprintNotBehindIt) {
   EXPECT_LE(footprint, 40);
 }
 
+// One vehicle pixel 2.2 m above the road votes at the cell of its own column, with the distance
+// weight of its footprint on the plane (the point straight below it), not of the point itself.
+TEST(GroundMap, AnObjectPointVotesInItsColumnWithItsFootprintsWeight) {
+  ScratchDir dir;
+  const PinholeCamera camera = SmallCamera();
+  cv::Mat labels(camera.height, camera.width, CV_8UC1, cv::Scalar(7));  // sky: no vote
+  cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(0));
+  const int u = 200, v = 30;
+  const double d = 10;
+  labels.at<uint8_t>(v, u) = 2;
+  depth.at<float>(v, u) = static_cast<float>(d);
+  GroundMapOptions options = TestOptions();
+  options.vote = GroundMapOptions::Vote::kDepth;
+  options.weighting = GroundMapOptions::Weighting::kDistance;
+  options.run_crf = false;
+  GroundMap map(Road13(), options, dir / "tiles");
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(0, -1.65, 0);
+  const FrameVotes votes = map.AddFrame(labels, camera, pose, GroundPlane::Level(1.65), depth);
+  EXPECT_EQ(votes.pixels, 1);
+  EXPECT_EQ(votes.footprints, 1);
+  const Vec3 p((u - camera.cx) / camera.fx * d, (v - camera.cy) / camera.fy * d, d);
+  const Vec3 foot(p.x(), 1.65, p.z());  // 1.65 - p.y() = 2.2 m below the point
+  const double weight =
+      1.0 / (1.0 + foot.squaredNorm() / (options.weight_distance_m * options.weight_distance_m));
+  const auto cx = static_cast<std::int64_t>(std::floor(p.x() / options.cell_m));
+  const auto cz = static_cast<std::int64_t>(std::floor(p.z() / options.cell_m));
+  const std::vector<float> cell = map.CellVotes(cx, cz);
+  const auto& classes = map.map_classes();
+  const size_t vehicle = std::find(classes.begin(), classes.end(), 2) - classes.begin();
+  ASSERT_LT(vehicle, classes.size());
+  EXPECT_NEAR(cell[vehicle], weight, 1e-6);
+  EXPECT_NEAR(cell.back(), weight, 1e-6);
+  EXPECT_EQ(map.CellVotes(cx, cz + 1).back(), 0.0F);
+}
+
 // The road seen under a car's body (here 0.3 m above the road, 6 m ahead: the road under it is
 // visible from 6 to 7.3 m) is, from above, the car: with the overhang rule it does not vote.
 TEST(GroundMap, RoadSeenUnderACarDoesNotVote) {

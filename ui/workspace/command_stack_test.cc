@@ -140,6 +140,11 @@ TEST(CommandStackTest, CleanStateFollowsSavingUndoAndRedo) {
   stack.Redo();
   EXPECT_TRUE(stack.IsClean());
   EXPECT_EQ(stack.UndoName(), "a");
+  // An edit after saving, undone: back at the saved state.
+  stack.Push(Edit("c", image, ImagePatch::Fill(image, {2}, 3)));
+  EXPECT_FALSE(stack.IsClean());
+  stack.Undo();
+  EXPECT_TRUE(stack.IsClean());
   // Undo, then a new edit: the saved state can no longer be reached.
   stack.Undo();
   stack.Push(Edit("b", image, ImagePatch::Fill(image, {1}, 2)));
