@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -18,6 +19,7 @@
 #include "stereo/depth_sequence.h"
 #include "synth/sequence.h"
 #include "terminal_progress.h"
+#include "ui/report_command.h"
 
 namespace semap::app {
 namespace fs = std::filesystem;
@@ -107,7 +109,10 @@ void AddDemoCommand(CLI::App& app) {
   AddSynthOptions(*cmd, *options);
   cmd->add_option("--out", *out, "project folder (the world goes to <out>/dataset)")
       ->capture_default_str();
-  cmd->callback([options, out] {
+  auto no_report = std::make_shared<bool>(false);
+  cmd->add_flag("--no-report", *no_report,
+                "skip the report (PROJECT/report/index.html, made when an X server is there)");
+  cmd->callback([options, out, no_report] {
     options->Check();
     const fs::path project = *out;
     const fs::path world = project / "dataset";
@@ -135,7 +140,15 @@ void AddDemoCommand(CLI::App& app) {
                 project.string().c_str());
     std::printf("  %-10s %8.1f s\n  %-10s %8.1f s\n%s", "synth", synth_seconds, "training",
                 models.seconds, summary.BriefReport().c_str());
-    std::printf("report: %s\n", ProjectLayout(project).Manifest().string().c_str());
+    std::printf("figures: %s\n", ProjectLayout(project).Manifest().string().c_str());
+    const char* display = std::getenv("DISPLAY");
+    if (*no_report) return;
+    if (display == nullptr || *display == '\0') {
+      std::printf("report: run `xvfb-run -a semap report %s` for its page of charts\n",
+                  project.string().c_str());
+      return;
+    }
+    ui::RunReport({.project = project, .out = ProjectLayout(project).ReportDir()}, progress);
   });
 }
 

@@ -1,11 +1,14 @@
-// The viewer's commands: `semap view` (desktop viewer) and `semap render` (its views
-// offscreen, for batch use).
+// The viewer's commands: `semap view` (desktop viewer), `semap render` (its views offscreen,
+// for batch use) and `semap report` (a project's figures as a page of charts).
 
 #include <cstdio>
 
 #include "commands.h"
 #include "core/error.h"
+#include "io/project.h"
+#include "terminal_progress.h"
 #include "ui/render_command.h"
+#include "ui/report_command.h"
 #include "ui/viewer.h"
 
 namespace semap::app {
@@ -161,6 +164,35 @@ void AddViewCommands(CLI::App& app, int argc, char** argv) {
     if (*frame >= 0) request->frame = *frame;
     if (!camera->empty()) request->camera_file = *camera;
     ui::RunRender(*request);
+  });
+
+  auto* report = app.add_subcommand(
+      "report",
+      "A project's report (run under xvfb-run -a): DIR/index.html, one page with each stage's "
+      "figures as tables and charts (trajectory, drift, depth error, confusion, per-class "
+      "scores, per-frame export) and views of its models, as PNGs beside it (docs/report.md)");
+  auto report_request = std::make_shared<ui::ReportRequest>();
+  auto report_size = std::make_shared<std::string>("960x540");
+  auto report_frame = std::make_shared<int>(-1);
+  auto report_out = std::make_shared<std::string>();
+  report->add_option("PROJECT", report_request->project, "project folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  report->add_option("--out", *report_out, "folder of the report (default: PROJECT/report)");
+  report->add_option("--frame", *report_frame,
+                     "frame of the depth maps and the first label strip (default: the middle)");
+  report->add_option("--size", *report_size, "WIDTHxHEIGHT of the charts and views")
+      ->capture_default_str();
+  report->add_flag(
+      "--no-views", [report_request](std::int64_t) { report_request->views = false; },
+      "charts and tables only: no views of the models or the frames");
+  report->callback([report_request, report_size, report_frame, report_out] {
+    std::tie(report_request->width, report_request->height) = ParseSize(*report_size);
+    if (*report_frame >= 0) report_request->frame = *report_frame;
+    report_request->out = report_out->empty() ? ProjectLayout(report_request->project).ReportDir()
+                                              : std::filesystem::path(*report_out);
+    TerminalProgress progress;
+    ui::RunReport(*report_request, progress);
   });
 }
 

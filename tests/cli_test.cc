@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <regex>
 
 #include "semap_cli.h"
 #include "testing.h"
@@ -83,8 +85,24 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   const auto recipe = nlohmann::json::parse(testing::ReadFile(dir / "demo/training/recipe.json"));
   EXPECT_NE(recipe["commands"].dump().find("train-recursive dataset --depth depth"),
             std::string::npos);
+  // Under an X server the demo ends with its report: a section per stage, every picture there.
+  if (std::getenv("DISPLAY") != nullptr) {
+    const std::string html = testing::ReadFile(dir / "demo/report/index.html");
+    for (const char* section : {"run", "odometry", "depth", "labels", "recursive", "fusion",
+                                "octree", "semantic3d", "export", "groundmap"}) {
+      EXPECT_NE(html.find(std::string("<section id=\"") + section + "\""), std::string::npos)
+          << section;
+    }
+    const std::regex img(R"re(<img src="([^"]+)")re");
+    int pictures = 0;
+    for (auto it = std::sregex_iterator(html.begin(), html.end(), img);
+         it != std::sregex_iterator(); ++it, ++pictures) {
+      EXPECT_TRUE(fs::exists(dir / "demo/report" / (*it)[1].str())) << (*it)[1];
+    }
+    EXPECT_EQ(pictures, 21);  // 11 charts, 3 of its own pictures, 3 label strips, 4 views
+  }
   // A second run reuses the world, the models and every stage.
-  const Result second = Semap("demo --frames 12 --out " + out);
+  const Result second = Semap("demo --no-report --frames 12 --out " + out);
   ASSERT_EQ(second.exit_code, 0) << second.output;
   EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
   EXPECT_NE(second.output.find("reusing the models trained on"), std::string::npos);
@@ -101,7 +119,7 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   const Result annotated =
       Semap("annotate " + out + " --script " + (dir / "mesh_ops.json").string());
   ASSERT_EQ(annotated.exit_code, 0) << annotated.output;
-  const Result third = Semap("demo --frames 12 --out " + out);
+  const Result third = Semap("demo --no-report --frames 12 --out " + out);
   ASSERT_EQ(third.exit_code, 0) << third.output;
   EXPECT_NE(third.output.find("mesh annotations/mesh_labels.ply"), std::string::npos);
   const cv::Mat road = cv::imread(out + "/export/labels/000005.png", cv::IMREAD_UNCHANGED);

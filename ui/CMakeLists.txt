@@ -11,7 +11,7 @@ if(NOT TARGET MPI::MPI_C)
 endif()
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel FiltersSources RenderingCore RenderingFreeType RenderingOpenGL2
-  InteractionStyle GUISupportQt)
+  InteractionStyle GUISupportQt ChartsCore ViewsContext2D RenderingContext2D RenderingContextOpenGL2)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Widgets Test)
 
 file(GLOB workspace_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workspace/*.cc)
@@ -26,6 +26,8 @@ add_library(semap_ui STATIC
   # VTK scene and offscreen rendering
   ground_map_actor.cc scene_renderer.cc scene_setup.cc offscreen_window.cc render_command.cc
   bench_view.cc
+  # the report's charts (VTK's charts module) and `semap report`
+  chart_renderer.cc report_command.cc
   # Qt views and the window
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
   main_window_labelling.cc
@@ -42,10 +44,11 @@ vtk_module_autoinit(TARGETS semap_ui MODULES ${VTK_LIBRARIES})
 
 if(SEMAP_BUILD_TESTS)
   file(GLOB workspace_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workspace/*_test.cc)
-  list(FILTER workspace_tests EXCLUDE REGEX "workspace_test\\.cc$")
+  list(FILTER workspace_tests EXCLUDE REGEX "(workspace|report)_test\\.cc$")
   semap_test_executable(semap_workspace_tests SOURCES ${workspace_tests}
     DEPS semap_workspace Qt5::Test)
   # The workspace on a real project: one process, so that the project is made once.
-  semap_test_executable(semap_workspace_project_tests SOURCES workspace/workspace_test.cc
+  semap_test_executable(semap_workspace_project_tests
+    SOURCES workspace/workspace_test.cc workspace/report_test.cc
     DEPS semap_workspace Qt5::Test ONE_PROCESS)
 endif()

@@ -14,6 +14,34 @@
 
 namespace semap::ui {
 
+void RequireXServer() {
+  const char* display = std::getenv("DISPLAY");
+  if (display == nullptr || *display == '\0') {
+    throw Error(
+        "offscreen rendering needs an X server (DISPLAY is not set): run under "
+        "xvfb-run -a -s \"-screen 0 1920x1080x24\" semap ...");
+  }
+}
+
+void CheckRenderSize(cv::Size size) {
+  if (size.width < 16 || size.height < 16 || size.width > 8192 || size.height > 8192) {
+    throw Error("render size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " is outside 16x16..8192x8192");
+  }
+}
+
+cv::Mat ReadWindowPixels(vtkRenderWindow* window, cv::Size size) {
+  const int w = size.width, h = size.height;
+  vtkNew<vtkUnsignedCharArray> pixels;
+  window->GetPixelData(0, 0, w - 1, h - 1, /*front=*/0, pixels);
+  cv::Mat rgb(h, w, CV_8UC3);
+  std::memcpy(rgb.data, pixels->GetPointer(0), static_cast<size_t>(w) * h * 3);
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::flip(bgr, bgr, 0);  // OpenGL rows run bottom to top
+  return bgr;
+}
+
 struct OffscreenWindow::Impl {
   SceneRenderer* scene = nullptr;
   cv::Size size;
@@ -22,17 +50,8 @@ struct OffscreenWindow::Impl {
 
 OffscreenWindow::OffscreenWindow(SceneRenderer& scene, cv::Size size)
     : impl_(std::make_unique<Impl>()) {
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
-    // VTK aborts without an X server; say how to provide one instead.
-    throw Error(
-        "offscreen rendering needs an X server (DISPLAY is not set): run under "
-        "xvfb-run -a -s \"-screen 0 1920x1080x24\" semap ...");
-  }
-  if (size.width < 16 || size.height < 16 || size.width > 8192 || size.height > 8192) {
-    throw Error("render size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
-                " is outside 16x16..8192x8192");
-  }
+  RequireXServer();
+  CheckRenderSize(size);
   impl_->scene = &scene;
   impl_->size = size;
   impl_->window->SetOffScreenRendering(1);
@@ -51,15 +70,7 @@ cv::Mat OffscreenWindow::Render(const ViewCamera& camera) {
 cv::Mat OffscreenWindow::Render() {
   impl_->scene->renderer()->ResetCameraClippingRange();
   impl_->window->Render();
-  const int w = impl_->size.width, h = impl_->size.height;
-  vtkNew<vtkUnsignedCharArray> pixels;
-  impl_->window->GetPixelData(0, 0, w - 1, h - 1, /*front=*/0, pixels);
-  cv::Mat rgb(h, w, CV_8UC3);
-  std::memcpy(rgb.data, pixels->GetPointer(0), static_cast<size_t>(w) * h * 3);
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  cv::flip(bgr, bgr, 0);  // OpenGL rows run bottom to top
-  return bgr;
+  return ReadWindowPixels(impl_->window, impl_->size);
 }
 
 }  // namespace semap::ui

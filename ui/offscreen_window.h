@@ -8,11 +8,20 @@
 #include "ui/scene_renderer.h"
 #include "ui/workspace/view_camera.h"
 
+class vtkRenderWindow;
+
 namespace semap::ui {
+
+/// Throws semap::Error saying how to get an X server when DISPLAY is unset (VTK aborts then).
+void RequireXServer();
+/// Throws semap::Error for a size outside 16x16..8192x8192.
+void CheckRenderSize(cv::Size size);
+/// What `window` (of `size`) last rendered, BGR, top row first.
+cv::Mat ReadWindowPixels(vtkRenderWindow* window, cv::Size size);
 
 class OffscreenWindow {
  public:
-  /// Throws semap::Error saying how to get an X server when DISPLAY is unset.
+  /// Throws what RequireXServer and CheckRenderSize throw.
   OffscreenWindow(SceneRenderer& scene, cv::Size size);
   ~OffscreenWindow();
   OffscreenWindow(const OffscreenWindow&) = delete;

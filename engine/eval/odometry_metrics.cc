@@ -47,8 +47,9 @@ Pose AlignRigid(const std::vector<Vec3>& source, const std::vector<Vec3>& target
 nlohmann::json OdometryMetrics::ToJson() const {
   nlohmann::json per_length = nlohmann::json::array();
   for (size_t i = 0; i < lengths_m.size(); ++i) {
-    per_length.push_back(
-        {{"length_m", lengths_m[i]}, {"translation_pct", length_translation_pct[i]}});
+    per_length.push_back({{"length_m", lengths_m[i]},
+                          {"translation_pct", length_translation_pct[i]},
+                          {"rotation_deg_per_m", length_rotation_deg_per_m[i]}});
   }
   return {{"translation_error_pct", translation_error_pct},
           {"rotation_error_deg_per_m", rotation_error_deg_per_m},
@@ -74,7 +75,7 @@ OdometryMetrics EvaluateOdometry(const std::vector<Pose>& ground_truth,
   }
   double t_sum = 0, r_sum = 0;
   for (double length : lengths) {
-    double length_sum = 0;
+    double length_sum = 0, length_rotation = 0;
     int length_count = 0;
     for (int first = 0; first < static_cast<int>(ground_truth.size()); first += step) {
       const int last = LastFrameFromSegmentLength(dist, first, length);
@@ -87,12 +88,14 @@ OdometryMetrics EvaluateOdometry(const std::vector<Pose>& ground_truth,
       t_sum += t_err;
       r_sum += r_err;
       length_sum += t_err;
+      length_rotation += r_err;
       ++length_count;
       ++m.segments;
     }
     if (length_count > 0) {
       m.lengths_m.push_back(length);
       m.length_translation_pct.push_back(100 * length_sum / length_count);
+      m.length_rotation_deg_per_m.push_back(length_rotation / length_count * 180.0 / M_PI);
     }
   }
   if (m.segments > 0) {

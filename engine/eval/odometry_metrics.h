@@ -20,8 +20,9 @@ struct OdometryMetrics {
   /// (Horn / Umeyama without scale) of the estimate onto the ground truth, metres.
   double ate_rmse_m = 0;
   double path_length_m = 0;
-  std::vector<double> lengths_m;               ///< per segment length (100 ... 800)
-  std::vector<double> length_translation_pct;  ///< mean translation error per length
+  std::vector<double> lengths_m;                  ///< per segment length (100 ... 800)
+  std::vector<double> length_translation_pct;     ///< mean translation error per length
+  std::vector<double> length_rotation_deg_per_m;  ///< mean rotation error per length
   nlohmann::json ToJson() const;
 };
 

@@ -62,6 +62,11 @@ TEST(OdometryMetrics, HeadingErrorShowsAsRotationPerMetre) {
   }
   const auto m = EvaluateOdometry(gt, est);
   EXPECT_NEAR(m.rotation_error_deg_per_m, 0.001 * 180 / M_PI, 0.01 * 0.001 * 180 / M_PI);
+  // The same rate at every segment length (100 and 200 m fit in the 299 m path).
+  ASSERT_EQ(m.length_rotation_deg_per_m.size(), 2U);
+  for (double r : m.length_rotation_deg_per_m) {
+    EXPECT_NEAR(r, 0.001 * 180 / M_PI, 0.01 * 0.001 * 180 / M_PI);
+  }
   EXPECT_THROW(EvaluateOdometry(gt, StraightLine(10, 1)), Error);
 }
 

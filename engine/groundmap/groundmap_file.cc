@@ -156,13 +156,13 @@ std::vector<std::string> WriteGroundMap(const GroundMapSolution& solution, const
                   unary.at<uint8_t>(r, c) = tile.unary[i];
                   confidence.at<uint8_t>(r, c) = tile.confidence[i];
                 });
-    WriteImage(out_dir / "map.png", ColorizeLabels(ids, labels));
+    WriteImage(out_dir / groundmap_files::kMapImage, ColorizeLabels(ids, labels));
     WriteTextFileAtomically(out_dir / "map.pgw", WorldFile(s, centre_x, centre_z));
     WriteImage(out_dir / "map_labels.png", ids);
     WriteImage(out_dir / "map_unary.png", ColorizeLabels(unary, labels));
     WriteImage(out_dir / "confidence.png", confidence);
-    outputs.insert(outputs.end(),
-                   {"map.png", "map.pgw", "map_labels.png", "map_unary.png", "confidence.png"});
+    outputs.insert(outputs.end(), {groundmap_files::kMapImage, "map.pgw", "map_labels.png",
+                                   "map_unary.png", "confidence.png"});
   }
   const int factor = static_cast<int>(std::max<std::int64_t>(
       1, (std::max(box.width(), box.height()) + overview_max_side - 1) / overview_max_side));
@@ -194,8 +194,8 @@ std::string WriteTopDownTruth(const GroundMapSolution& solution, const TopDownTr
         const std::uint8_t g = truth.tiles.at(key)[i];
         ids.at<uint8_t>(r, c) = g == TopDownTruth::kNone ? GroundMapSolution::kUnobserved : g;
       });
-  WriteImage(out_dir / "top_down_truth.png", ColorizeLabels(ids, labels));
-  return "top_down_truth.png";
+  WriteImage(out_dir / groundmap_files::kTopDownTruth, ColorizeLabels(ids, labels));
+  return groundmap_files::kTopDownTruth;
 }
 
 Eigen::Vector2d MapGeoreference::PixelCentre(int col, int row) const {
@@ -286,10 +286,11 @@ GroundMapFile ReadGroundMap(const fs::path& dir, std::int64_t max_color_cells) {
       throw Error(world_file, "disagrees with map.json on the map's position or cell size");
     }
   }
-  const bool full_resolution = j.value("full_resolution", false) && fs::exists(dir / "map.png");
+  const bool full_resolution =
+      j.value("full_resolution", false) && fs::exists(dir / groundmap_files::kMapImage);
   const std::int64_t num_cells = std::int64_t{cells.width} * cells.height;
   if (full_resolution && num_cells <= max_color_cells) {
-    map.colors = ReadSized(dir / "map.png", CV_8UC3, full);
+    map.colors = ReadSized(dir / groundmap_files::kMapImage, CV_8UC3, full);
     map.color_grid = cells;
   } else {
     const int factor = static_cast<int>(Number(j, "overview_factor", json_path));

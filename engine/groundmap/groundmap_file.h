@@ -29,6 +29,12 @@
 
 namespace semap {
 
+/// File names of the pictures above, for readers of the folder (the report).
+namespace groundmap_files {
+inline constexpr char kMapImage[] = "map.png";
+inline constexpr char kTopDownTruth[] = "top_down_truth.png";
+}  // namespace groundmap_files
+
 /// Pixel grid of a map raster on the world's x-z plane.
 struct MapGeoreference {
   double origin_x = 0;  ///< world x of the west edge of column 0

@@ -119,6 +119,8 @@ class ProjectLayout {
   /// scene_edits/export: the frames exported from the edited mesh (export-gt's layout).
   std::filesystem::path EditedDataset() const;
   std::filesystem::path EditedExport() const;
+  /// report: `semap report`'s page (index.html) and its pictures.
+  std::filesystem::path ReportDir() const { return dir_ / "report"; }
 
   /// The key under which a stage records whether it used the dataset's own poses.
   static constexpr char kGivenPosesKey[] = "given_poses";

@@ -1,6 +1,6 @@
 # Render tests of the viewer (ui/): offscreen renders compared with baseline/*.png.
 semap_test_executable(semap_render_tests
-  SOURCES render_test.cc image_compare.cc
+  SOURCES render_test.cc chart_render_test.cc image_compare.cc
   DEPS semap_ui Qt5::Test)
 target_compile_definitions(semap_render_tests PRIVATE
   SEMAP_RENDER_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baseline")

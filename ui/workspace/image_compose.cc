@@ -95,6 +95,8 @@ cv::Mat Panel(const FrameImages& frame, const LabelSet& labels, const ImageViewO
   return out;
 }
 
+}  // namespace
+
 void Caption(cv::Mat& image, const std::string& text) {
   const double scale = std::max(0.5, image.rows / 500.0);
   cv::putText(image, text, {10, static_cast<int>(30 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
@@ -102,8 +104,6 @@ void Caption(cv::Mat& image, const std::string& text) {
   cv::putText(image, text, {10, static_cast<int>(30 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
               cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
-
-}  // namespace
 
 cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m) {
   cv::Mat scaled;

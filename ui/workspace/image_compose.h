@@ -43,6 +43,9 @@ struct ImageViewOptions {
 /// without depth (0, NaN) are black.
 cv::Mat DepthColorMap(const cv::Mat& depth, double max_depth_m);
 
+/// Writes `text` at the top left of `image`, white with a black outline, sized to the image.
+void Caption(cv::Mat& image, const std::string& text);
+
 /// Composes the view. Overlays exist for the left image only (labels and depth are of the left
 /// camera): the right image with an overlay chosen carries a caption saying so, and the ground
 /// truth / prediction comparison always shows the left image. The depth overlay carries its

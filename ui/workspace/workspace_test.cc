@@ -17,6 +17,7 @@
 #include "synth/sequence.h"
 #include "testing.h"
 #include "ui/workspace/scene_edit_tool.h"
+#include "ui/workspace/small_project_fixture.h"
 #include "ui/workspace/stage_runner.h"
 #include "ui/workspace/workspace_testing.h"
 
@@ -26,30 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using semap::testing::ScratchDir;
 
-class WorkspaceTest : public ::testing::Test {
- protected:
-  // An 8-frame synthetic street at a quarter of KITTI's size through every stage that needs no
-  // model (the semantic stages label from the ground truth), on the dataset's poses.
-  static void SetUpTestSuite() {
-    CoreTestApp();
-    dir_ = new ScratchDir;
-    SynthOptions synth;
-    synth.frames = 8;
-    synth.ShrinkImages(4);
-    WriteSynthSequence(synth, *dir_ / "dataset", NullProgress());
-    PipelineConfig config;
-    config.given_poses = true;
-    config.octree.max_depth_m = 12;
-    MakeDefaultPipeline(config).Run(Dataset::Open(*dir_ / "dataset"), project(), {},
-                                    NullProgress());
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static fs::path project() { return *dir_ / "project"; }
-
-  static ScratchDir* dir_;
-};
-
-ScratchDir* WorkspaceTest::dir_ = nullptr;
+using WorkspaceTest = SmallProjectTest;
 
 TEST_F(WorkspaceTest, OpensTheProjectWithItsLayers) {
   Workspace workspace;
