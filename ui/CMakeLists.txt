@@ -27,7 +27,7 @@ add_library(semap_ui STATIC
   ground_map_actor.cc scene_renderer.cc scene_setup.cc offscreen_window.cc render_command.cc
   bench_view.cc
   # the report's charts (VTK's charts module) and `semap report`
-  chart_renderer.cc report_command.cc
+  chart_renderer.cc report_command.cc charts_panel.cc
   # Qt views and the window
   view3d.cc image_view.cc label_view.cc label_panel.cc map_view.cc legend.cc main_window.cc
   main_window_labelling.cc

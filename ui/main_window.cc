@@ -39,6 +39,7 @@
 
 #include "io/image_io.h"
 #include "pipeline/default_pipeline.h"
+#include "ui/charts_panel.h"
 #include "ui/image_view.h"
 #include "ui/label_panel.h"
 #include "ui/label_view.h"
@@ -282,6 +283,13 @@ void MainWindow::BuildDocks() {
   addDockWidget(Qt::RightDockWidgetArea, label_dock_);
   label_dock_->setVisible(false);
 
+  // The project report's charts, following the timeline: hidden until asked for (View menu).
+  auto* charts_dock = new QDockWidget("Charts", this);
+  charts_dock->setObjectName("charts");
+  charts_dock->setWidget(new ChartsPanel(*workspace_));
+  addDockWidget(Qt::RightDockWidgetArea, charts_dock);
+  charts_dock->setVisible(false);
+
   // Log and progress of background runs.
   log_ = new QPlainTextEdit;
   log_->setReadOnly(true);
@@ -404,7 +412,7 @@ void MainWindow::BuildMenus() {
   bookmark_menu_ = view->addMenu("&Bookmarks");
   view->addSeparator();
   // The docks can be closed and brought back (the log collapses out of the views' way).
-  for (const char* name : {"legend", "log"}) {
+  for (const char* name : {"legend", "charts", "log"}) {
     if (auto* dock = findChild<QDockWidget*>(name)) view->addAction(dock->toggleViewAction());
   }
 

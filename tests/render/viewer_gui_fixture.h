@@ -37,6 +37,7 @@
 #include "io/scene_edits.h"
 #include "semantic3d/semantic3d_sequence.h"
 #include "testing.h"
+#include "ui/charts_panel.h"
 #include "ui/image_view.h"
 #include "ui/legend.h"
 #include "ui/main_window.h"

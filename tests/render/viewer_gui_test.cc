@@ -484,5 +484,35 @@ TEST_F(ViewerGuiTest, TheOverheadViewShowsTheTruthFromAbove) {
   EXPECT_FALSE(map->showing_truth());
 }
 
+// Issue 25: View > Charts shows the report's charts; the trajectory comes first and marks the
+// timeline's frame, and the chooser switches to any other chart of the project.
+TEST_F(ViewerGuiTest, TheChartsDockFollowsTheTimeline) {
+  SEMAP_REQUIRE_DISPLAY();
+  Open(project());
+  auto* dock = Find<QDockWidget>([](QDockWidget* d) { return d->objectName() == "charts"; });
+  ASSERT_NE(dock, nullptr);
+  EXPECT_FALSE(dock->isVisible());
+  Action("Charts")->trigger();
+  ASSERT_TRUE(QTest::qWaitFor([&] { return dock->isVisible(); }, 2000));
+  auto* panel = qobject_cast<ui::ChartsPanel*>(dock->widget());
+  ASSERT_NE(panel, nullptr);
+  ASSERT_NE(panel->shown(), nullptr);
+  EXPECT_EQ(panel->shown()->id, "trajectory");
+  EXPECT_GT(panel->chooser()->count(), 5);
+  window_->ShowFrame(3);
+  const ui::report::Series& marker = panel->shown()->series.back();
+  EXPECT_EQ(marker.name, "this frame");
+  ASSERT_EQ(marker.x.size(), 1U);
+  EXPECT_EQ(marker.x[0], panel->shown()->frame_x[3]);
+  EXPECT_FALSE(panel->picture().isNull());
+  Screenshot(*window_, "viewer_charts_dock");
+  const int times = panel->chooser()->findText("Dataset and run: Time per stage");
+  ASSERT_GE(times, 0);
+  panel->chooser()->setCurrentIndex(times);
+  EXPECT_EQ(panel->shown()->id, "stage_times");
+  window_->ShowFrame(4);  // a chart that does not follow frames is not redrawn with a marker
+  EXPECT_NE(panel->shown()->series.back().name, "this frame");
+}
+
 }  // namespace
 }  // namespace semap

@@ -50,6 +50,9 @@ table.facts { border-collapse: collapse; margin: 0.5em 0 1em; }
 table.facts td { padding: 2px 12px 2px 0; border-bottom: 1px solid #eee; }
 table.facts td:last-child { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 0.5em 0 1.5em; } figure img { max-width: 100%; border: 1px solid #ddd; }
+.charts { display: grid; grid-template-columns: 1fr 1fr; gap: 0 16px; }
+.charts figure { margin: 0.5em 0; }
+@media (max-width: 800px) { .charts { grid-template-columns: 1fr; } }
 figcaption { font-size: 0.9em; color: #555; }
 .legend span { display: inline-block; margin: 0 10px 4px 0; font-size: 0.9em; }
 .legend i { display: inline-block; width: 12px; height: 12px; margin-right: 4px;
@@ -59,8 +62,11 @@ figcaption { font-size: 0.9em; color: #555; }
                body { max-width: none; } }
 )css";
 
-void Figure(std::ostringstream& html, const std::string& file, const std::string& caption) {
-  html << "<figure><img src=\"" << Escape(file) << "\" alt=\"" << Escape(caption) << "\">";
+// A picture with its caption below (none when empty); `alt` names it for readers without images.
+void Figure(std::ostringstream& html, const std::string& file, const std::string& caption,
+            const std::string& alt = "") {
+  html << "<figure><img src=\"" << Escape(file) << "\" alt=\""
+       << Escape(alt.empty() ? caption : alt) << "\">";
   if (!caption.empty()) html << "<figcaption>" << Escape(caption) << "</figcaption>";
   html << "</figure>\n";
 }
@@ -87,9 +93,14 @@ void WriteReportHtml(const Report& report, const fs::path& out_dir) {
       html << "</table>\n";
     }
     if (!s.note.empty()) html << "<p class=\"note\">" << Escape(s.note) << "</p>\n";
-    for (const Chart& c : s.charts)
-      Figure(html, ChartFile(c), c.caption.empty() ? c.title : c.caption);
+    if (!s.charts.empty()) {
+      html << "<div class=\"charts\">\n";
+      for (const Chart& c : s.charts) Figure(html, ChartFile(c), c.caption, c.title);
+      html << "</div>\n";
+    }
+    if (s.pictures.size() > 1) html << "<div class=\"charts\">\n";  // side by side
     for (const Picture& p : s.pictures) Figure(html, p.file, p.caption);
+    if (s.pictures.size() > 1) html << "</div>\n";
     for (const Shot& shot : s.shots) Figure(html, shot.file, shot.caption);
     if (!s.legend.empty()) {
       html << "<p class=\"legend\">";
