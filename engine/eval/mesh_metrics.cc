@@ -1,5 +1,6 @@
 #include "eval/mesh_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -18,18 +19,40 @@ Eigen::AlignedBox3d BoxOf(const std::vector<Eigen::Vector3f>& points) {
   return box;
 }
 
-// Share (percent) of `points` within `threshold_m` of `mesh`.
-double ShareWithin(const std::vector<Eigen::Vector3f>& points, const TriangleMesh& mesh,
-                   double threshold_m) {
-  if (points.empty()) return 0;
+// Whether each of `points` lies within `threshold_m` of `mesh`.
+std::vector<uint8_t> Within(const std::vector<Eigen::Vector3f>& points, const TriangleMesh& mesh,
+                            double threshold_m) {
+  std::vector<uint8_t> within(points.size(), 0);
+  if (points.empty()) return within;
   const MeshDistance distance(mesh, threshold_m, BoxOf(points));
-  const int64_t n = static_cast<int64_t>(points.size());
-  int64_t within = 0;
-#pragma omp parallel for reduction(+ : within) schedule(dynamic, 256)
+  const auto n = static_cast<int64_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 256)
   for (int64_t i = 0; i < n; ++i) {
-    within += distance.Distance(points[i].cast<double>()) <= threshold_m;
+    within[i] = distance.Distance(points[i].cast<double>()) <= threshold_m ? 1 : 0;
   }
-  return 100.0 * within / n;
+  return within;
+}
+
+double SharePct(const std::vector<uint8_t>& flags) {
+  if (flags.empty()) return 0;
+  int64_t n = 0;
+  for (uint8_t f : flags) n += f;
+  return 100.0 * n / static_cast<double>(flags.size());
+}
+
+// Per band of `distance`: how many points, and the share of them flagged.
+void AddToBands(const std::vector<float>& distance, const std::vector<uint8_t>& flags,
+                std::vector<int64_t>& count, std::vector<int64_t>& flagged) {
+  const size_t bands = kMeshBandEdgesM.size() - 1;
+  count.assign(bands, 0);
+  flagged.assign(bands, 0);
+  for (size_t i = 0; i < distance.size(); ++i) {
+    const auto it = std::upper_bound(kMeshBandEdgesM.begin(), kMeshBandEdgesM.end(), distance[i]);
+    const auto band = static_cast<size_t>(it - kMeshBandEdgesM.begin()) - 1;
+    if (it == kMeshBandEdgesM.begin() || band >= bands) continue;
+    ++count[band];
+    flagged[band] += flags[i];
+  }
 }
 
 }  // namespace
@@ -129,21 +152,84 @@ std::vector<Eigen::Vector3f> SurfaceSampler::Points() const {
 }
 
 nlohmann::json MeshAccuracy::ToJson() const {
-  return {{"threshold_m", threshold_m},
-          {"vertices", vertices},
-          {"accuracy_pct", accuracy_pct},
-          {"surface_samples", surface_samples},
-          {"completeness_pct", completeness_pct}};
+  nlohmann::json j = {{"threshold_m", threshold_m},
+                      {"vertices", vertices},
+                      {"accuracy_pct", accuracy_pct},
+                      {"surface_samples", surface_samples},
+                      {"completeness_pct", completeness_pct}};
+  if (bands.empty()) return j;
+  j["bands"] = nlohmann::json::array();
+  for (const MeshAccuracyBand& b : bands) {
+    j["bands"].push_back({{"min_m", b.min_m},
+                          {"max_m", b.max_m},
+                          {"vertices", b.vertices},
+                          {"accuracy_pct", b.accuracy_pct},
+                          {"surface_samples", b.surface_samples},
+                          {"completeness_pct", b.completeness_pct}});
+  }
+  return j;
+}
+
+std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
+                                  const std::vector<Eigen::Vector3d>& centres, double max_m) {
+  std::vector<float> distance(points.size(), std::numeric_limits<float>::infinity());
+  if (centres.empty()) return distance;
+  // Centres by grid cell over x-z; a point searches rings of cells around its own until the
+  // ring is farther than the best centre found.
+  constexpr double kCell = 8;
+  std::unordered_map<uint64_t, std::vector<Eigen::Vector2d>> grid;
+  const auto cell_of = [](double v) { return static_cast<int64_t>(std::floor(v / kCell)); };
+  for (const Eigen::Vector3d& c : centres) {
+    grid[PackCell(cell_of(c.x()), 0, cell_of(c.z()))].emplace_back(c.x(), c.z());
+  }
+  const int max_ring = static_cast<int>(std::ceil(max_m / kCell)) + 1;
+  const auto n = static_cast<int64_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (int64_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p(points[i].x(), points[i].z());
+    const int64_t cx = cell_of(p.x()), cz = cell_of(p.y());
+    double best = std::numeric_limits<double>::infinity();
+    for (int r = 0; r <= max_ring && best > (r - 1) * kCell; ++r) {
+      for (int64_t dx = -r; dx <= r; ++dx) {
+        for (int64_t dz = -r; dz <= r; ++dz) {
+          if (std::max(std::abs(dx), std::abs(dz)) != r) continue;  // the ring only
+          const auto it = grid.find(PackCell(cx + dx, 0, cz + dz));
+          if (it == grid.end()) continue;
+          for (const Eigen::Vector2d& c : it->second) best = std::min(best, (p - c).norm());
+        }
+      }
+    }
+    if (best <= max_m) distance[i] = static_cast<float>(best);
+  }
+  return distance;
 }
 
 MeshAccuracy EvaluateMesh(const TriangleMesh& estimate, const TriangleMesh& reference,
-                          const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m) {
+                          const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m,
+                          const std::vector<Eigen::Vector3d>& camera_centres) {
   MeshAccuracy m;
   m.threshold_m = threshold_m;
   m.vertices = static_cast<int64_t>(estimate.num_vertices());
-  m.accuracy_pct = ShareWithin(estimate.vertices, reference, threshold_m);
+  const std::vector<uint8_t> accurate = Within(estimate.vertices, reference, threshold_m);
+  m.accuracy_pct = SharePct(accurate);
   m.surface_samples = static_cast<int64_t>(visible_surface.size());
-  m.completeness_pct = ShareWithin(visible_surface, estimate, threshold_m);
+  const std::vector<uint8_t> complete = Within(visible_surface, estimate, threshold_m);
+  m.completeness_pct = SharePct(complete);
+  if (camera_centres.empty()) return m;
+  const double far = kMeshBandEdgesM.back();
+  std::vector<int64_t> vertices, accurate_in, samples, complete_in;
+  AddToBands(DistanceToPath(estimate.vertices, camera_centres, far), accurate, vertices,
+             accurate_in);
+  AddToBands(DistanceToPath(visible_surface, camera_centres, far), complete, samples, complete_in);
+  for (size_t b = 0; b + 1 < kMeshBandEdgesM.size(); ++b) {
+    m.bands.push_back(
+        {.min_m = kMeshBandEdgesM[b],
+         .max_m = kMeshBandEdgesM[b + 1],
+         .vertices = vertices[b],
+         .accuracy_pct = vertices[b] > 0 ? 100.0 * accurate_in[b] / vertices[b] : 0,
+         .surface_samples = samples[b],
+         .completeness_pct = samples[b] > 0 ? 100.0 * complete_in[b] / samples[b] : 0});
+  }
   return m;
 }
 

@@ -54,17 +54,39 @@ class SurfaceSampler {
   std::unordered_map<uint64_t, Eigen::Vector3f> points_;
 };
 
+/// Accuracy and completeness of the points at one range of distance from the path.
+struct MeshAccuracyBand {
+  double min_m = 0, max_m = 0;  ///< horizontal (x-z) distance to the nearest camera centre
+  int64_t vertices = 0;
+  double accuracy_pct = 0;
+  int64_t surface_samples = 0;
+  double completeness_pct = 0;
+};
+
+/// The bands' edges, metres: 0-4, 4-8, 8-12 (the fusion's default range), 12-16, 16-20, 20-30.
+inline const std::vector<double> kMeshBandEdgesM = {0, 4, 8, 12, 16, 20, 30};
+
+/// Horizontal (x-z) distance from each point to the nearest of `centres` (camera centres along
+/// a path), through a grid of the centres; +inf beyond `max_m`. Parallel over points.
+std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
+                                  const std::vector<Eigen::Vector3d>& centres, double max_m);
+
 struct MeshAccuracy {
   double threshold_m = 0;
   int64_t vertices = 0;         ///< vertices of the estimate
   double accuracy_pct = 0;      ///< of those, within threshold_m of the reference
   int64_t surface_samples = 0;  ///< samples of the visible reference surface
   double completeness_pct = 0;  ///< of those, within threshold_m of the estimate
+  /// By distance from the path (kMeshBandEdgesM), when camera centres were given; points
+  /// farther than the last edge are in no band.
+  std::vector<MeshAccuracyBand> bands;
   nlohmann::json ToJson() const;
 };
 
-/// Parallel over points.
+/// Parallel over points. With `camera_centres` (the cameras that saw the surface) also the
+/// figures by distance from the path.
 MeshAccuracy EvaluateMesh(const TriangleMesh& estimate, const TriangleMesh& reference,
-                          const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m);
+                          const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m,
+                          const std::vector<Eigen::Vector3d>& camera_centres = {});
 
 }  // namespace semap

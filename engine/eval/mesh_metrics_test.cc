@@ -96,6 +96,38 @@ TEST(EvaluateMesh, CountsVerticesAndSamplesWithinTheThreshold) {
   const MeshAccuracy tight = EvaluateMesh(estimate, reference, visible, 0.04);
   EXPECT_EQ(tight.accuracy_pct, 0.0);
   EXPECT_EQ(tight.completeness_pct, 0.0);
+  EXPECT_TRUE(tight.bands.empty());  // no cameras given
+
+  // By distance from a camera at the origin (x-z distance): the square is within 4 m, the
+  // missing samples at x = 5 in 4-8 m, the stray triangle (x = 10, 11) in 8-12 m.
+  const MeshAccuracy banded = EvaluateMesh(estimate, reference, visible, 0.1, {{0, 0, 0}});
+  ASSERT_EQ(banded.bands.size(), kMeshBandEdgesM.size() - 1);
+  EXPECT_EQ(banded.bands[0].vertices, 4);
+  EXPECT_EQ(banded.bands[0].accuracy_pct, 100.0);
+  EXPECT_EQ(banded.bands[0].surface_samples, 16);
+  EXPECT_EQ(banded.bands[0].completeness_pct, 100.0);
+  EXPECT_EQ(banded.bands[1].surface_samples, 4);
+  EXPECT_EQ(banded.bands[1].completeness_pct, 0.0);
+  EXPECT_EQ(banded.bands[2].vertices, 3);
+  EXPECT_EQ(banded.bands[2].accuracy_pct, 0.0);
+  EXPECT_EQ(banded.bands[3].vertices, 0);
+  EXPECT_EQ(banded.accuracy_pct, m.accuracy_pct);
+}
+
+// The distance to a path is to its nearest camera, across grid cells, and none beyond the
+// bound.
+TEST(DistanceToPath, NearestCentreAcrossCellsAndNoneBeyondTheBound) {
+  std::vector<Eigen::Vector3d> path;
+  for (int i = 0; i <= 50; ++i) path.emplace_back(0, -1.65, i);  // 50 m along z
+  const std::vector<Eigen::Vector3f> points = {
+      {3, 5, 10.2F}, {-7.5F, 0, 25}, {0, 0, 60}, {40, 0, 20}, {0.1F, 0, -9}};
+  const std::vector<float> d = DistanceToPath(points, path, 30);
+  ASSERT_EQ(d.size(), 5U);
+  EXPECT_NEAR(d[0], std::hypot(3.0, 0.2), 1e-5);  // the height does not count
+  EXPECT_NEAR(d[1], 7.5, 1e-5);
+  EXPECT_NEAR(d[2], 10, 1e-5);    // past the end of the path
+  EXPECT_TRUE(std::isinf(d[3]));  // 40 m away: beyond the bound
+  EXPECT_NEAR(d[4], std::hypot(0.1, 9.0), 1e-5);
 }
 
 }  // namespace

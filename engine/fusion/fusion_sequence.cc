@@ -55,6 +55,7 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
 
   RollingTsdf fusion(options.fusion, out_dir);
   SurfaceSampler visible(options.fusion.tsdf.voxel_m);
+  std::vector<Eigen::Vector3d> cameras;  // of the fused frames, for the figures by distance
   FusionSequenceSummary summary;
   double ms = 0;
   auto skip = [&](int frame, const std::string& problem) {
@@ -108,7 +109,10 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
     }
     ++summary.frames;
     ms += outcome.ms;
-    if (evaluate) visible.Add(frame.gt_depth, camera, world_from_left, max_depth);
+    if (evaluate) {
+      visible.Add(frame.gt_depth, camera, world_from_left, max_depth);
+      cameras.push_back(world_from_left.translation());
+    }
   }
   progress.EndStage();
   summary.totals = fusion.Finish(progress);
@@ -117,7 +121,8 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
     const TriangleMesh world = ReadPlyMesh(*dataset.world_mesh());
     const TriangleMesh mesh = ReadPlyMesh(out_dir / project_files::kMesh);
     summary.accuracy =
-        EvaluateMesh(mesh, world, visible.Points(), 1.5 * options.fusion.tsdf.voxel_m).ToJson();
+        EvaluateMesh(mesh, world, visible.Points(), 1.5 * options.fusion.tsdf.voxel_m, cameras)
+            .ToJson();
   }
   return summary;
 }

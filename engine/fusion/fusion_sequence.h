@@ -33,7 +33,7 @@ struct FusionSequenceSummary {
   nlohmann::json warnings = nlohmann::json::array();  ///< {frame, problem}
   FusionTotals totals;
   double integration_ms_per_frame = 0;  ///< mean, including tile roll-out/in
-  nlohmann::json accuracy;              ///< MeshAccuracy (empty without a world mesh)
+  nlohmann::json accuracy;  ///< MeshAccuracy, with its bands (empty without a world mesh)
   nlohmann::json ToJson() const;
 };
 

@@ -50,6 +50,17 @@ TEST_F(FuseSequenceTest, FusesTheTruthAndSkipsTheFramesItCannotUse) {
   // discretisation at thin objects and corners).
   EXPECT_NEAR(accuracy, 99.24, 0.1);
   EXPECT_NEAR(completeness, 98.81, 0.1);
+  // By distance from the path: every vertex and sample lies within the 12 m fusion range of a
+  // camera, so the bands hold all of them and add up to the whole.
+  const nlohmann::json& bands = summary.accuracy.at("bands");
+  double vertices = 0, accurate = 0;
+  for (const auto& b : bands) {
+    vertices += b.at("vertices").get<double>();
+    accurate += b.at("vertices").get<double>() * b.at("accuracy_pct").get<double>() / 100;
+  }
+  EXPECT_EQ(vertices, summary.accuracy.at("vertices").get<double>());
+  EXPECT_NEAR(100 * accurate / vertices, accuracy, 1e-9);
+  EXPECT_EQ(bands.back().at("vertices"), 0);  // 20-30 m: beyond the range
 }
 
 TEST_F(FuseSequenceTest, ReadsADepthFolderAndNamesAMissingOrMisSizedMap) {

@@ -12,8 +12,12 @@
 
 #include "core/progress.h"
 #include "io/dataset.h"
+#include "io/frame_labels.h"
 #include "io/kitti.h"
 #include "io/pfm.h"
+#include "recursive/recursive_sequence.h"
+#include "segmentation/segmentation_model.h"
+#include "segmentation/training_set.h"
 #include "synth/sequence.h"
 #include "testing.h"
 
@@ -162,6 +166,65 @@ TEST_F(DefaultPipelineTest, AChangedOptionRerunsItsStageAndWhatReadsIt) {
   EXPECT_EQ(project.FindStage("fusion")->options["fusion"]["tsdf"]["voxel_m"],
             PipelineConfig{}.fusion.tsdf.voxel_m);
   EXPECT_FALSE(project.FindStage("groundmap")->options.contains("fusion"));
+}
+
+// With models, the labels stage labels every frame and the semantic stages take its labels
+// instead of the ground truth; the recursive stage labels the sequence. Here both models are
+// trained on the street itself (small forests; a test of the wiring, not of generalisation).
+TEST_F(DefaultPipelineTest, TheModelStagesLabelTheFramesForTheSemanticStages) {
+  const Dataset street = Street();
+  const LabelSet labels = LabelSet::Load(*street.gt_label_set());
+  DatasetTrainingOptions training;
+  training.frame_step = 2;
+  SegmentationOptions forest;
+  forest.forest.num_trees = 3;
+  forest.forest.max_depth = 10;
+  const fs::path segmentation = dir_->path() / "street.semapseg";
+  SegmentationModel::Train(TrainingSetFromDataset(street, labels, training), labels, forest,
+                           NullProgress())
+      .Save(segmentation);
+  RecursiveTrainOptions recursive;
+  recursive.tune_pairwise = false;
+  nlohmann::json report;
+  const fs::path knn = dir_->path() / "street.semaprec";
+  TrainRecursiveModel(street, {}, recursive, report, NullProgress()).Save(knn);
+
+  PipelineConfig config;
+  config.label_model = segmentation.string();
+  config.recursive_model = knn.string();
+  const fs::path project_dir = dir_->path() / "with_models";
+  const PipelineSummary run =
+      MakeDefaultPipeline(config).Run(street, project_dir, {}, NullProgress());
+  std::printf("%s\n", run.BriefReport().c_str());
+  std::map<std::string, nlohmann::json> summary;
+  for (const StageOutcome& outcome : run.stages) summary[outcome.name] = outcome.summary;
+  ASSERT_EQ(summary.size(), 10U);
+  const ProjectLayout layout(project_dir);
+  for (int frame = 0; frame < 8; ++frame) {
+    EXPECT_TRUE(fs::exists(LabelIndexPath(layout.LabelsDir(), FrameStem(frame)))) << frame;
+    EXPECT_TRUE(fs::exists(ClassScoresPath(layout.LabelsDir(), FrameStem(frame)))) << frame;
+  }
+  // Trained on these frames: high, but not exact. Measured: unary 96.4 %, CRF 97.5 %; the
+  // recursive labeller 90.6 % (90.1 % frame by frame).
+  EXPECT_GT(summary["labels"]["unary_global_pct"].get<double>(), 95.5);
+  EXPECT_GT(summary["labels"]["global_pct"].get<double>(),
+            summary["labels"]["unary_global_pct"].get<double>());
+  for (const char* stage : {"semantic3d", "groundmap"}) {
+    EXPECT_EQ(summary[stage]["labels"], layout.LabelsDir().string()) << stage;
+  }
+  EXPECT_GT(summary["recursive"]["global_pct"].get<double>(), 89.5);
+  EXPECT_EQ(summary["recursive"]["frames"], 8);
+
+  // A CRF option re-runs the labels stage and the stages that read its labels.
+  const Project project = Project::Open(project_dir);
+  PipelineConfig potts = config;
+  potts.labelling.crf = LabelSequenceOptions::Crf::kPotts;
+  std::set<std::string> reruns;
+  for (const StagePlan& plan : MakeDefaultPipeline(potts).Plan(street, &project, {})) {
+    if (plan.action == Action::kRun) reruns.insert(plan.name);
+  }
+  EXPECT_EQ(reruns,
+            (std::set<std::string>{"labels", "octree", "semantic3d", "export", "groundmap"}));
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ StageRecord FusionStage::Run(StageContext& context) {
         std::round(result.accuracy["accuracy_pct"].get<double>() * 10) / 10;
     record.summary["completeness_pct"] =
         std::round(result.accuracy["completeness_pct"].get<double>() * 10) / 10;
+    if (result.accuracy.contains("bands")) record.summary["bands"] = result.accuracy["bands"];
   }
   return record;
 }

@@ -196,6 +196,30 @@ Section FusionSection(const Project& project) {
             {"faces", "faces", 0, ""},
             {"tiles", "tiles", 0, ""},
             {"integration_ms_per_frame", "integration per frame", 1, "ms"}});
+  const nlohmann::json& summary = project.FindStage(stage_names::kFusion)->summary;
+  if (summary.contains("bands")) {
+    Chart bands{.id = "fusion_bands",
+                .title = "Fused surface by distance from the path",
+                .x_label = "distance from the path",
+                .y_label = "share (%)",
+                .kind = Chart::Kind::kCategories};
+    Series accuracy{.name = "accuracy", .color = kFirstColor, .style = Series::Style::kBars};
+    Series completeness{
+        .name = "completeness", .color = kSecondColor, .style = Series::Style::kBars};
+    for (const auto& band : summary["bands"]) {
+      if (band.value("vertices", 0) == 0 && band.value("surface_samples", 0) == 0) continue;
+      bands.categories.push_back(Fixed(band.value("min_m", 0.0), 0, "") + "-" +
+                                 Fixed(band.value("max_m", 0.0), 0, "m"));
+      accuracy.y.push_back(band.value("accuracy_pct", 0.0));
+      completeness.y.push_back(band.value("completeness_pct", 0.0));
+    }
+    bands.series = {std::move(accuracy), std::move(completeness)};
+    bands.caption =
+        "Accuracy: the mesh's vertices within 1.5 voxels of the world; completeness: "
+        "the world's visible surface within 1.5 voxels of the mesh; by horizontal "
+        "distance to the nearest camera.";
+    if (!bands.categories.empty()) s.charts.push_back(std::move(bands));
+  }
   s.shots.push_back({.file = "fusion_mesh.png",
                      .view = "mesh",
                      .coloring = "height",
