@@ -1,6 +1,8 @@
 #include "ui/workspace/report.h"
 
 #include <cmath>
+#include <functional>
+#include <tuple>
 
 #include "core/error.h"
 #include "eval/odometry_metrics.h"
@@ -19,7 +21,7 @@ constexpr const char* kStageOrder[] = {
     stage_names::kGroundmap, stage_names::kRecursive};
 
 Section RunSection(const SceneModel& model, const Project& project) {
-  Section s{.id = "run", .title = "Dataset and run"};
+  Section s;
   s.facts.emplace_back("project", project.dir().string());
   if (model.dataset()) {
     const Dataset& d = *model.dataset();
@@ -66,7 +68,7 @@ Series CameraPath(const std::vector<Pose>& poses, const std::string& name, const
 Section OdometrySection(const SceneModel& model, const Project& project) {
   const StageRecord& record = *project.FindStage(stage_names::kOdometry);
   const nlohmann::json& summary = record.summary;
-  Section s{.id = "odometry", .title = "Odometry"};
+  Section s;
   AddFacts(s, summary,
            {{"translation_error_pct", "translation error", 3, "%"},
             {"rotation_error_deg_per_m", "rotation error", 5, "deg/m"},
@@ -175,24 +177,53 @@ Report BuildReport(const SceneModel& model, const fs::path& out_dir, const Repor
   if (options.pictures) fs::create_directories(out_dir);
   Report report;
   report.title = "Semap report: " + project.dir().filename().string();
-  const auto has = [&](const char* stage) { return project.Has(stage); };
-  progress.BeginStage("report", 11);
-  const auto add = [&](Section section) {
-    report.sections.push_back(std::move(section));
+  // One section per stage the project has, in the order of `semap run`; the run's first and
+  // the hand labels' last. A stage that skipped itself, or whose outputs cannot be read, keeps
+  // its section with a note saying why, and the rest of the report still comes out.
+  const std::string annotations = stage_names::kAnnotations;
+  const std::vector<std::tuple<std::string, const char*, std::function<Section()>>> builders = {
+      {"run", "Dataset and run", [&] { return RunSection(model, project); }},
+      {stage_names::kOdometry, "Odometry", [&] { return OdometrySection(model, project); }},
+      {stage_names::kDepth, "Depth",
+       [&] { return DepthSection(model, project, out_dir, options, progress); }},
+      {stage_names::kLabels, "Image labels",
+       [&] { return LabelsSection(model, project, options); }},
+      {stage_names::kRecursive, "Recursive labeller", [&] { return RecursiveSection(project); }},
+      {stage_names::kFusion, "Fused surface", [&] { return FusionSection(project); }},
+      {stage_names::kOctree, "Semantic octree", [&] { return OctreeSection(project); }},
+      {stage_names::kSemantic3d, "Labelled mesh",
+       [&] { return Semantic3dSection(model, project); }},
+      {stage_names::kExport, "Ground truth exported from the labelled mesh",
+       [&] { return ExportSection(project); }},
+      {stage_names::kGroundmap, "Ground map",
+       [&] { return GroundMapSection(model, project, out_dir, options); }},
+      {annotations, "Hand labels", [&] { return AnnotationSection(model, project); }}};
+  progress.BeginStage("report", static_cast<int64_t>(builders.size()));
+  for (const auto& [id, title, build] : builders) {
     progress.Advance();
-  };
-  add(RunSection(model, project));
-  if (has(stage_names::kOdometry)) add(OdometrySection(model, project));
-  if (has(stage_names::kDepth)) add(DepthSection(model, project, out_dir, options, progress));
-  if (has(stage_names::kLabels)) add(LabelsSection(model, project, options));
-  if (has(stage_names::kRecursive)) add(RecursiveSection(project));
-  if (has(stage_names::kFusion)) add(FusionSection(project));
-  if (has(stage_names::kOctree)) add(OctreeSection(project));
-  if (has(stage_names::kSemantic3d)) add(Semantic3dSection(model, project));
-  if (has(stage_names::kExport)) add(ExportSection(project));
-  if (has(stage_names::kGroundmap)) add(GroundMapSection(model, project, out_dir, options));
-  if (fs::is_directory(project.layout().AnnotationLabelsDir())) {
-    add(AnnotationSection(model, project));
+    const StageRecord* record = project.FindStage(id);
+    const bool present =
+        id == "run" || record != nullptr ||
+        (id == annotations && fs::is_directory(project.layout().AnnotationLabelsDir()));
+    if (!present) continue;
+    Section section;
+    // A stage that did not run records why as "skipped" (fusion and octree count their skipped
+    // frames there, as a number).
+    if (record != nullptr && record->summary.contains("skipped") &&
+        record->summary["skipped"].is_string()) {
+      section.note =
+          "The stage skipped itself: " + record->summary["skipped"].get<std::string>() + ".";
+    } else {
+      try {
+        section = build();
+      } catch (const Error& e) {
+        section = {};
+        section.note = std::string("Its outputs cannot be read: ") + e.what();
+      }
+    }
+    section.id = id;
+    section.title = title;
+    report.sections.push_back(std::move(section));
   }
   progress.EndStage();
   return report;

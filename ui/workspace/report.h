@@ -102,8 +102,9 @@ struct ReportOptions {
 
 /// Reads `model`'s project (SceneModel::Open of a project folder) and writes the pictures it
 /// makes itself (depth and error maps) into `out_dir` (unused without options.pictures). Each
-/// section appears only when the project has its stage; "run" always. Throws semap::Error naming a
-/// stage output that exists but cannot be read; semap::Cancelled when `progress` is cancelled.
+/// section appears only when the project has its stage; "run" always. A stage that skipped
+/// itself, or whose outputs cannot be read, keeps its section with a note saying why (naming the
+/// file). Throws semap::Error when `model` is not a project; semap::Cancelled on cancel.
 Report BuildReport(const SceneModel& model, const std::filesystem::path& out_dir,
                    const ReportOptions& options, Progress& progress);
 

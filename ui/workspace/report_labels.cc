@@ -61,7 +61,7 @@ Chart ConfusionHeatMap(const nlohmann::json& evaluation, const std::string& whic
 Section LabelsSection(const SceneModel& model, const Project& project,
                       const ReportOptions& options) {
   const StageRecord& record = *project.FindStage(stage_names::kLabels);
-  Section s{.id = "labels", .title = "Image labels"};
+  Section s;
   AddFacts(s, record.summary,
            {{"unary_global_pct", "pixels right, classifier alone", 1, "%"},
             {"global_pct", "pixels right, after the CRF", 1, "%"},
@@ -117,7 +117,7 @@ Section LabelsSection(const SceneModel& model, const Project& project,
 
 Section RecursiveSection(const Project& project) {
   const nlohmann::json& summary = project.FindStage(stage_names::kRecursive)->summary;
-  Section s{.id = "recursive", .title = "Recursive labeller"};
+  Section s;
   AddFacts(s, summary,
            {{"single_frame_global_pct", "pixels right, each frame alone", 1, "%"},
             {"global_pct", "pixels right, recursive", 1, "%"},
@@ -151,7 +151,7 @@ Section RecursiveSection(const Project& project) {
 }
 
 Section AnnotationSection(const SceneModel& model, const Project& project) {
-  Section s{.id = "annotations", .title = "Hand labels"};
+  Section s;
   const AnnotationStore store(project.layout(), model.labels());
   const std::map<std::string, FrameStatus> status = store.ReadStatus();
   int done = 0, in_progress = 0;

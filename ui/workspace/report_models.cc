@@ -107,7 +107,7 @@ cv::Mat DepthPanels(const FrameImages& frame, const cv::Mat& error_pct) {
 Section DepthSection(const SceneModel& model, const Project& project, const fs::path& out_dir,
                      const ReportOptions& options, Progress& progress) {
   const nlohmann::json& summary = project.FindStage(stage_names::kDepth)->summary;
-  Section s{.id = "depth", .title = "Depth"};
+  Section s;
   AddFacts(s, summary,
            {{"median_rel_error_pct", "median relative error", 2, "%"},
             {"bad_2px_pct", "disparities off by more than 2 px", 1, "%"},
@@ -189,7 +189,7 @@ Section DepthSection(const SceneModel& model, const Project& project, const fs::
 }
 
 Section FusionSection(const Project& project) {
-  Section s{.id = "fusion", .title = "Fused surface"};
+  Section s;
   AddFacts(s, project.FindStage(stage_names::kFusion)->summary,
            {{"accuracy_pct", "accuracy (vertices within 1.5 voxels of the world)", 1, "%"},
             {"completeness_pct", "completeness (visible world within 1.5 voxels)", 1, "%"},
@@ -229,7 +229,7 @@ Section FusionSection(const Project& project) {
 }
 
 Section OctreeSection(const Project& project) {
-  Section s{.id = "octree", .title = "Semantic octree"};
+  Section s;
   AddFacts(s, project.FindStage(stage_names::kOctree)->summary,
            {{"occupied_near_surface_pct", "occupied leaves near the world's surface", 1, "%"},
             {"free_off_surface_pct", "free leaves off it", 1, "%"},
@@ -244,7 +244,7 @@ Section OctreeSection(const Project& project) {
 }
 
 Section Semantic3dSection(const SceneModel& model, const Project& project) {
-  Section s{.id = "semantic3d", .title = "Labelled mesh"};
+  Section s;
   AddFacts(s, project.FindStage(stage_names::kSemantic3d)->summary,
            {{"faces_vs_world_global_pct", "faces right against the world", 1, "%"},
             {"mesh_global_pct", "reprojected into the frames: right", 1, "%"},
@@ -261,7 +261,7 @@ Section Semantic3dSection(const SceneModel& model, const Project& project) {
 }
 
 Section ExportSection(const Project& project) {
-  Section s{.id = "export", .title = "Ground truth exported from the labelled mesh"};
+  Section s;
   AddFacts(s, project.FindStage(stage_names::kExport)->summary,
            {{"agreement_pct", "agreement with the frames' ground truth", 2, "%"},
             {"coverage_pct", "pixels covered", 1, "%"},
@@ -303,7 +303,7 @@ Section ExportSection(const Project& project) {
 
 Section GroundMapSection(const SceneModel& model, const Project& project, const fs::path& out_dir,
                          const ReportOptions& options) {
-  Section s{.id = "groundmap", .title = "Ground map"};
+  Section s;
   AddFacts(s, project.FindStage(stage_names::kGroundmap)->summary,
            {{"top_down_pct", "right from above", 1, "%"},
             {"vehicle_iou", "vehicle IoU from above", 3, ""},

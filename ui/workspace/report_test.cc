@@ -12,6 +12,7 @@
 #include "io/frame_labels.h"
 #include "io/image_io.h"
 #include "io/kitti.h"
+#include "io/project.h"
 #include "ui/workspace/small_project_fixture.h"
 
 namespace semap::ui {
@@ -144,6 +145,32 @@ TEST_F(WorkspaceTest, TheReportMarksTheViewersFrameAndCountsHandLabels) {
   EXPECT_EQ(agreement.series[0].y, (std::vector<double>{100.0, 0.0}));
   fs::remove_all(p.layout().AnnotationsDir());
   fs::remove_all(predicted_dir);
+}
+
+// A stage that skipped itself, or whose outputs are gone, keeps its section with the reason; the
+// rest of the report is unharmed.
+TEST_F(WorkspaceTest, TheReportSaysWhyASectionHasNothingToShow) {
+  semap::testing::ScratchDir dir;
+  const fs::path copy = dir / "project";
+  fs::copy(project(), copy, fs::copy_options::recursive);
+  nlohmann::json manifest = nlohmann::json::parse(semap::testing::ReadFile(copy / "manifest.json"));
+  manifest["stages"]["groundmap"]["summary"] = {{"skipped", "no frame labels"}};
+  semap::testing::WriteFile(copy / "manifest.json", manifest.dump());
+  fs::remove(ProjectLayout(copy).OdometryPoses());
+  report::ReportOptions options;
+  options.pictures = false;
+  const report::Report r =
+      report::BuildReport(SceneModel::Open(copy), dir / "unused", options, NullProgress());
+  const report::Section* map = r.Find("groundmap");
+  ASSERT_NE(map, nullptr);
+  EXPECT_EQ(map->note, "The stage skipped itself: no frame labels.");
+  EXPECT_TRUE(map->shots.empty());
+  EXPECT_EQ(map->title, "Ground map");
+  const report::Section* odometry = r.Find("odometry");
+  ASSERT_NE(odometry, nullptr);
+  EXPECT_NE(odometry->note.find("poses.txt"), std::string::npos) << odometry->note;
+  EXPECT_TRUE(odometry->charts.empty());
+  EXPECT_FALSE(r.Find("depth")->charts.empty());
 }
 
 }  // namespace
