@@ -204,6 +204,27 @@ std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
   return distance;
 }
 
+nlohmann::json ShareByBand(const std::vector<float>& distance, const std::vector<uint8_t>& flags) {
+  const size_t bands = kMeshBandEdgesM.size() - 1;
+  std::vector<int64_t> count(bands, 0), set(bands, 0);
+  for (size_t i = 0; i < distance.size() && i < flags.size(); ++i) {
+    if (flags[i] > 1) continue;
+    const auto it = std::upper_bound(kMeshBandEdgesM.begin(), kMeshBandEdgesM.end(), distance[i]);
+    if (it == kMeshBandEdgesM.begin() || it == kMeshBandEdgesM.end()) continue;
+    const auto band = static_cast<size_t>(it - kMeshBandEdgesM.begin()) - 1;
+    ++count[band];
+    set[band] += flags[i];
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t b = 0; b < bands; ++b) {
+    out.push_back({{"min_m", kMeshBandEdgesM[b]},
+                   {"max_m", kMeshBandEdgesM[b + 1]},
+                   {"count", count[b]},
+                   {"share_pct", count[b] > 0 ? 100.0 * set[b] / count[b] : 0.0}});
+  }
+  return out;
+}
+
 MeshAccuracy EvaluateMesh(const TriangleMesh& estimate, const TriangleMesh& reference,
                           const std::vector<Eigen::Vector3f>& visible_surface, double threshold_m,
                           const std::vector<Eigen::Vector3d>& camera_centres) {

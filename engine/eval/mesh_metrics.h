@@ -71,6 +71,11 @@ inline const std::vector<double> kMeshBandEdgesM = {0, 4, 8, 12, 16, 20, 30};
 std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
                                   const std::vector<Eigen::Vector3d>& centres, double max_m);
 
+/// Per band of `distance` (kMeshBandEdgesM) the elements whose flag is 0 or 1 (others, e.g.
+/// 255 for "not scored", are left out): [{"min_m", "max_m", "count", "share_pct"}], share_pct
+/// the percentage flagged 1 (0 for an empty band).
+nlohmann::json ShareByBand(const std::vector<float>& distance, const std::vector<uint8_t>& flags);
+
 struct MeshAccuracy {
   double threshold_m = 0;
   int64_t vertices = 0;         ///< vertices of the estimate

@@ -280,7 +280,11 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
     // From above, against the world itself: what the back-projection cannot see.
     progress.BeginStage("groundmap top-down eval", 1);
     const TopDownTruth truth = RenderTopDown(ReadPlyMesh(*dataset.world_mesh()), solution);
-    summary.top_down = EvaluateTopDown(solution, truth, labels);
+    std::vector<Eigen::Vector3d> path;  // the cameras, for the figures by distance
+    for (const Pose& pose : mapped) {
+      path.push_back((pose * dataset.rig().reference_from_left).translation());
+    }
+    summary.top_down = EvaluateTopDown(solution, truth, labels, {}, path);
     summary.outputs.push_back(WriteTopDownTruth(solution, truth, labels, out_dir));
     progress.Advance();
     progress.EndStage();

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "eval/label_metrics.h"
+#include "eval/mesh_metrics.h"
 
 namespace semap {
 namespace {
@@ -82,7 +83,8 @@ TopDownTruth RenderTopDown(const TriangleMesh& world, const GroundMapSolution& s
 }
 
 nlohmann::json EvaluateTopDown(const GroundMapSolution& solution, const TopDownTruth& truth,
-                               const LabelSet& labels, const TopDownOptions& options) {
+                               const LabelSet& labels, const TopDownOptions& options,
+                               const std::vector<Eigen::Vector3d>& path) {
   const std::vector<std::uint8_t> excluded = Table(labels, options.excluded);
   const std::vector<std::uint8_t> open = Table(labels, options.open_ground);
   const std::optional<std::uint8_t> vehicle = labels.IdOf(options.vehicle);
@@ -91,6 +93,8 @@ nlohmann::json EvaluateTopDown(const GroundMapSolution& solution, const TopDownT
   ConfusionMatrix after(labels), before(labels);
   std::int64_t scored = 0, excluded_cells = 0, shadows = 0;
   const int t = solution.tile_cells;
+  std::vector<Eigen::Vector3f> centres;  // of the scored cells, for the bands
+  std::vector<std::uint8_t> right;
   for (const auto& [key, tile] : solution.tiles) {
     const auto it = truth.tiles.find(key);
     if (it == truth.tiles.end()) continue;
@@ -112,6 +116,11 @@ nlohmann::json EvaluateTopDown(const GroundMapSolution& solution, const TopDownT
       crf.at<std::uint8_t>(0, i) = p;
       unary.at<std::uint8_t>(0, i) = tile.unary[i];
       shadows += p == *vehicle && open[g];
+      if (!path.empty()) {
+        const double cx = std::int64_t{key.x} * t + i % t, cz = std::int64_t{key.z} * t + i / t;
+        centres.emplace_back((cx + 0.5) * solution.cell_m, 0, (cz + 0.5) * solution.cell_m);
+        right.push_back(p == g ? 1 : 0);
+      }
     }
     const std::string name = std::to_string(key.x) + "_" + std::to_string(key.z);
     after.Add(gt, crf, name);
@@ -138,6 +147,8 @@ nlohmann::json EvaluateTopDown(const GroundMapSolution& solution, const TopDownT
   }
   j["vehicle_iou"] = j["iou"][options.vehicle];
   j["confusion"] = after.ToJson();
+  if (path.empty()) return j;
+  j["bands"] = ShareByBand(DistanceToPath(centres, path, kMeshBandEdgesM.back()), right);
   return j;
 }
 

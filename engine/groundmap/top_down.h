@@ -6,6 +6,7 @@
 // out: the ground beneath is what the map should show there, and the world cannot say what that
 // is from above.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -45,8 +46,11 @@ struct TopDownOptions {
 /// options.excluded: {"scored_cells", "excluded_cells", "accuracy", "accuracy_before_crf",
 /// "vehicle_cells_mapped", "vehicle_cells_true", "vehicle_iou", "shadow_share" (vehicle cells
 /// over open ground / scored cells), "recall" {class: ...}, "iou" {class: ...}, "confusion" (the
-/// ConfusionMatrix JSON after the CRF)}.
+/// ConfusionMatrix JSON after the CRF)}; with `path` (the cameras' centres) also "bands": the
+/// scored cells right by their horizontal distance to the nearest camera (eval/mesh_metrics.h
+/// ShareByBand: {"min_m", "max_m", "count", "share_pct"}).
 nlohmann::json EvaluateTopDown(const GroundMapSolution& solution, const TopDownTruth& truth,
-                               const LabelSet& labels, const TopDownOptions& options = {});
+                               const LabelSet& labels, const TopDownOptions& options = {},
+                               const std::vector<Eigen::Vector3d>& path = {});
 
 }  // namespace semap

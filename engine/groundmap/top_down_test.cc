@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.h"
+#include "eval/mesh_metrics.h"
 #include "testing.h"
 
 namespace semap {
@@ -80,6 +83,29 @@ TEST(TopDown, ScoresCountTheStreakAsShadowAndLeaveTheCanopyOut) {
   EXPECT_DOUBLE_EQ(score["accuracy"].get<double>(), 224.0 / 240);
   EXPECT_DOUBLE_EQ(score["vehicle_iou"].get<double>(), 0.5);          // 16 / (16 + 16)
   EXPECT_DOUBLE_EQ(score["shadow_share"].get<double>(), 16.0 / 240);  // the streak over road
+}
+
+// With the cameras' path, the same cells by distance from it: here one camera at the corner
+// (0, 0); the streak (2-3 m away) falls in the first band, which alone has errors.
+TEST(TopDown, BandsByDistanceFromThePath) {
+  const Scene scene;
+  const nlohmann::json score = EvaluateTopDown(scene.map, RenderTopDown(scene.world, scene.map),
+                                               LabelSet::Load("road13"), {}, {{0, -1.65, 0}});
+  int near = 0, far = 0;  // scored cells whose centre is within 4 m, and 4-8 m
+  for (int cz = 0; cz < 16; ++cz) {
+    for (int cx = 0; cx < 16; ++cx) {
+      if (cx >= 12 && cz >= 12) continue;  // under the canopy
+      (std::hypot((cx + 0.5) * 0.25, (cz + 0.5) * 0.25) < 4 ? near : far) += 1;
+    }
+  }
+  const nlohmann::json& bands = score.at("bands");
+  ASSERT_EQ(bands.size(), kMeshBandEdgesM.size() - 1);
+  EXPECT_EQ(bands[0]["count"], near);
+  EXPECT_DOUBLE_EQ(bands[0]["share_pct"].get<double>(), 100 * (near - 16.0) / near);
+  EXPECT_EQ(bands[1]["count"], far);
+  EXPECT_DOUBLE_EQ(bands[1]["share_pct"].get<double>(), 100.0);
+  EXPECT_EQ(bands[2]["count"], 0);
+  EXPECT_EQ(near + far, 240);
 }
 
 TEST(TopDown, AWorldWithoutLabelsIsAnError) {

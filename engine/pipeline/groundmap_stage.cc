@@ -37,6 +37,7 @@ StageRecord GroundmapStage::Run(StageContext& context) {
     const nlohmann::json& t = result.top_down;
     record.summary["top_down_pct"] = round1(100 * t["accuracy"].get<double>());
     record.summary["shadow_pct"] = std::round(1000 * t["shadow_share"].get<double>()) / 10;
+    if (t.contains("bands")) record.summary["top_down_bands"] = t["bands"];
     if (t["vehicle_iou"].is_number()) {
       record.summary["vehicle_iou"] = std::round(1000 * t["vehicle_iou"].get<double>()) / 1000;
     }

@@ -46,6 +46,9 @@ StageRecord Semantic3dStage::Run(StageContext& context) {
   }
   if (e.contains("faces_vs_world")) {
     record.summary["faces_vs_world_global_pct"] = e["faces_vs_world"]["global_pct"];
+    if (e["faces_vs_world"].contains("bands")) {
+      record.summary["faces_vs_world_bands"] = e["faces_vs_world"]["bands"];
+    }
   }
   return record;
 }

@@ -236,6 +236,10 @@ GeometricLabelAccuracy EvaluateFaceLabels(const TriangleMesh& mesh,
     }
   }
   for (const uint8_t m : matched) out.matched_faces += m;
+  out.right.assign(mesh.faces.size(), 255);
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (matched[f]) out.right[f] = face_labels[f] == truth[f] ? 1 : 0;
+  }
   const cv::Mat gt(1, static_cast<int>(truth.size()), CV_8UC1, truth.data());
   const cv::Mat pred(1, static_cast<int>(face_labels.size()), CV_8UC1,
                      const_cast<uint8_t*>(face_labels.data()));
@@ -332,6 +336,18 @@ Semantic3dSummary LabelMeshSequence(const Dataset& dataset, const std::vector<Po
       nlohmann::json geometric = Scores(g.confusion);
       geometric["matched_faces"] = g.matched_faces;
       geometric["threshold_m"] = options.geometric_threshold_m;
+      // By the faces' horizontal distance to the nearest camera of the labelled frames.
+      std::vector<Eigen::Vector3d> path;
+      for (int frame : frames)
+        path.push_back(LeftCamFromWorld(dataset, world_from_ref[frame]).inverse().translation());
+      std::vector<Eigen::Vector3f> centroids(mesh.faces.size());
+      for (size_t f = 0; f < mesh.faces.size(); ++f) {
+        const Eigen::Vector3i& face = mesh.faces[f];
+        centroids[f] =
+            (mesh.vertices[face[0]] + mesh.vertices[face[1]] + mesh.vertices[face[2]]) / 3.0F;
+      }
+      geometric["bands"] =
+          ShareByBand(DistanceToPath(centroids, path, kMeshBandEdgesM.back()), g.right);
       summary.evaluation["faces_vs_world"] = geometric;
     }
   }

@@ -103,6 +103,14 @@ TEST_F(Semantic3dSequenceTest, LabellingTheWorldMeshFromItsGroundTruthGivesItsLa
   // Measured: 100.0 % of the reprojected pixels and of the image labels.
   EXPECT_GT(summary.evaluation["reprojected_mesh"]["global_pct"].get<double>(), 99.95);
   EXPECT_EQ(summary.evaluation["image_labels"]["global_pct"].get<double>(), 100.0);
+  // Faces against the world by distance from the path: here the world against itself, so every
+  // matched face within 30 m of a camera is right, except unseen ones (void).
+  const nlohmann::json& world_faces = summary.evaluation["faces_vs_world"];
+  int64_t banded = 0;
+  for (const auto& band : world_faces["bands"]) banded += band["count"].get<int64_t>();
+  EXPECT_GT(banded, 0);
+  EXPECT_LE(banded, world_faces["matched_faces"].get<int64_t>());
+  EXPECT_GT(world_faces["bands"][0]["count"].get<int64_t>(), 0);
 
   const LabelledMesh written =
       ReadLabelledMesh(out / "labelled_mesh.ply", LabelSet::Load(*street.gt_label_set()));

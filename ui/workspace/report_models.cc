@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "core/error.h"
 #include "groundmap/groundmap_file.h"
@@ -103,6 +104,25 @@ cv::Mat DepthPanels(const FrameImages& frame, const cv::Mat& error_pct) {
 }
 
 }  // namespace
+
+std::optional<Chart> BandChart(const nlohmann::json& bands, const std::string& id,
+                               const std::string& title, const std::string& series) {
+  Chart chart{.id = id,
+              .title = title,
+              .x_label = "distance from the path",
+              .y_label = "right (%)",
+              .kind = Chart::Kind::kCategories};
+  Series right{.name = series, .color = kFirstColor, .style = Series::Style::kBars};
+  for (const auto& band : bands) {
+    if (band.value("count", 0) == 0) continue;
+    chart.categories.push_back(Fixed(band.value("min_m", 0.0), 0, "") + "-" +
+                               Fixed(band.value("max_m", 0.0), 0, "m"));
+    right.y.push_back(band.value("share_pct", 0.0));
+  }
+  if (chart.categories.empty()) return std::nullopt;
+  chart.series.push_back(std::move(right));
+  return chart;
+}
 
 Section DepthSection(const SceneModel& model, const Project& project, const fs::path& out_dir,
                      const ReportOptions& options, Progress& progress) {
@@ -252,6 +272,13 @@ Section Semantic3dSection(const SceneModel& model, const Project& project) {
             {"image_labels_global_pct", "the frame labels it was made from: right", 1, "%"},
             {"coverage_pct", "ground-truth pixels covered", 1, "%"},
             {"labels", "frame labels", 0, ""}});
+  const nlohmann::json& summary = project.FindStage(stage_names::kSemantic3d)->summary;
+  if (summary.contains("faces_vs_world_bands")) {
+    if (auto chart = BandChart(summary["faces_vs_world_bands"], "semantic3d_bands",
+                               "Faces against the world by distance from the path", "faces")) {
+      s.charts.push_back(std::move(*chart));
+    }
+  }
   s.shots.push_back({.file = "labelled_mesh.png",
                      .view = "mesh",
                      .mesh = stage_names::kSemantic3d,
@@ -311,6 +338,13 @@ Section GroundMapSection(const SceneModel& model, const Project& project, const 
             {"global_pct", "right, back-projected into the frames", 1, "%"},
             {"observed_cells", "observed cells", 0, ""},
             {"vote_ms_per_frame", "vote per frame", 1, "ms"}});
+  const nlohmann::json& summary = project.FindStage(stage_names::kGroundmap)->summary;
+  if (summary.contains("top_down_bands")) {
+    if (auto chart = BandChart(summary["top_down_bands"], "groundmap_bands",
+                               "The map from above by distance from the path", "cells")) {
+      s.charts.push_back(std::move(*chart));
+    }
+  }
   const fs::path dir = project.layout().GroundMapDir();
   for (const auto& [name, caption] :
        {std::pair<const char*, const char*>{groundmap_files::kMapImage,

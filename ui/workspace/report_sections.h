@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "io/project.h"
@@ -30,6 +31,11 @@ struct Fact {
   const char* unit;
 };
 void AddFacts(Section& section, const nlohmann::json& summary, std::initializer_list<Fact> facts);
+
+/// A bar per band of eval/mesh_metrics.h ShareByBand's JSON (empty bands left out); nullopt
+/// when every band is empty.
+std::optional<Chart> BandChart(const nlohmann::json& bands, const std::string& id,
+                               const std::string& title, const std::string& series);
 
 Section DepthSection(const SceneModel& model, const Project& project,
                      const std::filesystem::path& out_dir, const ReportOptions& options,
