@@ -99,7 +99,7 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
          it != std::sregex_iterator(); ++it, ++pictures) {
       EXPECT_TRUE(fs::exists(dir / "demo/report" / (*it)[1].str())) << (*it)[1];
     }
-    EXPECT_EQ(pictures, 24);  // 14 charts, 3 of its own pictures, 3 label strips, 4 views
+    EXPECT_EQ(pictures, 25);  // 15 charts, 3 of its own pictures, 3 label strips, 4 views
   }
   // A second run reuses the world, the models and every stage.
   const Result second = Semap("demo --no-report --frames 12 --out " + out);

@@ -8,14 +8,17 @@
 namespace semap {
 
 nlohmann::json OccupancyAccuracy::ToJson() const {
-  return {{"occupied_leaves", occupied},
-          {"occupied_near_surface_pct", occupied_near_surface_pct},
-          {"free_leaves", free},
-          {"free_off_surface_pct", free_off_surface_pct}};
+  nlohmann::json j = {{"occupied_leaves", occupied},
+                      {"occupied_near_surface_pct", occupied_near_surface_pct},
+                      {"free_leaves", free},
+                      {"free_off_surface_pct", free_off_surface_pct}};
+  if (!occupied_bands.is_null()) j["occupied_bands"] = occupied_bands;
+  return j;
 }
 
 OccupancyAccuracy EvaluateOccupancy(const SemanticOctree& octree, const TriangleMesh& world,
-                                    std::int64_t max_free) {
+                                    std::int64_t max_free,
+                                    const std::vector<Eigen::Vector3d>& path) {
   const double leaf = octree.options().resolution_m;
   std::int64_t free_total = 0;
   Eigen::AlignedBox3d region;
@@ -33,11 +36,18 @@ OccupancyAccuracy EvaluateOccupancy(const SemanticOctree& octree, const Triangle
   const std::int64_t free_step =
       std::max<std::int64_t>(1, free_total / std::max<std::int64_t>(1, max_free));
   std::int64_t near = 0, off = 0, free_index = 0;
+  std::vector<Eigen::Vector3f> occupied_centres;  // for the bands
+  std::vector<std::uint8_t> occupied_near;
   octree.ForEachLeaf([&](const OctreeLeaf& l) {
     if (!l.max_depth) return true;
     if (l.occupied) {
       ++result.occupied;
-      near += distance.Distance(l.centre) <= leaf;
+      const bool is_near = distance.Distance(l.centre) <= leaf;
+      near += is_near;
+      if (!path.empty()) {
+        occupied_centres.push_back(l.centre.cast<float>());
+        occupied_near.push_back(is_near ? 1 : 0);
+      }
     } else if (free_index++ % free_step == 0) {
       ++result.free;
       off += distance.Distance(l.centre) > 0.5 * leaf;
@@ -46,6 +56,10 @@ OccupancyAccuracy EvaluateOccupancy(const SemanticOctree& octree, const Triangle
   });
   result.occupied_near_surface_pct = result.occupied > 0 ? 100.0 * near / result.occupied : 0;
   result.free_off_surface_pct = result.free > 0 ? 100.0 * off / result.free : 0;
+  if (!path.empty()) {
+    result.occupied_bands =
+        ShareByBand(DistanceToPath(occupied_centres, path, kMeshBandEdgesM.back()), occupied_near);
+  }
   return result;
 }
 

@@ -19,12 +19,17 @@ struct OccupancyAccuracy {
   double occupied_near_surface_pct = 0;  ///< whose centre is within one leaf of the mesh
   std::int64_t free = 0;                 ///< free leaves at the finest level evaluated
   double free_off_surface_pct = 0;       ///< whose centre is over half a leaf from the mesh
+  /// The occupied leaves near the surface by horizontal distance to the nearest camera (eval/
+  /// mesh_metrics.h ShareByBand), when the cameras were given; null otherwise.
+  nlohmann::json occupied_bands;
   nlohmann::json ToJson() const;
 };
 
-/// Every occupied leaf and up to `max_free` free leaves at the finest level (evenly spread).
+/// Every occupied leaf and up to `max_free` free leaves at the finest level (evenly spread);
+/// with `path` (the cameras' centres) also the occupied leaves by distance from it.
 OccupancyAccuracy EvaluateOccupancy(const SemanticOctree& octree, const TriangleMesh& world,
-                                    std::int64_t max_free = 200000);
+                                    std::int64_t max_free = 200000,
+                                    const std::vector<Eigen::Vector3d>& path = {});
 
 /// Label accuracy of the occupied labelled leaves seen in ground-truth views: a leaf is seen at
 /// a pixel when its centre projects there and lies within one leaf of the ground-truth depth.

@@ -116,6 +116,7 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
   SemanticOctree octree(options.octree, k, label_set.name());
   OctreeSequenceSummary summary;
   double ms = 0;
+  std::vector<Eigen::Vector3d> cameras;  // of the inserted frames, for the scores by distance
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> labels;
   std::vector<float> scores;
@@ -183,6 +184,7 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
                                 : octree.Insert(origin, points);
     }
     ++summary.frames;
+    cameras.push_back((world_from_ref[i] * dataset.rig().reference_from_left).translation());
     summary.points += stats.points;
     summary.labelled_points += stats.labelled_points;
     ms += stats.ms;
@@ -205,7 +207,7 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
   };
   if (evaluate) {
     summary.evaluation["occupancy"] =
-        EvaluateOccupancy(octree, ReadPlyMesh(*dataset.world_mesh())).ToJson();
+        EvaluateOccupancy(octree, ReadPlyMesh(*dataset.world_mesh()), 200000, cameras).ToJson();
     if (summary.labelled_points > 0) summary.evaluation["labels_before_crf"] = label_accuracy();
   }
   if (options.run_crf && summary.labelled_points > 0) {

@@ -52,6 +52,11 @@ TEST_F(OctreeSequenceTest, BuildsScoresAndWritesTheLabelledTree) {
   EXPECT_NEAR(occupancy.at("free_off_surface_pct").get<double>(), 98.15, 0.1);
   EXPECT_NEAR(before, 99.88, 0.1);
   EXPECT_NEAR(after, 98.63, 0.2);
+  // By distance from the path: the bands hold the occupied leaves within 30 m of a camera.
+  int64_t banded = 0;
+  for (const auto& band : occupancy.at("occupied_bands")) banded += band.at("count").get<int64_t>();
+  EXPECT_GT(banded, 0);
+  EXPECT_LE(banded, occupancy.at("occupied_leaves").get<int64_t>());
 
   for (const char* file :
        {project_files::kOctoMap, project_files::kSemanticOctree, project_files::kLabelledVoxels}) {

@@ -45,6 +45,9 @@ StageRecord OctreeStage::Run(StageContext& context) {
     record.summary["occupied_near_surface_pct"] =
         round1(e["occupancy"]["occupied_near_surface_pct"]);
     record.summary["free_off_surface_pct"] = round1(e["occupancy"]["free_off_surface_pct"]);
+    if (e["occupancy"].contains("occupied_bands")) {
+      record.summary["occupied_near_surface_bands"] = e["occupancy"]["occupied_bands"];
+    }
   }
   for (const char* key : {"labels_before_crf", "labels_after_crf"}) {
     if (e.contains(key)) {

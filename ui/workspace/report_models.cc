@@ -257,6 +257,14 @@ Section OctreeSection(const Project& project) {
             {"labels_after_crf_accuracy_pct", "labels right after the CRF", 1, "%"},
             {"occupied_leaves", "occupied leaves", 0, ""},
             {"memory_mb", "memory", 1, "MB"}});
+  const nlohmann::json& summary = project.FindStage(stage_names::kOctree)->summary;
+  if (summary.contains("occupied_near_surface_bands")) {
+    if (auto chart = BandChart(summary["occupied_near_surface_bands"], "octree_bands",
+                               "Occupied leaves near the surface by distance from the path",
+                               "occupied leaves")) {
+      s.charts.push_back(std::move(*chart));
+    }
+  }
   s.shots.push_back({.file = "octree.png",
                      .view = "octree",
                      .caption = "The occupied leaves, coloured by class."});
