@@ -10,9 +10,11 @@
 #include <vtkDoubleArray.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
+#include <vtkPlotBar.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkStringArray.h>
@@ -75,6 +77,21 @@ void AddSeries(vtkChartXY& chart, const Series& s, const std::vector<double>& x)
   }
   table->AddColumn(xs);
   table->AddColumn(ys);
+  vtkNew<vtkDoubleArray> bar_index;  // with bar_colors: each bar's entry in a table of colours
+  vtkNew<vtkLookupTable> bar_colors;
+  const bool per_bar = s.style == Series::Style::kBars && s.bar_colors.size() == x.size();
+  if (per_bar) {
+    bar_index->SetName("bar");
+    bar_colors->SetNumberOfTableValues(static_cast<vtkIdType>(x.size()));
+    for (size_t i = 0; i < x.size(); ++i) {
+      bar_index->InsertNextValue(static_cast<double>(i));
+      const Rgb& c = s.bar_colors[i];
+      bar_colors->SetTableValue(static_cast<vtkIdType>(i), c[0] / 255.0, c[1] / 255.0, c[2] / 255.0,
+                                1.0);
+    }
+    bar_colors->SetTableRange(0, std::max<double>(1, static_cast<double>(x.size()) - 1));
+    table->AddColumn(bar_index);
+  }
   const int type = s.style == Series::Style::kBars     ? vtkChart::BAR
                    : s.style == Series::Style::kPoints ? vtkChart::POINTS
                                                        : vtkChart::LINE;
@@ -83,6 +100,12 @@ void AddSeries(vtkChartXY& chart, const Series& s, const std::vector<double>& x)
   plot->SetColor(s.color[0], s.color[1], s.color[2], 255);
   plot->SetWidth(s.style == Series::Style::kPoints ? 4 * s.width : s.width);
   plot->SetLabel(s.name);
+  if (per_bar) {
+    auto* bars = vtkPlotBar::SafeDownCast(plot);
+    bars->SetLookupTable(bar_colors);
+    bars->SelectColorArray("bar");
+    bars->ScalarVisibilityOn();
+  }
 }
 
 struct Extent {

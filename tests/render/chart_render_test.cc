@@ -96,6 +96,18 @@ TEST(ChartRenderTest, BarsByCategoryInTwoSeries) {
   EXPECT_GT(blue, 40000);
   EXPECT_GT(orange, blue);
   EXPECT_EQ(CheckAgainstBaseline(image, "chart_bars"), "");
+
+  // The CRF's bars in the classes' own colours instead (the report's per-class charts): road's
+  // bar is road's purple, sky's is sky's grey, and only the legend's swatch keeps the series'
+  // orange. Measured: 7,980 road, 8,345 sky and 231 orange pixels (48,474 orange before).
+  chart.series[1].bar_colors = {{128, 64, 128}, {128, 0, 0},   {64, 0, 128},   {64, 64, 0},
+                                {60, 40, 222},  {128, 128, 0}, {128, 128, 128}};
+  const cv::Mat coloured = ui::RenderChart(chart, kSize);
+  std::printf("road %d, sky %d, orange %d pixels\n", PixelsOf(coloured, {128, 64, 128}),
+              PixelsOf(coloured, {128, 128, 128}), PixelsOf(coloured, kOrange));
+  EXPECT_GT(PixelsOf(coloured, {128, 64, 128}), 6000);
+  EXPECT_GT(PixelsOf(coloured, {128, 128, 128}), 6000);
+  EXPECT_LT(PixelsOf(coloured, kOrange), 400);
 }
 
 // A 4x4 confusion matrix: rows top to bottom, each cell centred on its two class ticks, the

@@ -27,6 +27,8 @@ struct Series {
   Rgb color{0, 0, 0};
   Style style = Style::kLine;
   float width = 2;  ///< line width or point size, pixels
+  /// Bars: one colour per bar (e.g. the label set's class colours) instead of `color`.
+  std::vector<Rgb> bar_colors;
 };
 
 struct Chart {

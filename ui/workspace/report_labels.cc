@@ -77,6 +77,12 @@ Section LabelsSection(const SceneModel& model, const Project& project,
     const nlohmann::json& last = evaluation.at(crf ? "crf" : "unary");
     s.charts.push_back(ConfusionHeatMap(last, crf ? "after the CRF" : "classifier"));
     const auto classes = last.at("classes").get<std::vector<std::string>>();
+    std::vector<Rgb> colors;  // of `classes`, from the label set (grey for an unknown name)
+    const LabelSet& set = model.labels();
+    for (const std::string& c : classes) {
+      const std::optional<uint8_t> id = set.IdOf(c);
+      colors.push_back(id ? set.at(*id).color : kTruthColor);
+    }
     for (const auto& [key, id, title] :
          {std::tuple<const char*, const char*, const char*>{"recall", "class_recall", "Recall"},
           {"iou", "class_iou", "Intersection over union"}}) {
@@ -86,12 +92,17 @@ Section LabelsSection(const SceneModel& model, const Project& project,
                   .y_label = std::string(key == std::string("iou") ? "IoU" : "recall") + " (%)",
                   .kind = Chart::Kind::kCategories,
                   .categories = classes};
+      // The classifier in grey, the CRF in the label set's class colours.
       if (evaluation.contains("unary")) {
         chart.series.push_back(
-            PerClass(evaluation["unary"], classes, key, "classifier", kFirstColor));
+            PerClass(evaluation["unary"], classes, key, "classifier", kLightColor));
       }
-      if (crf)
-        chart.series.push_back(PerClass(evaluation["crf"], classes, key, "CRF", kSecondColor));
+      if (crf) {
+        Series after = PerClass(evaluation["crf"], classes, key, "CRF", kTruthColor);
+        after.name = "CRF (class colours)";
+        after.bar_colors = colors;
+        chart.series.push_back(std::move(after));
+      }
       s.charts.push_back(std::move(chart));
     }
   }

@@ -18,6 +18,7 @@ namespace semap::ui::report {
 inline constexpr Rgb kFirstColor{31, 119, 180};
 inline constexpr Rgb kSecondColor{255, 127, 14};
 inline constexpr Rgb kTruthColor{90, 90, 90};
+inline constexpr Rgb kLightColor{190, 190, 190};
 inline constexpr Rgb kWrongColor{214, 39, 40};
 
 /// `value` with `digits` decimals and its unit ("97.6 %", "0.027 m", "12").
