@@ -128,7 +128,9 @@ Extent ExtentOf(const Chart& chart) {
 
 // Equal scales on both axes: the shorter side of the data grows to the plot's aspect ratio.
 void EqualAxes(vtkChartXY& chart, const Extent& e, cv::Size size) {
-  const double plot_w = size.width - 110.0, plot_h = size.height - 100.0;
+  // The plot area, less the axes' and title's margins (at least a sliver at tiny sizes).
+  const double plot_w = std::max(size.width - 110.0, 10.0);
+  const double plot_h = std::max(size.height - 100.0, 10.0);
   double w = std::max(e.max_x - e.min_x, 1.0), h = std::max(e.max_y - e.min_y, 1.0);
   const double per_pixel = 1.08 * std::max(w / plot_w, h / plot_h);
   w = per_pixel * plot_w, h = per_pixel * plot_h;

@@ -2,6 +2,7 @@
 
 #include <QComboBox>
 #include <QLabel>
+#include <QTimer>
 #include <QVBoxLayout>
 #include <opencv2/imgproc.hpp>
 
@@ -21,6 +22,10 @@ ChartsPanel::ChartsPanel(Workspace& workspace, QWidget* parent)
   canvas_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Ignored);
   layout->addWidget(chooser_);
   layout->addWidget(canvas_, 1);
+  redraw_timer_ = new QTimer(this);
+  redraw_timer_->setSingleShot(true);
+  redraw_timer_->setInterval(30);
+  connect(redraw_timer_, &QTimer::timeout, this, [this] { Redraw(); });
   connect(chooser_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { Redraw(); });
   connect(&workspace_, &Workspace::Opened, this, [this] {
     stale_ = true;
@@ -28,13 +33,16 @@ ChartsPanel::ChartsPanel(Workspace& workspace, QWidget* parent)
   });
   connect(&workspace_, &Workspace::FrameChanged, this, [this] {
     const int i = chooser_->currentIndex();
-    if (i >= 0 && i < static_cast<int>(charts_.size()) && !charts_[i].frame_x.empty()) Redraw();
+    if (i >= 0 && i < static_cast<int>(charts_.size()) && !charts_[i].frame_x.empty()) {
+      ScheduleRedraw();
+    }
   });
 }
 
 void ChartsPanel::Reload() {
   stale_ = false;
   charts_.clear();
+  canvas_->clear();  // not the previous project's picture
   const QSignalBlocker block(chooser_);
   chooser_->clear();
   const SceneModel& model = workspace_.model();
@@ -49,7 +57,7 @@ void ChartsPanel::Reload() {
           chooser_->addItem(QString::fromStdString(s.title + ": " + c.title));
         }
       }
-    } catch (const Error& e) {
+    } catch (const std::exception& e) {  // a slot must not throw
       canvas_->setText(QString("no charts: ") + e.what());
     }
   } else {
@@ -63,7 +71,13 @@ void ChartsPanel::Reload() {
       break;
     }
   }
-  if (!charts_.empty()) chooser_->setCurrentIndex(first);
+  if (charts_.empty()) {
+    shown_ = {};
+    picture_ = {};
+    if (canvas_->text().isEmpty()) canvas_->setText("the project has no charts yet");
+    return;
+  }
+  chooser_->setCurrentIndex(first);
   Redraw();
 }
 
@@ -82,14 +96,16 @@ void ChartsPanel::Redraw() {
         QImage(rgb.data, rgb.cols, rgb.rows, static_cast<int>(rgb.step), QImage::Format_RGB888)
             .copy();
     canvas_->setPixmap(QPixmap::fromImage(picture_));
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {  // a slot must not throw
     canvas_->setText(QString("cannot draw the chart: ") + e.what());
   }
 }
 
+void ChartsPanel::ScheduleRedraw() { redraw_timer_->start(); }
+
 void ChartsPanel::resizeEvent(QResizeEvent* event) {
   QWidget::resizeEvent(event);
-  Redraw();
+  ScheduleRedraw();
 }
 
 void ChartsPanel::showEvent(QShowEvent* event) {

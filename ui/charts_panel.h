@@ -12,6 +12,7 @@
 
 class QComboBox;
 class QLabel;
+class QTimer;
 
 namespace semap::ui {
 
@@ -37,6 +38,8 @@ class ChartsPanel : public QWidget {
   void Reload();
   /// Draws the chosen chart at the current frame, when the panel is visible.
   void Redraw();
+  /// Redraw once the events in flight are handled (a splitter drag, a playing timeline).
+  void ScheduleRedraw();
 
   Workspace& workspace_;
   std::vector<report::Chart> charts_;
@@ -44,6 +47,7 @@ class ChartsPanel : public QWidget {
   QImage picture_;
   QComboBox* chooser_;
   QLabel* canvas_;
+  QTimer* redraw_timer_;
   bool stale_ = true;  ///< the project changed while the panel was hidden
 };
 

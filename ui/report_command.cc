@@ -6,6 +6,7 @@
 #include "core/progress.h"
 #include "io/image_io.h"
 #include "ui/chart_renderer.h"
+#include "ui/offscreen_window.h"
 #include "ui/render_command.h"
 #include "ui/workspace/report.h"
 
@@ -33,6 +34,7 @@ RenderRequest RequestOf(const report::Shot& shot, const ReportRequest& report) {
 }  // namespace
 
 void RunReport(const ReportRequest& request, Progress& progress) {
+  RequireXServer();  // before any work: every chart and view needs it
   const SceneModel model = SceneModel::Open(request.project);
   report::ReportOptions options;
   options.frame = request.frame;
@@ -43,12 +45,22 @@ void RunReport(const ReportRequest& request, Progress& progress) {
   }
   progress.BeginStage("report: pictures", pictures);
   for (report::Section& s : report.sections) {
+    std::vector<report::Chart> drawn_charts;
     for (const report::Chart& chart : s.charts) {
       progress.ThrowIfCancelled();
-      const fs::path file = request.out / report::ChartFile(chart);
-      WriteImage(file, RenderChart(chart, {request.width, request.height}));
+      try {
+        WriteImage(request.out / report::ChartFile(chart),
+                   RenderChart(chart, {request.width, request.height}));
+        drawn_charts.push_back(chart);
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const Error& e) {
+        s.note +=
+            (s.note.empty() ? "" : " ") + std::string("No chart ") + chart.id + ": " + e.what();
+      }
       progress.Advance();
     }
+    s.charts = std::move(drawn_charts);
     if (!request.views) {
       s.shots.clear();
       continue;

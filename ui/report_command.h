@@ -20,8 +20,8 @@ struct ReportRequest {
 };
 
 /// Writes DIR/index.html and its PNGs; prints the page's path. Throws semap::Error for a
-/// folder that is not a project, an unreadable stage output, or no X server; a view that cannot
-/// be rendered is left out with a note in its section.
+/// folder that is not a project or no X server; a stage whose outputs cannot be read, and a
+/// chart or view that cannot be drawn, are left out with a note in their section.
 void RunReport(const ReportRequest& request, Progress& progress);
 
 }  // namespace semap::ui

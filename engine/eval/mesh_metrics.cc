@@ -180,12 +180,15 @@ std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
   std::unordered_map<uint64_t, std::vector<Eigen::Vector2d>> grid;
   const auto cell_of = [](double v) { return static_cast<int64_t>(std::floor(v / kCell)); };
   for (const Eigen::Vector3d& c : centres) {
+    if (!c.allFinite()) continue;  // a lost pose
     grid[PackCell(cell_of(c.x()), 0, cell_of(c.z()))].emplace_back(c.x(), c.z());
   }
+  if (grid.empty()) return distance;
   const int max_ring = static_cast<int>(std::ceil(max_m / kCell)) + 1;
   const auto n = static_cast<int64_t>(points.size());
 #pragma omp parallel for schedule(dynamic, 1024)
   for (int64_t i = 0; i < n; ++i) {
+    if (!points[i].allFinite()) continue;
     const Eigen::Vector2d p(points[i].x(), points[i].z());
     const int64_t cx = cell_of(p.x()), cz = cell_of(p.y());
     double best = std::numeric_limits<double>::infinity();

@@ -238,7 +238,8 @@ GeometricLabelAccuracy EvaluateFaceLabels(const TriangleMesh& mesh,
   for (const uint8_t m : matched) out.matched_faces += m;
   out.right.assign(mesh.faces.size(), 255);
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    if (matched[f]) out.right[f] = face_labels[f] == truth[f] ? 1 : 0;
+    // Scored as the confusion matrix scores: not where the world's own label is void.
+    if (matched[f] && labels.IsClass(truth[f])) out.right[f] = face_labels[f] == truth[f] ? 1 : 0;
   }
   const cv::Mat gt(1, static_cast<int>(truth.size()), CV_8UC1, truth.data());
   const cv::Mat pred(1, static_cast<int>(face_labels.size()), CV_8UC1,

@@ -56,7 +56,7 @@ struct GeometricLabelAccuracy {
   ConfusionMatrix confusion;
   int64_t matched_faces = 0;
   int64_t faces = 0;
-  std::vector<uint8_t> right;  ///< per face: 1 right, 0 wrong, 255 not matched
+  std::vector<uint8_t> right;  ///< per face: 1 right, 0 wrong, 255 not matched (or void truth)
 };
 GeometricLabelAccuracy EvaluateFaceLabels(const TriangleMesh& mesh,
                                           const std::vector<uint8_t>& face_labels,

@@ -499,7 +499,14 @@ TEST_F(ViewerGuiTest, TheChartsDockFollowsTheTimeline) {
   ASSERT_NE(panel->shown(), nullptr);
   EXPECT_EQ(panel->shown()->id, "trajectory");
   EXPECT_GT(panel->chooser()->count(), 5);
-  window_->ShowFrame(3);
+  window_->ShowFrame(3);  // redrawn once the events in flight are handled
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] {
+        const auto& last = panel->shown()->series.back();
+        return last.name == "this frame" && last.x.size() == 1 &&
+               last.x[0] == panel->shown()->frame_x[3];
+      },
+      2000));
   const ui::report::Series& marker = panel->shown()->series.back();
   EXPECT_EQ(marker.name, "this frame");
   ASSERT_EQ(marker.x.size(), 1U);
@@ -511,6 +518,7 @@ TEST_F(ViewerGuiTest, TheChartsDockFollowsTheTimeline) {
   panel->chooser()->setCurrentIndex(times);
   EXPECT_EQ(panel->shown()->id, "stage_times");
   window_->ShowFrame(4);  // a chart that does not follow frames is not redrawn with a marker
+  QTest::qWait(100);
   EXPECT_NE(panel->shown()->series.back().name, "this frame");
 }
 

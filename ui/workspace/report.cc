@@ -31,9 +31,7 @@ Section RunSection(const SceneModel& model, const Project& project) {
                                        std::to_string(d.image_size().height));
   }
   if (const StageRecord* check = project.FindStage(stage_names::kCheck)) {
-    if (check->summary.contains("path_m")) {
-      s.facts.emplace_back("path length", Fixed(check->summary["path_m"].get<double>(), 1, "m"));
-    }
+    AddFacts(s, check->summary, {{"path_m", "path length", 1, "m"}});
   }
   Chart times{.id = "stage_times",
               .title = "Time per stage",
@@ -102,8 +100,14 @@ Section OdometrySection(const SceneModel& model, const Project& project) {
   }
   if (!lost.x.empty()) path.series.push_back(std::move(lost));
   s.charts.push_back(std::move(path));
-  if (!truth) {
-    s.note = "The dataset has no ground-truth poses: no drift by segment length.";
+  if (!truth || estimate.size() < 2) {
+    s.note = !model.dataset() ? "The project's dataset is not there: no drift by segment length."
+             : !model.dataset()->has_poses()
+                 ? "The dataset has no ground-truth poses: no drift by segment length."
+             : estimate.size() < 2
+                 ? "Fewer than two poses: no drift by segment length."
+                 : "The odometry's poses are not one per dataset frame: no drift by segment "
+                   "length.";
     return s;
   }
   const OdometryMetrics m = EvaluateOdometry(model.dataset()->poses(), estimate);
@@ -123,7 +127,7 @@ Section OdometrySection(const SceneModel& model, const Project& project) {
                          .color = kFirstColor});
   s.charts.push_back(std::move(drift));
   s.charts.push_back(std::move(turn));
-  if (m.path_length_m < 100) {
+  if (m.path_length_m <= 100) {
     s.note =
         "The path is shorter than KITTI's shortest segment (100 m): the lengths are 1/8 to "
         "8/8 of the path.";
@@ -177,9 +181,10 @@ Report BuildReport(const SceneModel& model, const fs::path& out_dir, const Repor
   if (options.pictures) fs::create_directories(out_dir);
   Report report;
   report.title = "Semap report: " + project.dir().filename().string();
-  // One section per stage the project has, in the order of `semap run`; the run's first and
-  // the hand labels' last. A stage that skipped itself, or whose outputs cannot be read, keeps
-  // its section with a note saying why, and the rest of the report still comes out.
+  // One section per stage the project has: the run first, then the stages (the recursive
+  // labeller beside the image labels), the hand labels last. A stage that skipped itself, or whose
+  // outputs cannot be read, keeps its section with a note saying why, and the rest of the report
+  // still comes out.
   const std::string annotations = stage_names::kAnnotations;
   const std::vector<std::tuple<std::string, const char*, std::function<Section()>>> builders = {
       {"run", "Dataset and run", [&] { return RunSection(model, project); }},
@@ -216,7 +221,9 @@ Report BuildReport(const SceneModel& model, const fs::path& out_dir, const Repor
     } else {
       try {
         section = build();
-      } catch (const Error& e) {
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const std::exception& e) {  // semap::Error, and a JSON or OpenCV surprise
         section = {};
         section.note = std::string("Its outputs cannot be read: ") + e.what();
       }

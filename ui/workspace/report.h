@@ -1,8 +1,10 @@
 #pragma once
 // A project's report (`semap report`, the viewer's Charts dock): what every stage measured,
 // read from the stages' records and outputs through the project layout, as sections of facts,
-// charts and pictures. No stage runs again: the charts are the stages' own figures, and the only
-// pixels computed are one frame's depth error map and a histogram over a few frames' depth.
+// charts and pictures. No stage runs again. Most charts are the stages' own figures; the report
+// computes only what is cheap from their outputs: the drift by segment length from the poses,
+// one frame's depth error map and a histogram over a few frames' depth, and the hand labels'
+// agreement with the prediction.
 //
 // Everything here is data and files; the charts are drawn by ui/chart_renderer.h and the views
 // of the 3D models by `semap render`'s code, both needing an X server.
@@ -64,7 +66,6 @@ struct Shot {
   std::string overlay = "labels";  ///< image view: labels | depth
   std::string source = "gt";       ///< image view: gt | pred
   bool side_by_side = false;
-  int width = 960, height = 540;
   std::string caption;
 };
 

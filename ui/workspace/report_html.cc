@@ -58,7 +58,7 @@ figcaption { font-size: 0.9em; color: #555; }
 .legend i { display: inline-block; width: 12px; height: 12px; margin-right: 4px;
             vertical-align: middle; border: 1px solid #999; }
 .note { color: #555; font-style: italic; }
-@media print { section { page-break-before: always; } nav { display: none; }
+@media print { section + section { page-break-before: always; } nav { display: none; }
                body { max-width: none; } }
 )css";
 

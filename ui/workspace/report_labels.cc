@@ -73,7 +73,8 @@ Section LabelsSection(const SceneModel& model, const Project& project,
   const fs::path file = project.layout().LabelsDir() / project_files::kEvaluation;
   if (fs::exists(file)) {
     const nlohmann::json evaluation = json::ReadFile(file);
-    const bool crf = evaluation.contains("crf");
+    // The labels stage writes both keys; with the CRF off they are the same labelling.
+    const bool crf = evaluation.contains("crf") && record.summary.value("crf", "") != "none";
     const nlohmann::json& last = evaluation.at(crf ? "crf" : "unary");
     s.charts.push_back(ConfusionHeatMap(last, crf ? "after the CRF" : "classifier"));
     const auto classes = last.at("classes").get<std::vector<std::string>>();
@@ -106,12 +107,18 @@ Section LabelsSection(const SceneModel& model, const Project& project,
       s.charts.push_back(std::move(chart));
     }
   }
+  // The frame asked for (else the middle one) first, then frames spread through the drive.
   const int frames = model.num_frames();
-  for (int k = 0; k < options.label_frames && frames > 0; ++k) {
-    const int frame =
-        options.frame && k == 0
-            ? std::clamp(*options.frame, 0, frames - 1)
-            : static_cast<int>((k + 1) * static_cast<int64_t>(frames) / (options.label_frames + 1));
+  std::vector<int> shown;
+  if (frames > 0) shown.push_back(std::clamp(options.frame.value_or(frames / 2), 0, frames - 1));
+  for (int k = 0; frames > 0 && static_cast<int>(shown.size()) < options.label_frames &&
+                  k < options.label_frames;
+       ++k) {
+    const auto frame =
+        static_cast<int>((k + 1) * static_cast<int64_t>(frames) / (options.label_frames + 1));
+    if (std::find(shown.begin(), shown.end(), frame) == shown.end()) shown.push_back(frame);
+  }
+  for (const int frame : shown) {
     s.shots.push_back({.file = "labels_" + std::to_string(frame) + ".png",
                        .view = "image",
                        .frame = frame,
@@ -132,7 +139,7 @@ Section RecursiveSection(const Project& project) {
   AddFacts(s, summary,
            {{"single_frame_global_pct", "pixels right, each frame alone", 1, "%"},
             {"global_pct", "pixels right, recursive", 1, "%"},
-            {"average_pct", "class-average F1, recursive", 1, "%"},
+            {"average_pct", "class-average recall, recursive", 1, "%"},
             {"total_ms_per_frame", "time per frame", 1, "ms"},
             {"fallbacks", "frames labelled alone (odometry lost)", 0, ""}});
   if (!summary.contains("evaluation")) return s;
@@ -152,8 +159,8 @@ Section RecursiveSection(const Project& project) {
     if (!e.contains(key)) continue;
     Series series{.name = name, .color = color, .style = Series::Style::kBars};
     for (const std::string& c : chart.categories) {
-      series.y.push_back(e[key]["classes"].contains(c) ? Number(e[key]["classes"][c], "f1_pct")
-                                                       : 0.0);
+      const nlohmann::json& classes = e[key].contains("classes") ? e[key]["classes"] : e[key];
+      series.y.push_back(classes.contains(c) ? Number(classes[c], "f1_pct") : 0.0);
     }
     chart.series.push_back(std::move(series));
   }

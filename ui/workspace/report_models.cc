@@ -57,7 +57,13 @@ std::vector<int> Spread(int frames, int count) {
   return out;
 }
 
-// |predicted - true| / true in percent where both are known, else NaN.
+// Whether a frame's two depth maps can be compared pixel by pixel.
+bool Comparable(const cv::Mat& predicted, const cv::Mat& truth) {
+  return !predicted.empty() && predicted.type() == CV_32FC1 && truth.type() == CV_32FC1 &&
+         predicted.size() == truth.size();
+}
+
+// |predicted - true| / true in percent where both are known, else NaN (Comparable maps).
 cv::Mat RelativeErrorPct(const cv::Mat& predicted, const cv::Mat& truth) {
   cv::Mat error(truth.size(), CV_32FC1, cv::Scalar(std::nanf("")));
   for (int v = 0; v < truth.rows; ++v) {
@@ -145,6 +151,7 @@ Section DepthSection(const SceneModel& model, const Project& project, const fs::
     Series median{.name = "median", .color = kFirstColor, .style = Series::Style::kBars};
     Series p90{.name = "90th percentile", .color = kSecondColor, .style = Series::Style::kBars};
     for (const auto& band : summary["bands"]) {
+      if (band.value("pixels", 1) == 0) continue;  // no truth in this band: no figure
       bands.categories.push_back(Fixed(band.value("min_m", 0.0), 0, "") + "-" +
                                  Fixed(band.value("max_m", 0.0), 0, "m"));
       median.y.push_back(band.value("median_rel_error_pct", 0.0));
@@ -162,21 +169,21 @@ Section DepthSection(const SceneModel& model, const Project& project, const fs::
     std::vector<double> counts(bins, 0);
     double total = 0;
     const std::vector<int> sample = Spread(frames, options.depth_frames);
-    progress.BeginStage("report: depth error", static_cast<int64_t>(sample.size()));
     for (int frame : sample) {
-      progress.Advance();
+      progress.ThrowIfCancelled();
       const FrameImages images = model.LoadFrame(frame);
-      if (images.pred_depth.empty() || images.gt_depth.empty()) continue;
+      if (!Comparable(images.pred_depth, images.gt_depth)) continue;
       const cv::Mat error = RelativeErrorPct(images.pred_depth, images.gt_depth);
       for (int v = 0; v < error.rows; ++v) {
         for (const float* e = error.ptr<float>(v); e != error.ptr<float>(v) + error.cols; ++e) {
           if (!std::isfinite(*e)) continue;
-          counts[std::min(bins - 1, static_cast<int>(*e / kHistogramBinPct))] += 1;
+          const float bin =
+              std::min(static_cast<float>(bins - 1), *e / static_cast<float>(kHistogramBinPct));
+          counts[static_cast<int>(bin)] += 1;
           total += 1;
         }
       }
     }
-    progress.EndStage();
     if (total > 0) {
       Chart histogram{.id = "depth_error_histogram",
                       .title = "Relative depth error",
@@ -227,7 +234,8 @@ Section FusionSection(const Project& project) {
     Series completeness{
         .name = "completeness", .color = kSecondColor, .style = Series::Style::kBars};
     for (const auto& band : summary["bands"]) {
-      if (band.value("vertices", 0) == 0 && band.value("surface_samples", 0) == 0) continue;
+      // A figure of no points would read as 0 %: only bands with both.
+      if (band.value("vertices", 0) == 0 || band.value("surface_samples", 0) == 0) continue;
       bands.categories.push_back(Fixed(band.value("min_m", 0.0), 0, "") + "-" +
                                  Fixed(band.value("max_m", 0.0), 0, "m"));
       accuracy.y.push_back(band.value("accuracy_pct", 0.0));
@@ -314,12 +322,16 @@ Section ExportSection(const Project& project) {
   Series coverage{.name = "pixels covered", .color = kSecondColor};
   for (const auto& f : exported["per_frame"]) {
     const double frame = f.value("frame", 0);
-    if (f.contains("agreement") && f["agreement"].is_number()) {
+    // -1: the frame has no truth to agree with (semantic3d/gt_export.h).
+    if (f.contains("agreement") && f["agreement"].is_number() &&
+        f["agreement"].get<double>() >= 0) {
       agreement.x.push_back(frame);
       agreement.y.push_back(100 * f["agreement"].get<double>());
     }
-    coverage.x.push_back(frame);
-    coverage.y.push_back(100 * f.value("coverage", 0.0));
+    if (f.value("coverage", -1.0) >= 0) {
+      coverage.x.push_back(frame);
+      coverage.y.push_back(100 * f.value("coverage", 0.0));
+    }
   }
   if (!agreement.x.empty()) {
     const auto frames = static_cast<size_t>(agreement.x.back()) + 1;
@@ -361,7 +373,7 @@ Section GroundMapSection(const SceneModel& model, const Project& project, const 
          "The synthetic world's labels seen from above, on the map's grid."}}) {
     if (!options.pictures || !fs::exists(dir / name)) continue;
     const std::string copy = std::string("groundmap_") + name;
-    fs::copy_file(dir / name, out_dir / copy, fs::copy_options::overwrite_existing);
+    WriteImage(out_dir / copy, ReadImage(dir / name));  // atomically, and a broken PNG is named
     s.pictures.push_back({copy, caption});
   }
   s.shots.push_back({.file = "groundmap_view.png",
