@@ -40,16 +40,18 @@ double SharePct(const std::vector<uint8_t>& flags) {
   return 100.0 * n / static_cast<double>(flags.size());
 }
 
-// Per band of `distance`: how many points, and the share of them flagged.
+// Per band of `distance` (kMeshBandEdgesM): how many points, and how many of them are flagged 1;
+// points flagged above 1 ("not scored") and outside the bands are left out.
 void AddToBands(const std::vector<float>& distance, const std::vector<uint8_t>& flags,
                 std::vector<int64_t>& count, std::vector<int64_t>& flagged) {
   const size_t bands = kMeshBandEdgesM.size() - 1;
   count.assign(bands, 0);
   flagged.assign(bands, 0);
-  for (size_t i = 0; i < distance.size(); ++i) {
+  for (size_t i = 0; i < distance.size() && i < flags.size(); ++i) {
+    if (flags[i] > 1) continue;
     const auto it = std::upper_bound(kMeshBandEdgesM.begin(), kMeshBandEdgesM.end(), distance[i]);
+    if (it == kMeshBandEdgesM.begin() || it == kMeshBandEdgesM.end()) continue;
     const auto band = static_cast<size_t>(it - kMeshBandEdgesM.begin()) - 1;
-    if (it == kMeshBandEdgesM.begin() || band >= bands) continue;
     ++count[band];
     flagged[band] += flags[i];
   }
@@ -208,18 +210,10 @@ std::vector<float> DistanceToPath(const std::vector<Eigen::Vector3f>& points,
 }
 
 nlohmann::json ShareByBand(const std::vector<float>& distance, const std::vector<uint8_t>& flags) {
-  const size_t bands = kMeshBandEdgesM.size() - 1;
-  std::vector<int64_t> count(bands, 0), set(bands, 0);
-  for (size_t i = 0; i < distance.size() && i < flags.size(); ++i) {
-    if (flags[i] > 1) continue;
-    const auto it = std::upper_bound(kMeshBandEdgesM.begin(), kMeshBandEdgesM.end(), distance[i]);
-    if (it == kMeshBandEdgesM.begin() || it == kMeshBandEdgesM.end()) continue;
-    const auto band = static_cast<size_t>(it - kMeshBandEdgesM.begin()) - 1;
-    ++count[band];
-    set[band] += flags[i];
-  }
+  std::vector<int64_t> count, set;
+  AddToBands(distance, flags, count, set);
   nlohmann::json out = nlohmann::json::array();
-  for (size_t b = 0; b < bands; ++b) {
+  for (size_t b = 0; b < count.size(); ++b) {
     out.push_back({{"min_m", kMeshBandEdgesM[b]},
                    {"max_m", kMeshBandEdgesM[b + 1]},
                    {"count", count[b]},
