@@ -1,7 +1,9 @@
+#include <algorithm>
 #include <cstdio>
 
 #include "cli_options.h"
 #include "commands.h"
+#include "core/error.h"
 #include "io/dataset.h"
 #include "pipeline/default_pipeline.h"
 #include "terminal_progress.h"
@@ -16,6 +18,10 @@ void AddRunCommand(CLI::App& app) {
   struct Args {
     std::string dataset;
     std::string out;
+    std::string frames;
+    int context = 0;
+    std::string poses;
+    std::vector<std::string> merge;
     PipelineOptions options;
     PipelineConfig config;
   };
@@ -28,6 +34,25 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_flag("--force", args->options.force, "re-run stages even when their output is cached");
   cmd->add_flag("--given-poses", args->config.given_poses,
                 "later stages use the dataset's poses instead of the odometry's");
+  cmd->add_option("--poses", args->poses,
+                  "KITTI poses of all the dataset's frames (e.g. a drive's odometry/poses.txt) "
+                  "in place of the dataset's own; implies --given-poses")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--frames", args->frames,
+                  "run on a segment of the drive, frames A:B (docs/scale.md); the project's "
+                  "frame numbers start at the segment's first frame, context included");
+  cmd->add_option("--context", args->context,
+                  "with --frames: this many frames on either side that the per-frame stages "
+                  "read (multi-view depth, the recursive labeller's history) but that belong "
+                  "to the neighbouring segments")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--merge", args->merge,
+                  "segment projects of this dataset (run with --frames) whose own frames cover "
+                  "it: the check, depth, labels, fusion, ground map and recursive stages merge "
+                  "their outputs, the other stages run on the merged ones")
+      ->delimiter(',')
+      ->check(CLI::ExistingDirectory);
   AddStereoOptions(*cmd, args->config.stereo);
   AddDepthConsistencyOptions(*cmd, args->config.depth_consistency);
   cmd->add_flag("--gt-depth", args->config.gt_depth,
@@ -47,7 +72,21 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   AddRecursiveOptions(*cmd, args->config.recursive, "recursive-");
   cmd->callback([args] {
-    const Dataset dataset = Dataset::Open(args->dataset);
+    Dataset dataset = Dataset::Open(args->dataset);
+    if (!args->poses.empty()) {
+      dataset.UsePoses(args->poses);
+      args->config.given_poses = true;
+    }
+    if (!args->frames.empty()) {
+      if (!args->merge.empty()) throw Error("--frames and --merge: a merge builds the whole drive");
+      auto [first, end] = ParseFrameRange(args->frames);
+      if (end < 0) end = dataset.size();
+      dataset = dataset.Segment(std::max(0, first - args->context),
+                                std::min(dataset.size(), end + args->context), first, end);
+    } else if (args->context > 0) {
+      throw Error("--context needs --frames");
+    }
+    args->options.merge_from.assign(args->merge.begin(), args->merge.end());
     TerminalProgress progress;
     const Pipeline pipeline = MakeDefaultPipeline(args->config);
     const PipelineSummary summary = pipeline.Run(dataset, args->out, args->options, progress);

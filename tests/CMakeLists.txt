@@ -15,6 +15,13 @@ semap_test_executable(semap_scene_edit_tests
   DEPS semap::synth semap::semantic3d
   ONE_PROCESS)
 
+# A drive run as segments and merged, against one run over it (docs/scale.md). One process: the
+# runs are made once.
+semap_test_executable(semap_segments_tests
+  SOURCES segments_test.cc
+  DEPS semap::pipeline semap::synth
+  ONE_PROCESS)
+
 # One project layout (io/project.h): a stage output path spelled out elsewhere fails.
 semap_test_executable(semap_layout_tests SOURCES layout_test.cc DEPS)
 target_compile_definitions(semap_layout_tests PRIVATE SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -54,3 +61,9 @@ if(SEMAP_BUILD_UI)
   # Render tests of the viewer; they need an X server (xvfb-run, scripts/test.sh).
   add_subdirectory(render)
 endif()
+
+# `semap workflow` through Snakemake, locally and on a one-node Slurm cluster on localhost
+# (docs/scale.md); skipped (77) without snakemake.
+add_test(NAME workflow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/workflow/workflow_test.sh
+         $<TARGET_FILE:semap>)
+set_tests_properties(workflow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE)

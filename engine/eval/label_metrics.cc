@@ -201,6 +201,37 @@ nlohmann::json ConfusionMatrix::ToJson() const {
           {"frames", frames_}};
 }
 
+ConfusionMatrix ConfusionMatrix::FromJson(
+    const nlohmann::json& j, const LabelSet& labels, const std::string& file,
+    const std::function<std::string(const std::string&)>& rename) {
+  ConfusionMatrix m(labels);
+  try {
+    if (j.at("label_set").get<std::string>() != m.label_set_) {
+      throw Error(file, "a confusion matrix of label set " + j["label_set"].get<std::string>() +
+                            ", not " + m.label_set_);
+    }
+    const nlohmann::json& counts = j.at("matrix").at("counts");
+    if (!counts.is_array() || static_cast<int>(counts.size()) != m.num_classes_) {
+      throw Error(file, "the confusion matrix is not one row per class of " + m.label_set_);
+    }
+    for (int g = 0; g < m.num_classes_; ++g) {
+      if (!counts[g].is_array() || static_cast<int>(counts[g].size()) != m.num_classes_ + 1) {
+        throw Error(file, "row " + std::to_string(g) + " of the confusion matrix is not " +
+                              std::to_string(m.num_classes_ + 1) + " counts");
+      }
+      for (int p = 0; p <= m.num_classes_; ++p) {
+        m.counts_[g * (m.num_classes_ + 1) + p] = counts[g][p].get<int64_t>();
+      }
+    }
+    for (const nlohmann::json& frame : j.at("frames")) {
+      m.frames_.push_back(rename(frame.get<std::string>()));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(file, std::string("malformed confusion matrix: ") + e.what());
+  }
+  return m;
+}
+
 std::string ConfusionMatrix::ToTable() const {
   std::string out;
   std::array<char, 160> line{};

@@ -5,6 +5,7 @@
 // comparable between stages.
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 #include <optional>
@@ -69,6 +70,12 @@ class ConfusionMatrix {
   /// {"label_set", "void_id", "classes", "matrix": {"rows", "columns", "counts"}, "per_class":
   /// {name: {...}}, "summary": {...}, "frames": [...]}; undefined rates are null.
   nlohmann::json ToJson() const;
+  /// A matrix ToJson wrote, of `labels`' classes, its frames renamed by `rename` (e.g. into
+  /// another numbering). Throws semap::Error naming `file` when it is of another label set or
+  /// its counts are not a matrix of the classes.
+  static ConfusionMatrix FromJson(const nlohmann::json& j, const LabelSet& labels,
+                                  const std::string& file,
+                                  const std::function<std::string(const std::string&)>& rename);
   /// Fixed-width per-class table (gt pixels, recall, precision, IoU in %) and a summary line.
   std::string ToTable() const;
 

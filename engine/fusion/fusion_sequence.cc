@@ -54,6 +54,8 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
   }
 
   RollingTsdf fusion(options.fusion, out_dir);
+  const bool merge = !options.merge_tiles.empty();
+  if (merge) fusion.AddTiles(options.merge_tiles);
   SurfaceSampler visible(options.fusion.tsdf.voxel_m);
   std::vector<Eigen::Vector3d> cameras;  // of the fused frames, for the figures by distance
   FusionSequenceSummary summary;
@@ -68,6 +70,19 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
     progress.Advance();
     if (std::find(options.skip.begin(), options.skip.end(), i) != options.skip.end()) {
       ++summary.skipped;
+      continue;
+    }
+    if (merge) {  // the frames a segment fused: score the mesh against what they saw
+      if (options.depth_dir && !std::filesystem::exists(DepthMapPath(*options.depth_dir, i))) {
+        continue;
+      }
+      ++summary.frames;
+      if (!evaluate) continue;
+      const Frame frame =
+          dataset.LoadFrame(i, {.left = false, .right = false, .ground_truth = true});
+      const Pose world_from_left = world_from_ref[i] * dataset.rig().reference_from_left;
+      visible.Add(frame.gt_depth, camera, world_from_left, max_depth);
+      cameras.push_back(world_from_left.translation());
       continue;
     }
     const Frame frame = dataset.LoadFrame(

@@ -22,6 +22,10 @@ struct FusionSequenceOptions {
   /// ground-truth depth.
   std::optional<std::filesystem::path> depth_dir;
   std::vector<int> skip;  ///< frames to leave out (e.g. found unreadable)
+  /// A merge (pipeline/segments.h): instead of fusing the frames, the sum of these tile folders
+  /// (other runs' <out>/tiles, of the same options), meshed; the frames are then read only to
+  /// score the mesh.
+  std::vector<std::filesystem::path> merge_tiles;
   /// Score the mesh against the dataset's world mesh when it has one (and ground-truth depth
   /// for the visible surface): accuracy and completeness within 1.5 voxels.
   bool evaluate = true;

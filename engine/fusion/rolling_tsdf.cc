@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -46,6 +48,35 @@ RollingTsdf::RollingTsdf(FusionOptions options, fs::path dir)
   fs::remove_all(dir_ / project_files::kTiles, ec);
   fs::remove(dir_ / project_files::kMesh, ec);
   EnsureWritableDir(dir_ / project_files::kTiles);
+}
+
+void RollingTsdf::AddTiles(const std::vector<fs::path>& tile_dirs) {
+  SEMAP_CHECK(!centre_ && on_disk_.empty()) << "tiles are added before anything is fused";
+  std::map<TileId, std::vector<fs::path>> parts;
+  for (const fs::path& dir : tile_dirs) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw Error(dir, "is not a folder of fusion tiles");
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      TileId id;
+      char tail = 0;
+      if (!name.ends_with(".tsdf") ||
+          std::sscanf(name.c_str(), "tile_%d_%d.tsd%c", &id.x, &id.z, &tail) != 3) {
+        continue;  // a tile's mesh, or an interrupted write's temporary file
+      }
+      parts[id].push_back(entry.path());
+    }
+  }
+  for (const auto& [id, files] : parts) {
+    TsdfVolume tile(options_.tsdf);
+    for (const fs::path& file : files) {
+      TsdfVolume part(options_.tsdf);
+      ReadTileFile(file, id, options_.tile_blocks(), &part);
+      tile.Add(part);
+    }
+    WriteTileFile(TilePath(id, ".tsdf"), id, options_.tile_blocks(), tile);
+    on_disk_.insert(id);
+  }
 }
 
 fs::path RollingTsdf::TilePath(TileId id, const std::string& extension) const {

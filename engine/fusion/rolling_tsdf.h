@@ -74,6 +74,12 @@ class RollingTsdf {
   FrameOutcome Integrate(const cv::Mat& depth_m, const cv::Mat& color, const PinholeCamera& camera,
                          const Pose& world_from_cam, const cv::Mat& sigma_m = {});
 
+  /// Adds the tiles of other runs' tile folders (<dir>/tiles of runs with the same options) to
+  /// this one's, tile by tile (TsdfVolume::Add), before anything is integrated: the merge of a
+  /// drive's segments. One tile is in memory at a time. Throws semap::Error naming a tile file
+  /// of other options or a malformed one.
+  void AddTiles(const std::vector<std::filesystem::path>& tile_dirs);
+
   /// Writes the tiles in memory, meshes every tile and writes the tile PLYs and the merged
   /// mesh. Reports stage "mesh" with one unit per tile. Call once, last.
   FusionTotals Finish(Progress& progress);

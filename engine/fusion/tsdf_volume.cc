@@ -9,6 +9,17 @@
 namespace semap {
 namespace {
 
+// Adds an observation of weight w to a voxel: the weighted mean of distances and colours, the
+// weight capped at max_weight (so the voxel keeps adapting).
+void Blend(Voxel& cell, float tsdf, const std::array<uint8_t, 3>& rgb, float w, float max_weight) {
+  const float total = cell.weight + w;
+  cell.tsdf = (cell.tsdf * cell.weight + tsdf * w) / total;
+  for (int c = 0; c < 3; ++c) {
+    cell.rgb[c] = static_cast<uint8_t>((cell.rgb[c] * cell.weight + rgb[c] * w) / total + 0.5f);
+  }
+  cell.weight = std::min(total, max_weight);
+}
+
 constexpr int kKeyBits = 21;
 constexpr uint64_t kKeyMask = (uint64_t{1} << kKeyBits) - 1;
 
@@ -68,6 +79,28 @@ std::vector<BlockKey> TsdfVolume::Keys() const {
   keys.reserve(packed.size());
   for (uint64_t p : packed) keys.push_back(UnpackBlockKey(p));
   return keys;
+}
+
+void TsdfVolume::Add(const TsdfVolume& other) {
+  SEMAP_CHECK(other.options_.voxel_m == options_.voxel_m &&
+              other.options_.label_classes == options_.label_classes)
+      << "adding TSDF volumes of other voxels";
+  const float max_weight = static_cast<float>(options_.max_weight);
+  for (const auto& [packed, from] : other.blocks_) {
+    auto& to = blocks_[packed];
+    if (!to) {
+      to = std::make_unique<VoxelBlock>(*from);
+      continue;
+    }
+    for (int v = 0; v < kBlockVoxels; ++v) {
+      const Voxel& add = from->voxels[v];
+      if (add.weight > 0) Blend(to->voxels[v], add.tsdf, add.rgb, add.weight, max_weight);
+    }
+    for (std::size_t i = 0; i < from->label_scores.size() && i < to->label_scores.size(); ++i) {
+      to->label_scores[i] = static_cast<uint16_t>(
+          std::min<int>(65535, int{to->label_scores[i]} + from->label_scores[i]));
+    }
+  }
 }
 
 void TsdfVolume::Insert(const BlockKey& key, std::unique_ptr<VoxelBlock> block) {
@@ -220,8 +253,6 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
           // near silhouettes): the weight falls linearly from one voxel to the truncation.
           if (sdf < -voxel) w *= (t + sdf) / (t - voxel);
           Voxel& cell = block.voxels[VoxelBlock::Index(x, y, z)];
-          const float total = cell.weight + w;
-          cell.tsdf = (cell.tsdf * cell.weight + tsdf * w) / total;
           std::array<uint8_t, 3> rgb = {128, 128, 128};
           if (color.type() == CV_8UC3) {
             const auto& bgr = color.at<cv::Vec3b>(v, u);
@@ -229,11 +260,7 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
           } else if (!color.empty()) {
             rgb.fill(color.at<uint8_t>(v, u));
           }
-          for (int c = 0; c < 3; ++c) {
-            cell.rgb[c] =
-                static_cast<uint8_t>((cell.rgb[c] * cell.weight + rgb[c] * w) / total + 0.5f);
-          }
-          cell.weight = std::min(total, max_weight);
+          Blend(cell, tsdf, rgb, w, max_weight);
         }
       }
     }

@@ -125,6 +125,11 @@ class TsdfVolume {
   size_t num_blocks() const { return blocks_.size(); }
   const Blocks& blocks() const { return blocks_; }
   std::vector<BlockKey> Keys() const;
+  /// Adds another volume's observations (of the same voxel size and label classes): where both
+  /// observed a voxel, the weighted mean of their distances and colours, the weights summed and
+  /// capped at max_weight; label scores summed (saturating). Volumes fused from disjoint sets of
+  /// frames add up to the volume of all of them while no voxel reaches max_weight.
+  void Add(const TsdfVolume& other);
   /// Adds a block, replacing any block at `key`.
   void Insert(const BlockKey& key, std::unique_ptr<VoxelBlock> block);
   /// Moves the blocks for which `take` returns true into a new volume.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
@@ -20,6 +21,10 @@ constexpr std::size_t kSolveCacheTiles = 12;
 
 std::int64_t Pack(const TileKey& key) {
   return (static_cast<std::int64_t>(key.x) << 32) | static_cast<std::uint32_t>(key.z);
+}
+
+TileKey Unpack(std::int64_t packed) {
+  return {static_cast<int>(packed >> 32), static_cast<int>(static_cast<std::uint32_t>(packed))};
 }
 
 std::int64_t FloorDiv(std::int64_t a, std::int64_t b) {
@@ -119,8 +124,8 @@ void GroundMap::WriteTile(const TileKey& key, const VoteTile& tile) const {
   });
 }
 
-GroundMap::VoteTile GroundMap::ReadTile(const TileKey& key) const {
-  const std::filesystem::path path = TilePath(key);
+GroundMap::VoteTile GroundMap::ReadTile(const std::filesystem::path& path,
+                                        const TileKey& key) const {
   const std::string bytes = ReadFileBytes(path);
   const int s = stride();
   constexpr std::size_t kHeader = 8 + 4 + 8 + 16 + 8;
@@ -162,7 +167,7 @@ GroundMap::VoteTile* GroundMap::Fetch(const TileKey& key, bool create) {
   auto it = resident_.find(packed);
   if (it == resident_.end()) {
     if (on_disk_.count(key)) {
-      it = resident_.emplace(packed, ReadTile(key)).first;
+      it = resident_.emplace(packed, ReadTile(TilePath(key), key)).first;
       ++tiles_read_;
     } else if (create) {
       VoteTile tile;
@@ -439,6 +444,44 @@ GroundMapSolution GroundMap::Solve(Progress& progress) {
   solution.crf_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
+}
+
+void GroundMap::WriteTiles() {
+  for (auto& [packed, tile] : resident_) {
+    const TileKey key = Unpack(packed);
+    if (!tile.dirty && on_disk_.count(key)) continue;
+    EnsureWritableDir(tile_dir_);
+    WriteTile(key, tile);
+    tile.dirty = false;
+    on_disk_.insert(key);
+    ++tiles_written_;
+  }
+}
+
+void GroundMap::AddVotes(const std::filesystem::path& tile_dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(tile_dir, ec)) {
+    throw Error(tile_dir, "is not a folder of ground-map vote tiles");
+  }
+  std::vector<std::pair<TileKey, std::filesystem::path>> files;
+  for (const auto& entry : std::filesystem::directory_iterator(tile_dir)) {
+    const std::string name = entry.path().filename().string();
+    TileKey key;
+    char tail = 0;
+    if (!name.ends_with(".gmv") ||
+        std::sscanf(name.c_str(), "votes_%d_%d.gm%c", &key.x, &key.z, &tail) != 3) {
+      continue;  // not a vote tile (e.g. an interrupted write's temporary file)
+    }
+    files.emplace_back(key, entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& [key, path] : files) {
+    const VoteTile votes = ReadTile(path, key);
+    VoteTile* tile = Fetch(key, true);
+    for (std::size_t i = 0; i < votes.data.size(); ++i) tile->data[i] += votes.data[i];
+    tile->dirty = true;
+    Evict(key);  // one tile in memory at a time, however large the map
+  }
 }
 
 GroundMapStats GroundMap::stats() const {

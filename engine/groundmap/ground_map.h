@@ -198,6 +198,16 @@ class GroundMap {
 
   GroundMapStats stats() const;
 
+  /// Writes every tile in memory to the tile folder, which then holds all of the map's votes
+  /// (the ground map stage keeps it as an output, for merges).
+  void WriteTiles();
+  /// Adds the votes of the tiles in another map's tile folder (after its WriteTiles). Maps made
+  /// with the same options and label set add up cell by cell: the votes of disjoint sets of
+  /// frames give the map of all of them, exactly where the weights are whole numbers (uniform
+  /// weighting, whole footprint weights), within float rounding otherwise. Throws semap::Error
+  /// naming a tile of other options or a malformed one.
+  void AddVotes(const std::filesystem::path& tile_dir);
+
  private:
   struct VoteTile {
     std::vector<float> data;  ///< cells x (M + 1), cell index x + tile_cells z
@@ -210,7 +220,7 @@ class GroundMap {
   VoteTile* Fetch(const TileKey& key, bool create);
   void Evict(const TileKey& key);
   void WriteTile(const TileKey& key, const VoteTile& tile) const;
-  VoteTile ReadTile(const TileKey& key) const;
+  VoteTile ReadTile(const std::filesystem::path& path, const TileKey& key) const;
   void NoteResidency();
   TileLabels SolveTile(const TileKey& key, double& energy_before, double& energy_after,
                        std::int64_t& observed);

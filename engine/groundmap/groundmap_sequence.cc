@@ -158,7 +158,7 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
   if (frames.empty()) throw Error(dataset.root(), "no frames (with labels) to map");
   EnsureWritableDir(out_dir);
   // Vote tiles of an earlier run would be mistaken for this run's.
-  fs::remove_all(out_dir / "tiles");
+  fs::remove_all(out_dir / project_files::kTiles);
 
   const PinholeCamera& camera = dataset.rig().left;
   const bool by_depth = options.map.vote == GroundMapOptions::Vote::kDepth;
@@ -167,12 +167,20 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
                 "the depth vote needs depth maps (a depth folder, e.g. the project's depth "
                 "stage) or use the flat-world vote (--vote homography)");
   }
-  GroundMap map(labels, options.map, out_dir / "tiles");
+  GroundMap map(labels, options.map, out_dir / project_files::kTiles);
   std::vector<GroundPlane> planes(dataset.size(), GroundPlane::Level(options.camera_height_m));
   double vote_ms = 0, plane_ms = 0, height_sum = 0;
+  int planned = 0;  // frames with a plane
+  const bool merge = !options.merge_votes.empty();
+  for (const fs::path& votes : options.merge_votes) map.AddVotes(votes);
   progress.BeginStage("groundmap", static_cast<std::int64_t>(frames.size()));
   for (size_t i = 0; i < frames.size(); ++i) {
     const int k = frames[i];
+    // A merge needs the planes of the frames it scores only.
+    if (merge && (!options.evaluate || i % options.eval_stride != 0)) {
+      progress.Advance();
+      continue;
+    }
     const cv::Mat frame_labels = LoadFrameLabels(dataset, options.labels, k, labels, false).labels;
     const auto t0 = Clock::now();
     // The vote's depth: the depth folder's map (the project's depth stage), else the dataset's
@@ -218,24 +226,28 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
       }
     }
     const auto t1 = Clock::now();
-    map.AddFrame(frame_labels, camera, world_from_ref[k] * dataset.rig().reference_from_left,
-                 planes[k], vote_depth);
+    if (!merge) {
+      map.AddFrame(frame_labels, camera, world_from_ref[k] * dataset.rig().reference_from_left,
+                   planes[k], vote_depth);
+    }
     const auto t2 = Clock::now();
     plane_ms += Ms(t0, t1);
     vote_ms += Ms(t1, t2);
     height_sum += planes[k].height;
+    ++planned;
     progress.Advance();
   }
   progress.EndStage();
   summary.frames = static_cast<int>(frames.size());
-  summary.vote_ms_per_frame = vote_ms / summary.frames;
-  summary.plane_ms_per_frame = plane_ms / summary.frames;
-  summary.mean_height_m = height_sum / summary.frames;
+  summary.vote_ms_per_frame = merge ? 0 : vote_ms / summary.frames;
+  summary.plane_ms_per_frame = plane_ms / std::max(planned, 1);
+  summary.mean_height_m = height_sum / std::max(planned, 1);
   std::vector<Pose> mapped;
   for (int k : frames) mapped.push_back(world_from_ref[k]);
   summary.path_length_m = PathLength(mapped);
 
   const GroundMapSolution solution = map.Solve(progress);
+  map.WriteTiles();
   summary.stats = map.stats();
   summary.crf_seconds = solution.crf_seconds;
   summary.energy_before = solution.energy_before;
@@ -248,6 +260,7 @@ GroundMapSequenceSummary BuildGroundMapSequence(const Dataset& dataset,
                                    {"options", options.ToJson()}};
   summary.outputs = WriteGroundMap(solution, labels, metadata, options.max_image_cells,
                                    options.overview_max_side, out_dir);
+  summary.outputs.push_back(project_files::kTiles);
 
   if (options.evaluate && dataset.has_gt_labels() &&
       dataset.gt_label_set().value_or("") == labels.name() && labels.has_void()) {

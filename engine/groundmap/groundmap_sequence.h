@@ -38,6 +38,10 @@ struct GroundMapSequenceOptions {
   PlaneFitOptions plane_fit;
   std::vector<std::string> plane_classes = {"road"};
   std::vector<int> skip;  ///< frames to leave out
+  /// A merge (pipeline/segments.h): instead of the frames' votes, the sum of these vote folders'
+  /// (other runs' <out>/tiles, of the same options); the frames are then read only to score the
+  /// map (planes of the scored frames, ground truth).
+  std::vector<std::filesystem::path> merge_votes;
   int first_frame = 0;
   int end_frame = -1;  ///< one past the last; -1 = to the end
   /// Back-projection scoring, every eval_stride-th mapped frame, over the scored pixels: those
@@ -97,6 +101,7 @@ struct GroundMapSequenceSummary {
   nlohmann::json ToJson() const;
 };
 
+/// Writes <out>/tiles/ (the votes, GroundMap::WriteTiles) beside the files of groundmap_file.h.
 /// `world_from_ref`: one pose of the dataset's reference camera per frame. Throws semap::Error
 /// for bad options, a wrong pose count, non-finite poses, missing labels or depth, a label image
 /// of the wrong size, an unwritable `out_dir`; semap::Cancelled on cancel.

@@ -265,6 +265,30 @@ void Dataset::AttachPoses(const fs::path& file) {
   poses_path_ = file;
 }
 
+Dataset Dataset::Segment(int first, int end, int core_first, int core_end) const {
+  if (first < 0 || end > size() || first >= end) {
+    throw Error(root_, "frames " + std::to_string(first) + ":" + std::to_string(end) +
+                           " are not a range of its " + std::to_string(size()) + " frames");
+  }
+  if (core_first < first || core_end > end || core_first >= core_end) {
+    throw Error(root_, "the segment's own frames " + std::to_string(core_first) + ":" +
+                           std::to_string(core_end) + " are not inside its frames " +
+                           std::to_string(first) + ":" + std::to_string(end));
+  }
+  Dataset d = *this;
+  const auto slice = [first, end](auto& v) {
+    if (v.empty()) return;
+    v.assign(v.begin() + first, v.begin() + end);
+  };
+  slice(d.frames_);
+  slice(d.times_);
+  slice(d.poses_);
+  d.segment_ = true;
+  d.frame_offset_ = frame_offset_ + first;
+  d.core_ = {core_first - first, core_end - first};
+  return d;
+}
+
 void Dataset::CheckFirstFrame() const {
   const FramePaths& f = frames_.front();
   if (f.right) {

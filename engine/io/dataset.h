@@ -7,9 +7,11 @@
 //  - a Semap synthetic world (synth.json beside sequences/00, with ground truth folders);
 //  - a manifest JSON ("format": "semap-dataset") listing images, intrinsics and baseline.
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
@@ -66,6 +68,26 @@ class Dataset {
   /// truncated or of a size other than image_size().
   Frame LoadFrame(int index, const FrameParts& parts = {}) const;
 
+  /// Replaces the dataset's poses with a KITTI poses file of all its frames (e.g. the odometry
+  /// of the whole drive, for the segments of a workflow). Throws semap::Error naming `file` when
+  /// it cannot be read or has another number of poses than the frames.
+  void UsePoses(const std::filesystem::path& file) { AttachPoses(file); }
+
+  /// A segment of a drive (docs/scale.md): frames [first, end) of this dataset, renumbered from
+  /// 0, of which [core_first, core_end) (indices of this dataset) are the segment's own and the
+  /// rest context, frames the per-frame stages need around it (the multi-view depth test, the
+  /// recursive labeller's history) but whose results belong to the neighbouring segments.
+  /// Throws semap::Error naming the dataset for a range outside it or a core outside the range.
+  Dataset Segment(int first, int end, int core_first, int core_end) const;
+  /// Of a segment: the index in the whole drive of its frame 0 (0 for a whole dataset).
+  int frame_offset() const { return frame_offset_; }
+  /// Of a segment: whether frame `index` (of the segment) is one of its own, not context.
+  bool IsCore(int index) const { return index >= core_.first && index < core_.second; }
+  /// Whether this is a segment with context frames or an offset (not a whole dataset).
+  bool is_segment() const { return segment_; }
+  /// The segment's own frames, [first, end) in its own numbering.
+  std::pair<int, int> core() const { return core_; }
+
  private:
   static Dataset OpenKittiSequence(const std::filesystem::path& dir);
   static Dataset OpenManifest(const std::filesystem::path& file);
@@ -86,6 +108,9 @@ class Dataset {
   std::optional<LabelSet> gt_labels_;  ///< loaded once when the dataset has ground-truth labels
   std::optional<Pose> cam_from_velo_;
   std::optional<std::filesystem::path> world_mesh_;
+  bool segment_ = false;
+  int frame_offset_ = 0;
+  std::pair<int, int> core_{0, INT32_MAX};
 };
 
 }  // namespace semap

@@ -47,6 +47,7 @@ fs::path ProjectLayout::LabelledMesh() const {
   return StageDir(stage_names::kSemantic3d) / project_files::kLabelledMesh;
 }
 fs::path ProjectLayout::GroundMapJson() const { return GroundMapDir() / project_files::kGroundMap; }
+fs::path ProjectLayout::GroundMapVotes() const { return GroundMapDir() / project_files::kTiles; }
 
 fs::path ProjectLayout::AnnotationLabelsDir() const { return AnnotationsDir() / "labels"; }
 fs::path ProjectLayout::AnnotationLabels(const std::string& stem) const {

@@ -96,6 +96,8 @@ class ProjectLayout {
   /// groundmap: map.json and the rasters beside it (groundmap/groundmap_file.h).
   std::filesystem::path GroundMapDir() const { return StageDir(stage_names::kGroundmap); }
   std::filesystem::path GroundMapJson() const;
+  /// groundmap/tiles: the map's vote tiles (GroundMap::WriteTiles), which merges add.
+  std::filesystem::path GroundMapVotes() const;
   /// recursive: the frame-labels layout of io/frame_labels.h.
   std::filesystem::path RecursiveDir() const { return StageDir(stage_names::kRecursive); }
   /// annotations: hand labels (edit/annotation_store.h): labels/<stem>.png (class ids),

@@ -68,6 +68,10 @@ class SemanticTree : public octomap::OccupancyOcTreeBase<SemanticNode> {
     return Block(node);
   }
   std::size_t pool_bytes() const { return pool_.capacity() * sizeof(std::uint16_t); }
+  /// Forgets every block's label (the CRF's), keeping the class counts.
+  void ClearLabels() {
+    for (std::size_t i = num_classes_; i < pool_.size(); i += block_stride()) pool_[i] = kNoLabel;
+  }
   void ClearAll() {
     clear();
     pool_.clear();

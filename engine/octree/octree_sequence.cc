@@ -120,9 +120,24 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> labels;
   std::vector<float> scores;
+  const bool merge = !options.merge_trees.empty();
+  bool labelled = false;  // some leaf holds class scores
+  for (const std::filesystem::path& path : options.merge_trees) {
+    const SemanticOctree part = SemanticOctree::Read(path);
+    labelled = labelled || part.Stats()["labelled_leaves"].get<std::int64_t>() > 0;
+    octree.Add(part);
+  }
   progress.BeginStage("octree", std::max(0, end - first));
   for (int i = first; i < end; ++i) {
     progress.Advance();
+    if (merge) {  // the frames a segment inserted: their cameras, for the scores by distance
+      const bool left_out =
+          std::find(options.skip.begin(), options.skip.end(), i) != options.skip.end();
+      if (left_out || !world_from_ref[i].matrix().allFinite()) continue;
+      ++summary.frames;
+      cameras.push_back((world_from_ref[i] * dataset.rig().reference_from_left).translation());
+      continue;
+    }
     const bool skipped =
         std::find(options.skip.begin(), options.skip.end(), i) != options.skip.end();
     if (skipped || !world_from_ref[i].matrix().allFinite()) {
@@ -193,6 +208,7 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
   octree.UpdateInner();
   summary.insert_ms_per_frame = summary.frames > 0 ? ms / summary.frames : 0;
 
+  labelled = labelled || summary.labelled_points > 0;
   const bool evaluate =
       options.evaluate && dataset.world_mesh() && dataset.has_gt_depth() && dataset.has_gt_labels();
   auto label_accuracy = [&] {
@@ -208,9 +224,9 @@ OctreeSequenceSummary BuildOctreeSequence(const Dataset& dataset,
   if (evaluate) {
     summary.evaluation["occupancy"] =
         EvaluateOccupancy(octree, ReadPlyMesh(*dataset.world_mesh()), 200000, cameras).ToJson();
-    if (summary.labelled_points > 0) summary.evaluation["labels_before_crf"] = label_accuracy();
+    if (labelled) summary.evaluation["labels_before_crf"] = label_accuracy();
   }
-  if (options.run_crf && summary.labelled_points > 0) {
+  if (options.run_crf && labelled) {
     summary.crf = RunOctreeCrf(octree, options.crf, progress).ToJson();
     if (evaluate) summary.evaluation["labels_after_crf"] = label_accuracy();
   }

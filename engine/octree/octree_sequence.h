@@ -53,6 +53,10 @@ struct OctreeSequenceOptions {
   /// Insert the dataset's velodyne scans (KITTI "Tr" calibration) instead of depth maps.
   bool lidar = false;
   std::vector<int> skip;  ///< frames to leave out
+  /// A merge (pipeline/segments.h): instead of inserting the frames, the sum of these trees
+  /// (other runs' octree.sot, of the same options; SemanticOctree::Add), then the CRF; the
+  /// frames are then read only to score the tree.
+  std::vector<std::filesystem::path> merge_trees;
   int first_frame = 0;
   int end_frame = -1;  ///< one past the last; -1 = to the end
   /// Score against the synthetic world's mesh and ground-truth labels (every eval_stride-th

@@ -65,8 +65,7 @@ std::vector<synth::RenderedView> OctreeSynth::views_;
 
 TEST_F(OctreeSynth, OccupancyMatchesTheWorldAndLabelsTheImages) {
   const SemanticOctree octree = Build(1);
-  const OccupancyAccuracy occupancy =
-      EvaluateOccupancy(octree, sequence_->world().SceneMesh());
+  const OccupancyAccuracy occupancy = EvaluateOccupancy(octree, sequence_->world().SceneMesh());
   const double labels = LabelAccuracyPct(octree);
   std::printf("%s\nlabel accuracy %.2f %%\n", occupancy.ToJson().dump().c_str(), labels);
   EXPECT_GT(occupancy.occupied, 10000);

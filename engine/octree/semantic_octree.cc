@@ -142,7 +142,58 @@ std::pair<const SemanticNode*, int> Descend(const SemanticTree& tree,
   return {node, max_depth};
 }
 
+// Adds leaf `b` of tree B (its log-odds hold over its whole cube) to node `a` of A covering the
+// same cube: to a's own value when a is a leaf, else to each of its leaves; space that a does
+// not know gets b's value. A leaf at the maximum depth also adds its class counts.
+void AddLeaf(SemanticTree& A, SemanticNode* a, const SemanticTree& B, const SemanticNode& b) {
+  if (A.nodeHasChildren(a)) {
+    for (unsigned int i = 0; i < 8; ++i) {
+      if (A.nodeChildExists(a, i)) {
+        AddLeaf(A, A.getNodeChild(a, i), B, b);
+      } else {
+        A.createNodeChild(a, i)->setLogOdds(b.getLogOdds());
+      }
+    }
+    return;
+  }
+  a->setLogOdds(std::clamp(a->getLogOdds() + b.getLogOdds(), A.getClampingThresMinLog(),
+                           A.getClampingThresMaxLog()));
+  if (b.block != 0) {
+    const auto counts = B.Block(b).first(B.num_classes());
+    Accumulate(A.EnsureBlock(*a).first(A.num_classes()), [&](int l) { return int{counts[l]}; });
+  }
+}
+
+// Adds the subtree of `b` (tree B) to node `a` (tree A) covering the same cube.
+void AddSubtree(SemanticTree& A, SemanticNode* a, const SemanticTree& B, const SemanticNode* b) {
+  if (!B.nodeHasChildren(b)) {
+    AddLeaf(A, a, B, *b);
+    return;
+  }
+  // A leaf of A over b's children: its value holds in each of them.
+  if (!A.nodeHasChildren(a) && a->getLogOdds() != 0) A.expandNode(a);
+  for (unsigned int i = 0; i < 8; ++i) {
+    if (!B.nodeChildExists(b, i)) continue;  // b knows nothing there
+    SemanticNode* child = A.nodeChildExists(a, i) ? A.getNodeChild(a, i) : A.createNodeChild(a, i);
+    AddSubtree(A, child, B, B.getNodeChild(b, i));
+  }
+}
+
 }  // namespace
+
+void SemanticOctree::Add(const SemanticOctree& other) {
+  if (other.num_classes_ != num_classes_ || other.options_.resolution_m != options_.resolution_m ||
+      other.label_set_ != label_set_) {
+    throw Error("octree: adding a tree of another resolution or label set");
+  }
+  const SemanticNode* b = other.tree_->getRoot();
+  if (b == nullptr) return;
+  SemanticNode* a = tree_->getRoot() != nullptr ? tree_->MutableRoot() : tree_->NewRoot();
+  AddSubtree(*tree_, a, *other.tree_, b);
+  tree_->ClearLabels();
+  inner_dirty_ = true;
+  crf_labels_ = false;
+}
 
 SemanticOctree::SemanticOctree(OctreeOptions options, int num_classes, std::string label_set)
     : options_(std::move(options)), num_classes_(num_classes), label_set_(std::move(label_set)) {

@@ -120,6 +120,12 @@ class SemanticOctree {
   /// add occupancy only.
   InsertStats InsertLabelled(const Eigen::Vector3d& origin, std::span<const Eigen::Vector3f> points,
                              std::span<const std::uint8_t> labels);
+  /// Adds another tree's evidence (of the same options and classes): each leaf's log-odds added
+  /// to this tree's over the same space (clamped as OctoMap clamps), its class counts added
+  /// (halved first where one would overflow, as insertion does). Trees of disjoint sets of frames
+  /// add up to the tree of all of them, exactly but for where a leaf's sum reaches a clamping
+  /// bound or a count overflows. Clears CRF labels. Throws semap::Error for other options.
+  void Add(const SemanticOctree& other);
   /// Brings inner nodes' occupancy up to date (OctoMap's updateInnerOccupancy).
   void UpdateInner();
   /// Merges 8 equal unlabelled siblings into their parent (OctoMap's prune).

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <array>
+#include <cmath>
+#include <map>
 #include <memory>
 
 #include "core/error.h"
@@ -13,6 +16,8 @@ namespace semap {
 namespace {
 
 constexpr int kClasses = 5;
+
+float OctreeLogOdds(double p) { return static_cast<float>(std::log(p / (1 - p))); }
 
 /// A 2 m x 2 m wall at x = 5 seen from the origin, points every 2 cm (16 per 8 cm leaf face).
 std::vector<Eigen::Vector3f> Wall(float x = 5.0F) {
@@ -96,6 +101,56 @@ TEST(SemanticOctree, CountsHalveInsteadOfOverflowing) {
     EXPECT_EQ(leaf.label, 1);
     return true;
   });
+}
+
+// Every leaf of a tree as (centre, size) -> (log-odds, counts), at the maximum depth or pruned.
+std::map<std::array<float, 4>, std::pair<float, std::vector<std::uint16_t>>> Leaves(
+    const SemanticOctree& octree) {
+  std::map<std::array<float, 4>, std::pair<float, std::vector<std::uint16_t>>> leaves;
+  octree.ForEachLeaf([&](const OctreeLeaf& leaf) {
+    leaves[{static_cast<float>(leaf.centre.x()), static_cast<float>(leaf.centre.y()),
+            static_cast<float>(leaf.centre.z()), static_cast<float>(leaf.size_m)}] = {
+        leaf.log_odds, {leaf.scores.begin(), leaf.scores.end()}};
+    return true;
+  });
+  return leaves;
+}
+
+TEST(SemanticOctree, TreesOfDisjointFramesAddUpToTheTreeOfAll) {
+  // Two views of a wall and a post from different places, crossing each other's free space:
+  // inserted one after the other into one tree, or each into its own tree and added.
+  const auto wall = Wall();
+  std::vector<Eigen::Vector3f> post;
+  for (float y = -1; y <= 1; y += 0.02F) post.emplace_back(3.0F, y, 0.5F);
+  const Eigen::Vector3d from_a = Eigen::Vector3d::Zero(), from_b(1.0, 0.2, 1.5);
+  const std::vector<std::uint8_t> wall_labels(wall.size(), 3), post_labels(post.size(), 1);
+  SemanticOctree both(OctreeOptions{}, kClasses, "object4");
+  both.InsertLabelled(from_a, wall, wall_labels);
+  both.InsertLabelled(from_b, post, post_labels);
+  SemanticOctree a(OctreeOptions{}, kClasses, "object4"), b(OctreeOptions{}, kClasses, "object4");
+  a.InsertLabelled(from_a, wall, wall_labels);
+  b.InsertLabelled(from_b, post, post_labels);
+  a.Add(b);
+  a.Prune();
+  both.Prune();
+  const auto expected = Leaves(both), merged = Leaves(a);
+  ASSERT_EQ(merged.size(), expected.size());
+  int free_twice = 0;  // leaves both views freed: their log-odds are the sum of two misses
+  for (const auto& [leaf, value] : expected) {
+    const auto it = merged.find(leaf);
+    ASSERT_NE(it, merged.end());
+    EXPECT_FLOAT_EQ(it->second.first, value.first);
+    EXPECT_EQ(it->second.second, value.second);
+    free_twice += value.first < 1.5F * OctreeLogOdds(OctreeOptions{}.prob_miss);
+  }
+  EXPECT_GT(free_twice, 0);
+  // Class counts add, and the sum is clamped as OctoMap clamps.
+  SemanticOctree c = WallTree(3), d = WallTree(3);
+  for (int i = 0; i < 5; ++i) c.Add(d);
+  EXPECT_FLOAT_EQ(c.Query({5.0, 0.3, -0.2}).occupancy, OctreeOptions{}.clamp_max);
+  EXPECT_EQ(c.Query({5.0, 0.3, -0.2}).label, 3);
+  SemanticOctree other(OctreeOptions{}, kClasses, "road13");
+  EXPECT_THROW(c.Add(other), Error);
 }
 
 TEST(SemanticOctree, BoxQueriesSplitTheVolume) {

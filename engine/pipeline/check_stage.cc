@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <exception>
+#include <map>
 
 #include "core/error.h"
 #include "core/logging.h"
 #include "io/atomic_file.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 
@@ -42,8 +44,30 @@ StageRecord CheckStage::Run(StageContext& context) {
     LogWarning("frame " + std::to_string(i) + " skipped: " + problems[i]);
     bad.push_back({{"frame", i}, {"problem", problems[i]}});
   }
+  return Record(context, bad);
+}
+
+StageRecord CheckStage::Merge(StageContext& context) {
+  std::map<int, nlohmann::json> bad;
+  for (const SegmentProject& s : *context.segments) {
+    const auto path = s.project.layout().BadFrames();
+    const auto j = nlohmann::json::parse(ReadFileBytes(path), nullptr, false);
+    if (j.is_discarded()) throw Error(path, "invalid JSON");
+    for (const auto& entry : j) {
+      const int frame = s.segment.Global(entry.at("frame").get<int>());
+      bad[frame] = {{"frame", frame}, {"problem", entry.at("problem")}};
+    }
+  }
+  nlohmann::json list = nlohmann::json::array();
+  for (auto& [frame, entry] : bad) list.push_back(std::move(entry));
+  return Record(context, list);
+}
+
+StageRecord CheckStage::Record(StageContext& context, const nlohmann::json& bad) const {
+  const int n = context.dataset.size();
   if (static_cast<int>(bad.size()) == n) {
-    throw Error(dataset.root(), "no frame could be read; first problem: " + problems[0]);
+    throw Error(context.dataset.root(),
+                "no frame could be read; first problem: " + bad[0]["problem"].get<std::string>());
   }
   context.project.StageDir(name());
   const ProjectLayout& layout = context.project.layout();
@@ -51,7 +75,9 @@ StageRecord CheckStage::Run(StageContext& context) {
   StageRecord record;
   record.outputs = {layout.Relative(layout.BadFrames())};
   record.summary = {{"frames", n}, {"bad_frames", bad.size()}};
-  if (dataset.has_poses()) record.summary["path_m"] = std::round(PathLength(dataset.poses()));
+  if (context.dataset.has_poses()) {
+    record.summary["path_m"] = std::round(PathLength(context.dataset.poses()));
+  }
   return record;
 }
 

@@ -13,6 +13,13 @@ class CheckStage : public Stage {
   std::string description() const override { return "read and validate every frame"; }
   nlohmann::json options() const override { return nlohmann::json::object(); }
   StageRecord Run(StageContext& context) override;
+  /// The union of the segments' bad frames, renumbered.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
+
+ private:
+  /// Writes check/bad_frames.json; throws semap::Error when every frame is bad.
+  StageRecord Record(StageContext& context, const nlohmann::json& bad) const;
 };
 
 /// Indices of the frames the check stage found unusable (empty when it has not run).

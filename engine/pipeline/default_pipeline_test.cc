@@ -18,6 +18,7 @@
 #include "recursive/recursive_sequence.h"
 #include "segmentation/segmentation_model.h"
 #include "segmentation/training_set.h"
+#include "street_models.h"
 #include "synth/sequence.h"
 #include "testing.h"
 
@@ -173,25 +174,10 @@ TEST_F(DefaultPipelineTest, AChangedOptionRerunsItsStageAndWhatReadsIt) {
 // trained on the street itself (small forests; a test of the wiring, not of generalisation).
 TEST_F(DefaultPipelineTest, TheModelStagesLabelTheFramesForTheSemanticStages) {
   const Dataset street = Street();
-  const LabelSet labels = LabelSet::Load(*street.gt_label_set());
-  DatasetTrainingOptions training;
-  training.frame_step = 2;
-  SegmentationOptions forest;
-  forest.forest.num_trees = 3;
-  forest.forest.max_depth = 10;
-  const fs::path segmentation = dir_->path() / "street.semapseg";
-  SegmentationModel::Train(TrainingSetFromDataset(street, labels, training), labels, forest,
-                           NullProgress())
-      .Save(segmentation);
-  RecursiveTrainOptions recursive;
-  recursive.tune_pairwise = false;
-  nlohmann::json report;
-  const fs::path knn = dir_->path() / "street.semaprec";
-  TrainRecursiveModel(street, {}, recursive, report, NullProgress()).Save(knn);
-
+  const testing::StreetModels models = testing::TrainStreetModels(street, dir_->path(), 2);
   PipelineConfig config;
-  config.label_model = segmentation.string();
-  config.recursive_model = knn.string();
+  config.label_model = models.segmentation.string();
+  config.recursive_model = models.recursive.string();
   const fs::path project_dir = dir_->path() / "with_models";
   const PipelineSummary run =
       MakeDefaultPipeline(config).Run(street, project_dir, {}, NullProgress());

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 #include "stereo/depth_sequence.h"
 
@@ -19,10 +20,13 @@ class DepthStage : public ConfiguredStage {
   std::string name() const override { return stage_names::kDepth; }
   std::string description() const override { return "disparity by SGBM, metric depth maps"; }
   std::vector<std::string> inputs() const override {
-    if (consistency_.enabled()) return {stage_names::kCheck, stage_names::kOdometry};
-    return {stage_names::kCheck};
+    if (!consistency_.enabled()) return {stage_names::kCheck};
+    return WithPoseInput({stage_names::kCheck}, given_poses_);
   }
   StageRecord Run(StageContext& context) override;
+  /// The segments' own maps, renumbered, and the accuracy of all of them.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
   StereoOptions options_;

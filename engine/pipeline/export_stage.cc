@@ -74,8 +74,10 @@ StageRecord ExportStage::Run(StageContext& context) {
   const GtExportInputs inputs =
       ProjectExportInputs(layout, labels, context.dataset.image_size(), options_, layout.DepthDir(),
                           /*overrides=*/true);
-  std::vector<int> frames(context.dataset.size());
-  for (int i = 0; i < context.dataset.size(); ++i) frames[i] = i;
+  std::vector<int> frames;  // a segment's own frames (the export of a segment is not merged)
+  for (int i = 0; i < context.dataset.size(); ++i) {
+    if (context.dataset.IsCore(i)) frames.push_back(i);
+  }
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const fs::path out = context.project.StageDir(name());
   const GtExportSummary s = ExportGroundTruth(context.dataset, poses, mesh.mesh, frames, options_,

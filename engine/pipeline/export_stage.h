@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 #include "semantic3d/gt_export.h"
 
@@ -41,7 +42,7 @@ class ExportStage : public ConfiguredStage {
   }
   nlohmann::json fingerprint(const Project* project) const override;
   std::vector<std::string> inputs() const override {
-    return {stage_names::kSemantic3d, stage_names::kOdometry, stage_names::kDepth};
+    return WithPoseInput({stage_names::kSemantic3d, stage_names::kDepth}, given_poses_);
   }
   StageRecord Run(StageContext& context) override;
 

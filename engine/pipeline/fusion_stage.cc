@@ -4,13 +4,24 @@
 
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 
-StageRecord FusionStage::Run(StageContext& context) {
+StageRecord FusionStage::Merge(StageContext& context) {
+  StageRecord record = Build(context, SegmentParts(*context.segments, [](const ProjectLayout& l) {
+                               return l.FusionTiles();
+                             }));
+  NoteMerge(record, *context.segments, name(), "integration_ms_per_frame");
+  return record;
+}
+
+StageRecord FusionStage::Build(StageContext& context,
+                               std::vector<std::filesystem::path> merge_tiles) const {
   FusionSequenceOptions options;
   options.fusion = options_;
-  options.skip = BadFrames(context.project);
+  options.merge_tiles = std::move(merge_tiles);
+  options.skip = FramesLeftOut(context);
   if (!gt_depth_) options.depth_dir = context.project.layout().DepthDir();
   const std::vector<Pose> poses = StagePoses(context.project, context.dataset, given_poses_);
   const FusionSequenceSummary result = FuseSequence(

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "fusion/fusion_sequence.h"
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 
 namespace semap {
@@ -20,11 +21,15 @@ class FusionStage : public ConfiguredStage {
     return "TSDF fusion in a rolling grid of tiles, mesh by marching tetrahedra or cubes";
   }
   std::vector<std::string> inputs() const override {
-    return {stage_names::kDepth, stage_names::kOdometry};
+    return WithPoseInput({stage_names::kDepth}, given_poses_);
   }
-  StageRecord Run(StageContext& context) override;
+  StageRecord Run(StageContext& context) override { return Build(context, {}); }
+  /// The segments' tiles added (TsdfVolume::Add), then meshed and scored as one.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
+  StageRecord Build(StageContext& context, std::vector<std::filesystem::path> merge_tiles) const;
   FusionOptions options_;
   bool given_poses_;
   bool gt_depth_;

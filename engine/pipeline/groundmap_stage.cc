@@ -5,15 +5,26 @@
 #include "io/frame_labels.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 
-StageRecord GroundmapStage::Run(StageContext& context) {
+StageRecord GroundmapStage::Merge(StageContext& context) {
+  StageRecord record = Build(context, SegmentParts(*context.segments, [](const ProjectLayout& l) {
+                               return l.GroundMapVotes();
+                             }));
+  NoteMerge(record, *context.segments, name(), "vote_ms_per_frame");
+  return record;
+}
+
+StageRecord GroundmapStage::Build(StageContext& context,
+                                  std::vector<std::filesystem::path> merge_votes) const {
   if (auto skipped = SkipWithoutFrameLabels(name(), labels_, context)) return *skipped;
   StageRecord record;
   GroundMapSequenceOptions options = options_;
+  options.merge_votes = std::move(merge_votes);
   options.labels = ResolveLabelSource(labels_, context.project.dir(), context.dataset);
-  const std::vector<int> bad = BadFrames(context.project);
+  const std::vector<int> bad = FramesLeftOut(context);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   if (options.height == GroundMapSequenceOptions::Height::kStereo ||
       options.map.vote == GroundMapOptions::Vote::kDepth) {

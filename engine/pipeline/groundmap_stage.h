@@ -3,6 +3,7 @@
 #include <string>
 
 #include "groundmap/groundmap_sequence.h"
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 
 namespace semap {
@@ -26,12 +27,16 @@ class GroundmapStage : public ConfiguredStage {
            "and a Potts CRF";
   }
   std::vector<std::string> inputs() const override {
-    return {stage_names::kDepth, stage_names::kOdometry};
+    return WithPoseInput({stage_names::kDepth}, given_poses_);
   }
   std::vector<std::string> optional_inputs() const override { return {stage_names::kLabels}; }
-  StageRecord Run(StageContext& context) override;
+  StageRecord Run(StageContext& context) override { return Build(context, {}); }
+  /// The segments' vote tiles added, then the CRF and the evaluation of the whole map.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
+  StageRecord Build(StageContext& context, std::vector<std::filesystem::path> merge_votes) const;
   GroundMapSequenceOptions options_;
   std::string labels_;
   bool given_poses_;

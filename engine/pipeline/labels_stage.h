@@ -29,8 +29,13 @@ class LabelsStage : public ConfiguredStage {
     return {stage_names::kCheck, stage_names::kDepth};
   }
   StageRecord Run(StageContext& context) override;
+  /// The segments' own frames' labels, renumbered, and their confusion matrices added.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
+  StageRecord Record(const LabelSequenceSummary& s) const;
+
   std::filesystem::path model_;
   LabelSequenceOptions options_;
   bool gt_depth_;

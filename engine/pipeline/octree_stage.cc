@@ -5,12 +5,23 @@
 #include "io/frame_labels.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 
-StageRecord OctreeStage::Run(StageContext& context) {
+StageRecord OctreeStage::Merge(StageContext& context) {
+  StageRecord record = Build(context, SegmentParts(*context.segments, [](const ProjectLayout& l) {
+                               return l.SemanticOctree();
+                             }));
+  NoteMerge(record, *context.segments, name(), "insert_ms_per_frame");
+  return record;
+}
+
+StageRecord OctreeStage::Build(StageContext& context,
+                               std::vector<std::filesystem::path> merge_trees) const {
   OctreeSequenceOptions options = options_;
-  const std::vector<int> bad = BadFrames(context.project);
+  options.merge_trees = std::move(merge_trees);
+  const std::vector<int> bad = FramesLeftOut(context);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   const ProjectLayout& layout = context.project.layout();
   if (!gt_depth_ && !options.lidar) options.depth_dir = layout.DepthDir();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "octree/octree_sequence.h"
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 
 namespace semap {
@@ -22,12 +23,16 @@ class OctreeStage : public ConfiguredStage {
     return "semantic octree (OctoMap occupancy + class scores) with a hierarchical CRF";
   }
   std::vector<std::string> inputs() const override {
-    return {stage_names::kDepth, stage_names::kOdometry};
+    return WithPoseInput({stage_names::kDepth}, given_poses_);
   }
   std::vector<std::string> optional_inputs() const override { return {stage_names::kLabels}; }
-  StageRecord Run(StageContext& context) override;
+  StageRecord Run(StageContext& context) override { return Build(context, {}); }
+  /// The segments' trees added (SemanticOctree::Add), then the CRF and the evaluation.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
+  StageRecord Build(StageContext& context, std::vector<std::filesystem::path> merge_trees) const;
   OctreeSequenceOptions options_;
   bool given_poses_;
   bool gt_depth_;

@@ -22,6 +22,13 @@ class OdometryStage : public ConfiguredStage {
   OdometryOptions options_;
 };
 
+/// A stage's inputs `inputs` plus the odometry stage when the stage poses come from it (not
+/// `given`).
+inline std::vector<std::string> WithPoseInput(std::vector<std::string> inputs, bool given) {
+  if (!given) inputs.push_back(stage_names::kOdometry);
+  return inputs;
+}
+
 /// The poses later stages use (PoseSource): the dataset's own when `given` is true, else the
 /// odometry stage's estimate. Throws semap::Error when that source has none.
 std::vector<Pose> StagePoses(const Project& project, const Dataset& dataset, bool given);

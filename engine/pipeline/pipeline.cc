@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "io/frame_labels.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 namespace fs = std::filesystem;
@@ -29,7 +30,43 @@ std::string FileStamp(const fs::path& path) {
   return path.string() + ":" + std::to_string(size) + ":" + std::to_string(time);
 }
 
+// A stage's merge after checking that every segment ran it with the merge's options; a stage
+// every segment skipped (summary "skipped": why) is skipped in the merge too.
+StageRecord MergeOrSkip(Stage& stage, StageContext& context) {
+  int skipped = 0;
+  for (const SegmentProject& s : *context.segments) {
+    const StageRecord* record = s.project.FindStage(stage.name());
+    if (record == nullptr) {
+      throw Error(s.project.manifest_path(),
+                  "has no " + stage.name() + " stage to merge (run the segment with it)");
+    }
+    if (record->options != stage.options()) {
+      throw Error(s.project.manifest_path(),
+                  "ran " + stage.name() +
+                      " with other options than the merge's: run the segments and the merge with "
+                      "the same options");
+    }
+    skipped += record->summary.contains("skipped") && record->summary["skipped"].is_string();
+  }
+  if (skipped == static_cast<int>(context.segments->size())) {
+    StageRecord record;
+    record.summary = context.segments->front().project.FindStage(stage.name())->summary;
+    return record;
+  }
+  if (skipped > 0) {
+    throw Error(context.project.manifest_path(),
+                stage.name() + " was skipped in some segments and not in others");
+  }
+  return stage.Merge(context);
+}
+
 }  // namespace
+
+StageRecord Stage::Merge(StageContext& context) {
+  (void)context;
+  SEMAP_CHECK(false) << name() << " cannot be merged";
+  return {};
+}
 
 nlohmann::json FileFingerprint(const fs::path& path) {
   std::error_code ec;
@@ -78,27 +115,34 @@ std::string DatasetFingerprint(const Dataset& dataset) {
   field(FileStamp(dataset.frames().front().left));
   field(FileStamp(dataset.frames().back().left));
   if (dataset.poses_path()) field(FileStamp(*dataset.poses_path()));
+  if (dataset.is_segment()) {
+    field(std::to_string(dataset.frame_offset()));
+    field(std::to_string(dataset.core().first) + ":" + std::to_string(dataset.core().second));
+  }
   return Hex(Fnv1a(text));
 }
 
 nlohmann::json DescribeDataset(const Dataset& dataset) {
   const StereoRig& rig = dataset.rig();
-  return {{"path", fs::absolute(dataset.root()).string()},
-          {"kind", dataset.kind()},
-          {"frames", dataset.size()},
-          {"width", rig.left.width},
-          {"height", rig.left.height},
-          {"color", dataset.is_color()},
-          {"fx", rig.left.fx},
-          {"fy", rig.left.fy},
-          {"cx", rig.left.cx},
-          {"cy", rig.left.cy},
-          {"baseline_m", rig.baseline_m},
-          {"right_images", dataset.num_right_images()},
-          {"poses", dataset.has_poses()},
-          {"gt_labels", dataset.has_gt_labels()},
-          {"gt_depth", dataset.has_gt_depth()},
-          {"fingerprint", DatasetFingerprint(dataset)}};
+  nlohmann::json described = {{"path", fs::absolute(dataset.root()).string()},
+                              {"kind", dataset.kind()},
+                              {"frames", dataset.size()},
+                              {"width", rig.left.width},
+                              {"height", rig.left.height},
+                              {"color", dataset.is_color()},
+                              {"fx", rig.left.fx},
+                              {"fy", rig.left.fy},
+                              {"cx", rig.left.cx},
+                              {"cy", rig.left.cy},
+                              {"baseline_m", rig.baseline_m},
+                              {"right_images", dataset.num_right_images()},
+                              {"poses", dataset.has_poses()},
+                              {"gt_labels", dataset.has_gt_labels()},
+                              {"gt_depth", dataset.has_gt_depth()},
+                              {"fingerprint", DatasetFingerprint(dataset)}};
+  if (dataset.poses_path()) described["poses_file"] = fs::absolute(*dataset.poses_path()).string();
+  if (dataset.is_segment()) described["segment"] = DescribeSegment(dataset);
+  return described;
 }
 
 void Pipeline::Add(std::unique_ptr<Stage> stage) {
@@ -183,6 +227,8 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
   project.SetDataset(DescribeDataset(dataset));
   if (is_new) project.Save();  // a project from the start, even if its first stage is cancelled
   const std::vector<StagePlan> plan = Plan(dataset, &project, options);
+  std::vector<SegmentProject> segments;
+  if (!options.merge_from.empty()) segments = OpenSegments(options.merge_from, dataset);
   PipelineSummary summary;
   for (size_t i = 0; i < stages_.size(); ++i) {
     const Stage& stage = *stages_[i];
@@ -198,8 +244,12 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
     project.BeginStage(step.name);
     StageRecord record;
     try {
-      StageContext context{dataset, project, progress};
-      record = stages_[i]->Run(context);
+      StageContext context{dataset, project, progress, segments.empty() ? nullptr : &segments};
+      const bool merge = !segments.empty() && stage.mergeable();
+      if (merge)
+        LogInfo("stage " + step.name + ": merged from " + std::to_string(segments.size()) +
+                " segments");
+      record = merge ? MergeOrSkip(*stages_[i], context) : stages_[i]->Run(context);
     } catch (...) {
       project.AbortStage();  // the previous outputs and their record stay
       throw;

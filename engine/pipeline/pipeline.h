@@ -13,6 +13,9 @@ namespace semap {
 struct PipelineOptions {
   std::vector<std::string> only;  ///< run just these stages (and reuse the rest); empty = all
   bool force = false;             ///< re-run even when the cached record is valid
+  /// Segment projects of this dataset (`semap run --frames`) to merge: the mergeable stages
+  /// combine their outputs instead of running (pipeline/segments.h).
+  std::vector<std::filesystem::path> merge_from;
 };
 
 struct StageOutcome {

@@ -1,10 +1,14 @@
 #include "pipeline/recursive_stage.h"
 
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/frame_labels.h"
 #include "pipeline/odometry_stage.h"
+#include "pipeline/segments.h"
 #include "recursive/recursive_sequence.h"
 
 namespace semap {
@@ -25,9 +29,54 @@ StageRecord RecursiveStage::Run(StageContext& context) {
   if (!gt_depth_) depth.dir = context.project.layout().DepthDir();
   RecursiveRunOptions run;
   run.labeller = options_;
+  run.scored = context.dataset.core();
   const RecursiveRunSummary s =
       RunRecursiveLabelling(context.dataset, model, depth, poses, lost, run,
                             context.project.StageDir(name()), context.progress);
+  return Record(s);
+}
+
+StageRecord RecursiveStage::Merge(StageContext& context) {
+  const std::filesystem::path dir = context.project.StageDir(name());
+  RecursiveRunSummary s;
+  for (const std::string& file : CopyCoreFrameFiles(*context.segments, name(), dir)) {
+    s.frames += std::filesystem::path(file).parent_path() == "index";
+  }
+  const auto mean = [&](const char* pointer) {
+    return FrameWeightedMean(*context.segments, name(), pointer);
+  };
+  s.mean_nodes = mean("/mean_nodes");
+  s.mean_ms = {mean("/ms_per_frame/superpixels"), mean("/ms_per_frame/features"),
+               mean("/ms_per_frame/knn"), mean("/ms_per_frame/mst"), mean("/ms_per_frame/bp")};
+  std::optional<RecursiveEvaluation> evaluation;
+  for (const SegmentProject& segment : *context.segments) {
+    s.fallbacks += segment.project.FindStage(name())->summary.value("fallbacks", 0);
+    const std::filesystem::path file = segment.project.dir() / name() / project_files::kEvaluation;
+    if (!std::filesystem::exists(file)) continue;
+    const auto rename = [&](const std::string& stem) {
+      const std::optional<int> frame = FrameOfFileName(stem + ".");
+      return frame ? FrameStem(segment.segment.Global(*frame)) : stem;
+    };
+    const RecursiveEvaluation e = RecursiveEvaluation::Read(file, rename);
+    if (evaluation) {
+      evaluation->Merge(e);
+    } else {
+      evaluation = e;
+    }
+  }
+  s.outputs = {"index/", "color/", "scores/", project_files::kSummary};
+  if (evaluation) {
+    s.evaluation = evaluation->Scores();
+    evaluation->Write(dir / project_files::kEvaluation);
+    s.outputs.push_back(project_files::kEvaluation);
+  }
+  WriteTextFileAtomically(dir / project_files::kSummary, s.ToJson().dump(2) + "\n");
+  StageRecord record = Record(s);
+  record.summary["merged_segments"] = context.segments->size();
+  return record;
+}
+
+StageRecord RecursiveStage::Record(const RecursiveRunSummary& s) const {
   StageRecord record;
   for (const std::string& file : s.outputs) record.outputs.push_back(name() + "/" + file);
   record.summary = s.ToJson();

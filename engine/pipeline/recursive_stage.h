@@ -2,8 +2,10 @@
 
 #include <filesystem>
 
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 #include "recursive/recursive_labeller.h"
+#include "recursive/recursive_sequence.h"
 
 namespace semap {
 
@@ -29,15 +31,19 @@ class RecursiveStage : public ConfiguredStage {
     return FileFingerprint(model_);
   }
   std::vector<std::string> inputs() const override {
-    return {stage_names::kDepth, stage_names::kOdometry};
+    return WithPoseInput({stage_names::kDepth}, given_poses_);
   }
   StageRecord Run(StageContext& context) override;
+  /// The segments' own frames' labels, renumbered, and their evaluations added.
+  bool mergeable() const override { return true; }
+  StageRecord Merge(StageContext& context) override;
 
  private:
   std::filesystem::path model_;
   RecursiveOptions options_;
   bool given_poses_;
   bool gt_depth_;
+  StageRecord Record(const RecursiveRunSummary& s) const;
 };
 
 }  // namespace semap

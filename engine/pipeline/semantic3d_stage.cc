@@ -5,6 +5,7 @@
 #include "core/logging.h"
 #include "pipeline/check_stage.h"
 #include "pipeline/odometry_stage.h"
+#include "pipeline/segments.h"
 
 namespace semap {
 
@@ -20,7 +21,7 @@ StageRecord Semantic3dStage::Run(StageContext& context) {
     return record;
   }
   Semantic3dOptions options = options_;
-  const std::vector<int> bad = BadFrames(context.project);
+  const std::vector<int> bad = FramesLeftOut(context);
   options.skip.insert(options.skip.end(), bad.begin(), bad.end());
   const FrameLabelSource source =
       ResolveLabelSource(labels_, context.project.dir(), context.dataset);

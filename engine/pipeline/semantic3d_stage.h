@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "pipeline/odometry_stage.h"
 #include "pipeline/pipeline_config.h"
 #include "semantic3d/semantic3d_sequence.h"
 
@@ -23,7 +24,7 @@ class Semantic3dStage : public ConfiguredStage {
     return "labelled mesh: face votes or a CRF on the mesh vertices from the frames' labels";
   }
   std::vector<std::string> inputs() const override {
-    return {stage_names::kFusion, stage_names::kOdometry};
+    return WithPoseInput({stage_names::kFusion}, given_poses_);
   }
   std::vector<std::string> optional_inputs() const override { return {stage_names::kLabels}; }
   StageRecord Run(StageContext& context) override;

@@ -16,10 +16,16 @@
 
 namespace semap {
 
+struct SegmentProject;
+
 struct StageContext {
   const Dataset& dataset;
   Project& project;
   Progress& progress;
+  /// In a merge (PipelineOptions::merge_from, pipeline/segments.h): the segments whose outputs a
+  /// mergeable stage combines, each with a record of that stage made with the same options;
+  /// null in a plain run.
+  const std::vector<SegmentProject>* segments = nullptr;
 };
 
 /// A file's path, size and modification time: stands for its content in a stage's options
@@ -61,6 +67,12 @@ class Stage {
   /// Writes outputs under context.project.StageDir(name()) and returns the summary (figures for
   /// the report) and the outputs. Throws semap::Error for bad input, semap::Cancelled on cancel.
   virtual StageRecord Run(StageContext& context) = 0;
+  /// Whether Merge can build this stage's outputs from the segments' (a merge runs the other
+  /// stages whole, on the merged outputs of their inputs).
+  virtual bool mergeable() const { return false; }
+  /// Writes the outputs of the whole drive from the same stage's outputs in context.segments
+  /// (docs/scale.md: exact where the sums allow) and returns the record, as Run does.
+  virtual StageRecord Merge(StageContext& context);
 };
 
 }  // namespace semap

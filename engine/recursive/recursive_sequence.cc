@@ -9,6 +9,7 @@
 #include "io/class_scores.h"
 #include "io/frame_labels.h"
 #include "io/image_io.h"
+#include "io/json_fields.h"
 #include "io/label_image.h"
 #include "io/pfm.h"
 #include "io/project.h"
@@ -250,6 +251,55 @@ nlohmann::json RecursiveRunSummary::ToJson() const {
           {"evaluation", evaluation}};
 }
 
+void RecursiveEvaluation::Merge(const RecursiveEvaluation& other) {
+  const auto add = [](std::optional<ConfusionMatrix>& to, const std::optional<ConfusionMatrix>& m) {
+    if (!m) return;
+    if (to) {
+      to->Merge(*m);
+    } else {
+      to = m;
+    }
+  };
+  add(single, other.single);
+  add(recursive, other.recursive);
+  covered += other.covered;
+  truth_pixels += other.truth_pixels;
+}
+
+nlohmann::json RecursiveEvaluation::Scores() const {
+  if (truth_pixels <= 0 || !recursive) return nullptr;
+  nlohmann::json j = {{"coverage_pct", std::round(1000.0 * covered / truth_pixels) / 10},
+                      {"recursive", RecursiveScores(*recursive)}};
+  if (single) j["single"] = RecursiveScores(*single);
+  return j;
+}
+
+void RecursiveEvaluation::Write(const fs::path& file) const {
+  nlohmann::json j = {{"covered_pixels", covered}, {"truth_pixels", truth_pixels}};
+  if (recursive) j["recursive"] = recursive->ToJson();
+  if (single) j["single"] = single->ToJson();
+  WriteTextFileAtomically(file, j.dump(1) + "\n");
+}
+
+RecursiveEvaluation RecursiveEvaluation::Read(
+    const fs::path& file, const std::function<std::string(const std::string&)>& rename) {
+  const nlohmann::json j = json::ReadFile(file);
+  RecursiveEvaluation e;
+  try {
+    e.covered = j.at("covered_pixels").get<std::int64_t>();
+    e.truth_pixels = j.at("truth_pixels").get<std::int64_t>();
+    for (const char* key : {"recursive", "single"}) {
+      if (!j.contains(key)) continue;
+      const LabelSet labels = LabelSet::Load(j[key].at("label_set").get<std::string>());
+      (std::string(key) == "single" ? e.single : e.recursive) =
+          ConfusionMatrix::FromJson(j[key], labels, file.string(), rename);
+    }
+  } catch (const nlohmann::json::exception& ex) {
+    throw Error(file, std::string("malformed evaluation: ") + ex.what());
+  }
+  return e;
+}
+
 RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const RecursiveModel& model,
                                           const RecursiveDepthSource& depth,
                                           const std::vector<Pose>& poses, const std::set<int>& lost,
@@ -272,8 +322,11 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
   EnsureWritableDir(out_dir / "index");
   EnsureWritableDir(out_dir / "color");
   if (options.write_marginals) EnsureWritableDir(out_dir / "scores");
-  ConfusionMatrix single(labels), recursive(labels);
-  std::int64_t covered = 0, truth_pixels = 0;
+  RecursiveEvaluation evaluation;
+  ConfusionMatrix& single = evaluation.single.emplace(labels);
+  ConfusionMatrix& recursive = evaluation.recursive.emplace(labels);
+  std::int64_t& covered = evaluation.covered;
+  std::int64_t& truth_pixels = evaluation.truth_pixels;
   RecursiveRunSummary summary;
   double nodes = 0;
   progress.BeginStage("recursive", end - options.first_frame);
@@ -294,7 +347,8 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
       scores.p = result.PixelMarginals(model.num_labels);
       WriteClassScores(ClassScoresPath(out_dir, stem), scores);
     }
-    if (mapping && !frame.gt_labels.empty()) {
+    if (mapping && !frame.gt_labels.empty() && f >= options.scored.first &&
+        f < options.scored.second) {
       // The paper's "effective" ground truth: only where the labeller has 3D.
       cv::Mat gt = mapping->Apply(frame.gt_labels);
       const cv::Mat truth_mask = gt != labels.void_id();
@@ -324,12 +378,13 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
   summary.mean_nodes = nodes / n;
   summary.mean_ms = {summary.mean_ms.superpixels / n, summary.mean_ms.features / n,
                      summary.mean_ms.knn / n, summary.mean_ms.mst / n, summary.mean_ms.bp / n};
-  if (truth_pixels > 0) {
-    summary.evaluation["coverage_pct"] = std::round(1000.0 * covered / truth_pixels) / 10;
-    summary.evaluation["recursive"] = RecursiveScores(recursive);
-    if (options.compare_single) summary.evaluation["single"] = RecursiveScores(single);
-  }
+  if (!options.compare_single) evaluation.single.reset();
   summary.outputs = {"index/", "color/", project_files::kSummary};
+  if (truth_pixels > 0) {
+    summary.evaluation = evaluation.Scores();
+    evaluation.Write(out_dir / project_files::kEvaluation);
+    summary.outputs.push_back(project_files::kEvaluation);
+  }
   if (options.write_marginals) summary.outputs.insert(summary.outputs.begin() + 2, "scores/");
   WriteTextFileAtomically(out_dir / project_files::kSummary, summary.ToJson().dump(2) + "\n");
   return summary;

@@ -3,10 +3,14 @@
 // (mapped to the model's label set, object4 by default), and labelling a sequence with per-frame
 // outputs, timings and, where ground truth exists, single-frame against recursive scores.
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/progress.h"
@@ -47,6 +51,9 @@ struct RecursiveRunOptions {
   bool write_marginals = true;  ///< scores/%06d.npz (uint8 marginals) beside index/
   /// Also infer every frame alone on the same superpixels and score both (needs ground truth).
   bool compare_single = true;
+  /// Frames scored against the ground truth, [first, end) (a segment's own frames); the
+  /// others are labelled (the recursion's history) but not scored.
+  std::pair<int, int> scored = {0, INT32_MAX};
 };
 
 struct RecursiveRunSummary {
@@ -68,6 +75,23 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
                                           const std::vector<Pose>& poses, const std::set<int>& lost,
                                           const RecursiveRunOptions& options,
                                           const std::filesystem::path& out_dir, Progress& progress);
+
+/// The evaluation's pixel counts: <out_dir>/evaluation.json, which RunRecursiveLabelling writes
+/// when it scores, so that segments' evaluations add up (RecursiveEvaluation::Merge).
+struct RecursiveEvaluation {
+  std::optional<ConfusionMatrix> single, recursive;
+  std::int64_t covered = 0, truth_pixels = 0;
+
+  /// Adds another evaluation of the same label set.
+  void Merge(const RecursiveEvaluation& other);
+  /// RecursiveRunSummary::evaluation: {"coverage_pct", "recursive", "single"}; null when empty.
+  nlohmann::json Scores() const;
+  void Write(const std::filesystem::path& file) const;
+  /// Throws semap::Error naming `file` when it is missing or malformed; frames renamed by
+  /// `rename` (ConfusionMatrix::FromJson).
+  static RecursiveEvaluation Read(const std::filesystem::path& file,
+                                  const std::function<std::string(const std::string&)>& rename);
+};
 
 /// Recall, precision and F1 per class and global / class-average accuracy of a confusion
 /// matrix, the figures of the paper's Tables 2 and 3.

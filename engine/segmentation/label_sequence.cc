@@ -115,6 +115,14 @@ void WriteImageLabelling(const fs::path& dir, const std::string& stem,
   WriteClassScores(ClassScoresPath(dir, stem), labelling.scores, encoding);
 }
 
+void WriteLabelEvaluation(const ConfusionMatrix& unary, const ConfusionMatrix& crf,
+                          const fs::path& out_dir, LabelSequenceSummary& summary) {
+  summary.evaluation = {{"unary", unary.ToJson()}, {"crf", crf.ToJson()}};
+  summary.scores = {{"unary", Headline(unary)}, {"crf", Headline(crf)}};
+  WriteTextFileAtomically(out_dir / project_files::kEvaluation, summary.evaluation.dump(2));
+  summary.outputs.push_back(project_files::kEvaluation);
+}
+
 LabelSequenceSummary LabelSequence(const Dataset& dataset, const SegmentationModel& model,
                                    const LabelSequenceOptions& options, const fs::path& out_dir,
                                    Progress& progress) {
@@ -207,12 +215,7 @@ LabelSequenceSummary LabelSequence(const Dataset& dataset, const SegmentationMod
   summary.energy_unary_argmin /= n;
   summary.energy_crf /= n;
   summary.outputs = {"index", "color", "scores"};
-  if (evaluate) {
-    summary.evaluation = {{"unary", unary.ToJson()}, {"crf", final_labels.ToJson()}};
-    summary.scores = {{"unary", Headline(unary)}, {"crf", Headline(final_labels)}};
-    WriteTextFileAtomically(out_dir / project_files::kEvaluation, summary.evaluation.dump(2));
-    summary.outputs.push_back(project_files::kEvaluation);
-  }
+  if (evaluate) WriteLabelEvaluation(unary, final_labels, out_dir, summary);
   return summary;
 }
 

@@ -19,6 +19,8 @@
 
 namespace semap {
 
+class ConfusionMatrix;
+
 struct LabelSequenceOptions {
   /// Classify every stride-th pixel and interpolate the probabilities (Classify).
   int stride = 2;
@@ -101,6 +103,11 @@ struct LabelSequenceSummary {
   std::vector<std::string> outputs;  ///< relative to the output folder
   nlohmann::json ToJson() const;
 };
+
+/// Writes <out_dir>/evaluation.json of the classifier's and the CRF's confusion matrices and puts
+/// them and their headline figures into `summary` (evaluation, scores, outputs).
+void WriteLabelEvaluation(const ConfusionMatrix& unary, const ConfusionMatrix& crf,
+                          const std::filesystem::path& out_dir, LabelSequenceSummary& summary);
 
 /// Labels the frames of `dataset` with `model` into `out_dir` (index/, color/, scores/, and
 /// evaluation.json when scored). Throws semap::Error for bad options, a model whose label set

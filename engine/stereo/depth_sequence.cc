@@ -45,6 +45,21 @@ struct RawDepth {
   PosedDepth view;
 };
 
+// The sequence's evaluation: error by ground-truth depth band.
+DepthEvaluator SequenceEvaluator(const StereoRig& rig) {
+  return DepthEvaluator({0, 10, 20, 40, 80}, rig.baseline_m * rig.left.fx);
+}
+
+nlohmann::json AccuracyJson(const DepthEvaluator& evaluator) {
+  nlohmann::json bands = nlohmann::json::array();
+  for (const auto& b : evaluator.Bands()) bands.push_back(b.ToJson());
+  const DepthBandMetrics all = evaluator.Overall();
+  return {{"bands", bands},
+          {"median_rel_error_pct", all.median_rel_error_pct},
+          {"bad_2px_pct", all.bad_pct},
+          {"density_pct", all.density_pct}};
+}
+
 }  // namespace
 
 DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
@@ -66,7 +81,7 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
   }
   EnsureWritableDir(out_dir);
   const StereoRig& rig = dataset.rig();
-  DepthEvaluator evaluator({0, 10, 20, 40, 80}, rig.baseline_m * rig.left.fx);
+  DepthEvaluator evaluator = SequenceEvaluator(rig);
   DepthSequenceSummary summary;
   double sgbm_seconds = 0, refine_seconds = 0, consistency_seconds = 0;
   int64_t valid = 0, pixels = 0, tested = 0, dropped = 0;
@@ -167,16 +182,23 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
       summary.frames > 0 ? 1000 * consistency_seconds / summary.frames : 0;
   summary.consistency_dropped_pct = tested > 0 ? 100.0 * dropped / tested : 0;
   summary.valid_pct = pixels > 0 ? 100.0 * valid / pixels : 0;
-  if (evaluate) {
-    nlohmann::json bands = nlohmann::json::array();
-    for (const auto& b : evaluator.Bands()) bands.push_back(b.ToJson());
-    const DepthBandMetrics all = evaluator.Overall();
-    summary.accuracy = {{"bands", bands},
-                        {"median_rel_error_pct", all.median_rel_error_pct},
-                        {"bad_2px_pct", all.bad_pct},
-                        {"density_pct", all.density_pct}};
-  }
+  if (evaluate) summary.accuracy = AccuracyJson(evaluator);
   return summary;
+}
+
+nlohmann::json EvaluateDepthMaps(const Dataset& dataset, const fs::path& dir,
+                                 const std::vector<int>& frames, Progress& progress) {
+  if (!dataset.has_gt_depth()) return nullptr;
+  DepthEvaluator evaluator = SequenceEvaluator(dataset.rig());
+  progress.BeginStage("depth eval", static_cast<std::int64_t>(frames.size()));
+  for (int k : frames) {
+    const cv::Mat truth =
+        dataset.LoadFrame(k, {.left = false, .right = false, .ground_truth = true}).gt_depth;
+    if (!truth.empty()) evaluator.Add(ReadPfm(DepthMapPath(dir, k)), truth);
+    progress.Advance();
+  }
+  progress.EndStage();
+  return AccuracyJson(evaluator);
 }
 
 }  // namespace semap

@@ -49,6 +49,12 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
                                           const DepthSequenceOptions& options,
                                           const std::filesystem::path& out_dir, Progress& progress);
 
+/// The accuracy ComputeDepthSequence reports (DepthSequenceSummary::accuracy) of the depth maps
+/// <dir>/%06d.pfm of `frames` against the dataset's ground-truth depth; null when the dataset
+/// has none. Throws semap::Error naming an unreadable map.
+nlohmann::json EvaluateDepthMaps(const Dataset& dataset, const std::filesystem::path& dir,
+                                 const std::vector<int>& frames, Progress& progress);
+
 /// <dir>/%06d.pfm
 std::filesystem::path DepthMapPath(const std::filesystem::path& dir, int frame);
 /// <dir>/%06d.sigma.pfm: the depth's standard deviation per pixel (stereo/refine.h).

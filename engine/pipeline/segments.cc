@@ -1,0 +1,183 @@
+#include "pipeline/segments.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/error.h"
+#include "io/frame_labels.h"
+#include "pipeline/check_stage.h"
+#include "pipeline/stage.h"
+
+namespace semap {
+namespace fs = std::filesystem;
+
+nlohmann::json DescribeSegment(const Dataset& dataset) {
+  const int offset = dataset.frame_offset();
+  return {
+      {"offset", offset},
+      {"core",
+       {offset + dataset.core().first, offset + std::min(dataset.core().second, dataset.size())}}};
+}
+
+namespace {
+
+SegmentInfo ReadSegment(const Project& project) {
+  const nlohmann::json& d = project.dataset();
+  SegmentInfo info;
+  try {
+    info.frames = d.at("frames").get<int>();
+    info.core_end = info.frames;
+    if (d.contains("segment")) {
+      const nlohmann::json& s = d["segment"];
+      info.offset = s.at("offset").get<int>();
+      info.core_first = s.at("core").at(0).get<int>();
+      info.core_end = s.at("core").at(1).get<int>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(project.manifest_path(), std::string("malformed \"dataset\": ") + e.what());
+  }
+  if (info.core_first < info.offset || info.core_end > info.offset + info.frames ||
+      info.core_first >= info.core_end) {
+    throw Error(project.manifest_path(), "\"dataset.segment\" is not a range of its frames");
+  }
+  return info;
+}
+
+// The stage writes into its staging folder, committed whole (Project::BeginStage), so a plain
+// copy cannot leave a half-written output. A hard link costs nothing where the file system
+// allows it.
+void LinkOrCopy(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::remove(to, ec);
+  fs::create_hard_link(from, to, ec);
+  if (!ec) return;
+  fs::copy_file(from, to, ec);
+  if (ec) throw Error(to, "cannot copy " + from.string() + " here: " + ec.message());
+}
+
+}  // namespace
+
+std::vector<SegmentProject> OpenSegments(const std::vector<fs::path>& dirs,
+                                         const Dataset& dataset) {
+  if (dataset.is_segment())
+    throw Error(dataset.root(), "a merge builds a whole drive, not a segment");
+  std::vector<SegmentProject> segments;
+  const std::string root = fs::absolute(dataset.root()).string();
+  for (const fs::path& dir : dirs) {
+    Project project = Project::Open(dir);
+    const SegmentInfo info = ReadSegment(project);
+    if (project.dataset().value("path", std::string()) != root) {
+      throw Error(project.manifest_path(), "is a project of " +
+                                               project.dataset().value("path", std::string("?")) +
+                                               ", not of " + root);
+    }
+    if (info.offset + info.frames > dataset.size()) {
+      throw Error(project.manifest_path(),
+                  "has frames beyond the dataset's " + std::to_string(dataset.size()));
+    }
+    const std::string poses =
+        dataset.poses_path() ? fs::absolute(*dataset.poses_path()).string() : std::string();
+    if (project.dataset().value("poses_file", std::string()) != poses) {
+      throw Error(project.manifest_path(),
+                  "ran on the poses '" + project.dataset().value("poses_file", std::string()) +
+                      "', the merge on '" + poses + "'");
+    }
+    segments.push_back({std::move(project), info});
+  }
+  if (segments.empty()) throw Error(dataset.root(), "no segments to merge");
+  std::sort(segments.begin(), segments.end(), [](const auto& a, const auto& b) {
+    return a.segment.core_first < b.segment.core_first;
+  });
+  int next = 0;
+  for (const SegmentProject& s : segments) {
+    if (s.segment.core_first != next) {
+      throw Error(s.project.manifest_path(),
+                  "its own frames start at " + std::to_string(s.segment.core_first) +
+                      (s.segment.core_first < next
+                           ? ", inside the segment before it"
+                           : ", leaving a gap after frame " + std::to_string(next - 1)) +
+                      " (the segments' own frames must be disjoint and cover the drive)");
+    }
+    next = s.segment.core_end;
+  }
+  if (next != dataset.size()) {
+    throw Error(segments.back().project.manifest_path(), "the segments end at frame " +
+                                                             std::to_string(next) + " of " +
+                                                             std::to_string(dataset.size()));
+  }
+  return segments;
+}
+
+std::vector<int> FramesLeftOut(const StageContext& context) {
+  std::vector<int> frames = BadFrames(context.project);
+  for (int k = 0; k < context.dataset.size(); ++k) {
+    if (!context.dataset.IsCore(k)) frames.push_back(k);
+  }
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  return frames;
+}
+
+std::optional<int> FrameOfFileName(const std::string& name) {
+  if (name.size() < 7 || name[6] != '.') return std::nullopt;
+  if (!std::all_of(name.begin(), name.begin() + 6, [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  return std::stoi(name.substr(0, 6));
+}
+
+std::vector<std::string> CopyCoreFrameFiles(const std::vector<SegmentProject>& segments,
+                                            const std::string& stage, const fs::path& to_dir) {
+  std::vector<std::string> copied;
+  for (const SegmentProject& s : segments) {
+    const fs::path from = s.project.dir() / stage;
+    if (!fs::is_directory(from)) continue;
+    for (const auto& entry : fs::recursive_directory_iterator(from)) {
+      if (!entry.is_regular_file()) continue;
+      const std::string name = entry.path().filename().string();
+      const std::optional<int> local = FrameOfFileName(name);
+      if (!local || !s.segment.IsCore(*local)) continue;
+      const fs::path relative = fs::relative(entry.path().parent_path(), from) /
+                                (FrameStem(s.segment.Global(*local)) + name.substr(6));
+      const fs::path target = to_dir / relative;
+      fs::create_directories(target.parent_path());
+      LinkOrCopy(entry.path(), target);
+      copied.push_back(relative.lexically_normal().string());
+    }
+  }
+  std::sort(copied.begin(), copied.end());
+  return copied;
+}
+
+std::vector<fs::path> SegmentParts(const std::vector<SegmentProject>& segments,
+                                   const std::function<fs::path(const ProjectLayout&)>& part) {
+  std::vector<fs::path> parts;
+  for (const SegmentProject& s : segments) parts.push_back(part(s.project.layout()));
+  return parts;
+}
+
+void NoteMerge(StageRecord& record, const std::vector<SegmentProject>& segments,
+               const std::string& stage, const std::string& time_key) {
+  record.summary[time_key] =
+      std::round(10 * FrameWeightedMean(segments, stage, "/" + time_key)) / 10;
+  record.summary["merged_segments"] = segments.size();
+}
+
+double FrameWeightedMean(const std::vector<SegmentProject>& segments, const std::string& stage,
+                         const std::string& pointer) {
+  const nlohmann::json::json_pointer at(pointer);
+  double sum = 0, weight = 0;
+  for (const SegmentProject& s : segments) {
+    const StageRecord* record = s.project.FindStage(stage);
+    if (record == nullptr || !record->summary.contains(at) || !record->summary[at].is_number()) {
+      return 0;
+    }
+    const double frames = record->summary.value("frames", 1.0);
+    sum += frames * record->summary[at].get<double>();
+    weight += frames;
+  }
+  return weight > 0 ? sum / weight : 0;
+}
+
+}  // namespace semap
