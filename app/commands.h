@@ -14,6 +14,8 @@ void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddEditSceneCommand(CLI::App& app);
 void AddRunCommand(CLI::App& app);
+/// workflow (app/cmd_workflow.cc): a Snakemake workflow over drives, local or on Slurm.
+void AddWorkflowCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddDepthCommand(CLI::App& app);
 void AddEvalDepthCommand(CLI::App& app);

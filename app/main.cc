@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   semap::app::AddDemoCommand(app);
   semap::app::AddRunCommand(app);
+  semap::app::AddWorkflowCommand(app);
   semap::app::AddInfoCommand(app);
   semap::app::AddSynthCommand(app);
   semap::app::AddEditSceneCommand(app);

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package Semap needs to build, test and run.
-# Quiet and quick when everything is already there; uses sudo when not root.
+# Installs every Debian 12 package Semap needs to build, test and run. With --cluster, also
+# Snakemake and Slurm's tools and daemons (with munge), for `semap workflow` (docs/scale.md);
+# the core install does not need them. Quiet and quick when everything is already there; uses
+# sudo when not root.
 set -euo pipefail
 
 packages=(
@@ -14,6 +16,12 @@ packages=(
   qtbase5-dev libvtk9-dev libvtk9-qt-dev
   xvfb xauth
 )
+if [ "${1:-}" = "--cluster" ]; then
+  packages+=(snakemake slurm-wlm munge)
+elif [ $# -gt 0 ]; then
+  echo "usage: $0 [--cluster]" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,197 @@
+#include "pipeline/workflow.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/resources.h"
+#include "io/atomic_file.h"
+#include "io/project.h"
+
+namespace semap {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A YAML scalar: JSON's quoted string is valid YAML.
+std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
+
+// Wall-clock minutes for a job of `frames` frames at `s_per_frame`: three times the measured
+// cost (a busier node, slower disks) plus ten minutes of start-up.
+int RuntimeMinutes(int frames, double s_per_frame) {
+  return static_cast<int>(std::ceil(3 * frames * s_per_frame / 60)) + 10;
+}
+
+// The drives' names in config.yaml: their folders' names, made unique.
+std::vector<std::string> DriveNames(const std::vector<Dataset>& datasets) {
+  std::vector<std::string> names;
+  std::map<std::string, int> seen;
+  for (const Dataset& d : datasets) {
+    fs::path root = fs::absolute(d.root()).lexically_normal();
+    if (root.filename().empty()) root = root.parent_path();
+    std::string name;
+    for (char c : root.filename().string()) {
+      name += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+    }
+    if (name.empty()) name = "drive";
+    const int n = seen[name]++;
+    names.push_back(n == 0 ? name : name + "_" + std::to_string(n + 1));
+  }
+  return names;
+}
+
+std::string Readme(const std::vector<std::string>& drives, const std::string& semap) {
+  std::string text =
+      "# Semap workflow\n\n"
+      "Written by `semap workflow` for " +
+      std::to_string(drives.size()) +
+      " drive(s). `config.yaml` lists the drives, their segments, the options of every "
+      "`semap run` and each rule's threads, memory and run time; edit it and run again.\n\n"
+      "Run it on this machine (as many jobs at once as it has cores):\n\n"
+      "    snakemake --profile profiles/local\n\n"
+      "or one job per node slot on a Slurm cluster (set `slurm_partition` in "
+      "`profiles/slurm/config.yaml` first):\n\n"
+      "    snakemake --profile profiles/slurm\n\n"
+      "`snakemake -n` shows what would run. Per drive the results are:\n\n"
+      "- `<drive>/odometry/`: the drive's poses (`odometry/poses.txt`), computed once;\n"
+      "- `<drive>/segments/<segment>/`: each segment's project (`semap run --frames`);\n"
+      "- `<drive>/project/`: the drive's project, merged from its segments "
+      "(`semap run --merge`): open it with `" +
+      semap +
+      " view <drive>/project`.\n\n"
+      "A job that fails or is killed runs again alone the next time; finished segments "
+      "are kept (`<drive>/segments/<segment>.done`). Logs: `<drive>/logs/`. "
+      "Installing Snakemake and Slurm's tools: `scripts/setup.sh --cluster`. "
+      "See docs/scale.md in Semap's repository.\n";
+  return text;
+}
+
+}  // namespace
+
+void WorkflowOptions::Check() const {
+  if (segment_frames < 1) throw Error("workflow: --segment-frames must be at least 1");
+  if (context < 0) throw Error("workflow: --overlap must not be negative");
+  if (semap.empty() || !fs::path(semap).is_absolute()) {
+    throw Error("workflow: the semap executable must be an absolute path");
+  }
+  for (const std::string* model : {&label_model, &recursive_model}) {
+    if (!model->empty() && !fs::is_regular_file(*model)) throw Error(*model, "no such model file");
+  }
+}
+
+std::vector<std::pair<int, int>> SplitIntoSegments(int frames, int segment_frames) {
+  SEMAP_CHECK(frames > 0 && segment_frames > 0) << frames << " frames, " << segment_frames;
+  std::vector<std::pair<int, int>> segments;
+  for (int first = 0; first < frames; first += segment_frames) {
+    segments.emplace_back(first, std::min(frames, first + segment_frames));
+  }
+  // A short rest (under half a segment) joins the segment before it.
+  if (segments.size() > 1 &&
+      2 * (segments.back().second - segments.back().first) < segment_frames) {
+    const int end = segments.back().second;
+    segments.pop_back();
+    segments.back().second = end;
+  }
+  return segments;
+}
+
+std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_paths,
+                                       const WorkflowOptions& options, const fs::path& dir,
+                                       const JobCosts& costs) {
+  options.Check();
+  if (dataset_paths.empty()) throw Error("workflow: no datasets");
+  std::vector<Dataset> datasets;
+  for (const fs::path& path : dataset_paths) datasets.push_back(Dataset::Open(path));
+  const std::vector<std::string> names = DriveNames(datasets);
+
+  // The stages a segment runs (and, through --only, their inputs), and those of the merge: the
+  // octree, labelled mesh and export run there, on the merged depth, labels and mesh.
+  std::string segment_stages = "depth,fusion,groundmap";
+  std::string merge_stages = "check,depth,fusion,octree,semantic3d,groundmap,export";
+  double segment_s = costs.segment_s_per_frame;
+  std::string run_options = options.run_options;
+  if (!options.label_model.empty()) {
+    segment_stages += std::string(",") + stage_names::kLabels;
+    merge_stages += std::string(",") + stage_names::kLabels;
+    segment_s += costs.labels_s_per_frame;
+    run_options += " --label-model " + fs::absolute(options.label_model).string();
+  }
+  if (!options.recursive_model.empty()) {
+    segment_stages += std::string(",") + stage_names::kRecursive;
+    merge_stages += std::string(",") + stage_names::kRecursive;
+    segment_s += costs.recursive_s_per_frame;
+    run_options += " --recursive-model " + fs::absolute(options.recursive_model).string();
+  }
+
+  int longest_drive = 0, longest_segment = 0;
+  std::string drives;
+  for (size_t d = 0; d < datasets.size(); ++d) {
+    const int frames = datasets[d].size();
+    longest_drive = std::max(longest_drive, frames);
+    drives += "  " + names[d] + ":\n";
+    drives += "    dataset: " + Quoted(fs::absolute(datasets[d].root()).string()) + "\n";
+    drives += "    frames: " + std::to_string(frames) + "\n";
+    drives += "    segments:\n";
+    int k = 0;
+    for (const auto& [first, end] : SplitIntoSegments(frames, options.segment_frames)) {
+      char id[16];
+      std::snprintf(id, sizeof(id), "s%03d", k++);
+      drives += "      " + std::string(id) + ": [" + std::to_string(first) + ", " +
+                std::to_string(end) + "]\n";
+      longest_segment = std::max(longest_segment, end - first + 2 * options.context);
+    }
+  }
+  const auto rule = [](const char* name, int threads, int mem_mb, int minutes) {
+    return std::string("  ") + name + ": {threads: " + std::to_string(threads) +
+           ", mem_mb: " + std::to_string(mem_mb) + ", runtime: " + std::to_string(minutes) + "}\n";
+  };
+  std::string config =
+      "# Semap's workflow (docs/scale.md), written by `semap workflow`. Edit and run snakemake "
+      "again.\n"
+      "semap: " +
+      Quoted(options.semap) +
+      "\n"
+      "# Options of every `semap run`.\n"
+      "run_options: " +
+      Quoted(run_options) +
+      "\n"
+      "# Frames a segment reads on either side of its own (the multi-view depth test, the\n"
+      "# recursive labeller's history).\n"
+      "context: " +
+      std::to_string(options.context) +
+      "\n"
+      "segment_stages: " +
+      Quoted(segment_stages) +
+      "\n"
+      "merge_stages: " +
+      Quoted(merge_stages) +
+      "\n"
+      "# Per rule: threads, memory (MB) and wall time (minutes), from the costs measured in\n"
+      "# docs/scale.md (three times the time, plus ten minutes).\n"
+      "resources:\n" +
+      rule("odometry", 1, costs.odometry_mem_mb,
+           RuntimeMinutes(longest_drive, costs.odometry_s_per_frame)) +
+      rule("segment", 2, costs.segment_mem_mb, RuntimeMinutes(longest_segment, segment_s)) +
+      rule("merge", 2, costs.merge_mem_mb, RuntimeMinutes(longest_drive, costs.merge_s_per_frame)) +
+      "drives:\n" + drives;
+
+  EnsureWritableDir(dir);
+  std::vector<std::string> written;
+  const fs::path resources = ResourceDir() / "workflow";
+  for (const char* file :
+       {"Snakefile", "profiles/local/config.yaml", "profiles/slurm/config.yaml"}) {
+    WriteTextFileAtomically(dir / file, ReadFileBytes(resources / file));
+    written.push_back(file);
+  }
+  WriteTextFileAtomically(dir / "config.yaml", config);
+  written.push_back("config.yaml");
+  WriteTextFileAtomically(dir / "README.md", Readme(names, options.semap));
+  written.push_back("README.md");
+  return written;
+}
+
+}  // namespace semap

@@ -1,0 +1,55 @@
+#pragma once
+// `semap workflow`: a ready Snakemake workflow over drives (docs/scale.md). The drives are cut
+// into segments of about `segment_frames` frames; the workflow (resources/workflow/Snakefile)
+// runs the odometry once per drive, each segment as its own job (`semap run --frames A:B
+// --context C`) and one merge per drive (`semap run --merge`), locally or on a Slurm cluster.
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "io/dataset.h"
+
+namespace semap {
+
+struct WorkflowOptions {
+  int segment_frames = 500;  ///< frames of a segment's own, about; >= 1
+  /// Frames a segment reads on either side of its own (StageContext: the multi-view depth
+  /// test's neighbours, the recursive labeller's history), >= 0.
+  int context = 40;
+  std::string semap;            ///< the semap executable the jobs run (absolute)
+  std::string label_model;      ///< `semap run --label-model`; empty = none
+  std::string recursive_model;  ///< `semap run --recursive-model`; empty = none
+  std::string run_options;      ///< further options for every `semap run`, verbatim
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+};
+
+/// The segments of a drive of `frames` frames: [first, end) ranges of about segment_frames each
+/// that cover it, the last one at least half a segment long (a shorter rest joins it).
+std::vector<std::pair<int, int>> SplitIntoSegments(int frames, int segment_frames);
+
+/// Measured costs on the reference machine (docs/scale.md) from which the rules' resources come:
+/// memory per job and seconds per frame of each job kind.
+struct JobCosts {
+  double odometry_s_per_frame = 0.06;
+  double segment_s_per_frame = 0.35;    ///< without the labels and recursive stages
+  double labels_s_per_frame = 1.3;      ///< the labels stage (classifier + CRF)
+  double recursive_s_per_frame = 0.03;  ///< the recursive labeller
+  double merge_s_per_frame = 0.25;      ///< joining, and the octree, mesh labels and export
+  int odometry_mem_mb = 1000;
+  int segment_mem_mb = 3000;
+  int merge_mem_mb = 6000;
+};
+
+/// Writes the workflow for `datasets` into `dir`: Snakefile and profiles/ (copied from
+/// resources/workflow), config.yaml (drives, segments, options, per-rule resources) and
+/// README.md (how to run it). Returns the files written, relative to `dir`. Throws semap::Error
+/// naming a dataset that cannot be opened, or `dir` when it cannot be written.
+std::vector<std::string> WriteWorkflow(const std::vector<std::filesystem::path>& datasets,
+                                       const WorkflowOptions& options,
+                                       const std::filesystem::path& dir,
+                                       const JobCosts& costs = {});
+
+}  // namespace semap
