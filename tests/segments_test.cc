@@ -270,7 +270,7 @@ TEST_F(SegmentsTest, AWorkflowListsTheDrivesSegments) {
   const std::string config = ReadFileBytes(dir / "config.yaml");
   // 30 frames in segments of 14: the rest of 2 joins the second.
   EXPECT_NE(config.find("s000: [0, 14]\n      s001: [14, 30]\n"), std::string::npos) << config;
-  EXPECT_NE(config.find("segment_stages: \"depth,fusion,groundmap,labels\""), std::string::npos);
+  EXPECT_NE(config.find("segment_stages: \"depth,fusion,octree,groundmap,labels\""), std::string::npos);
   EXPECT_NE(config.find("--label-model " + options.label_model), std::string::npos);
   EXPECT_EQ(ReadFileBytes(dir / "Snakefile"), ReadFileBytes(ResourceDir() / "workflow/Snakefile"));
   options.segment_frames = 0;

@@ -220,6 +220,8 @@ std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* pro
 PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_dir,
                               const PipelineOptions& options, Progress& progress) const {
   Selected(options.only);  // unknown stages are an error before the project is touched
+  std::vector<SegmentProject> segments;  // and so are segments that do not make the drive
+  if (!options.merge_from.empty()) segments = OpenSegments(options.merge_from, dataset);
   const auto start = std::chrono::steady_clock::now();
   const bool is_new = !Project::Exists(project_dir);
   Project project = Project::OpenOrCreate(project_dir);
@@ -227,8 +229,6 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
   project.SetDataset(DescribeDataset(dataset));
   if (is_new) project.Save();  // a project from the start, even if its first stage is cancelled
   const std::vector<StagePlan> plan = Plan(dataset, &project, options);
-  std::vector<SegmentProject> segments;
-  if (!options.merge_from.empty()) segments = OpenSegments(options.merge_from, dataset);
   PipelineSummary summary;
   for (size_t i = 0; i < stages_.size(); ++i) {
     const Stage& stage = *stages_[i];

@@ -153,6 +153,7 @@ std::vector<std::string> CopyCoreFrameFiles(const std::vector<SegmentProject>& s
 std::vector<fs::path> SegmentParts(const std::vector<SegmentProject>& segments,
                                    const std::function<fs::path(const ProjectLayout&)>& part) {
   std::vector<fs::path> parts;
+  parts.reserve(segments.size());
   for (const SegmentProject& s : segments) parts.push_back(part(s.project.layout()));
   return parts;
 }

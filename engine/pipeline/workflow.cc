@@ -64,7 +64,8 @@ std::string Readme(const std::vector<std::string>& drives, const std::string& se
       semap +
       " view <drive>/project`.\n\n"
       "A job that fails or is killed runs again alone the next time; finished segments "
-      "are kept (`<drive>/segments/<segment>.done`). Logs: `<drive>/logs/`. "
+      "are kept (`<drive>/segments/<segment>.done`). Logs: `<drive>/logs/`; each job's wall "
+      "time and peak memory: `<drive>/benchmarks/`. "
       "Installing Snakemake and Slurm's tools: `scripts/setup.sh --cluster`. "
       "See docs/scale.md in Semap's repository.\n";
   return text;
@@ -105,12 +106,13 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   options.Check();
   if (dataset_paths.empty()) throw Error("workflow: no datasets");
   std::vector<Dataset> datasets;
+  datasets.reserve(dataset_paths.size());
   for (const fs::path& path : dataset_paths) datasets.push_back(Dataset::Open(path));
   const std::vector<std::string> names = DriveNames(datasets);
 
   // The stages a segment runs (and, through --only, their inputs), and those of the merge: the
-  // octree, labelled mesh and export run there, on the merged depth, labels and mesh.
-  std::string segment_stages = "depth,fusion,groundmap";
+  // labelled mesh and export run there, on the merged labels and mesh.
+  std::string segment_stages = "depth,fusion,octree,groundmap";
   std::string merge_stages = "check,depth,fusion,octree,semantic3d,groundmap,export";
   double segment_s = costs.segment_s_per_frame;
   std::string run_options = options.run_options;
@@ -145,6 +147,7 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
       longest_segment = std::max(longest_segment, end - first + 2 * options.context);
     }
   }
+  const auto memory = [](double mb) { return static_cast<int>(std::ceil(mb * 4 / 3 / 100) * 100); };
   const auto rule = [](const char* name, int threads, int mem_mb, int minutes) {
     return std::string("  ") + name + ": {threads: " + std::to_string(threads) +
            ", mem_mb: " + std::to_string(mem_mb) + ", runtime: " + std::to_string(minutes) + "}\n";
@@ -171,12 +174,15 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
       Quoted(merge_stages) +
       "\n"
       "# Per rule: threads, memory (MB) and wall time (minutes), from the costs measured in\n"
-      "# docs/scale.md (three times the time, plus ten minutes).\n"
+      "# docs/scale.md (a third more memory; three times the time, plus ten minutes).\n"
       "resources:\n" +
-      rule("odometry", 1, costs.odometry_mem_mb,
+      rule("odometry", 1, memory(costs.odometry_mem_mb),
            RuntimeMinutes(longest_drive, costs.odometry_s_per_frame)) +
-      rule("segment", 2, costs.segment_mem_mb, RuntimeMinutes(longest_segment, segment_s)) +
-      rule("merge", 2, costs.merge_mem_mb, RuntimeMinutes(longest_drive, costs.merge_s_per_frame)) +
+      rule("segment", 2,
+           memory(costs.segment_mem_mb + costs.segment_mem_mb_per_frame * longest_segment),
+           RuntimeMinutes(longest_segment, segment_s)) +
+      rule("merge", 2, memory(costs.merge_mem_mb + costs.merge_mem_mb_per_frame * longest_drive),
+           RuntimeMinutes(longest_drive, costs.merge_s_per_frame)) +
       "drives:\n" + drives;
 
   EnsureWritableDir(dir);

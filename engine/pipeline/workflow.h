@@ -30,17 +30,20 @@ struct WorkflowOptions {
 /// that cover it, the last one at least half a segment long (a shorter rest joins it).
 std::vector<std::pair<int, int>> SplitIntoSegments(int frames, int segment_frames);
 
-/// Measured costs on the reference machine (docs/scale.md) from which the rules' resources come:
-/// memory per job and seconds per frame of each job kind.
+/// Costs measured on the 2-core reference machine with 1241x376 frames (docs/scale.md, "Cost
+/// per job"), from which the rules' resources come: seconds per frame of each job kind (the
+/// segments' per own frame, their context included) and memory per job.
 struct JobCosts {
-  double odometry_s_per_frame = 0.06;
-  double segment_s_per_frame = 0.35;    ///< without the labels and recursive stages
-  double labels_s_per_frame = 1.3;      ///< the labels stage (classifier + CRF)
-  double recursive_s_per_frame = 0.03;  ///< the recursive labeller
-  double merge_s_per_frame = 0.25;      ///< joining, and the octree, mesh labels and export
-  int odometry_mem_mb = 1000;
-  int segment_mem_mb = 3000;
-  int merge_mem_mb = 6000;
+  double odometry_s_per_frame = 0.13;  ///< the check and odometry stages, wall time
+  double segment_s_per_frame = 2.4;    ///< without the labels and recursive stages
+  double labels_s_per_frame = 1.2;     ///< the labels stage (classifier + CRF), one thread
+  double recursive_s_per_frame = 0.03;
+  double merge_s_per_frame = 0.6;  ///< joining and adding, the labelled mesh and the export
+  /// Peak resident memory: a base and a part that grows with the frames of the job (the octree,
+  /// the fusion tiles in reach), MB; the rules ask for a third more.
+  double odometry_mem_mb = 120;
+  double segment_mem_mb = 1000, segment_mem_mb_per_frame = 8.7;
+  double merge_mem_mb = 1300, merge_mem_mb_per_frame = 8.5;
 };
 
 /// Writes the workflow for `datasets` into `dir`: Snakefile and profiles/ (copied from
