@@ -203,8 +203,11 @@ TEST_F(SegmentsTest, TheRecursiveLabellerIsScoredOnEveryFrameOnce) {
 
 TEST_F(SegmentsTest, TheMergeRunsTheOtherStagesOnTheMergedParts) {
   for (const char* stage : {"semantic3d", "export"}) {
+    ASSERT_TRUE(merged_.count(stage)) << stage;
     EXPECT_FALSE(merged_[stage].contains("merged_segments")) << stage;
   }
+  EXPECT_NEAR(merged_["export"]["agreement_pct"].get<double>(),
+              single_["export"]["agreement_pct"].get<double>(), 0.5);
   EXPECT_NEAR(merged_["semantic3d"]["faces_vs_world_global_pct"].get<double>(),
               single_["semantic3d"]["faces_vs_world_global_pct"].get<double>(), 0.5);
   // A second merge finds every stage valid: the merged records carry a whole run's keys.
@@ -214,6 +217,13 @@ TEST_F(SegmentsTest, TheMergeRunsTheOtherStagesOnTheMergedParts) {
   for (const StagePlan& step : MakeDefaultPipeline(Config()).Plan(Street(), &project, merge)) {
     if (step.action != StagePlan::Action::kNotRun) {
       EXPECT_EQ(step.action, StagePlan::Action::kReuse) << step.name;
+    }
+  }
+  // Its keys stand for the segments' records: a plain run over the project, or a merge of
+  // segments run again, redoes the merged stages and those after them.
+  for (const StagePlan& step : MakeDefaultPipeline(Config()).Plan(Street(), &project, {})) {
+    if (step.name == "fusion" || step.name == "groundmap" || step.name == "export") {
+      EXPECT_EQ(step.action, StagePlan::Action::kRun) << step.name;
     }
   }
 }
@@ -270,8 +280,11 @@ TEST_F(SegmentsTest, AWorkflowListsTheDrivesSegments) {
   const std::string config = ReadFileBytes(dir / "config.yaml");
   // 30 frames in segments of 14: the rest of 2 joins the second.
   EXPECT_NE(config.find("s000: [0, 14]\n      s001: [14, 30]\n"), std::string::npos) << config;
-  EXPECT_NE(config.find("segment_stages: \"depth,fusion,octree,groundmap,labels\""), std::string::npos);
-  EXPECT_NE(config.find("--label-model " + options.label_model), std::string::npos);
+  EXPECT_NE(config.find("segment_stages: \"depth,fusion,octree,groundmap,labels\""),
+            std::string::npos);
+  // Quoted for the shell, in a YAML string: JSON's escapes keep a path's quotes and spaces.
+  EXPECT_NE(config.find("--label-model '" + options.label_model + "'"), std::string::npos);
+  EXPECT_NE(config.find("\n  \"street\":\n"), std::string::npos) << "a drive's name is quoted";
   EXPECT_EQ(ReadFileBytes(dir / "Snakefile"), ReadFileBytes(ResourceDir() / "workflow/Snakefile"));
   options.segment_frames = 0;
   EXPECT_NE(testing::ErrorOf([&] {

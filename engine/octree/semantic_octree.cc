@@ -158,10 +158,11 @@ void AddLeaf(SemanticTree& A, SemanticNode* a, const SemanticTree& B, const Sema
   }
   a->setLogOdds(std::clamp(a->getLogOdds() + b.getLogOdds(), A.getClampingThresMinLog(),
                            A.getClampingThresMaxLog()));
-  if (b.block != 0) {
-    const auto counts = B.Block(b).first(B.num_classes());
-    Accumulate(A.EnsureBlock(*a).first(A.num_classes()), [&](int l) { return int{counts[l]}; });
-  }
+  if (b.block == 0) return;
+  const auto counts = B.Block(b).first(B.num_classes());
+  // A block the CRF gave a leaf no point labelled holds no evidence.
+  if (std::all_of(counts.begin(), counts.end(), [](std::uint16_t c) { return c == 0; })) return;
+  Accumulate(A.EnsureBlock(*a).first(A.num_classes()), [&](int l) { return int{counts[l]}; });
 }
 
 // Adds the subtree of `b` (tree B) to node `a` (tree A) covering the same cube.
@@ -182,6 +183,7 @@ void AddSubtree(SemanticTree& A, SemanticNode* a, const SemanticTree& B, const S
 }  // namespace
 
 void SemanticOctree::Add(const SemanticOctree& other) {
+  SEMAP_CHECK(&other != this) << "adding an octree to itself";
   if (other.num_classes_ != num_classes_ || other.options_.resolution_m != options_.resolution_m ||
       other.label_set_ != label_set_) {
     throw Error("octree: adding a tree of another resolution or label set");

@@ -53,9 +53,13 @@ StageRecord CheckStage::Merge(StageContext& context) {
     const auto path = s.project.layout().BadFrames();
     const auto j = nlohmann::json::parse(ReadFileBytes(path), nullptr, false);
     if (j.is_discarded()) throw Error(path, "invalid JSON");
-    for (const auto& entry : j) {
-      const int frame = s.segment.Global(entry.at("frame").get<int>());
-      bad[frame] = {{"frame", frame}, {"problem", entry.at("problem")}};
+    try {
+      for (const auto& entry : j) {
+        const int frame = s.segment.Global(entry.at("frame").get<int>());
+        bad[frame] = {{"frame", frame}, {"problem", entry.at("problem")}};
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path, std::string("malformed bad-frame list: ") + e.what());
     }
   }
   nlohmann::json list = nlohmann::json::array();

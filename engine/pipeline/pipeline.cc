@@ -177,6 +177,14 @@ std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* pro
            std::find(options.only.begin(), options.only.end(), name) != options.only.end();
   };
   const std::string fingerprint = DatasetFingerprint(dataset);
+  // A merged stage stands for its segments' records: re-running or re-splitting a segment
+  // changes the merge's key (and so the keys of the stages that read it).
+  std::vector<std::pair<std::string, Project>> segments;
+  for (const fs::path& dir : options.merge_from) {
+    segments.emplace_back(fs::absolute(dir).lexically_normal().string(), Project::Open(dir));
+  }
+  std::sort(segments.begin(), segments.end(),  // in any order
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   std::map<std::string, std::string> keys;  // of the stages valid or to run
   std::vector<StagePlan> plan;
   for (const auto& stage : stages_) {
@@ -190,6 +198,12 @@ std::vector<StagePlan> Pipeline::Plan(const Dataset& dataset, const Project* pro
     field(stage->options().dump());
     if (const nlohmann::json stamp = stage->fingerprint(project); !stamp.is_null())
       field(stamp.dump());
+    if (stage->mergeable()) {
+      for (const auto& [dir, segment] : segments) {
+        const StageRecord* record = segment.FindStage(stage->name());
+        field("merge:" + dir + ":" + (record != nullptr ? record->key : std::string("none")));
+      }
+    }
     bool inputs_ready = true;
     for (const std::string& input : stage->inputs()) {
       inputs_ready = inputs_ready && keys.count(input) > 0;
@@ -222,6 +236,11 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
   Selected(options.only);  // unknown stages are an error before the project is touched
   std::vector<SegmentProject> segments;  // and so are segments that do not make the drive
   if (!options.merge_from.empty()) segments = OpenSegments(options.merge_from, dataset);
+  for (const SegmentProject& s : segments) {
+    if (fs::exists(project_dir) && fs::equivalent(s.project.dir(), project_dir)) {
+      throw Error(project_dir, "is one of the segments it would merge");
+    }
+  }
   const auto start = std::chrono::steady_clock::now();
   const bool is_new = !Project::Exists(project_dir);
   Project project = Project::OpenOrCreate(project_dir);

@@ -51,7 +51,8 @@ StageRecord RecursiveStage::Merge(StageContext& context) {
   std::optional<RecursiveEvaluation> evaluation;
   for (const SegmentProject& segment : *context.segments) {
     s.fallbacks += segment.project.FindStage(name())->summary.value("fallbacks", 0);
-    const std::filesystem::path file = segment.project.dir() / name() / project_files::kEvaluation;
+    const std::filesystem::path file =
+        segment.project.layout().RecursiveDir() / project_files::kEvaluation;
     if (!std::filesystem::exists(file)) continue;
     const auto rename = [&](const std::string& stem) {
       const std::optional<int> frame = FrameOfFileName(stem + ".");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include "core/error.h"
 #include "io/frame_labels.h"
@@ -63,11 +62,18 @@ std::vector<SegmentProject> OpenSegments(const std::vector<fs::path>& dirs,
   if (dataset.is_segment())
     throw Error(dataset.root(), "a merge builds a whole drive, not a segment");
   std::vector<SegmentProject> segments;
+  const auto same_path = [](const fs::path& a, const fs::path& b) {
+    const auto normal = [](const fs::path& p) {
+      fs::path n = fs::absolute(p).lexically_normal();
+      return n.has_filename() ? n : n.parent_path();
+    };
+    return normal(a) == normal(b);
+  };
   const std::string root = fs::absolute(dataset.root()).string();
   for (const fs::path& dir : dirs) {
     Project project = Project::Open(dir);
     const SegmentInfo info = ReadSegment(project);
-    if (project.dataset().value("path", std::string()) != root) {
+    if (!same_path(project.dataset().value("path", std::string()), root)) {
       throw Error(project.manifest_path(), "is a project of " +
                                                project.dataset().value("path", std::string("?")) +
                                                ", not of " + root);
@@ -78,7 +84,7 @@ std::vector<SegmentProject> OpenSegments(const std::vector<fs::path>& dirs,
     }
     const std::string poses =
         dataset.poses_path() ? fs::absolute(*dataset.poses_path()).string() : std::string();
-    if (project.dataset().value("poses_file", std::string()) != poses) {
+    if (!same_path(project.dataset().value("poses_file", std::string()), poses)) {
       throw Error(project.manifest_path(),
                   "ran on the poses '" + project.dataset().value("poses_file", std::string()) +
                       "', the merge on '" + poses + "'");
@@ -131,7 +137,7 @@ std::vector<std::string> CopyCoreFrameFiles(const std::vector<SegmentProject>& s
                                             const std::string& stage, const fs::path& to_dir) {
   std::vector<std::string> copied;
   for (const SegmentProject& s : segments) {
-    const fs::path from = s.project.dir() / stage;
+    const fs::path from = s.project.layout().StageDir(stage);
     if (!fs::is_directory(from)) continue;
     for (const auto& entry : fs::recursive_directory_iterator(from)) {
       if (!entry.is_regular_file()) continue;

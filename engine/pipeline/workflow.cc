@@ -20,6 +20,13 @@ namespace {
 // A YAML scalar: JSON's quoted string is valid YAML.
 std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
 
+// A word for the shell: single-quoted, its single quotes escaped.
+std::string ShellWord(const std::string& text) {
+  std::string word = "'";
+  for (char c : text) word += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return word + "'";
+}
+
 // Wall-clock minutes for a job of `frames` frames at `s_per_frame`: three times the measured
 // cost (a busier node, slower disks) plus ten minutes of start-up.
 int RuntimeMinutes(int frames, double s_per_frame) {
@@ -120,13 +127,14 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
     segment_stages += std::string(",") + stage_names::kLabels;
     merge_stages += std::string(",") + stage_names::kLabels;
     segment_s += costs.labels_s_per_frame;
-    run_options += " --label-model " + fs::absolute(options.label_model).string();
+    run_options += " --label-model " + ShellWord(fs::absolute(options.label_model).string());
   }
   if (!options.recursive_model.empty()) {
     segment_stages += std::string(",") + stage_names::kRecursive;
     merge_stages += std::string(",") + stage_names::kRecursive;
     segment_s += costs.recursive_s_per_frame;
-    run_options += " --recursive-model " + fs::absolute(options.recursive_model).string();
+    run_options +=
+        " --recursive-model " + ShellWord(fs::absolute(options.recursive_model).string());
   }
 
   int longest_drive = 0, longest_segment = 0;
@@ -134,7 +142,7 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   for (size_t d = 0; d < datasets.size(); ++d) {
     const int frames = datasets[d].size();
     longest_drive = std::max(longest_drive, frames);
-    drives += "  " + names[d] + ":\n";
+    drives += "  " + Quoted(names[d]) + ":\n";  // quoted: "00" is a name, not a number
     drives += "    dataset: " + Quoted(fs::absolute(datasets[d].root()).string()) + "\n";
     drives += "    frames: " + std::to_string(frames) + "\n";
     drives += "    segments:\n";
@@ -178,7 +186,7 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
       "resources:\n" +
       rule("odometry", 1, memory(costs.odometry_mem_mb),
            RuntimeMinutes(longest_drive, costs.odometry_s_per_frame)) +
-      rule("segment", 2,
+      rule("segment", 1,
            memory(costs.segment_mem_mb + costs.segment_mem_mb_per_frame * longest_segment),
            RuntimeMinutes(longest_segment, segment_s)) +
       rule("merge", 2, memory(costs.merge_mem_mb + costs.merge_mem_mb_per_frame * longest_drive),

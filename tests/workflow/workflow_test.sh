@@ -26,17 +26,18 @@ cd "$WORK"
 quiet() { "$@" > "$WORK/last.log" 2>&1 || { tail -40 "$WORK/last.log"; return 1; }; }
 
 # A 30-frame street at 620x188 (odometry needs the corners of half KITTI's resolution).
-quiet "$SEMAP" synth --frames 30 --width 620 --height 188 --out street
-quiet "$SEMAP" workflow street --out local --segment-frames 15 --overlap 4
+# The drive is named "00", as KITTI's sequences are: a name, not a number, in config.yaml.
+quiet "$SEMAP" synth --frames 30 --width 620 --height 188 --out 00
+quiet "$SEMAP" workflow 00 --out local --segment-frames 15 --overlap 4
 grep -q 's001: \[15, 30\]' local/config.yaml
 (cd local && quiet snakemake --profile profiles/local --cores 2)
-test -f local/street/project.done
+test -f local/00/project.done
 
 # The reference: one run over the whole drive on the same poses.
-POSES=local/street/odometry/odometry/poses.txt
-quiet "$SEMAP" run street --out single --poses "$POSES"
-cmp local/street/project/groundmap/map_labels.png single/groundmap/map_labels.png
-cmp local/street/project/depth/000014.pfm single/depth/000014.pfm
+POSES=local/00/odometry/odometry/poses.txt
+quiet "$SEMAP" run 00 --out single --poses "$POSES"
+cmp local/00/project/groundmap/map_labels.png single/groundmap/map_labels.png
+cmp local/00/project/depth/000014.pfm single/depth/000014.pfm
 compare() {  # merged and single projects: the mesh within 0.5 points, every stage there
   python3 - "$1" "$2" <<'PY'
 import json, sys
@@ -51,35 +52,36 @@ for key in ("global_pct", "top_down_pct", "observed_cells"):
     assert m == s, (key, m, s)
 PY
 }
-compare local/street/project single
+compare local/00/project single
 
 # Resumable: as if segment s001's job had been killed (no .done, so no merge yet), the next
 # run redoes that segment alone, then the merge; s000 is not redone.
-stamp=$(stat -c %Y local/street/segments/s000/manifest.json)
-rm local/street/segments/s001.done local/street/project.done
+stamp=$(stat -c %Y local/00/segments/s000/manifest.json)
+rm local/00/segments/s001.done local/00/project.done
 (cd local && snakemake --profile profiles/local --cores 2 > "$WORK/rerun.log" 2>&1)
 grep -qE '^segment +1 ' "$WORK/rerun.log" || { cat "$WORK/rerun.log"; exit 1; }
 grep -qE '^merge +1 ' "$WORK/rerun.log"
 if grep -qE '^odometry' "$WORK/rerun.log"; then echo 'the odometry ran again'; exit 1; fi
-[ "$(stat -c %Y local/street/segments/s000/manifest.json)" = "$stamp" ]
+[ "$(stat -c %Y local/00/segments/s000/manifest.json)" = "$stamp" ]
 echo "local mode: merged = single run; a lost segment re-ran alone"
 
 # Slurm: a one-node cluster on localhost, the same workflow through sbatch.
+# Local mode passed; a Slurm mode that cannot run makes the test a skip (77), not a pass.
 if [ "$(id -u)" -ne 0 ] || ! command -v slurmctld >/dev/null; then
   echo "SKIP slurm mode: needs root and slurm-wlm (scripts/setup.sh --cluster)"
-  exit 0
+  exit 77
 fi
 if ! env_lines=$(bash "$REPO/scripts/slurm_localhost.sh" start "$CLUSTER" 2> "$WORK/slurm.log"); then
   echo "SKIP slurm mode: the Slurm daemons did not start:"
   tail -20 "$WORK/slurm.log"
-  exit 0
+  exit 77
 fi
 eval "$env_lines"
 export USER=${USER:-root}  # snakemake's slurm executor reads it
-quiet "$SEMAP" workflow street --out slurm --segment-frames 15 --overlap 4
+quiet "$SEMAP" workflow 00 --out slurm --segment-frames 15 --overlap 4
 (cd slurm && quiet snakemake --profile profiles/slurm --jobs 2)
-test -f slurm/street/project.done
+test -f slurm/00/project.done
 ls slurm/.snakemake/slurm_logs/rule_segment/*.log >/dev/null  # the jobs went through sbatch
-cmp slurm/street/project/groundmap/map_labels.png single/groundmap/map_labels.png
-compare slurm/street/project single
+cmp slurm/00/project/groundmap/map_labels.png single/groundmap/map_labels.png
+compare slurm/00/project single
 echo "slurm mode: merged = single run"
