@@ -284,6 +284,7 @@ TEST_F(SegmentsTest, AWorkflowListsTheDrivesSegments) {
             std::string::npos);
   // Quoted for the shell, in a YAML string: JSON's escapes keep a path's quotes and spaces.
   EXPECT_NE(config.find("--label-model '" + options.label_model + "'"), std::string::npos);
+  EXPECT_NE(config.find("models: [\"" + options.label_model + "\"]\n"), std::string::npos);
   EXPECT_NE(config.find("\n  \"street\":\n"), std::string::npos) << "a drive's name is quoted";
   EXPECT_EQ(ReadFileBytes(dir / "Snakefile"), ReadFileBytes(ResourceDir() / "workflow/Snakefile"));
   options.segment_frames = 0;

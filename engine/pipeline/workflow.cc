@@ -123,19 +123,20 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   std::string merge_stages = "check,depth,fusion,octree,semantic3d,groundmap,export";
   double segment_s = costs.segment_s_per_frame;
   std::string run_options = options.run_options;
-  if (!options.label_model.empty()) {
-    segment_stages += std::string(",") + stage_names::kLabels;
-    merge_stages += std::string(",") + stage_names::kLabels;
-    segment_s += costs.labels_s_per_frame;
-    run_options += " --label-model " + ShellWord(fs::absolute(options.label_model).string());
-  }
-  if (!options.recursive_model.empty()) {
-    segment_stages += std::string(",") + stage_names::kRecursive;
-    merge_stages += std::string(",") + stage_names::kRecursive;
-    segment_s += costs.recursive_s_per_frame;
-    run_options +=
-        " --recursive-model " + ShellWord(fs::absolute(options.recursive_model).string());
-  }
+  nlohmann::json models = nlohmann::json::array();  // the jobs' inputs: retraining re-runs them
+  const auto add_model = [&](const std::string& model, const char* flag, const char* stage,
+                             double s_per_frame) {
+    if (model.empty()) return;
+    segment_stages += std::string(",") + stage;
+    merge_stages += std::string(",") + stage;
+    segment_s += s_per_frame;
+    const std::string path = fs::absolute(model).string();
+    run_options += std::string(" ") + flag + " " + ShellWord(path);
+    models.push_back(path);
+  };
+  add_model(options.label_model, "--label-model", stage_names::kLabels, costs.labels_s_per_frame);
+  add_model(options.recursive_model, "--recursive-model", stage_names::kRecursive,
+            costs.recursive_s_per_frame);
 
   int longest_drive = 0, longest_segment = 0;
   std::string drives;
@@ -169,6 +170,10 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
       "# Options of every `semap run`.\n"
       "run_options: " +
       Quoted(run_options) +
+      "\n"
+      "# The model files those options name: inputs of the segment and merge jobs.\n"
+      "models: " +
+      models.dump() +
       "\n"
       "# Frames a segment reads on either side of its own (the multi-view depth test, the\n"
       "# recursive labeller's history).\n"
