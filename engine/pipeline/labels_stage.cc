@@ -49,10 +49,7 @@ StageRecord LabelsStage::Merge(StageContext& context) {
       break;
     }
     const nlohmann::json j = json::ReadFile(file);
-    const auto rename = [&](const std::string& stem) {
-      const std::optional<int> frame = FrameOfFileName(stem + ".");
-      return frame ? FrameStem(segment.segment.Global(*frame)) : stem;
-    };
+    const auto rename = [&](const std::string& stem) { return segment.segment.GlobalStem(stem); };
     const LabelSet labels = LabelSet::Load(j.at("crf").at("label_set").get<std::string>());
     const ConfusionMatrix u = ConfusionMatrix::FromJson(j.at("unary"), labels, file, rename);
     const ConfusionMatrix c = ConfusionMatrix::FromJson(j.at("crf"), labels, file, rename);

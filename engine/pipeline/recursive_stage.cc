@@ -54,10 +54,7 @@ StageRecord RecursiveStage::Merge(StageContext& context) {
     const std::filesystem::path file =
         segment.project.layout().RecursiveDir() / project_files::kEvaluation;
     if (!std::filesystem::exists(file)) continue;
-    const auto rename = [&](const std::string& stem) {
-      const std::optional<int> frame = FrameOfFileName(stem + ".");
-      return frame ? FrameStem(segment.segment.Global(*frame)) : stem;
-    };
+    const auto rename = [&](const std::string& stem) { return segment.segment.GlobalStem(stem); };
     const RecursiveEvaluation e = RecursiveEvaluation::Read(file, rename);
     if (evaluation) {
       evaluation->Merge(e);

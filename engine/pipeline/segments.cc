@@ -11,6 +11,11 @@
 namespace semap {
 namespace fs = std::filesystem;
 
+std::string SegmentInfo::GlobalStem(const std::string& stem) const {
+  const std::optional<int> frame = FrameOfFileName(stem + ".");
+  return frame ? FrameStem(Global(*frame)) : stem;
+}
+
 nlohmann::json DescribeSegment(const Dataset& dataset) {
   const int offset = dataset.frame_offset();
   return {

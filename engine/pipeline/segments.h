@@ -30,6 +30,8 @@ struct SegmentInfo {
   int core_first = 0, core_end = 0;
 
   int Global(int local) const { return offset + local; }
+  /// A frame stem of the segment ("000003") in the drive's numbering; other stems unchanged.
+  std::string GlobalStem(const std::string& stem) const;
   bool IsCore(int local) const { return Global(local) >= core_first && Global(local) < core_end; }
 };
 
