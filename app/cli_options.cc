@@ -86,6 +86,10 @@ void AddSynthOptions(CLI::App& cmd, SynthOptions& options) {
                  "KITTI poses file; the street follows this real trajectory")
       ->check(CLI::ExistingFile);
   cmd.add_flag("--moving-vehicles", options.moving_vehicles, "add vehicles driving the other way");
+  cmd.add_flag("--reverse", options.reverse,
+               "the drive back: the same world (same other options) driven from the last frame "
+               "to the first in the opposite lane, its poses in the same world frame, so that "
+               "the two drives make one map area (docs/scale.md)");
   cmd.add_option("--speed", options.speed_mps, "vehicle speed of a generated path, m/s")
       ->capture_default_str();
   cmd.add_option("--noise", options.sensor_noise_sigma, "sensor noise sigma, grey levels")

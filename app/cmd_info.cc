@@ -34,14 +34,24 @@ void AddInfoCommand(CLI::App& app) {
     } else {
       std::printf("right       %d of %d frames\n", rights, d.size());
     }
-    if (d.has_poses()) {
-      std::printf("poses       %zu from %s, path length %.1f m\n", d.poses().size(),
-                  d.poses_path()->string().c_str(), PathLength(d.poses()));
+    if (d.is_area()) {
+      for (const DatasetDrive& drive : d.drives()) {
+        const std::vector<Pose> poses(d.poses().begin() + drive.first,
+                                      d.poses().begin() + drive.end);
+        std::printf("drive       %s: frames %d:%d, poses %s, path length %.1f m, %.1f s\n",
+                    drive.root.string().c_str(), drive.first, drive.end,
+                    drive.poses_path ? drive.poses_path->string().c_str() : "?", PathLength(poses),
+                    d.timestamps()[drive.end - 1] - d.timestamps()[drive.first]);
+      }
     } else {
-      std::printf("poses       none (odometry will estimate them)\n");
+      if (d.has_poses()) {
+        std::printf("poses       %zu from %s, path length %.1f m\n", d.poses().size(),
+                    d.poses_path() ? d.poses_path()->string().c_str() : "?", PathLength(d.poses()));
+      } else {
+        std::printf("poses       none (odometry will estimate them)\n");
+      }
+      std::printf("duration    %.1f s\n", d.timestamps().back() - d.timestamps().front());
     }
-    const double duration = d.timestamps().back() - d.timestamps().front();
-    std::printf("duration    %.1f s\n", duration);
     std::printf("velodyne    %s\n", d.frames()[0].velodyne ? "yes" : "no");
     std::printf("gt labels   %s\n", d.has_gt_labels() ? d.gt_label_set()->c_str() : "no");
     std::printf("gt depth    %s\n", d.has_gt_depth() ? "yes" : "no");

@@ -73,6 +73,7 @@ void AddRunCommand(CLI::App& app) {
   AddRecursiveOptions(*cmd, args->config.recursive, "recursive-");
   cmd->callback([args] {
     Dataset dataset = Dataset::Open(args->dataset);
+    if (dataset.is_area()) args->config.given_poses = true;  // its drives' shared world frame
     if (!args->poses.empty()) {
       dataset.UsePoses(args->poses);
       args->config.given_poses = true;

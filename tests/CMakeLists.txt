@@ -22,6 +22,13 @@ semap_test_executable(semap_segments_tests
   DEPS semap::pipeline semap::synth
   ONE_PROCESS)
 
+# Two drives of one map area, merged, against one run over the area (docs/scale.md). One
+# process: the runs are made once.
+semap_test_executable(semap_area_tests
+  SOURCES area_test.cc
+  DEPS semap::pipeline semap::synth semap::odometry
+  ONE_PROCESS)
+
 # One project layout (io/project.h): a stage output path spelled out elsewhere fails.
 semap_test_executable(semap_layout_tests SOURCES layout_test.cc DEPS)
 target_compile_definitions(semap_layout_tests PRIVATE SEMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -116,6 +116,7 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
                               " with 1");
     }
     const Pose world_from_left = world_from_ref[i] * dataset.rig().reference_from_left;
+    if (dataset.DriveRange(i).first == i) fusion.StartDrive();
     const FrameOutcome outcome =
         fusion.Integrate(depth, frame.left, camera, world_from_left, sigma);
     if (!outcome.fused) {

@@ -73,6 +73,8 @@ class RollingTsdf {
   /// FusionOptions::max_jump_m) skips the frame: fused = false with the problem.
   FrameOutcome Integrate(const cv::Mat& depth_m, const cv::Mat& color, const PinholeCamera& camera,
                          const Pose& world_from_cam, const cv::Mat& sigma_m = {});
+  /// The next frames are another drive's (an area's): no jump is measured from this one's.
+  void StartDrive() { last_position_.reset(); }
 
   /// Adds the tiles of other runs' tile folders (<dir>/tiles of runs with the same options) to
   /// this one's, tile by tile (TsdfVolume::Add), before anything is integrated: the merge of a

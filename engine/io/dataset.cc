@@ -83,6 +83,7 @@ Dataset Dataset::Open(const fs::path& path) {
     if (path.extension() == ".json") {
       const Json j = json::ReadFile(path);
       if (json::Has(j, "format", "semap-synth")) return Open(path.parent_path());
+      if (json::Has(j, "format", "semap-area")) return OpenArea(path);
       return OpenManifest(path);
     }
     throw Error(path, "not a dataset (expected a folder or a .json manifest)");
@@ -265,6 +266,25 @@ void Dataset::AttachPoses(const fs::path& file) {
   poses_path_ = file;
 }
 
+void Dataset::UsePoses(const fs::path& file) {
+  if (is_area()) {
+    throw Error(root_, "an area's poses are its drives': name them in the area file (\"poses\")");
+  }
+  AttachPoses(file);
+}
+
+std::vector<DatasetDrive> Dataset::drives() const {
+  if (is_area()) return area_drives_;
+  return {{root_, poses_path_, 0, size(), frame_offset_}};
+}
+
+std::pair<int, int> Dataset::DriveRange(int index) const {
+  for (const DatasetDrive& drive : area_drives_) {
+    if (index >= drive.first && index < drive.end) return {drive.first, drive.end};
+  }
+  return {0, size()};
+}
+
 Dataset Dataset::Segment(int first, int end, int core_first, int core_end) const {
   if (first < 0 || end > size() || first >= end) {
     throw Error(root_, "frames " + std::to_string(first) + ":" + std::to_string(end) +
@@ -283,6 +303,14 @@ Dataset Dataset::Segment(int first, int end, int core_first, int core_end) const
   slice(d.frames_);
   slice(d.times_);
   slice(d.poses_);
+  d.area_drives_.clear();
+  for (DatasetDrive drive : area_drives_) {  // those it overlaps, cut to [first, end)
+    if (drive.end <= first || drive.first >= end) continue;
+    drive.offset += std::max(0, first - drive.first);
+    drive.first = std::max(drive.first, first) - first;
+    drive.end = std::min(drive.end, end) - first;
+    d.area_drives_.push_back(drive);
+  }
   d.segment_ = true;
   d.frame_offset_ = frame_offset_ + first;
   d.core_ = {core_first - first, core_end - first};

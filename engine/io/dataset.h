@@ -5,7 +5,9 @@
 //    image_2/image_3 (colour), optional times.txt, velodyne/, poses in <root>/poses/NN.txt,
 //    <seq>/poses.txt or a single <seq>/poses*.txt; or a root with sequences/NN (one sequence);
 //  - a Semap synthetic world (synth.json beside sequences/00, with ground truth folders);
-//  - a manifest JSON ("format": "semap-dataset") listing images, intrinsics and baseline.
+//  - a manifest JSON ("format": "semap-dataset") listing images, intrinsics and baseline;
+//  - an area JSON ("format": "semap-area"): several drives of one map area, whose poses share
+//    one world frame, as one sequence of their frames one drive after the other (io/area.cc).
 
 #include <cstdint>
 #include <filesystem>
@@ -29,11 +31,20 @@ struct FramePaths {
   std::optional<std::filesystem::path> velodyne;      ///< KITTI .bin
 };
 
-/// Immutable after Open(); LoadFrame is safe to call from several threads.
+/// One drive of a dataset: a plain dataset is one drive, an area several (their frames one drive
+/// after the other).
+struct DatasetDrive {
+  std::filesystem::path root;  ///< the drive's dataset
+  std::optional<std::filesystem::path> poses_path;
+  int first = 0, end = 0;  ///< the drive's frames in the dataset's numbering, [first, end)
+  int offset = 0;          ///< the drive's own number of frame `first` (a segment starts later)
+};
+
 /// True for a folder of images rather than a dataset: images directly in it and no KITTI
 /// calib.txt, synth.json or sequences/ folder (e.g. CamVid's train/).
 bool IsPlainImageFolder(const std::filesystem::path& path);
 
+/// Immutable after Open(); LoadFrame is safe to call from several threads.
 class Dataset {
  public:
   /// Detects the layout of `path` and opens it. Throws semap::Error naming the offending file
@@ -41,7 +52,8 @@ class Dataset {
   /// poses, left/right size mismatch on the first frame, empty image folder...).
   static Dataset Open(const std::filesystem::path& path);
 
-  const std::string& kind() const { return kind_; }  ///< "kitti", "synth" or "manifest"
+  /// "kitti", "synth", "manifest" or "area".
+  const std::string& kind() const { return kind_; }
   const std::filesystem::path& root() const { return root_; }
   int size() const { return static_cast<int>(frames_.size()); }
   const StereoRig& rig() const { return rig_; }
@@ -70,8 +82,18 @@ class Dataset {
 
   /// Replaces the dataset's poses with a KITTI poses file of all its frames (e.g. the odometry
   /// of the whole drive, for the segments of a workflow). Throws semap::Error naming `file` when
-  /// it cannot be read or has another number of poses than the frames.
-  void UsePoses(const std::filesystem::path& file) { AttachPoses(file); }
+  /// it cannot be read or has another number of poses than the frames, or for an area (whose
+  /// drives name their poses in the area file).
+  void UsePoses(const std::filesystem::path& file);
+
+  /// The drives whose frames this dataset holds, in order: one for a plain dataset, those of the
+  /// area file for an area (a segment keeps the drives it overlaps, cut to its frames).
+  std::vector<DatasetDrive> drives() const;
+  /// Whether this is an area (several drives in one world frame).
+  bool is_area() const { return !area_drives_.empty(); }
+  /// The frames [first, end) of the drive that frame `index` belongs to: the range a sequence's
+  /// neighbours and history may span (another drive's frames are elsewhere, at other times).
+  std::pair<int, int> DriveRange(int index) const;
 
   /// A segment of a drive (docs/scale.md): frames [first, end) of this dataset, renumbered from
   /// 0, of which [core_first, core_end) (indices of this dataset) are the segment's own and the
@@ -91,6 +113,7 @@ class Dataset {
  private:
   static Dataset OpenKittiSequence(const std::filesystem::path& dir);
   static Dataset OpenManifest(const std::filesystem::path& file);
+  static Dataset OpenArea(const std::filesystem::path& file);  // io/area.cc
   void AttachPoses(const std::filesystem::path& file);
   void CheckFirstFrame() const;
   /// Loads the label set the manifest `file` names; an unknown one is an error naming `file`.
@@ -111,6 +134,7 @@ class Dataset {
   bool segment_ = false;
   int frame_offset_ = 0;
   std::pair<int, int> core_{0, INT32_MAX};
+  std::vector<DatasetDrive> area_drives_;  ///< an area's drives; empty for a plain dataset
 };
 
 }  // namespace semap

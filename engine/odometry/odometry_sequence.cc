@@ -20,6 +20,10 @@ nlohmann::json OdometrySequenceSummary::ToJson() const {
 
 OdometrySequenceSummary RunOdometry(const Dataset& dataset, const OdometrySequenceOptions& options,
                                     Progress& progress) {
+  if (dataset.is_area()) {
+    throw Error(dataset.root(), "is an area of " + std::to_string(dataset.drives().size()) +
+                                    " drives: run the odometry on each drive");
+  }
   const int end = options.end_frame < 0 ? dataset.size() : options.end_frame;
   if (options.first_frame < 0 || end > dataset.size() || options.first_frame + 2 > end) {
     throw Error(

@@ -80,7 +80,12 @@ StageRecord CheckStage::Record(StageContext& context, const nlohmann::json& bad)
   record.outputs = {layout.Relative(layout.BadFrames())};
   record.summary = {{"frames", n}, {"bad_frames", bad.size()}};
   if (context.dataset.has_poses()) {
-    record.summary["path_m"] = std::round(PathLength(context.dataset.poses()));
+    double path_m = 0;  // each drive's own: an area's drives do not join end to start
+    for (const DatasetDrive& drive : context.dataset.drives()) {
+      const std::vector<Pose>& poses = context.dataset.poses();
+      path_m += PathLength({poses.begin() + drive.first, poses.begin() + drive.end});
+    }
+    record.summary["path_m"] = std::round(path_m);
   }
   return record;
 }

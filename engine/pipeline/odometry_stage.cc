@@ -8,6 +8,13 @@
 namespace semap {
 
 StageRecord OdometryStage::Run(StageContext& context) {
+  if (context.dataset.is_area()) {
+    // Its drives are mapped on their given poses, which share the area's world frame; the
+    // odometry of each drive starts at that drive's first pose, in a frame of its own.
+    StageRecord record;
+    record.summary = {{"skipped", "an area: its drives' given poses share one world frame"}};
+    return record;
+  }
   OdometrySequenceOptions options;
   options.odometry = options_;
   const OdometrySequenceSummary result = RunOdometry(context.dataset, options, context.progress);

@@ -115,6 +115,13 @@ std::string DatasetFingerprint(const Dataset& dataset) {
   field(FileStamp(dataset.frames().front().left));
   field(FileStamp(dataset.frames().back().left));
   if (dataset.poses_path()) field(FileStamp(*dataset.poses_path()));
+  for (const DatasetDrive& drive :
+       dataset.is_area() ? dataset.drives() : std::vector<DatasetDrive>{}) {
+    field(fs::absolute(drive.root).string());
+    field(std::to_string(drive.first) + ":" + std::to_string(drive.end) + "@" +
+          std::to_string(drive.offset));
+    if (drive.poses_path) field(FileStamp(*drive.poses_path));
+  }
   if (dataset.is_segment()) {
     field(std::to_string(dataset.frame_offset()));
     field(std::to_string(dataset.core().first) + ":" + std::to_string(dataset.core().second));
@@ -142,6 +149,17 @@ nlohmann::json DescribeDataset(const Dataset& dataset) {
                               {"fingerprint", DatasetFingerprint(dataset)}};
   if (dataset.poses_path()) described["poses_file"] = fs::absolute(*dataset.poses_path()).string();
   if (dataset.is_segment()) described["segment"] = DescribeSegment(dataset);
+  if (dataset.is_area()) {
+    nlohmann::json& drives = described["drives"] = nlohmann::json::array();
+    for (const DatasetDrive& drive : dataset.drives()) {
+      nlohmann::json& d =
+          drives.emplace_back(nlohmann::json{{"path", fs::absolute(drive.root).string()},
+                                             {"first", drive.first},
+                                             {"end", drive.end},
+                                             {"offset", drive.offset}});
+      if (drive.poses_path) d["poses_file"] = fs::absolute(*drive.poses_path).string();
+    }
+  }
   return described;
 }
 

@@ -74,26 +74,40 @@ std::vector<SegmentProject> OpenSegments(const std::vector<fs::path>& dirs,
     };
     return normal(a) == normal(b);
   };
-  const std::string root = fs::absolute(dataset.root()).string();
+  // A drive's segments and projects merge into the drive; into an area, its drives' (and the
+  // area's own segments).
+  std::vector<DatasetDrive> parts = dataset.drives();
+  if (dataset.is_area()) parts.push_back({dataset.root(), std::nullopt, 0, dataset.size(), 0});
+  const auto text = [](const std::optional<fs::path>& path) {
+    return path ? fs::absolute(*path).string() : std::string();
+  };
   for (const fs::path& dir : dirs) {
     Project project = Project::Open(dir);
-    const SegmentInfo info = ReadSegment(project);
-    if (!same_path(project.dataset().value("path", std::string()), root)) {
-      throw Error(project.manifest_path(), "is a project of " +
-                                               project.dataset().value("path", std::string("?")) +
-                                               ", not of " + root);
-    }
-    if (info.offset + info.frames > dataset.size()) {
+    SegmentInfo info = ReadSegment(project);
+    const std::string path = project.dataset().value("path", std::string());
+    const auto part = std::find_if(parts.begin(), parts.end(),
+                                   [&](const DatasetDrive& d) { return same_path(path, d.root); });
+    if (part == parts.end()) {
+      std::string names = text(parts.front().root);
+      for (size_t i = 1; i < parts.size(); ++i) names += ", " + text(parts[i].root);
       throw Error(project.manifest_path(),
-                  "has frames beyond the dataset's " + std::to_string(dataset.size()));
+                  "is a project of " + (path.empty() ? "?" : path) + ", not of " + names);
     }
-    const std::string poses =
-        dataset.poses_path() ? fs::absolute(*dataset.poses_path()).string() : std::string();
+    const int drive_frames = part->end - part->first + part->offset;
+    if (info.offset + info.frames > drive_frames) {
+      throw Error(project.manifest_path(),
+                  "has frames beyond the dataset's " + std::to_string(drive_frames));
+    }
+    const std::string poses = text(part->poses_path);
     if (!same_path(project.dataset().value("poses_file", std::string()), poses)) {
       throw Error(project.manifest_path(),
                   "ran on the poses '" + project.dataset().value("poses_file", std::string()) +
                       "', the merge on '" + poses + "'");
     }
+    const int shift = part->first - part->offset;  // into the merge's numbering
+    info.offset += shift;
+    info.core_first += shift;
+    info.core_end += shift;
     segments.push_back({std::move(project), info});
   }
   if (segments.empty()) throw Error(dataset.root(), "no segments to merge");

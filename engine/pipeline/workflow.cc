@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/error.h"
 #include "core/resources.h"
@@ -36,7 +37,7 @@ int RuntimeMinutes(int frames, double s_per_frame) {
 // The drives' names in config.yaml: their folders' names, made unique.
 std::vector<std::string> DriveNames(const std::vector<Dataset>& datasets) {
   std::vector<std::string> names;
-  std::map<std::string, int> seen;
+  std::map<std::string, int> seen = {{"areas", 1}};  // the areas' folder
   for (const Dataset& d : datasets) {
     fs::path root = fs::absolute(d.root()).lexically_normal();
     if (root.filename().empty()) root = root.parent_path();
@@ -49,6 +50,46 @@ std::vector<std::string> DriveNames(const std::vector<Dataset>& datasets) {
     names.push_back(n == 0 ? name : name + "_" + std::to_string(n + 1));
   }
   return names;
+}
+
+// An area's drive, named by its config name or its dataset's path: its index.
+size_t FindDrive(const std::string& area, const std::string& drive,
+                 const std::vector<std::string>& names, const std::vector<Dataset>& datasets) {
+  for (size_t d = 0; d < names.size(); ++d) {
+    if (names[d] == drive) return d;
+  }
+  std::error_code ec;
+  for (size_t d = 0; d < datasets.size(); ++d) {
+    if (fs::equivalent(datasets[d].root(), drive, ec)) return d;
+  }
+  throw Error("workflow: area '" + area + "': '" + drive + "' is none of the drives");
+}
+
+// The drives of each area, as indices; checked: names are words, two or more distinct drives.
+std::vector<std::vector<size_t>> AreaDrives(const WorkflowOptions& options,
+                                            const std::vector<std::string>& names,
+                                            const std::vector<Dataset>& datasets) {
+  std::vector<std::vector<size_t>> areas;
+  std::set<std::string> seen;
+  for (const auto& [area, drives] : options.areas) {
+    const bool word = !area.empty() && std::all_of(area.begin(), area.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+    });
+    if (!word) throw Error("workflow: area name '" + area + "' must be letters, digits, - or _");
+    if (!seen.insert(area).second) throw Error("workflow: area '" + area + "' is given twice");
+    std::set<size_t> members;
+    for (const std::string& drive : drives) {
+      if (!members.insert(FindDrive(area, drive, names, datasets)).second) {
+        throw Error("workflow: area '" + area + "' lists drive '" + drive + "' twice");
+      }
+    }
+    if (members.size() < 2) throw Error("workflow: area '" + area + "' needs two drives or more");
+    areas.emplace_back();
+    for (const std::string& drive : drives) {
+      areas.back().push_back(FindDrive(area, drive, names, datasets));
+    }
+  }
+  return areas;
 }
 
 std::string Readme(const std::vector<std::string>& drives, const std::string& semap) {
@@ -69,7 +110,10 @@ std::string Readme(const std::vector<std::string>& drives, const std::string& se
       "- `<drive>/project/`: the drive's project, merged from its segments "
       "(`semap run --merge`): open it with `" +
       semap +
-      " view <drive>/project`.\n\n"
+      " view <drive>/project`;\n"
+      "- `areas/<area>/project/`: a map area's project, merged from its drives' projects "
+      "(`semap run areas/<area>.json --merge`); its drives run on their datasets' poses, "
+      "which share the area's world frame.\n\n"
       "A job that fails or is killed runs again alone the next time; finished segments "
       "are kept (`<drive>/segments/<segment>.done`). Logs: `<drive>/logs/`; each job's wall "
       "time and peak memory: `<drive>/benchmarks/`. "
@@ -138,6 +182,35 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   add_model(options.recursive_model, "--recursive-model", stage_names::kRecursive,
             costs.recursive_s_per_frame);
 
+  // Each area's dataset (io/area.cc), opened here so that drives that do not fit together
+  // (another camera, no poses) are refused before any job runs.
+  const std::vector<std::vector<size_t>> area_drives = AreaDrives(options, names, datasets);
+  std::vector<bool> given_poses(datasets.size(), false);
+  std::string areas;
+  int largest_area = 0;
+  std::vector<std::string> written;
+  for (size_t a = 0; a < area_drives.size(); ++a) {
+    const std::string& name = options.areas[a].first;
+    nlohmann::json file = {
+        {"format", "semap-area"}, {"version", 1}, {"drives", nlohmann::json::array()}};
+    std::string members;
+    for (const size_t d : area_drives[a]) {
+      given_poses[d] = true;
+      file["drives"].push_back({{"dataset", fs::absolute(datasets[d].root()).string()}});
+      members += std::string(members.empty() ? "" : ", ") + Quoted(names[d]);
+    }
+    const std::string relative = "areas/" + name + ".json";
+    EnsureWritableDir(dir / "areas");
+    WriteTextFileAtomically(dir / relative, file.dump(2) + "\n");
+    written.push_back(relative);
+    const Dataset area = Dataset::Open(dir / relative);
+    largest_area = std::max(largest_area, area.size());
+    areas += "  " + Quoted(name) + ":\n";
+    areas += "    dataset: " + Quoted(fs::absolute(dir / relative).string()) + "\n";
+    areas += "    frames: " + std::to_string(area.size()) + "\n";
+    areas += "    drives: [" + members + "]\n";
+  }
+
   int longest_drive = 0, longest_segment = 0;
   std::string drives;
   for (size_t d = 0; d < datasets.size(); ++d) {
@@ -146,6 +219,7 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
     drives += "  " + Quoted(names[d]) + ":\n";  // quoted: "00" is a name, not a number
     drives += "    dataset: " + Quoted(fs::absolute(datasets[d].root()).string()) + "\n";
     drives += "    frames: " + std::to_string(frames) + "\n";
+    if (given_poses[d]) drives += "    given_poses: true  # in an area: its dataset's poses\n";
     drives += "    segments:\n";
     int k = 0;
     for (const auto& [first, end] : SplitIntoSegments(frames, options.segment_frames)) {
@@ -196,10 +270,16 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
            RuntimeMinutes(longest_segment, segment_s)) +
       rule("merge", 2, memory(costs.merge_mem_mb + costs.merge_mem_mb_per_frame * longest_drive),
            RuntimeMinutes(longest_drive, costs.merge_s_per_frame)) +
-      "drives:\n" + drives;
+      // An area's merge holds its whole octree and re-runs the labelled mesh and export over
+      // all its frames: a drive's merge, as large as the area.
+      rule("area", 2, memory(costs.merge_mem_mb + costs.merge_mem_mb_per_frame * largest_area),
+           RuntimeMinutes(largest_area, costs.merge_s_per_frame)) +
+      "drives:\n" + drives +
+      "# Map areas: drives in one world frame, merged after their own merges.\n"
+      "areas:" +
+      (areas.empty() ? std::string(" {}\n") : "\n" + areas);
 
   EnsureWritableDir(dir);
-  std::vector<std::string> written;
   const fs::path resources = ResourceDir() / "workflow";
   for (const char* file :
        {"Snakefile", "profiles/local/config.yaml", "profiles/slurm/config.yaml"}) {

@@ -2,7 +2,8 @@
 // `semap workflow`: a ready Snakemake workflow over drives (docs/scale.md). The drives are cut
 // into segments of about `segment_frames` frames; the workflow (resources/workflow/Snakefile)
 // runs the odometry once per drive, each segment as its own job (`semap run --frames A:B
-// --context C`) and one merge per drive (`semap run --merge`), locally or on a Slurm cluster.
+// --context C`) and one merge per drive (`semap run --merge`), then one merge per map area of
+// several drives (`semap run AREA --merge`), locally or on a Slurm cluster.
 
 #include <filesystem>
 #include <string>
@@ -22,6 +23,10 @@ struct WorkflowOptions {
   std::string label_model;      ///< `semap run --label-model`; empty = none
   std::string recursive_model;  ///< `semap run --recursive-model`; empty = none
   std::string run_options;      ///< further options for every `semap run`, verbatim
+  /// Map areas: a name and its drives (their config names or dataset paths, two or more). Their
+  /// drives run on their datasets' poses (one world frame, e.g. GNSS) instead of their odometry,
+  /// and their projects merge into areas/<name>/project (io/area.cc).
+  std::vector<std::pair<std::string, std::vector<std::string>>> areas;
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
 };
@@ -47,9 +52,10 @@ struct JobCosts {
 };
 
 /// Writes the workflow for `datasets` into `dir`: Snakefile and profiles/ (copied from
-/// resources/workflow), config.yaml (drives, segments, options, per-rule resources) and
-/// README.md (how to run it). Returns the files written, relative to `dir`. Throws semap::Error
-/// naming a dataset that cannot be opened, or `dir` when it cannot be written.
+/// resources/workflow), config.yaml (drives, segments, areas, options, per-rule resources),
+/// areas/<name>.json (each area's dataset) and README.md (how to run it). Returns the files
+/// written, relative to `dir`. Throws semap::Error naming a dataset that cannot be opened, an area
+/// whose drives do not fit together, or `dir` when it cannot be written.
 std::vector<std::string> WriteWorkflow(const std::vector<std::filesystem::path>& datasets,
                                        const WorkflowOptions& options,
                                        const std::filesystem::path& dir,

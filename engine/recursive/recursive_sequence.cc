@@ -333,11 +333,13 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
   for (int f = options.first_frame; f < end; ++f) {
     progress.ThrowIfCancelled();
     const Frame frame = LoadColourFrame(dataset, f, mapping.has_value());
+    const bool drive_start = f > options.first_frame && dataset.DriveRange(f).first == f;
+    if (drive_start) labeller.Reset();  // an area's next drive: no history carries over
     std::optional<Pose> pose;
     if (!poses.empty() && !lost.contains(f)) pose = poses[f];
     const FrameLabelling result =
         labeller.Label(frame.left, LoadDepth(dataset, depth, frame), dataset.rig().left, pose);
-    if (f > options.first_frame && !result.used_previous) ++summary.fallbacks;
+    if (f > options.first_frame && !drive_start && !result.used_previous) ++summary.fallbacks;
     const cv::Mat predicted = result.LabelImage(labels.void_id());
     const std::string stem = FrameStem(f);
     WriteImage(LabelIndexPath(out_dir, stem), predicted, 1);

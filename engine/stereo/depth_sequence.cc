@@ -91,9 +91,11 @@ DepthSequenceSummary ComputeDepthSequence(const Dataset& dataset,
   auto finish = [&](const RawDepth& raw, const std::deque<RawDepth>& window) {
     cv::Mat depth = raw.view.depth, sigma = raw.view.sigma;
     if (k > 0) {
-      std::vector<PosedDepth> neighbours;
+      std::vector<PosedDepth> neighbours;  // of its own drive (an area has several)
+      const std::pair<int, int> drive = dataset.DriveRange(raw.index);
       for (const RawDepth& other : window) {
-        if (other.index != raw.index && std::abs(other.index - raw.index) <= k) {
+        if (other.index != raw.index && std::abs(other.index - raw.index) <= k &&
+            other.index >= drive.first && other.index < drive.second) {
           neighbours.push_back(other.view);
         }
       }

@@ -1,5 +1,6 @@
 #include "synth/sequence.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,6 +61,16 @@ synth::World BuildSynthWorld(const SynthOptions& options) {
     return synth::DriveAlongPoses(poses, frames, options.seed, layout);
   };
   synth::World world = synth::BuildWorld(world_options, drive());
+  if (options.reverse) {
+    // Turned about the camera's y axis (down) and moved one lane to its left, the opposite
+    // lane's centre (the road's centre is half a lane to the camera's left).
+    std::vector<Pose>& poses = world.world_from_cam;
+    std::reverse(poses.begin(), poses.end());
+    Pose turn = Pose::Identity();
+    turn.linear() = Eigen::Vector3d(-1, 1, -1).asDiagonal();
+    turn.translation() = Vec3(-world_options.lane_width_m, 0, 0);
+    for (Pose& pose : poses) pose = pose * turn;
+  }
   if (!options.edits.empty()) {
     synth::ApplySceneEdits(world, options.edits, {.any_class = true, .strict = false});
   }
@@ -78,6 +89,7 @@ nlohmann::json SynthOptions::ToJson() const {
       {"speed_mps", o.speed_mps},
       {"trajectory", o.trajectory ? nlohmann::json(o.trajectory->string()) : nlohmann::json()},
       {"moving_vehicles", o.moving_vehicles},
+      {"reverse", o.reverse},
       {"sensor_noise_sigma", o.sensor_noise_sigma},
       {"exposure_changes", o.exposure_changes},
       {"width", o.width},
@@ -148,6 +160,7 @@ SynthOptions SynthOptions::FromJson(const nlohmann::json& j, const std::string& 
     o.trajectory = j["trajectory"].get<std::string>();
   }
   read(j, "moving_vehicles", o.moving_vehicles);
+  read(j, "reverse", o.reverse);
   read(j, "sensor_noise_sigma", o.sensor_noise_sigma);
   read(j, "exposure_changes", o.exposure_changes);
   read(j, "width", o.width);
@@ -248,6 +261,8 @@ void SynthOptions::Check() const {
   Require(render.samples_per_axis >= 1 && render.samples_per_axis <= synth::kMaxSamplesPerAxis,
           "render.samples_per_axis must be in [1, " + std::to_string(synth::kMaxSamplesPerAxis) +
               "], got " + std::to_string(render.samples_per_axis));
+  Require(!(reverse && moving_vehicles),
+          "reverse drives in the opposite lane, where the moving vehicles drive");
   if (trajectory) {
     Require(!trajectory->empty(), "trajectory is an empty path");
     if (!std::filesystem::exists(*trajectory)) {

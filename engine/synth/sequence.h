@@ -37,7 +37,11 @@ struct SynthOptions {
   /// KITTI poses file (world_from_cam per line) to drive along instead of a generated course;
   /// the written poses reproduce it.
   std::optional<std::filesystem::path> trajectory;
-  bool moving_vehicles = false;         ///< traffic in the opposite lane
+  bool moving_vehicles = false;  ///< traffic in the opposite lane
+  /// The drive back: the same world (seed, course and layout: same options otherwise), driven
+  /// from its last frame to its first in the opposite lane. Its poses are in the forward drive's
+  /// world frame, so the two are one map area (docs/scale.md). Not with moving_vehicles.
+  bool reverse = false;
   double sensor_noise_sigma = 1.0;      ///< Gaussian-like sensor noise, 8-bit grey levels, [0, 20]
   bool exposure_changes = false;        ///< smooth per-frame gain changes of up to +-25 %
   int width = 1241, height = 376;       ///< image size in pixels, [16, 8192]

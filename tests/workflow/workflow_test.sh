@@ -4,6 +4,8 @@
 #  - a 2-segment synthetic drive through `snakemake --profile profiles/local --cores 2`;
 #  - the ground map's cells identical, the mesh's accuracy and completeness within 0.5 points;
 #  - a finished segment is not redone, a lost one re-runs alone;
+#  - a map area of that drive and the drive back (`synth --reverse`), merged from the drives'
+#    projects, against one run over the area;
 #  - the same workflow with `snakemake --profile profiles/slurm`, the same result.
 # Exit 77 (skipped) without snakemake; the Slurm part is skipped, with a message, only when its
 # daemons cannot start.
@@ -64,6 +66,29 @@ grep -qE '^merge +1 ' "$WORK/rerun.log"
 if grep -qE '^odometry' "$WORK/rerun.log"; then echo 'the odometry ran again'; exit 1; fi
 [ "$(stat -c %Y local/00/segments/s000/manifest.json)" = "$stamp" ]
 echo "local mode: merged = single run; a lost segment re-ran alone"
+
+# A map area: the street and the drive back along it (`synth --reverse`: the same world, its
+# poses in the same frame). Each drive runs on its own poses, then the two projects merge into
+# the area, against one run over the area file.
+quiet "$SEMAP" synth --frames 30 --width 620 --height 188 --reverse --out 00_back
+quiet "$SEMAP" workflow 00 00_back --area street=00,00_back --out area --segment-frames 15 \
+  --overlap 4
+grep -q 'given_poses: true' area/config.yaml
+(cd area && quiet snakemake --profile profiles/local --cores 2)
+test -f area/areas/street/project.done
+if grep -qE '^odometry' area/.snakemake/log/*.log; then echo 'an area drive ran odometry'; exit 1; fi
+quiet "$SEMAP" run area/areas/street.json --out area_single
+cmp area/areas/street/project/groundmap/map_labels.png area_single/groundmap/map_labels.png
+cmp area/areas/street/project/depth/000029.pfm area_single/depth/000029.pfm
+compare area/areas/street/project area_single
+python3 - <<'PY'
+import json
+cells = {p: json.load(open(p + "/manifest.json"))["stages"]["groundmap"]["summary"]["observed_cells"]
+         for p in ("area/00/project", "area/00_back/project", "area/areas/street/project")}
+print("observed ground-map cells:", cells)
+assert cells["area/areas/street/project"] > max(cells["area/00/project"], cells["area/00_back/project"])
+PY
+echo "area: the drives' projects merged = one run over the area"
 
 # Slurm: a one-node cluster on localhost, the same workflow through sbatch.
 # Local mode passed; a Slurm mode that cannot run makes the test a skip (77), not a pass.
