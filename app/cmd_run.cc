@@ -4,6 +4,7 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "core/logging.h"
 #include "io/dataset.h"
 #include "pipeline/default_pipeline.h"
 #include "terminal_progress.h"
@@ -26,7 +27,10 @@ void AddRunCommand(CLI::App& app) {
     PipelineConfig config;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("DATASET", args->dataset, "dataset to process (see 'semap info')")->required();
+  cmd->add_option("DATASET", args->dataset,
+                  "dataset to process (see 'semap info'), or an area file of several drives in "
+                  "one world frame (docs/scale.md, \"Map areas\"; implies --given-poses)")
+      ->required();
   cmd->add_option("--out", args->out, "project folder to write")->required();
   cmd->add_option("--only", args->options.only,
                   "run only these stages and the ones they need (not the stages after them)")
@@ -48,9 +52,10 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--merge", args->merge,
-                  "segment projects of this dataset (run with --frames) whose own frames cover "
-                  "it: the check, depth, labels, fusion, ground map and recursive stages merge "
-                  "their outputs, the other stages run on the merged ones")
+                  "segment projects of this dataset (run with --frames), or of an area's drives, "
+                  "whose own frames cover it: the check, depth, labels, fusion, octree, ground "
+                  "map and recursive stages merge their outputs, the other stages run on the "
+                  "merged ones")
       ->delimiter(',')
       ->check(CLI::ExistingDirectory);
   AddStereoOptions(*cmd, args->config.stereo);
@@ -84,6 +89,13 @@ void AddRunCommand(CLI::App& app) {
       if (end < 0) end = dataset.size();
       dataset = dataset.Segment(std::max(0, first - args->context),
                                 std::min(dataset.size(), end + args->context), first, end);
+      const int neighbours = args->config.depth_consistency.neighbours;
+      if (args->context < neighbours) {
+        LogWarning("--context " + std::to_string(args->context) + " is less than the " +
+                   std::to_string(neighbours) +
+                   " neighbours on either side of the multi-view depth test (--multiview): the "
+                   "depth maps at the segment's ends will differ from those of one run");
+      }
     } else if (args->context > 0) {
       throw Error("--context needs --frames");
     }

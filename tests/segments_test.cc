@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -258,6 +259,21 @@ TEST_F(SegmentsTest, AMergeRefusesSegmentsRunWithOtherOptions) {
       [&] { MakeDefaultPipeline(other).Run(Street(), Dir() / "other", merge, NullProgress()); });
   EXPECT_NE(error.find("ran groundmap with other options than the merge's"), std::string::npos)
       << error;
+}
+
+TEST_F(SegmentsTest, AMergeRefusesSegmentsLabelledByAnotherVersionOfTheModel) {
+  // The same model path, replaced (here: its time moved on) after the segments ran.
+  const fs::path model = Dir() / "street.semapseg";
+  const fs::file_time_type when = fs::last_write_time(model);
+  fs::last_write_time(model, when + std::chrono::hours(1));
+  PipelineOptions merge;
+  merge.merge_from = {Dir() / "a", Dir() / "b"};
+  merge.only = {"labels"};
+  const std::string error = testing::ErrorOf(
+      [&] { MakeDefaultPipeline(Config()).Run(Street(), Dir() / "newer", merge, NullProgress()); });
+  fs::last_write_time(model, when);  // the other tests' merged project stays valid
+  EXPECT_NE(error.find("ran labels on other inputs than the merge's"), std::string::npos) << error;
+  EXPECT_NE(error.find("a/manifest.json"), std::string::npos) << error;
 }
 
 TEST(SplitIntoSegments, CoversTheDriveWithNoShortLastSegment) {

@@ -143,11 +143,16 @@ struct StageRecord {
   std::vector<std::string> outputs;  ///< paths relative to the project folder
   double seconds = 0;
   std::string finished_at;  ///< ISO 8601 UTC
+  /// What else identified the stage's inputs when it ran (Stage::fingerprint, e.g. its model
+  /// file's size and time), as {"inputs": ...}; empty when nothing did. A merge checks it
+  /// against its own, so that segments labelled by another version of a model are refused.
+  nlohmann::json stamp = nlohmann::json::object();
 
   template <class Self, class Visitor>
   static void Fields(Self& self, Visitor& v) {
     v("key", self.key);
     v("options", self.options);
+    v("stamp", self.stamp);
     v("summary", self.summary);
     v("outputs", self.outputs);
     v("seconds", self.seconds);

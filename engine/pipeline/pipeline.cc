@@ -46,6 +46,13 @@ StageRecord MergeOrSkip(Stage& stage, StageContext& context) {
                       " with other options than the merge's: run the segments and the merge with "
                       "the same options");
     }
+    const nlohmann::json stamp = stage.fingerprint(&context.project);
+    if (!record->stamp.empty() && !stamp.is_null() && record->stamp["inputs"] != stamp) {
+      throw Error(s.project.manifest_path(),
+                  "ran " + stage.name() + " on other inputs than the merge's (" +
+                      record->stamp["inputs"].dump() + " against " + stamp.dump() +
+                      "): a model changed since; run the segment again");
+    }
     skipped += record->summary.contains("skipped") && record->summary["skipped"].is_string();
   }
   if (skipped == static_cast<int>(context.segments->size())) {
@@ -293,6 +300,9 @@ PipelineSummary Pipeline::Run(const Dataset& dataset, const fs::path& project_di
     }
     record.key = step.key;
     record.options = stage.options();
+    if (const nlohmann::json stamp = stage.fingerprint(&project); !stamp.is_null()) {
+      record.stamp = {{"inputs", stamp}};
+    }
     record.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count();
     record.finished_at = UtcTimestamp();

@@ -339,7 +339,10 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
     if (!poses.empty() && !lost.contains(f)) pose = poses[f];
     const FrameLabelling result =
         labeller.Label(frame.left, LoadDepth(dataset, depth, frame), dataset.rig().left, pose);
-    if (f > options.first_frame && !drive_start && !result.used_previous) ++summary.fallbacks;
+    const bool scored = f >= options.scored.first && f < options.scored.second;
+    if (f > options.first_frame && !drive_start && !result.used_previous && scored) {
+      ++summary.fallbacks;  // a segment's context frames count in the neighbouring segments
+    }
     const cv::Mat predicted = result.LabelImage(labels.void_id());
     const std::string stem = FrameStem(f);
     WriteImage(LabelIndexPath(out_dir, stem), predicted, 1);
@@ -349,8 +352,7 @@ RecursiveRunSummary RunRecursiveLabelling(const Dataset& dataset, const Recursiv
       scores.p = result.PixelMarginals(model.num_labels);
       WriteClassScores(ClassScoresPath(out_dir, stem), scores);
     }
-    if (mapping && !frame.gt_labels.empty() && f >= options.scored.first &&
-        f < options.scored.second) {
+    if (mapping && !frame.gt_labels.empty() && scored) {
       // The paper's "effective" ground truth: only where the labeller has 3D.
       cv::Mat gt = mapping->Apply(frame.gt_labels);
       const cv::Mat truth_mask = gt != labels.void_id();

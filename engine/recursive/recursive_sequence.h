@@ -58,7 +58,8 @@ struct RecursiveRunOptions {
 
 struct RecursiveRunSummary {
   int frames = 0;
-  int fallbacks = 0;  ///< frames labelled alone after the first (lost pose or jump)
+  /// Scored frames labelled alone after the first (lost pose or jump; not a drive's first frame).
+  int fallbacks = 0;
   double mean_nodes = 0;
   RecursiveTimings mean_ms;
   nlohmann::json evaluation;  ///< {"coverage", "single", "recursive"} when there is ground truth
