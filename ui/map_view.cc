@@ -13,7 +13,7 @@ namespace semap::ui {
 MapView::MapView(Workspace& workspace, QWidget* parent) : QWidget(parent), workspace_(workspace) {
   setMinimumSize(160, 160);
   connect(&workspace_, &Workspace::Opened, this, [this] {
-    SetTrajectory(workspace_.model().trajectory());
+    SetTrajectory(workspace_.model().trajectory(), workspace_.model().TrajectoryPieces());
     SetCurrentFrame(workspace_.current_frame());
   });
   connect(&workspace_, &Workspace::GroundMapChanged, this,
@@ -24,8 +24,10 @@ MapView::MapView(Workspace& workspace, QWidget* parent) : QWidget(parent), works
   connect(&workspace_, &Workspace::FrameChanged, this, &MapView::SetCurrentFrame);
 }
 
-void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam) {
+void MapView::SetTrajectory(const std::vector<Pose>& world_from_cam,
+                            std::vector<std::pair<int, int>> pieces) {
   poses_ = world_from_cam;
+  pieces_ = std::move(pieces);
   current_ = std::min(current_, static_cast<int>(poses_.size()) - 1);
   UpdateBounds();
 }
@@ -113,12 +115,14 @@ void MapView::paintEvent(QPaintEvent*) {
     painter.setRenderHint(QPainter::SmoothPixmapTransform, false);
     painter.drawImage(target, map_);
   }
-  if (!poses_.empty()) {
-    QPainterPath path(ToScreen(poses_.front().translation()));
-    for (const Pose& pose : poses_) path.lineTo(ToScreen(pose.translation()));
-    painter.setPen(QPen(QColor(255, 140, 26), 2));
-    painter.drawPath(path);
+  QPainterPath path;
+  for (const auto& [first, end] : pieces_) {
+    if (first < 0 || end > static_cast<int>(poses_.size()) || first >= end) continue;
+    path.moveTo(ToScreen(poses_[first].translation()));
+    for (int i = first + 1; i < end; ++i) path.lineTo(ToScreen(poses_[i].translation()));
   }
+  painter.setPen(QPen(QColor(255, 140, 26), 2));
+  painter.drawPath(path);
   if (current_ >= 0 && current_ < static_cast<int>(poses_.size())) {
     const Pose& pose = poses_[current_];
     const QPointF at = ToScreen(pose.translation());

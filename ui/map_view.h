@@ -21,7 +21,9 @@ class MapView : public QWidget {
 
  public:
   explicit MapView(Workspace& workspace, QWidget* parent = nullptr);
-  void SetTrajectory(const std::vector<Pose>& world_from_cam);
+  /// The trajectory, drawn as one line per piece ([first, end) frames: an area's drives).
+  void SetTrajectory(const std::vector<Pose>& world_from_cam,
+                     std::vector<std::pair<int, int>> pieces);
   /// The map drawn beneath the trajectory (nullptr: none); the view keeps no pointer to it.
   void SetGroundMap(const GroundMapLayer* layer);
   void SetCurrentFrame(int frame);
@@ -53,8 +55,9 @@ class MapView : public QWidget {
 
   Workspace& workspace_;
   std::vector<Pose> poses_;
-  QImage map_;                  ///< ARGB, unobserved cells transparent
-  bool showing_truth_ = false;  ///< map_ is the world's truth from above
+  std::vector<std::pair<int, int>> pieces_;  ///< the trajectory's drives
+  QImage map_;                               ///< ARGB, unobserved cells transparent
+  bool showing_truth_ = false;               ///< map_ is the world's truth from above
   MapGeoreference map_grid_;
   int current_ = -1;
   double min_x_ = 0, max_x_ = 1, min_z_ = 0, max_z_ = 1;

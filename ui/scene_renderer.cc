@@ -479,7 +479,8 @@ const VoxelSet& SceneRenderer::voxels() const { return impl_->voxels; }
 
 void SceneRenderer::SetTrajectory(const std::vector<Pose>& world_from_cam,
                                   const PinholeCamera& intrinsics, double frustum_m,
-                                  int frustum_every) {
+                                  int frustum_every,
+                                  const std::vector<std::pair<int, int>>& pieces) {
   impl_->poses = world_from_cam;
   impl_->intrinsics = intrinsics;
   impl_->frustum_m = frustum_m;
@@ -490,12 +491,17 @@ void SceneRenderer::SetTrajectory(const std::vector<Pose>& world_from_cam,
     return;
   }
   vtkNew<vtkPoints> points;
-  vtkNew<vtkCellArray> line;
-  line->InsertNextCell(static_cast<vtkIdType>(world_from_cam.size()));
-  for (size_t i = 0; i < world_from_cam.size(); ++i) {
-    const Vec3 c = world_from_cam[i].translation();
+  for (const Pose& pose : world_from_cam) {
+    const Vec3 c = pose.translation();
     points->InsertNextPoint(c.x(), c.y(), c.z());
-    line->InsertCellPoint(static_cast<vtkIdType>(i));
+  }
+  vtkNew<vtkCellArray> line;
+  const int n = static_cast<int>(world_from_cam.size());
+  for (auto [first, end] : pieces.empty() ? std::vector<std::pair<int, int>>{{0, n}} : pieces) {
+    first = std::clamp(first, 0, n);
+    end = std::clamp(end, first, n);
+    line->InsertNextCell(static_cast<vtkIdType>(end - first));
+    for (int i = first; i < end; ++i) line->InsertCellPoint(i);
   }
   vtkNew<vtkPolyData> path;
   path->SetPoints(points);

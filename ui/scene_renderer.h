@@ -55,9 +55,11 @@ class SceneRenderer {
   /// Cubes of the octree's proxy drawn while interactive (0: none, the octree is small).
   size_t proxy_cubes() const;
   static constexpr size_t kVoxelProxyCubes = 20000;
-  /// Trajectory line and one frustum per `frustum_every` frames, `frustum_m` deep.
+  /// Trajectory lines, one per piece ([first, end) frame ranges, e.g. an area's drives; empty:
+  /// one through all), and one frustum per `frustum_every` frames, `frustum_m` deep.
   void SetTrajectory(const std::vector<Pose>& world_from_cam, const PinholeCamera& intrinsics,
-                     double frustum_m = 1.0, int frustum_every = 1);
+                     double frustum_m = 1.0, int frustum_every = 1,
+                     const std::vector<std::pair<int, int>>& pieces = {});
   /// Draws frame `frame`'s frustum large and yellow; -1 removes the highlight.
   void HighlightFrame(int frame);
   /// Pick markers (at most two): cyan dots, and with two the line between them labelled with

@@ -35,7 +35,8 @@ void ShowTrajectory(const Workspace& workspace, SceneRenderer& scene) {
   const int stride = FrustumStride(n);
   // Frustums about half as deep as the gap between drawn ones, so that they do not overlap.
   const double spacing = n > 1 ? PathLength(poses) / (n - 1) * stride : 1.0;
-  scene.SetTrajectory(poses, intrinsics, std::clamp(0.5 * spacing, 0.3, 2.0), stride);
+  scene.SetTrajectory(poses, intrinsics, std::clamp(0.5 * spacing, 0.3, 2.0), stride,
+                      model.TrajectoryPieces());
 }
 
 void ShowLayerVisibility(const Workspace& workspace, SceneRenderer& scene) {

@@ -254,7 +254,7 @@ TEST(RenderTest, OverheadViewScaleBarAndPickedCell) {
   ui::MapView view(workspace);
   view.resize(480, 300);
   view.SetGroundMap(&map);
-  view.SetTrajectory(Drive());
+  view.SetTrajectory(Drive(), {{0, static_cast<int>(Drive().size())}});
   view.SetCurrentFrame(3);
   view.show();
   QApplication::processEvents();

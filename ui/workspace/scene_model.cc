@@ -111,6 +111,14 @@ std::string SceneModel::FrameStem(int index) const {
   return semap::FrameStem(index);
 }
 
+std::vector<std::pair<int, int>> SceneModel::TrajectoryPieces() const {
+  const int n = static_cast<int>(trajectory_.size());
+  if (!dataset_ || dataset_->size() != n) return {{0, n}};
+  std::vector<std::pair<int, int>> pieces;
+  for (const DatasetDrive& drive : dataset_->drives()) pieces.emplace_back(drive.first, drive.end);
+  return pieces;
+}
+
 int SceneModel::num_frames() const {
   if (dataset_) return dataset_->size();
   if (!images_.empty()) return static_cast<int>(images_.size());

@@ -56,6 +56,9 @@ class SceneModel {
   /// dataset's); empty when there are none. trajectory_source() says which.
   const std::vector<Pose>& trajectory() const { return trajectory_; }
   const std::string& trajectory_source() const { return trajectory_source_; }
+  /// The trajectory's drives, [first, end) frame ranges: one for a drive, several for an area
+  /// (io/area.cc), which are drawn apart rather than joined end to start.
+  std::vector<std::pair<int, int>> TrajectoryPieces() const;
   /// Meshes in display priority order (stage outputs first, then the world's ground truth).
   const std::vector<MeshSource>& meshes() const { return meshes_; }
   /// The octree stage's semantic tree (PROJECT/octree/octree.sot) and the ground map stage's

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/atomic_file.h"
 #include "io/frame_labels.h"
 #include "io/image_io.h"
 #include "io/kitti.h"
@@ -126,6 +127,21 @@ TEST_F(SceneModelTest, ProjectWithoutOutputsStillShowsItsDataset) {
   EXPECT_EQ(model.trajectory_source(), "dataset");
   EXPECT_EQ(model.meshes().size(), 1u);
   EXPECT_NE(model.Describe().find("octree: none"), std::string::npos);
+}
+
+TEST_F(SceneModelTest, AnAreasTrajectoryIsOnePiecePerDrive) {
+  // The dataset and the drive back along it (its own world, the same one), as an area.
+  SynthOptions back = SynthOptions::OfSequence(*dir_ / "dataset");
+  back.reverse = true;
+  WriteSynthSequence(back, *dir_ / "back", NullProgress());
+  WriteTextFileAtomically(*dir_ / "area.json",
+                          R"({"format": "semap-area", "version": 1,
+                              "drives": [{"dataset": "dataset"}, {"dataset": "back"}]})");
+  const SceneModel area = SceneModel::Open(*dir_ / "area.json");
+  ASSERT_EQ(area.trajectory().size(), 6u);
+  EXPECT_EQ(area.TrajectoryPieces(), (std::vector<std::pair<int, int>>{{0, 3}, {3, 6}}));
+  const SceneModel drive = SceneModel::Open(*dir_ / "dataset");
+  EXPECT_EQ(drive.TrajectoryPieces(), (std::vector<std::pair<int, int>>{{0, 3}}));
 }
 
 TEST_F(SceneModelTest, MissingPathIsAnErrorNamingIt) {
