@@ -173,6 +173,28 @@ TEST_F(AreaTest, TheMergedOctreeMatchesTheAreaRun) {
               0.01 * single_["octree"]["occupied_leaves"].get<double>());
 }
 
+TEST_F(AreaTest, AnAreaRunsAsSegmentsAcrossTheJunctionOfItsDrives) {
+  // Segments of the area itself, one of them over the end of one drive and the start of the
+  // next; the area has no poses file of its own (its drives have).
+  const Pipeline pipeline = MakeDefaultPipeline(Config());
+  PipelineOptions only;
+  only.only = {"depth", "groundmap"};
+  const int split = kFrames + 5, context = 4;
+  const Dataset area = Area();
+  pipeline.Run(area.Segment(0, split + context, 0, split), Dir() / "s0", only, NullProgress());
+  pipeline.Run(area.Segment(split - context, 2 * kFrames, split, 2 * kFrames), Dir() / "s1", only,
+               NullProgress());
+  PipelineOptions merge = only;
+  merge.merge_from = {Dir() / "s0", Dir() / "s1"};
+  pipeline.Run(area, Dir() / "segmented", merge, NullProgress());
+  EXPECT_TRUE(SameBytes("segmented/groundmap/map_labels.png", "single/groundmap/map_labels.png"));
+  for (int frame : {kFrames - 1, kFrames, split - 1, split}) {
+    EXPECT_TRUE(SameBytes("segmented/depth/" + FrameStem(frame) + ".pfm",
+                          "single/depth/" + FrameStem(frame) + ".pfm"))
+        << frame;
+  }
+}
+
 TEST_F(AreaTest, AnAreaMergeNeedsEveryDriveOnItsAreaPoses) {
   const Pipeline pipeline = MakeDefaultPipeline(Config());
   PipelineOptions merge;

@@ -68,6 +68,7 @@ std::vector<SegmentProject> OpenSegments(const std::vector<fs::path>& dirs,
     throw Error(dataset.root(), "a merge builds a whole drive, not a segment");
   std::vector<SegmentProject> segments;
   const auto same_path = [](const fs::path& a, const fs::path& b) {
+    if (a.empty() || b.empty()) return a.empty() && b.empty();  // no poses file: the dataset's
     const auto normal = [](const fs::path& p) {
       fs::path n = fs::absolute(p).lexically_normal();
       return n.has_filename() ? n : n.parent_path();
