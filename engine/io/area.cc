@@ -5,6 +5,7 @@
 // drive (Dataset::DriveRange).
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "core/checksum.h"

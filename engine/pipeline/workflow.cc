@@ -77,17 +77,16 @@ std::vector<std::vector<size_t>> AreaDrives(const WorkflowOptions& options,
     });
     if (!word) throw Error("workflow: area name '" + area + "' must be letters, digits, - or _");
     if (!seen.insert(area).second) throw Error("workflow: area '" + area + "' is given twice");
-    std::set<size_t> members;
+    std::vector<size_t> members;  // in the order given
     for (const std::string& drive : drives) {
-      if (!members.insert(FindDrive(area, drive, names, datasets)).second) {
+      const size_t d = FindDrive(area, drive, names, datasets);
+      if (std::find(members.begin(), members.end(), d) != members.end()) {
         throw Error("workflow: area '" + area + "' lists drive '" + drive + "' twice");
       }
+      members.push_back(d);
     }
     if (members.size() < 2) throw Error("workflow: area '" + area + "' needs two drives or more");
-    areas.emplace_back();
-    for (const std::string& drive : drives) {
-      areas.back().push_back(FindDrive(area, drive, names, datasets));
-    }
+    areas.push_back(std::move(members));
   }
   return areas;
 }
