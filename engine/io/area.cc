@@ -125,4 +125,13 @@ Dataset Dataset::OpenArea(const fs::path& file) {
   return area;
 }
 
+Dataset Dataset::WriteArea(const fs::path& file, const std::vector<fs::path>& drives) {
+  Json j = {{"format", "semap-area"}, {"version", 1}, {"drives", Json::array()}};
+  for (const fs::path& drive : drives) {
+    j["drives"].push_back({{"dataset", fs::absolute(drive).lexically_normal().string()}});
+  }
+  WriteTextFileAtomically(file, j.dump(2) + "\n");
+  return Open(file);
+}
+
 }  // namespace semap

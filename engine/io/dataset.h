@@ -51,6 +51,11 @@ class Dataset {
   /// (missing calibration, malformed lines, pose count different from the frame count, NaN
   /// poses, left/right size mismatch on the first frame, empty image folder...).
   static Dataset Open(const std::filesystem::path& path);
+  /// Writes the area file `file` (docs/file-formats.md, "Area") of these drives, each on its own
+  /// poses, atomically, and opens it: throws semap::Error as Open() does for drives that do not
+  /// make an area (another camera, no poses), or naming `file` when it cannot be written.
+  static Dataset WriteArea(const std::filesystem::path& file,
+                           const std::vector<std::filesystem::path>& drives);
 
   /// "kitti", "synth", "manifest" or "area".
   const std::string& kind() const { return kind_; }

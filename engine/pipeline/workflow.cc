@@ -150,6 +150,20 @@ std::vector<std::pair<int, int>> SplitIntoSegments(int frames, int segment_frame
   return segments;
 }
 
+WorkflowStages JobStages(bool label_model, bool recursive_model) {
+  WorkflowStages stages{
+      {stage_names::kDepth, stage_names::kFusion, stage_names::kOctree, stage_names::kGroundmap},
+      {stage_names::kCheck, stage_names::kDepth, stage_names::kFusion, stage_names::kOctree,
+       stage_names::kSemantic3d, stage_names::kGroundmap, stage_names::kExport}};
+  for (const auto& [model, stage] :
+       {std::pair{label_model, stage_names::kLabels}, {recursive_model, stage_names::kRecursive}}) {
+    if (!model) continue;
+    stages.segment.emplace_back(stage);
+    stages.merge.emplace_back(stage);
+  }
+  return stages;
+}
+
 std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_paths,
                                        const WorkflowOptions& options, const fs::path& dir,
                                        const JobCosts& costs) {
@@ -160,26 +174,25 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   for (const fs::path& path : dataset_paths) datasets.push_back(Dataset::Open(path));
   const std::vector<std::string> names = DriveNames(datasets);
 
-  // The stages a segment runs (and, through --only, their inputs), and those of the merge: the
-  // labelled mesh and export run there, on the merged labels and mesh.
-  std::string segment_stages = "depth,fusion,octree,groundmap";
-  std::string merge_stages = "check,depth,fusion,octree,semantic3d,groundmap,export";
+  const WorkflowStages stages =
+      JobStages(!options.label_model.empty(), !options.recursive_model.empty());
+  const auto joined = [](const std::vector<std::string>& stage_list) {
+    std::string text;
+    for (const std::string& name : stage_list) text += (text.empty() ? "" : ",") + name;
+    return text;
+  };
   double segment_s = costs.segment_s_per_frame;
   std::string run_options = options.run_options;
   nlohmann::json models = nlohmann::json::array();  // the jobs' inputs: retraining re-runs them
-  const auto add_model = [&](const std::string& model, const char* flag, const char* stage,
-                             double s_per_frame) {
+  const auto add_model = [&](const std::string& model, const char* flag, double s_per_frame) {
     if (model.empty()) return;
-    segment_stages += std::string(",") + stage;
-    merge_stages += std::string(",") + stage;
     segment_s += s_per_frame;
     const std::string path = fs::absolute(model).string();
     run_options += std::string(" ") + flag + " " + ShellWord(path);
     models.push_back(path);
   };
-  add_model(options.label_model, "--label-model", stage_names::kLabels, costs.labels_s_per_frame);
-  add_model(options.recursive_model, "--recursive-model", stage_names::kRecursive,
-            costs.recursive_s_per_frame);
+  add_model(options.label_model, "--label-model", costs.labels_s_per_frame);
+  add_model(options.recursive_model, "--recursive-model", costs.recursive_s_per_frame);
 
   // Each area's dataset (io/area.cc), opened here so that drives that do not fit together
   // (another camera, no poses) are refused before any job runs.
@@ -190,19 +203,17 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
   std::vector<std::string> written;
   for (size_t a = 0; a < area_drives.size(); ++a) {
     const std::string& name = options.areas[a].first;
-    nlohmann::json file = {
-        {"format", "semap-area"}, {"version", 1}, {"drives", nlohmann::json::array()}};
+    std::vector<fs::path> roots;
     std::string members;
     for (const size_t d : area_drives[a]) {
       given_poses[d] = true;
-      file["drives"].push_back({{"dataset", fs::absolute(datasets[d].root()).string()}});
+      roots.push_back(datasets[d].root());
       members += std::string(members.empty() ? "" : ", ") + Quoted(names[d]);
     }
     const std::string relative = "areas/" + name + ".json";
     EnsureWritableDir(dir / "areas");
-    WriteTextFileAtomically(dir / relative, file.dump(2) + "\n");
+    const Dataset area = Dataset::WriteArea(dir / relative, roots);
     written.push_back(relative);
-    const Dataset area = Dataset::Open(dir / relative);
     largest_area = std::max(largest_area, area.size());
     areas += "  " + Quoted(name) + ":\n";
     areas += "    dataset: " + Quoted(fs::absolute(dir / relative).string()) + "\n";
@@ -254,10 +265,10 @@ std::vector<std::string> WriteWorkflow(const std::vector<fs::path>& dataset_path
       std::to_string(options.context) +
       "\n"
       "segment_stages: " +
-      Quoted(segment_stages) +
+      Quoted(joined(stages.segment)) +
       "\n"
       "merge_stages: " +
-      Quoted(merge_stages) +
+      Quoted(joined(stages.merge)) +
       "\n"
       "# Per rule: threads, memory (MB) and wall time (minutes), from the costs measured in\n"
       "# docs/scale.md (a third more memory; three times the time, plus ten minutes).\n"

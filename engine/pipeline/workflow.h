@@ -35,6 +35,14 @@ struct WorkflowOptions {
 /// that cover it, the last one at least half a segment long (a shorter rest joins it).
 std::vector<std::pair<int, int>> SplitIntoSegments(int frames, int segment_frames);
 
+/// The stages of the workflow's jobs (`semap run --only`, which adds their inputs): a segment's,
+/// and a merge's, where the labelled mesh and the export run on the merged labels and mesh. With
+/// a label model the labels stage runs, with a recursive model the recursive stage.
+struct WorkflowStages {
+  std::vector<std::string> segment, merge;
+};
+WorkflowStages JobStages(bool label_model, bool recursive_model);
+
 /// Costs measured on the 2-core reference machine with 1241x376 frames (docs/scale.md, "Cost
 /// per job"), from which the rules' resources come: seconds per frame of each job kind (the
 /// segments' per own frame, their context included) and memory per job.
