@@ -6,7 +6,7 @@ file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc
 if(NOT SEMAP_BUILD_UI)
   list(FILTER command_sources EXCLUDE REGEX "cmd_view\\.cc$")
 endif()
-add_executable(semap main.cc terminal_progress.cc cli_options.cc ${command_sources})
+add_executable(semap main.cc terminal_progress.cc cli_options.cc demo_area.cc ${command_sources})
 # Argument parsing and printing only: every loop over frames or images is in the engine.
 target_link_libraries(semap PRIVATE semap::engine CLI11::CLI11)
 if(SEMAP_BUILD_UI)

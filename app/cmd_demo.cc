@@ -8,6 +8,7 @@
 #include "cli_options.h"
 #include "commands.h"
 #include "core/error.h"
+#include "demo_area.h"
 #include "io/atomic_file.h"
 #include "io/dataset.h"
 #include "io/json_fields.h"
@@ -112,7 +113,11 @@ void AddDemoCommand(CLI::App& app) {
   auto no_report = std::make_shared<bool>(false);
   cmd->add_flag("--no-report", *no_report,
                 "skip the report (PROJECT/report/index.html, made when an X server is there)");
-  cmd->callback([options, out, no_report] {
+  auto no_area = std::make_shared<bool>(false);
+  cmd->add_flag("--no-area", *no_area,
+                "skip the map area (<out>/area: a 40-frame street and the drive back, each run "
+                "as segments, merged per drive and into one area, as `semap workflow` does)");
+  cmd->callback([options, out, no_report, no_area] {
     options->Check();
     const fs::path project = *out;
     const fs::path world = project / "dataset";
@@ -141,6 +146,7 @@ void AddDemoCommand(CLI::App& app) {
     std::printf("  %-10s %8.1f s\n  %-10s %8.1f s\n%s", "synth", synth_seconds, "training",
                 models.seconds, summary.BriefReport().c_str());
     std::printf("figures: %s\n", ProjectLayout(project).Manifest().string().c_str());
+    if (!*no_area) RunDemoArea(*options, config, project / "area", progress);
     const char* display = std::getenv("DISPLAY");
     if (*no_report) return;
     if (display == nullptr || *display == '\0') {

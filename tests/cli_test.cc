@@ -85,6 +85,26 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   const auto recipe = nlohmann::json::parse(testing::ReadFile(dir / "demo/training/recipe.json"));
   EXPECT_NE(recipe["commands"].dump().find("train-recursive dataset --depth depth"),
             std::string::npos);
+  // The map area: a street and the drive back, each run as two segments, merged per drive and
+  // into one area, which sees the ground of both. (This 12-frame street is too short for its
+  // drives to see the same ground; area_test checks that what both see is mapped once.)
+  EXPECT_NE(first.output.find("segments 0:6 6:12 (context 4)"), std::string::npos) << first.output;
+  const auto figure = [&](const char* project, const char* stage, const char* key) {
+    const auto m =
+        nlohmann::json::parse(testing::ReadFile(dir / "demo/area" / project / "manifest.json"));
+    return m["stages"][stage]["summary"][key].get<double>();
+  };
+  for (const char* drive : {"forward/project", "back/project"}) {
+    EXPECT_GT(figure("project", "groundmap", "observed_cells"),
+              1.3 * figure(drive, "groundmap", "observed_cells"))
+        << drive;
+  }
+  EXPECT_LE(figure("project", "fusion", "faces"), figure("forward/project", "fusion", "faces") +
+                                                      figure("back/project", "fusion", "faces"));
+  EXPECT_GT(figure("project", "fusion", "accuracy_pct"), 90);
+  EXPECT_NE(testing::ReadFile(dir / "demo/area/workflow/config.yaml").find("--octree-max-depth 12"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "demo/area/workflow/areas/street.json"));
   // Under an X server the demo ends with its report: a section per stage, every picture there.
   if (std::getenv("DISPLAY") != nullptr) {
     const std::string html = testing::ReadFile(dir / "demo/report/index.html");
@@ -107,6 +127,10 @@ TEST(Cli, SmallDemoRunsEveryStageAndResumes) {
   EXPECT_NE(second.output.find("reusing synthetic world"), std::string::npos);
   EXPECT_NE(second.output.find("reusing the models trained on"), std::string::npos);
   EXPECT_NE(second.output.find("(cached)"), std::string::npos);
+  EXPECT_TRUE(std::regex_search(second.output, std::regex(R"(\n  area +[0-9.]+ s \(cached\))")));
+  EXPECT_EQ(std::regex_search(second.output, std::regex(R"(\n  (forward|back|area) +[0-9.]+ s  )")),
+            false)  // every drive's and the area's runs were cached
+      << second.output;
   EXPECT_TRUE(fs::exists(dir / "demo/fusion/mesh.ply"));
   // The export stage renders the labelled mesh into the frames; a hand-labelled mesh takes its
   // place and re-runs it alone: here one box made every face road (0), so every frame's export
