@@ -21,7 +21,7 @@ TEST(ViewerRerun, TheDemoRunFromTheViewerReusesEveryStage) {
   testing::ScratchDir dir;
   const std::filesystem::path project = dir / "demo";
   const testing::CommandResult demo = testing::RunCommand(
-      std::string(SEMAP_BINARY) + " demo --frames 12 --out " + project.string());
+      std::string(SEMAP_BINARY) + " demo --no-area --frames 12 --out " + project.string());
   ASSERT_EQ(demo.exit_code, 0) << demo.output;
 
   const PipelineConfig config = ui::ProjectRunConfig(project);
