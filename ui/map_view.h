@@ -31,6 +31,9 @@ class MapView : public QWidget {
   /// Screen pixels per metre, and the world (x, z) under a screen point.
   double Scale() const;
   Eigen::Vector2d ToWorld(const QPointF& screen) const;
+  /// The screen point of the world point (x, z), or of a camera centre.
+  QPointF ToScreen(double x, double z) const;
+  QPointF ToScreen(const Vec3& world) const { return ToScreen(world.x(), world.z()); }
   /// The ground point of the last click, if any (marked in the view).
   const std::optional<Eigen::Vector2d>& picked() const { return picked_; }
   /// Whether the world's labels from above are drawn instead of the map (ViewState).
@@ -47,8 +50,6 @@ class MapView : public QWidget {
   void wheelEvent(QWheelEvent* event) override;
 
  private:
-  QPointF ToScreen(double x, double z) const;
-  QPointF ToScreen(const Vec3& world) const { return ToScreen(world.x(), world.z()); }
   /// A click (press and release without dragging): the cell, and the frame near it.
   void Click(const QPointF& at);
   void UpdateBounds();

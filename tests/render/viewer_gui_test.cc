@@ -326,6 +326,36 @@ TEST_F(ViewerGuiTest, TheOverheadViewZoomsPansAndMarksThePick) {
   EXPECT_EQ(ui::MapView::ScaleBarMetres(0.013), 5000);
 }
 
+// An area (the street and the drive back along it) opens like a drive, and the overhead view
+// draws its trajectory one line per drive: none from one drive's last frame to the next one's
+// first.
+TEST_F(ViewerGuiTest, TheOverheadViewDrawsAnAreasDrivesApart) {
+  SEMAP_REQUIRE_DISPLAY();
+  Semap("synth --frames 5 --reverse --out " + (dir_ / "back").string());
+  testing::WriteFile(dir_ / "area.json",
+                     R"({"format": "semap-area", "version": 1, "drives": [{"dataset": ")" +
+                         dataset().string() + R"("}, {"dataset": "back"}]})");
+  Open(dir_ / "area.json");
+  window_->ShowTab("overhead");
+  auto* map = window_->findChild<ui::MapView*>();
+  ASSERT_NE(map, nullptr);
+  const std::vector<Pose>& poses = workspace().model().trajectory();
+  ASSERT_EQ(poses.size(), 10u);
+  // The trajectory's orange (255, 140, 26) halfway between two frames' camera centres, with the
+  // current frame's yellow marker on the other drive.
+  const auto line_between = [&](int a, int b, int current) {
+    workspace().SetFrame(current);
+    QApplication::processEvents();
+    const QColor c = map->grab().toImage().pixelColor(
+        map->ToScreen(0.5 * (poses[a].translation() + poses[b].translation())).toPoint());
+    return c.red() > 200 && c.green() > 90 && c.green() < 190 && c.blue() < 100;
+  };
+  EXPECT_TRUE(line_between(2, 3, 7));   // the street
+  EXPECT_TRUE(line_between(6, 7, 2));   // the drive back, one lane over
+  EXPECT_FALSE(line_between(4, 5, 2));  // the street's end to the drive back's start
+  Screenshot(*window_, "viewer_overhead_area");
+}
+
 // View > Camera follows > the vehicle: stepping frames moves the 3D camera behind the vehicle.
 TEST_F(ViewerGuiTest, TheCameraFollowsTheVehicleWhileSteppingFrames) {
   SEMAP_REQUIRE_DISPLAY();
