@@ -51,12 +51,10 @@ nlohmann::json Figure(const PipelineSummary& summary, const char* stage, const c
 std::string Text(const nlohmann::json& figure) { return figure.is_null() ? "-" : figure.dump(); }
 
 void PrintPart(const AreaPart& part) {
-  const std::string line =
-      "  " + part.name + std::string(9 - std::min<size_t>(8, part.name.size()), ' ');
   std::printf(
-      "%s%6.1f s%s  ground map %s cells (from above %s %%), mesh %s faces (accuracy %s %%, "
+      "  %-8s %6.1f s%s  ground map %s cells (from above %s %%), mesh %s faces (accuracy %s %%, "
       "completeness %s %%)\n",
-      line.c_str(), part.seconds, part.reused ? " (cached)" : "",
+      part.name.c_str(), part.seconds, part.reused ? " (cached)" : "",
       Text(Figure(part.summary, stage_names::kGroundmap, "observed_cells")).c_str(),
       Text(Figure(part.summary, stage_names::kGroundmap, "top_down_pct")).c_str(),
       Text(Figure(part.summary, stage_names::kFusion, "faces")).c_str(),
@@ -80,8 +78,9 @@ void RunDemoArea(const SynthOptions& street, PipelineConfig config, const fs::pa
   const Pipeline pipeline = MakeDefaultPipeline(config);
   // The multi-view depth test's neighbours: the segments' depth maps are then those of one run.
   const int context = config.depth_consistency.neighbours;
+  const int segment_frames = (forward.frames + 1) / 2;  // two segments
   const std::vector<std::pair<int, int>> segments =
-      SplitIntoSegments(forward.frames, (forward.frames + 1) / 2);
+      SplitIntoSegments(forward.frames, segment_frames);
   // The stages of the workflow's jobs: the labelled mesh and the export run in the merges only.
   const WorkflowStages stages =
       JobStages(!config.label_model.empty(), !config.recursive_model.empty());
@@ -114,7 +113,7 @@ void RunDemoArea(const SynthOptions& street, PipelineConfig config, const fs::pa
 
   // The same work as jobs, for drives too long for one machine (docs/scale.md).
   WorkflowOptions workflow;
-  workflow.segment_frames = segments.front().second;
+  workflow.segment_frames = segment_frames;
   workflow.context = context;
   std::error_code ec;
   workflow.semap = fs::read_symlink("/proc/self/exe", ec).string();
