@@ -38,6 +38,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d featu
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CGAL 5.5 REQUIRED)
+find_package(Torch 1.13 REQUIRED)  # the network unary (engine/segmentation/network.cc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MAXFLOW REQUIRED IMPORTED_TARGET maxflow)  # Boykov-Kolmogorov max-flow
 

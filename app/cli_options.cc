@@ -10,19 +10,6 @@
 
 namespace semap::app {
 
-namespace {
-
-// An option taking one of an enum's names (the options struct's json::Names table).
-template <class E, std::size_t N>
-CLI::Option* AddChoice(CLI::App& cmd, const std::string& flag, E& value,
-                       const json::Names<E, N>& names, const std::string& help) {
-  return cmd.add_option(flag, value, help + ": " + names.Choices())
-      ->transform(CLI::CheckedTransformer(names.ToMap(), CLI::ignore_case))
-      ->default_str(names.Name(value));
-}
-
-}  // namespace
-
 void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
   cmd.add_option("--num-disparities", options.num_disparities,
                  "disparity search range, a multiple of 16 (pixels)")

@@ -19,6 +19,15 @@
 
 namespace semap::app {
 
+// An option taking one of an enum's names (the options struct's json::Names table).
+template <class E, std::size_t N>
+CLI::Option* AddChoice(CLI::App& cmd, const std::string& flag, E& value,
+                       const json::Names<E, N>& names, const std::string& help) {
+  return cmd.add_option(flag, value, help + ": " + names.Choices())
+      ->transform(CLI::CheckedTransformer(names.ToMap(), CLI::ignore_case))
+      ->default_str(names.Name(value));
+}
+
 // Options shared by several subcommands, registered as command-line flags.
 void AddStereoOptions(CLI::App& cmd, StereoOptions& options);
 /// The multi-view test of the depth maps (stereo/consistency.h): --multiview etc.

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "cli_options.h"
 #include "commands.h"
@@ -22,39 +23,79 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// argv as a shell command line (single-quoted where needed).
+std::string JoinCommandLine(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = i == 0 ? "semap" : argv[i];
+    if (a.empty() || a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789-_./=:,+@%") != std::string::npos) {
+      std::string quoted = "'";
+      for (const char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      a = quoted + "'";
+    }
+    line += (i ? " " : "") + a;
+  }
+  return line;
+}
+
+// An option with its default shown, in the help's `group`.
+template <class T>
+void Add(CLI::App& cmd, const std::string& group, const std::string& flag, T& value,
+         const std::string& help) {
+  cmd.add_option(flag, value, help)->capture_default_str()->group(group);
+}
+
 void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
-  cmd.add_option("--textons", o.num_textons, "k-means textons (2..256)")->capture_default_str();
-  cmd.add_option("--cell", o.features.cell_px, "context grid cell side, pixels")
-      ->capture_default_str();
-  cmd.add_option("--orientation-bins", o.features.orientation_bins,
-                 "gradient-orientation context channels (HOG cells), 0 = none")
-      ->capture_default_str();
-  cmd.add_flag("--normalise", o.features.normalise,
-               "normalise every image's exposure and white balance before the features (for "
-               "drives under different light, e.g. CamVid's dusk drive)");
-  cmd.add_flag("!--no-mirror", o.mirror, "train on the images only, not also on their mirrors");
-  cmd.add_option("--pixels-per-image", o.pixels_per_image, "training pixels drawn per image")
-      ->capture_default_str();
+  AddChoice(cmd, "--kind", o.kind, kUnaryKindNames,
+            "the classifier, textons + randomised forest or a small fully convolutional "
+            "network (libtorch, CPU)");
+  cmd.add_flag("!--no-mirror", o.mirror,
+               "train on the images only, not also on their mirrors (the network: no random "
+               "flips)");
   cmd.add_option("--class-balance", o.class_balance,
-                 "class weights frequency^-B: 0 favours global accuracy, 1 class-average recall")
+                 "class weights frequency^-B (the network: (median frequency / frequency)^B): "
+                 "0 favours global accuracy, 1 class-average recall")
       ->capture_default_str();
   cmd.add_option("--seed", o.seed, "random seed (same data and seed: same model)")
       ->capture_default_str();
-  cmd.add_option("--trees", o.forest.num_trees, "forest trees")->capture_default_str();
-  cmd.add_option("--max-depth", o.forest.max_depth, "tree depth limit")->capture_default_str();
-  cmd.add_option("--tests-per-node", o.forest.tests_per_node, "candidate split tests per node")
-      ->capture_default_str();
-  cmd.add_option("--max-offset", o.forest.max_offset_cells,
-                 "context rectangles at most this many cells from the pixel")
-      ->capture_default_str();
+
+  const std::string forest = "forest (--kind forest)";
+  Add(cmd, forest, "--textons", o.num_textons, "k-means textons (2..256)");
+  Add(cmd, forest, "--cell", o.features.cell_px, "context grid cell side, pixels");
+  Add(cmd, forest, "--orientation-bins", o.features.orientation_bins,
+      "gradient-orientation context channels (HOG cells), 0 = none");
+  cmd.add_flag("--normalise", o.features.normalise,
+               "normalise every image's exposure and white balance before the features (for "
+               "drives under different light, e.g. CamVid's dusk drive)")
+      ->group(forest);
+  Add(cmd, forest, "--pixels-per-image", o.pixels_per_image, "training pixels drawn per image");
+  Add(cmd, forest, "--trees", o.forest.num_trees, "forest trees");
+  Add(cmd, forest, "--max-depth", o.forest.max_depth, "tree depth limit");
+  Add(cmd, forest, "--tests-per-node", o.forest.tests_per_node, "candidate split tests per node");
+  Add(cmd, forest, "--max-offset", o.forest.max_offset_cells,
+      "context rectangles at most this many cells from the pixel");
+
+  const std::string network = "network (--kind fcn)";
+  NetworkOptions& n = o.network;
+  Add(cmd, network, "--width", n.width, "channels of the first stage (then 2x, 4x), 4..128");
+  Add(cmd, network, "--scale", n.scale, "images are resized by this before the network, (0, 1]");
+  Add(cmd, network, "--steps", n.steps, "optimiser steps (cosine learning-rate schedule)");
+  Add(cmd, network, "--max-minutes", n.max_minutes, "stop training after this long");
+  Add(cmd, network, "--batch", n.batch, "images per step");
+  Add(cmd, network, "--crop-width", n.crop_width, "training crop width, network pixels");
+  Add(cmd, network, "--crop-height", n.crop_height, "training crop height, network pixels");
+  Add(cmd, network, "--learning-rate", n.learning_rate, "AdamW's initial learning rate");
+  Add(cmd, network, "--weight-decay", n.weight_decay, "AdamW's weight decay");
 }
 
 }  // namespace
 
-void AddTrainCommand(CLI::App& app) {
+void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   auto* cmd = app.add_subcommand(
       "train",
-      "Train the unary pixel classifier (textons + randomised forest) on labelled images "
+      "Train the unary pixel classifier (textons + randomised forest, or with --kind fcn a "
+      "small fully convolutional network) on labelled images "
       "(--images/--labels), on a Semap dataset with ground-truth labels (--dataset), or on a "
       "project's hand labels (--dataset PROJECT --labels annotations)");
   struct Args {
@@ -63,8 +104,10 @@ void AddTrainCommand(CLI::App& app) {
     bool gt_depth = false;
     double camera_height_m = 1.65;
     SegmentationOptions options;
+    std::string command;
   };
   auto args = std::make_shared<Args>();
+  args->command = JoinCommandLine(argc, argv);
   cmd->add_option("--images", args->images, "folder of training images")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--labels", args->labels,
@@ -92,6 +135,9 @@ void AddTrainCommand(CLI::App& app) {
       throw Error("give either --images DIR --labels DIR or --dataset DIR");
     }
     if (folders && args->labels.empty()) throw Error("--images and --labels go together");
+    if (args->gt_depth && args->options.kind == UnaryKind::kNetwork) {
+      throw Error("--gt-depth: the fcn unary takes no depth cues");
+    }
     std::optional<Dataset> dataset;
     TrainingSet set;
     std::optional<LabelSet> labels;
@@ -133,13 +179,14 @@ void AddTrainCommand(CLI::App& app) {
       set = TrainingSetFromDataset(*dataset, *labels, o);
     }
     TerminalProgress progress;
-    const SegmentationModel model = SegmentationModel::Train(set, *labels, args->options, progress);
+    SegmentationModel model = SegmentationModel::Train(set, *labels, args->options, progress);
+    model.RecordCommand(args->command);
     model.Save(args->out);
     nlohmann::json summary = model.info();
     summary["model"] = args->out;
     summary["label_set"] = model.label_set();
     summary["uses_depth"] = model.uses_depth();
-    summary["nodes"] = model.forest().nodes().size();
+    if (model.kind() == UnaryKind::kForest) summary["nodes"] = model.forest().nodes().size();
     std::printf("%s\n", summary.dump(2).c_str());
   });
 }

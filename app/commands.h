@@ -35,7 +35,8 @@ void AddEditMeshCommand(CLI::App& app);
 void AddPropagateCommand(CLI::App& app);
 void AddSimplifyMeshCommand(CLI::App& app);
 /// train, label: the unary pixel classifier (app/cmd_segmentation.cc).
-void AddTrainCommand(CLI::App& app);
+/// argv: recorded in the model file as the command that made it.
+void AddTrainCommand(CLI::App& app, int argc, char** argv);
 void AddLabelCommand(CLI::App& app);
 void AddCrfCommand(CLI::App& app);
 /// train-recursive, recursive: the online recursive labeller (app/cmd_recursive.cc).

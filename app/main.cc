@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   semap::app::AddEditMeshCommand(app);
   semap::app::AddPropagateCommand(app);
   semap::app::AddSimplifyMeshCommand(app);
-  semap::app::AddTrainCommand(app);
+  semap::app::AddTrainCommand(app, argc, argv);
   semap::app::AddLabelCommand(app);
   semap::app::AddCrfCommand(app);
   semap::app::AddTrainRecursiveCommand(app);

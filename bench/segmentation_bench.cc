@@ -86,7 +86,8 @@ BENCHMARK(BM_Classify)
     ->Unit(benchmark::kMillisecond);
 
 // A model file given in SEMAP_BENCH_SEGMENTATION_MODEL (e.g. one trained by `semap train` on
-// CamVid: deeper trees than the synthetic one) on the same 1241x376 frame.
+// CamVid: deeper trees than the synthetic one, or a network, which ignores the stride) on the
+// same 1241x376 frame.
 void BM_ClassifyModelFile(benchmark::State& state) {
   const char* path = std::getenv("SEMAP_BENCH_SEGMENTATION_MODEL");
   if (path == nullptr) {
@@ -100,7 +101,12 @@ void BM_ClassifyModelFile(benchmark::State& state) {
     ClassScores s = Classify(m, t.image, m.uses_depth() ? &*t.depth : nullptr, state.range(0));
     benchmark::DoNotOptimize(s.p.data());
   }
-  state.counters["nodes"] = static_cast<double>(m.forest().nodes().size());
+  if (const Network* n = m.network()) {
+    state.counters["parameters"] =
+        static_cast<double>(Network::NumParameters(n->width(), n->num_classes()));
+  } else {
+    state.counters["nodes"] = static_cast<double>(m.forest().nodes().size());
+  }
 }
 BENCHMARK(BM_ClassifyModelFile)->ArgName("stride")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 

@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev
   libceres-dev libmaxflow-dev liboctomap-dev libcgal-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev zlib1g-dev
+  libtorch-dev  # the network unary (CPU)
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libvtk9-dev libvtk9-qt-dev
   xvfb xauth

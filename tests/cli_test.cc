@@ -417,6 +417,35 @@ TEST(Cli, AnnotateScriptsExportAndHandLabelsAsALabelSource) {
   EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
+TEST(Cli, TrainsTheNetworkUnaryAndLabelsWithIt) {
+  testing::ScratchDir dir;
+  const std::string world = (dir / "world").string(), model = (dir / "fcn.semapseg").string();
+  ASSERT_EQ(Semap("synth --frames 6 --out " + world).exit_code, 0);
+  const std::string train = "train --dataset " + world +
+                            " --kind fcn --steps 150 --learning-rate 0.01 --width 8 --scale 0.25 "
+                            "--crop-width 128 --crop-height 64 --out " +
+                            model;
+  const Result trained = Semap(train);
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  const nlohmann::json summary = PrintedJson(trained);
+  EXPECT_EQ(summary["training"]["steps"], 150);
+  EXPECT_EQ(summary["options"]["kind"], "fcn");
+  // The model file records the command that made it.
+  EXPECT_NE(testing::ReadFile(model).find("\"command\":\"semap " + train + "\""),
+            std::string::npos);
+
+  const Result labelled =
+      Semap("label " + world + " --model " + model + " --out " + (dir / "labels").string());
+  ASSERT_EQ(labelled.exit_code, 0) << labelled.output;
+  // Measured 88.8 % on the frames it was trained on (a network this small, 150 steps).
+  EXPECT_GT(PrintedJson(labelled)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
+
+  const Result depth = Semap("train --dataset " + world + " --kind fcn --gt-depth --out " + model);
+  EXPECT_EQ(depth.exit_code, 1);
+  EXPECT_NE(depth.output.find("the fcn unary takes no depth cues"), std::string::npos)
+      << depth.output;
+}
+
 TEST(Cli, EvalLabelsOnCamvidGroundTruth) {
   SEMAP_REQUIRE_SHARED_DATA("camvid/valannot");
   const fs::path camvid = testing::SharedDataDir() / "camvid";

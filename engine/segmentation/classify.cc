@@ -12,6 +12,7 @@ ClassScores Classify(const SegmentationModel& model, const cv::Mat& image, const
   if (image.empty() || (image.type() != CV_8UC3 && image.type() != CV_8UC1)) {
     throw Error("classify: image must be a non-empty 8-bit BGR or grey image");
   }
+  if (const Network* network = model.network()) return network->Predict(image);
   if (model.uses_depth() && depth == nullptr) {
     throw Error(
         "classify: the model was trained with depth cues; give depth (stereo or ground "

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "core/checksum.h"
 #include "core/error.h"
 #include "io/image_io.h"
 #include "segmentation/segmentation_model.h"
@@ -68,6 +71,18 @@ TrainingSet ToySet(int n) {
   return {n, [](int i) { return ToyScene(100 + i); }};
 }
 
+// Toy scenes with a flat depth of 5 m as their depth cues.
+TrainingSet ToySetWithDepth(int n) {
+  return {n, [](int i) {
+            TrainingImage t = ToyScene(i);
+            DepthCues d;
+            d.camera = {100, 100, 48, 32, 96, 64};
+            d.depth_m = cv::Mat(t.image.size(), CV_32F, cv::Scalar(5));
+            t.depth = d;
+            return t;
+          }};
+}
+
 const LabelSet& CamVid() {
   static const LabelSet labels = LabelSet::Load("camvid11");
   return labels;
@@ -100,21 +115,27 @@ TEST(SegmentationModel, LearnsToyScenes) {
   EXPECT_GT(correct, 0.97 * total);
 }
 
+// Saves `m` in `dir` and loads it back, expecting the same probabilities bit for bit and, when
+// the loaded model is saved again, the same bytes.
+SegmentationModel SaveAndLoad(const SegmentationModel& m, const std::filesystem::path& dir) {
+  m.Save(dir / "m.semapseg");
+  SegmentationModel loaded = SegmentationModel::Load(dir / "m.semapseg");
+  const TrainingImage t = ToyScene(7);
+  const ClassScores a = Classify(m, t.image), b = Classify(loaded, t.image);
+  EXPECT_EQ(a.p.size(), b.p.size());
+  EXPECT_EQ(0, std::memcmp(a.p.data(), b.p.data(), std::min(a.p.size(), b.p.size()) * 4));
+  loaded.Save(dir / "again.semapseg");
+  EXPECT_EQ(testing::ReadFile(dir / "m.semapseg"), testing::ReadFile(dir / "again.semapseg"));
+  return loaded;
+}
+
 TEST(SegmentationModel, SaveLoadRoundTripIsBitIdentical) {
   ScratchDir dir;
   const SegmentationModel m =
       SegmentationModel::Train(ToySet(4), CamVid(), SmallOptions(), NullProgress());
-  m.Save(dir / "m.semapseg");
-  const SegmentationModel loaded = SegmentationModel::Load(dir / "m.semapseg");
+  const SegmentationModel loaded = SaveAndLoad(m, dir.path());
   EXPECT_EQ(loaded.class_names(), m.class_names());
   EXPECT_EQ(loaded.info()["training"]["images"], 4);
-  const TrainingImage t = ToyScene(7);
-  const ClassScores a = Classify(m, t.image), b = Classify(loaded, t.image);
-  ASSERT_EQ(a.p.size(), b.p.size());
-  EXPECT_EQ(0, std::memcmp(a.p.data(), b.p.data(), a.p.size() * sizeof(float)));
-  // Saving the loaded model gives the same bytes.
-  loaded.Save(dir / "again.semapseg");
-  EXPECT_EQ(testing::ReadFile(dir / "m.semapseg"), testing::ReadFile(dir / "again.semapseg"));
 }
 
 TEST(SegmentationModel, BoundaryCostsFollowTheTrainingFrequencies) {
@@ -158,9 +179,15 @@ TEST(SegmentationModel, BadModelFilesAreErrors) {
         << keep << ": " << e;
   }
   std::string other = bytes;
-  other[8] = 3;  // version field
+  other[8] = 4;  // version field
+  testing::WriteFile(dir / "v4.semapseg", other);
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "v4.semapseg"); }).find("version 4"),
+            std::string::npos);
+  other[8] = 3;  // a forest's header under the network's version
   testing::WriteFile(dir / "v3.semapseg", other);
-  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "v3.semapseg"); }).find("version 3"),
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Load(dir / "v3.semapseg");
+            }).find("malformed segmentation model header"),
             std::string::npos);
   std::string flipped = bytes;
   flipped[bytes.size() - 20] ^= 0x40;
@@ -191,14 +218,7 @@ TEST(SegmentationModel, LabelSetMismatchIsAnError) {
 }
 
 TEST(SegmentationModel, DepthModelNeedsDepth) {
-  TrainingSet set{3, [](int i) {
-                    TrainingImage t = ToyScene(i);
-                    DepthCues d;
-                    d.camera = {100, 100, 48, 32, 96, 64};
-                    d.depth_m = cv::Mat(t.image.size(), CV_32F, cv::Scalar(5));
-                    t.depth = d;
-                    return t;
-                  }};
+  const TrainingSet set = ToySetWithDepth(3);
   const SegmentationModel m =
       SegmentationModel::Train(set, CamVid(), SmallOptions(), NullProgress());
   EXPECT_TRUE(m.uses_depth());
@@ -212,6 +232,123 @@ TEST(SegmentationModel, DepthModelNeedsDepth) {
   EXPECT_NE(ErrorOf([&] {
               SegmentationModel::Train(mixed, CamVid(), SmallOptions(), NullProgress());
             }).find("2 of 3"),
+            std::string::npos);
+}
+
+// A network small enough to train on the toy scenes in seconds.
+SegmentationOptions SmallNetwork() {
+  SegmentationOptions o;
+  o.kind = UnaryKind::kNetwork;
+  o.network.width = 8;
+  o.network.scale = 1.0;
+  o.network.steps = 150;
+  o.network.batch = 4;
+  o.network.crop_width = 64;
+  o.network.crop_height = 48;
+  o.network.learning_rate = 1e-2;
+  return o;
+}
+
+// The share of non-void pixels of toy scenes 900.. that `m` labels right.
+double ToyAccuracy(const SegmentationModel& m, int images) {
+  int correct = 0, total = 0;
+  for (int i = 0; i < images; ++i) {
+    const TrainingImage t = ToyScene(900 + i);
+    const cv::Mat pred = ArgmaxLabels(Classify(m, t.image));
+    for (int y = 0; y < t.labels.rows; ++y) {
+      for (int x = 0; x < t.labels.cols; ++x) {
+        if (t.labels.at<uint8_t>(y, x) == 11) continue;
+        correct += pred.at<uint8_t>(y, x) == t.labels.at<uint8_t>(y, x);
+        ++total;
+      }
+    }
+  }
+  return static_cast<double>(correct) / total;
+}
+
+TEST(NetworkModel, LearnsToyScenes) {
+  const SegmentationModel m =
+      SegmentationModel::Train(ToySet(12), CamVid(), SmallNetwork(), NullProgress());
+  EXPECT_EQ(m.kind(), UnaryKind::kNetwork);
+  EXPECT_FALSE(m.uses_depth());
+  const nlohmann::json& training = m.info()["training"];
+  EXPECT_EQ(training["steps"], 150);
+  EXPECT_EQ(training["stopped"], "steps");
+  // The loss falls: measured 0.514 over the first 75 steps, 0.067 over the last 75.
+  EXPECT_LT(training["last_loss"].get<double>(), 0.25 * training["first_loss"].get<double>());
+  const ClassScores s = Classify(m, ToyScene(900).image);
+  float sum = 0;
+  for (float v : s.pixel(5, 5)) sum += v;
+  EXPECT_NEAR(sum, 1.0F, 1e-4);
+  const double accuracy = ToyAccuracy(m, 3);
+  std::printf("loss %.3f -> %.3f, accuracy %.4f\n", training["first_loss"].get<double>(),
+              training["last_loss"].get<double>(), accuracy);
+  // Measured 98.9 % (the forest 99.5 %), the same with 1 and 2 threads; the misses are the
+  // car's boundary pixels.
+  EXPECT_GT(accuracy, 0.97);
+}
+
+TEST(NetworkModel, SaveLoadRoundTripIsBitIdentical) {
+  ScratchDir dir;
+  SegmentationOptions o = SmallNetwork();
+  o.network.steps = 5;
+  SegmentationModel m = SegmentationModel::Train(ToySet(4), CamVid(), o, NullProgress());
+  m.RecordCommand("semap train --kind fcn");
+  const SegmentationModel loaded = SaveAndLoad(m, dir.path());
+  ASSERT_NE(loaded.network(), nullptr);
+  EXPECT_EQ(loaded.network()->width(), 8);
+  EXPECT_EQ(loaded.info()["command"], "semap train --kind fcn");
+  EXPECT_EQ(loaded.info()["options"]["kind"], "fcn");
+  // The class frequencies reach the class-weighted Potts as the forest's do.
+  EXPECT_EQ(loaded.BoundaryCosts(1.0).size(), 11U);
+}
+
+TEST(NetworkModel, BadNetworkFilesAreErrors) {
+  ScratchDir dir;
+  SegmentationOptions o = SmallNetwork();
+  o.network.steps = 1;
+  SegmentationModel::Train(ToySet(2), CamVid(), o, NullProgress()).Save(dir / "m.semapseg");
+  const std::string bytes = testing::ReadFile(dir / "m.semapseg");
+  for (const std::size_t keep : {std::size_t{200}, bytes.size() / 2, bytes.size() - 3}) {
+    testing::WriteFile(dir / "cut.semapseg", bytes.substr(0, keep));
+    const std::string e = ErrorOf([&] { SegmentationModel::Load(dir / "cut.semapseg"); });
+    EXPECT_NE(e.find("cut.semapseg: segmentation model is truncated"), std::string::npos) << e;
+  }
+  // A header whose architecture does not fit the parameters (width 8 -> 9), checksum renewed.
+  const auto rehash = [](std::string b) {
+    const uint64_t h = Fnv1a(std::string_view(b).substr(0, b.size() - 8));
+    std::memcpy(b.data() + b.size() - 8, &h, 8);
+    return b;
+  };
+  std::string wider = bytes;
+  wider.replace(wider.find("\"network_width\":8"), 17, "\"network_width\":9");
+  testing::WriteFile(dir / "wide.semapseg", rehash(wider));
+  const std::string e = ErrorOf([&] { SegmentationModel::Load(dir / "wide.semapseg"); });
+  EXPECT_NE(e.find("wide.semapseg: network has"), std::string::npos) << e;
+  // A parameter that is not a number.
+  std::string nan = bytes;
+  const float not_a_number = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(nan.data() + nan.size() - 8 - 4 * 10, &not_a_number, 4);
+  testing::WriteFile(dir / "nan.semapseg", rehash(nan));
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "nan.semapseg"); }).find("not finite"),
+            std::string::npos);
+  // Without the renewed checksum the same change is corruption.
+  testing::WriteFile(dir / "nan.semapseg", nan);
+  EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "nan.semapseg"); }).find("corrupt"),
+            std::string::npos);
+}
+
+TEST(NetworkModel, TakesNoDepthAndChecksItsOptions) {
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Train(ToySetWithDepth(2), CamVid(), SmallNetwork(),
+                                       NullProgress());
+            }).find("toy0: the network unary takes no depth cues"),
+            std::string::npos);
+  SegmentationOptions o = SmallNetwork();
+  o.network.scale = 0;
+  EXPECT_NE(ErrorOf([&] {
+              SegmentationModel::Train(ToySet(2), CamVid(), o, NullProgress());
+            }).find("scale must be in (0, 1]"),
             std::string::npos);
 }
 

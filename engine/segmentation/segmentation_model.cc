@@ -15,6 +15,11 @@ namespace semap {
 
 void SegmentationOptions::Check() const {
   auto fail = [](const std::string& what) { throw Error("segmentation options: " + what); };
+  if (!(class_balance >= 0 && class_balance <= 1)) fail("class_balance must be in [0, 1]");
+  if (kind == UnaryKind::kNetwork) {
+    network.Check();
+    return;
+  }
   if (num_textons < 2 || num_textons > 256) fail("num_textons must be in 2..256");
   if (features.cell_px < 1 || features.cell_px > 64) fail("cell_px must be in 1..64");
   if (features.orientation_bins < 0 || features.orientation_bins > 16) {
@@ -23,13 +28,20 @@ void SegmentationOptions::Check() const {
   if (texton_images < 1) fail("texton_images must be at least 1");
   if (texton_samples < num_textons) fail("texton_samples must be at least num_textons");
   if (pixels_per_image < 1) fail("pixels_per_image must be at least 1");
-  if (!(class_balance >= 0 && class_balance <= 1)) fail("class_balance must be in [0, 1]");
   forest.Check();
   if (NumContextChannels(num_textons, features, true) > 256) fail("too many context channels");
 }
 
 nlohmann::json SegmentationOptions::ToJson() const {
-  return {{"num_textons", num_textons},
+  if (kind == UnaryKind::kNetwork) {
+    return {{"kind", kUnaryKindNames.Name(kind)},
+            {"class_balance", class_balance},
+            {"mirror", mirror},
+            {"seed", seed},
+            {"network", network.ToJson()}};
+  }
+  return {{"kind", kUnaryKindNames.Name(kind)},
+          {"num_textons", num_textons},
           {"cell_px", features.cell_px},
           {"normalise", features.normalise},
           {"orientation_bins", features.orientation_bins},
@@ -74,20 +86,6 @@ void SegmentationModel::CheckLabelSet(const LabelSet& labels, const std::string&
   }
 }
 
-namespace {
-
-// The mirror image of a training image, depth cues included.
-TrainingImage Mirrored(TrainingImage t) {
-  cv::flip(t.image, t.image, 1);
-  cv::flip(t.labels, t.labels, 1);
-  if (t.depth) {
-    cv::flip(t.depth->depth_m, t.depth->depth_m, 1);
-    t.depth->camera.cx = t.image.cols - 1 - t.depth->camera.cx;
-  }
-  t.source += " (mirrored)";
-  return t;
-}
-
 void CheckTrainingImage(const TrainingImage& t, const LabelSet& labels) {
   if (t.image.empty()) throw Error(t.source, "empty training image");
   if (t.image.type() != CV_8UC3 && t.image.type() != CV_8UC1) {
@@ -111,6 +109,20 @@ void CheckTrainingImage(const TrainingImage& t, const LabelSet& labels) {
       }
     }
   }
+}
+
+namespace {
+
+// The mirror image of a training image, depth cues included.
+TrainingImage Mirrored(TrainingImage t) {
+  cv::flip(t.image, t.image, 1);
+  cv::flip(t.labels, t.labels, 1);
+  if (t.depth) {
+    cv::flip(t.depth->depth_m, t.depth->depth_m, 1);
+    t.depth->camera.cx = t.image.cols - 1 - t.depth->camera.cx;
+  }
+  t.source += " (mirrored)";
+  return t;
 }
 
 // Raw filter responses of up to options.texton_images images, for k-means.
@@ -159,6 +171,14 @@ SegmentationModel SegmentationModel::Train(const TrainingSet& set, const LabelSe
   SegmentationModel model;
   model.label_set_ = labels.name();
   for (const Label& l : labels.classes()) model.class_names_.push_back(l.name);
+  if (options.kind == UnaryKind::kNetwork) {
+    nlohmann::json statistics;
+    model.network_ = Network::Train(
+        set, labels, {options.network, options.class_balance, options.mirror, options.seed},
+        progress, statistics);
+    model.info_ = {{"options", options.ToJson()}, {"training", statistics}};
+    return model;
+  }
   model.features_ = options.features;
   model.textons_ = TextonDictionary::Learn(SampleFilterResponses(set, options, progress),
                                            options.num_textons, options.seed);

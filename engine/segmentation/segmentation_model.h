@@ -1,7 +1,8 @@
 #pragma once
-// The unary pixel classifier: textons + a randomised forest over texton, colour, orientation,
-// location and optional depth features (features.h, forest.h), trained on labelled images,
-// saved as a versioned binary model file (docs/file-formats.md, "Segmentation model").
+// The unary pixel classifier, of one of two kinds: textons + a randomised forest over texton,
+// colour, orientation, location and optional depth features (features.h, forest.h), or a small
+// fully convolutional network (network.h). Trained on labelled images, saved as a versioned
+// binary model file (docs/file-formats.md, "Segmentation model").
 
 #include <filesystem>
 #include <functional>
@@ -13,12 +14,19 @@
 #include "core/label_set.h"
 #include "core/progress.h"
 #include "io/class_scores.h"
+#include "io/json_fields.h"
 #include "segmentation/features.h"
 #include "segmentation/forest.h"
+#include "segmentation/network.h"
 
 namespace semap {
 
+enum class UnaryKind { kForest, kNetwork };
+inline constexpr json::Names kUnaryKindNames{std::to_array<json::Named<UnaryKind>>(
+    {{UnaryKind::kForest, "forest"}, {UnaryKind::kNetwork, "fcn"}})};
+
 struct SegmentationOptions {
+  UnaryKind kind = UnaryKind::kForest;
   int num_textons = 64;  ///< k-means clusters, 2..256
   PixelFeatureOptions features;
   int texton_images = 40;       ///< training images (evenly spread) sampled for k-means
@@ -28,10 +36,12 @@ struct SegmentationOptions {
   /// buildings on either side); doubles the training pixels.
   bool mirror = true;
   /// Sample weights are frequency^-class_balance: 0 = none (best global accuracy), 1 = every
-  /// class weighs the same in training (best class-average recall).
+  /// class weighs the same in training (best class-average recall). The network's loss
+  /// weights are (median frequency / frequency)^class_balance.
   double class_balance = 0.5;
   uint32_t seed = 1;
   ForestOptions forest;
+  NetworkOptions network;  ///< the kNetwork kind's; the options above it are the forest's
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
@@ -47,6 +57,10 @@ struct TrainingImage {
   std::string source;  ///< names the image in errors
 };
 
+/// Throws semap::Error naming the image when it is not 8-bit BGR or grey, its labels are not
+/// CV_8UC1 of its size, or a label id is neither a class of `labels` nor its void id.
+void CheckTrainingImage(const TrainingImage& t, const LabelSet& labels);
+
 /// Training images loaded on demand (possibly from several threads at once), so that a training
 /// set never has to fit in memory as images.
 struct TrainingSet {
@@ -56,11 +70,13 @@ struct TrainingSet {
 
 class SegmentationModel {
  public:
-  static constexpr uint32_t kFileVersion = 2;
+  static constexpr uint32_t kForestFileVersion = 2;
+  static constexpr uint32_t kNetworkFileVersion = 3;
 
-  /// Learns textons, then the forest. Every image must have depth cues or none must (throws
-  /// semap::Error otherwise, or for a label image of another size or with ids outside
+  /// A forest: learns textons, then the forest. Every image must have depth cues or none must
+  /// (throws semap::Error otherwise, or for a label image of another size or with ids outside
   /// `labels`). Progress stages "textons", "features" (one unit per image) and "forest".
+  /// A network (options.kind): Network::Train, on images without depth cues.
   static SegmentationModel Train(const TrainingSet& images, const LabelSet& labels,
                                  const SegmentationOptions& options, Progress& progress);
 
@@ -70,6 +86,7 @@ class SegmentationModel {
   /// Writes the model atomically.
   void Save(const std::filesystem::path& path) const;
 
+  UnaryKind kind() const { return network_ ? UnaryKind::kNetwork : UnaryKind::kForest; }
   const std::string& label_set() const { return label_set_; }
   const std::vector<std::string>& class_names() const { return class_names_; }
   int num_classes() const { return static_cast<int>(class_names_.size()); }
@@ -77,8 +94,12 @@ class SegmentationModel {
   const PixelFeatureOptions& features() const { return features_; }
   const TextonDictionary& textons() const { return textons_; }
   const Forest& forest() const { return forest_; }
-  /// Options and training statistics as recorded in the file.
+  /// The network of a kNetwork model, else null.
+  const Network* network() const { return network_ ? &*network_ : nullptr; }
+  /// Options and training statistics as recorded in the file, and the command that made it.
   const nlohmann::json& info() const { return info_; }
+  /// Records the command line that trained the model (saved with it).
+  void RecordCommand(const std::string& command) { info_["command"] = command; }
 
   /// Class-weighted Potts costs for the image CRF (ImageCrfOptions::boundary_costs) from the
   /// class frequencies of the training samples: lambda_c = min(1, (K f_c)^exponent) for K
@@ -98,13 +119,15 @@ class SegmentationModel {
   PixelFeatureOptions features_;
   TextonDictionary textons_;
   Forest forest_;
+  std::optional<Network> network_;
   nlohmann::json info_;
 };
 
 /// Per-pixel class probabilities of `image` (same size). The forest is evaluated on every
 /// `stride`-th pixel of every `stride`-th row and the probabilities interpolated bilinearly in
-/// between (stride 1: every pixel). `depth` is required when the model uses depth cues and
-/// ignored otherwise. Rows run in parallel with OpenMP.
+/// between (stride 1: every pixel); rows run in parallel with OpenMP. A network runs at its own
+/// scale and ignores `stride`. `depth` is required when the model uses depth cues and ignored
+/// otherwise.
 ClassScores Classify(const SegmentationModel& model, const cv::Mat& image,
                      const DepthCues* depth = nullptr, int stride = 2);
 

@@ -167,6 +167,14 @@ void Write(const fs::path& out) {
   const TrainingSet set{2, [](int i) { return ToyStreet(10 + i); }};
   fs::create_directories(out / "semapseg");
   SegmentationModel::Train(set, camvid, options, NullProgress()).Save(out / "semapseg/m.semapseg");
+  SegmentationOptions network;  // the smallest network: width 4, one step
+  network.kind = UnaryKind::kNetwork;
+  network.network.width = 4;
+  network.network.scale = 1;
+  network.network.steps = 1;
+  network.network.batch = 2;
+  network.network.crop_width = network.network.crop_height = 16;
+  SegmentationModel::Train(set, camvid, network, NullProgress()).Save(out / "semapseg/n.semapseg");
 
   RecursiveModel knn;
   std::mt19937 rng(3);
