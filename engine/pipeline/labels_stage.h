@@ -20,7 +20,8 @@ class LabelsStage : public ConfiguredStage {
         gt_depth_(config.gt_depth) {}
   std::string name() const override { return stage_names::kLabels; }
   std::string description() const override {
-    return "image labels: texton forest unaries and the contrast-sensitive CRF";
+    return "image labels: unary classifier (texton forest or network) and the contrast-sensitive "
+           "CRF";
   }
   nlohmann::json fingerprint(const Project* /*project*/) const override {
     return FileFingerprint(model_);
