@@ -35,15 +35,19 @@ struct DemoModels {
 
 // How the models are made, recorded beside them; models made another way (or beside an
 // unreadable recipe) are not reused.
-nlohmann::json Recipe(const StereoOptions& stereo, const DepthConsistencyOptions& consistency) {
+nlohmann::json Recipe(const SegmentationOptions& unary, const StereoOptions& stereo,
+                      const DepthConsistencyOptions& consistency) {
+  std::string train = "semap train --dataset dataset --frame-step 2 --out street.semapseg";
+  if (unary.kind == UnaryKind::kNetwork) {
+    train += " --kind fcn --steps " + std::to_string(unary.network.steps);
+  }
   char depth[160];
   std::snprintf(
       depth, sizeof(depth),
       "semap depth dataset --out depth --min-confidence %g --multiview %d --poses dataset",
       stereo.refine.min_confidence, consistency.neighbours);
   return {{"commands",
-           {"semap train --dataset dataset --frame-step 2 --out street.semapseg", depth,
-            "semap train-recursive dataset --depth depth --model street.semaprec"}},
+           {train, depth, "semap train-recursive dataset --depth depth --model street.semaprec"}},
           {"stereo", json::Write(stereo)},
           {"depth_consistency", json::Write(consistency)}};
 }
@@ -53,9 +57,9 @@ nlohmann::json Recipe(const StereoOptions& stereo, const DepthConsistencyOptions
 // and the recipe are unchanged. The recursive labeller learns from the depth it will be run on,
 // the depth stage's maps (SGBM and the multi-view test, here through the street's own poses),
 // not from the street's ground-truth depth.
-DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo,
-                           const DepthConsistencyOptions& consistency, const fs::path& dir,
-                           Progress& progress) {
+DemoModels TrainDemoModels(const SynthOptions& demo, const SegmentationOptions& unary,
+                           const StereoOptions& stereo, const DepthConsistencyOptions& consistency,
+                           const fs::path& dir, Progress& progress) {
   SynthOptions options = demo;
   options.seed = demo.seed + 1;
   options.frames = std::min(demo.frames, 40);
@@ -64,7 +68,7 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo
   const fs::path recipe_file = dir / "recipe.json";
   DemoModels models{dir / "street.semapseg", dir / "street.semaprec"};
   const bool current = SynthSequenceIsCurrent(world, options);
-  const nlohmann::json recipe = Recipe(stereo, consistency);
+  const nlohmann::json recipe = Recipe(unary, stereo, consistency);
   if (current && fs::exists(models.segmentation) && fs::exists(models.recursive) &&
       fs::exists(recipe_file) &&
       nlohmann::json::parse(ReadFileBytes(recipe_file), nullptr, false) == recipe) {
@@ -79,7 +83,7 @@ DemoModels TrainDemoModels(const SynthOptions& demo, const StereoOptions& stereo
   DatasetTrainingOptions training;
   training.frame_step = 2;
   const TrainingSet set = TrainingSetFromDataset(dataset, labels, training);
-  SegmentationModel::Train(set, labels, SegmentationOptions{}, progress).Save(models.segmentation);
+  SegmentationModel::Train(set, labels, unary, progress).Save(models.segmentation);
   // The training folder is laid out as a project of the training street: its depth stage's maps.
   const fs::path depth_dir = ProjectLayout(dir).DepthDir();
   DepthSequenceOptions depth{.stereo = stereo, .consistency = consistency};
@@ -113,11 +117,17 @@ void AddDemoCommand(CLI::App& app) {
   auto no_report = std::make_shared<bool>(false);
   cmd->add_flag("--no-report", *no_report,
                 "skip the report (PROJECT/report/index.html, made when an X server is there)");
+  auto unary = std::make_shared<SegmentationOptions>();
+  unary->network.steps = 1000;
+  AddChoice(*cmd, "--unary", unary->kind, kUnaryKindNames,
+            "the image classifier (`semap train --kind`)");
+  cmd->add_option("--fcn-steps", unary->network.steps, "with --unary fcn: its training steps")
+      ->capture_default_str();
   auto no_area = std::make_shared<bool>(false);
   cmd->add_flag("--no-area", *no_area,
                 "skip the map area (<out>/area: a 40-frame street and the drive back, each run "
                 "as segments, merged per drive and into one area, as `semap workflow` does)");
-  cmd->callback([options, out, no_report, no_area] {
+  cmd->callback([options, unary, out, no_report, no_area] {
     options->Check();
     const fs::path project = *out;
     const fs::path world = project / "dataset";
@@ -131,8 +141,8 @@ void AddDemoCommand(CLI::App& app) {
       std::printf("%s\n", s.BriefReport().c_str());
     }
     PipelineConfig config;
-    const DemoModels models = TrainDemoModels(*options, config.stereo, config.depth_consistency,
-                                              project / "training", progress);
+    const DemoModels models = TrainDemoModels(
+        *options, *unary, config.stereo, config.depth_consistency, project / "training", progress);
     const Dataset dataset = Dataset::Open(world);
     // The labels stage labels every frame; the octree, mesh and map take its labels. The octree's
     // range matches the fused surface's.
