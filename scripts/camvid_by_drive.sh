@@ -113,6 +113,6 @@ if [ "$val" = 1 ]; then
   echo "== train -> val (val shares its drive with train): unary, then Potts + P^N"
   for pred in unary pn; do
     "$semap" eval-labels --labelset camvid11 --gt "$camvid/valannot" --pred "$out/val/$pred/index" \
-      --out "$out/val/$pred.json" | tail -n 1
+      --out "$out/val/$pred.json" | grep "global accuracy"
   done
 fi
