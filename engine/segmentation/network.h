@@ -4,7 +4,7 @@
 // dilated context layers (dilation 2 to 16), and a 2-step bilinear decoder with skip
 // connections; every 3x3 convolution is followed by batch normalisation and a ReLU. Each image
 // is resized by `scale` and normalised per channel (mean 0, standard deviation 1) before the
-// network, in training and in labelling alike. libtorch stays inside network.cc: this header
+// network, in training and in labelling alike. libtorch stays behind fcn_torch.h: this header
 // pulls in no torch header.
 
 #include <memory>
@@ -20,6 +20,9 @@
 namespace semap {
 
 struct TrainingSet;
+namespace fcn {
+class Net;
+}
 
 struct NetworkOptions {
   int width = 32;      ///< channels of the first stage (then 2x and 4x), 4..128
@@ -81,10 +84,9 @@ class Network {
 
  private:
   Network(int width, int num_classes, double scale);
-  struct Impl;
   int width_ = 0, num_classes_ = 0;
   double scale_ = 0;
-  std::shared_ptr<Impl> impl_;
+  std::shared_ptr<fcn::Net> net_;
 };
 
 }  // namespace semap
