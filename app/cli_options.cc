@@ -171,6 +171,10 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
   cmd.add_option(p + "depth-far", map.depth_far_m,
                  "depth vote: no pixel votes whose ground point is farther ahead, metres")
       ->capture_default_str();
+  cmd.add_option(p + "footprint-offset", map.footprint_offset_m,
+                 "depth vote: a point above the band votes this far behind itself, away from the "
+                 "camera (its surface is the footprint's near edge), metres")
+      ->capture_default_str();
   cmd.add_option(p + "overhang", map.overhang_m,
                  "depth vote: ground seen under an object, within this distance of its footprint, "
                  "does not vote, metres (0: off)")

@@ -49,6 +49,9 @@ void GroundMapOptions::Check() const {
   if (!(footprint_max_height_m > ground_band_m && std::isfinite(footprint_max_height_m))) {
     throw Error("groundmap: the footprint's maximum height must exceed the ground band");
   }
+  if (!(footprint_offset_m >= 0 && std::isfinite(footprint_offset_m))) {
+    throw Error("groundmap: the footprint offset must be >= 0");
+  }
   if (!(overhang_m >= 0 && std::isfinite(overhang_m))) {
     throw Error("groundmap: the overhang distance must be >= 0");
   }
@@ -287,12 +290,21 @@ FrameVotes GroundMap::AddFrame(const cv::Mat& labels, const PinholeCamera& camer
           const Vec3 p(rx * d, ry * d, d);
           const double h = plane.height - n.dot(p);  // above the plane (n points down)
           if (h < -o.ground_band_m || h > o.footprint_max_height_m) continue;
-          const bool ground = h <= o.ground_band_m;
           const Vec3 foot = p + h * n;
-          if (!ground && !overhead.empty()) overhead[u] = {d, foot};
+          const bool ground = h <= o.ground_band_m;
           if (ground && under_object(u, foot, d)) continue;
+          if (!ground && !overhead.empty()) overhead[u] = {d, foot};
           if (!ground && footprint_weight <= 0) continue;
-          if (vote(m, p, foot, ground ? 1.0F : footprint_weight) && !ground) {
+          // Only the ground's own surface votes where it is seen; an object's seen surface (a
+          // car's tyres in the band too) is its footprint's near edge and votes behind it, away
+          // from the camera's foot, horizontally.
+          Vec3 at = p;
+          if (!ground || !flat_[row[u]]) {
+            const Vec3 away = foot - plane.height * n;
+            const double away_m = away.norm();
+            if (away_m > 1e-9) at += (o.footprint_offset_m / away_m) * away;
+          }
+          if (vote(m, at, foot, ground ? 1.0F : footprint_weight) && !ground) {
             ++votes.footprints;
           }
           continue;

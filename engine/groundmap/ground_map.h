@@ -6,7 +6,9 @@
 // Votes (vote "depth", the default). A labelled pixel with a depth is a 3D point. Within
 // ground_band_m of the frame's ground plane it votes at its own cell; above the band (up to
 // footprint_max_height_m) it votes its class at the cell straight below it, the object's
-// footprint, with weight footprint_weight; below the band it does not vote. A pixel without depth
+// footprint, with weight footprint_weight; below the band it does not vote. An object's point
+// (above the band, or of a class that is not flat) votes footprint_offset_m farther from the
+// camera: the surface seen is the near edge of its footprint. A pixel without depth
 // votes through the plane (as below) only when its class is one of flat_classes. Nothing votes
 // beyond depth_far_m ahead, where stereo depth is too coarse for 10 cm cells. Ground seen under an
 // object (below it in the image, behind it, within overhang_m of its footprint: the road between a
@@ -73,9 +75,16 @@ struct GroundMapOptions {
   /// The depth vote's range: no pixel votes whose ground point lies farther ahead, metres (a
   /// stereo depth's error grows with the square of the distance; the patch still applies).
   double depth_far_m = 12;
+  /// An object's point (above the band, or of a class not in flat_classes) votes this far behind
+  /// itself, horizontally along its viewing ray: a surface seen is the object's near boundary and
+  /// its footprint lies behind it, metres, >= 0 (0: at the point, where on a 10 cm grid about
+  /// half of a car's seen faces land in the cell before it).
+  double footprint_offset_m = 0.2;
   /// A ground point seen below an object point in the image, farther away and within this
-  /// distance of the object's footprint, lies under the object and does not vote, metres (0: off).
-  double overhang_m = 2.0;
+  /// distance of the object's footprint, lies under the object and does not vote, metres (0: off;
+  /// the default, the depth vote's range, bounds nothing the vote reaches: a car's body 0.3 m up
+  /// seen from 10 m behind shows the road 2.3 m under it).
+  double overhang_m = 12.0;
   /// Classes a pixel without depth may vote through the plane (names of the label set).
   std::vector<std::string> flat_classes = {"road", "pavement", "misc-vegetation"};
   int tile_cells = 512;       ///< tile side in cells, >= 16 (512 x 10 cm = 51.2 m)
@@ -107,6 +116,7 @@ struct GroundMapOptions {
     v("footprint_weight", self.footprint_weight);
     v("footprint_max_height_m", self.footprint_max_height_m);
     v("depth_far_m", self.depth_far_m);
+    v("footprint_offset_m", self.footprint_offset_m);
     v("overhang_m", self.overhang_m);
     v("flat_classes", self.flat_classes);
     v("tile_cells", self.tile_cells);

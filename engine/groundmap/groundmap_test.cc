@@ -209,14 +209,15 @@ TEST(GroundMap, TheDepthVotePutsACarOnItsFootprintNotBehindIt) {
   EXPECT_EQ(vehicle_cells(Vote::kDepth, 14, 20), 0);
   // Its footprint (x 1-3 m, z 10-14 m): its rear face is a row of 20 cells at z = 10 m; its
   // left side, seen edge-on from x = 0 by a few pixel columns, adds a few cells up to the
-  // depth vote's 12 m. Measured: 23.
+  // depth vote's 12 m. Measured: 24 (23 with no footprint offset).
   const int footprint = vehicle_cells(Vote::kDepth, 10, 14);
   EXPECT_GE(footprint, 18);
   EXPECT_LE(footprint, 40);
 }
 
-// One vehicle pixel 2.2 m above the road votes at the cell of its own column, with the distance
-// weight of its footprint on the plane (the point straight below it), not of the point itself.
+// One vehicle pixel 2.2 m above the road votes at the cell of its own column, moved the
+// footprint offset away from the camera, with the distance weight of its footprint on the plane
+// (the point straight below it), not of the point itself.
 TEST(GroundMap, AnObjectPointVotesInItsColumnWithItsFootprintsWeight) {
   ScratchDir dir;
   const PinholeCamera camera = SmallCamera();
@@ -240,8 +241,9 @@ TEST(GroundMap, AnObjectPointVotesInItsColumnWithItsFootprintsWeight) {
   const Vec3 foot(p.x(), 1.65, p.z());  // 1.65 - p.y() = 2.2 m below the point
   const double weight =
       1.0 / (1.0 + foot.squaredNorm() / (options.weight_distance_m * options.weight_distance_m));
-  const auto cx = static_cast<std::int64_t>(std::floor(p.x() / options.cell_m));
-  const auto cz = static_cast<std::int64_t>(std::floor(p.z() / options.cell_m));
+  const Vec3 at = p + options.footprint_offset_m * Vec3(p.x(), 0, p.z()).normalized();
+  const auto cx = static_cast<std::int64_t>(std::floor(at.x() / options.cell_m));
+  const auto cz = static_cast<std::int64_t>(std::floor(at.z() / options.cell_m));
   const std::vector<float> cell = map.CellVotes(cx, cz);
   const auto& classes = map.map_classes();
   const size_t vehicle = std::find(classes.begin(), classes.end(), 2) - classes.begin();
@@ -251,32 +253,73 @@ TEST(GroundMap, AnObjectPointVotesInItsColumnWithItsFootprintsWeight) {
   EXPECT_EQ(map.CellVotes(cx, cz + 1).back(), 0.0F);
 }
 
-// The road seen under a car's body (here 0.3 m above the road, 6 m ahead: the road under it is
-// visible from 6 to 7.3 m) is, from above, the car: with the overhang rule it does not vote.
-TEST(GroundMap, RoadSeenUnderACarDoesNotVote) {
+// Stereo puts a car's rear face (at z = 10 m) up to a few centimetres nearer or farther; the
+// footprint offset moves what is seen of the car into its footprint (z 10-14 m) rather than onto
+// the road before it, and no deeper than the offset.
+TEST(GroundMap, TheFootprintOffsetPutsTheSeenFaceInsideTheFootprint) {
   ScratchDir dir;
   const PinholeCamera camera = SmallCamera();
   cv::Mat labels, depth;
-  RenderCar(camera, labels, depth, 6, 0.3);
+  RenderCar(camera, labels, depth);
+  depth.setTo(9.97, labels == 2);  // 3 cm too near (a rear face seen square-on: one depth)
   Pose pose = Pose::Identity();
   pose.translation() = Vec3(0, -1.65, 0);
-  const auto road_cells_under_car = [&](double overhang) {
+  const auto vehicle_rows = [&](double offset) {
     GroundMapOptions options = TestOptions();
     options.vote = GroundMapOptions::Vote::kDepth;
     options.run_crf = false;
-    options.overhang_m = overhang;
-    GroundMap map(Road13(), options, dir / ("tiles" + std::to_string(overhang)));
+    options.footprint_offset_m = offset;
+    GroundMap map(Road13(), options, dir / ("tiles" + std::to_string(offset)));
+    map.AddFrame(labels, camera, pose, GroundPlane::Level(1.65), depth);
+    const GroundMapSolution solution = map.Solve();
+    std::set<std::int64_t> rows;  // cz of the cells mapped as vehicle
+    for (std::int64_t cz = 80; cz < 140; ++cz) {
+      for (std::int64_t cx = 0; cx < 40; ++cx) {
+        if (solution.Label(cx, cz) == 2) rows.insert(cz);
+      }
+    }
+    return rows;
+  };
+  const std::set<std::int64_t> at_point = vehicle_rows(0);
+  ASSERT_FALSE(at_point.empty());
+  EXPECT_EQ(*at_point.begin(), 99);  // z 9.9-10 m: in front of the car
+  const std::set<std::int64_t> offset = vehicle_rows(0.2);
+  ASSERT_FALSE(offset.empty());
+  EXPECT_EQ(*offset.begin(), 101);  // 9.97 m + 0.2 m along slightly oblique rays: 10.1-10.2 m
+  EXPECT_LE(*offset.rbegin(), 101);
+}
+
+// The road seen under a car's body is, from above, the car: with the overhang rule it does not
+// vote. A body 0.3 m up seen from 6 m shows the road under it from 6 to 7.3 m; a van's, 0.45 m up
+// seen from 9 m, from 9 m to the depth vote's range (12 m), beyond a 2 m bound.
+TEST(GroundMap, RoadSeenUnderACarDoesNotVote) {
+  ScratchDir dir;
+  const PinholeCamera camera = SmallCamera();
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(0, -1.65, 0);
+  const auto road_cells_under_car = [&](double near, double clearance, double overhang) {
+    cv::Mat labels, depth;
+    RenderCar(camera, labels, depth, near, clearance);
+    GroundMapOptions options = TestOptions();
+    options.vote = GroundMapOptions::Vote::kDepth;
+    options.run_crf = false;
+    if (overhang >= 0) options.overhang_m = overhang;
+    GroundMap map(Road13(), options,
+                  dir / ("tiles" + std::to_string(near) + "_" + std::to_string(overhang)));
     map.AddFrame(labels, camera, pose, GroundPlane::Level(1.65), depth);
     const GroundMapSolution solution = map.Solve();
     int n = 0;
-    // Inside the footprint, clear of its rim (x 1.2-2.8 m, z 6.2-10 m).
-    for (std::int64_t cz = 62; cz < 100; ++cz) {
+    // Inside the footprint, clear of its rim (x 1.2-2.8 m, from 0.2 m past its rear to 4 m).
+    const auto z0 = static_cast<std::int64_t>(std::lround(10 * near)) + 2;
+    for (std::int64_t cz = z0; cz < z0 + 38; ++cz) {
       for (std::int64_t cx = 12; cx < 28; ++cx) n += solution.Label(cx, cz) == 0;
     }
     return n;
   };
-  EXPECT_GT(road_cells_under_car(0), 80);  // measured: 117 (under the rear from 6 to 7.3 m)
-  EXPECT_EQ(road_cells_under_car(2), 0);
+  EXPECT_GT(road_cells_under_car(6, 0.3, 0), 80);  // measured: 117
+  EXPECT_EQ(road_cells_under_car(6, 0.3, 2), 0);
+  EXPECT_GT(road_cells_under_car(9, 0.45, 2), 25);  // measured: 48 (11-12 m)
+  EXPECT_EQ(road_cells_under_car(9, 0.45, -1), 0);  // the default
 }
 
 TEST(GroundMap, OnlineVotesEqualBatchAndSurviveEviction) {
@@ -463,10 +506,10 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   ASSERT_TRUE(s.evaluation.contains("after_crf"));
   // A map from exact labels on an (almost) flat street: the back-projection is right except
   // where objects' ground contact and class boundaries are blurred by the 10 cm cells, and where
-  // it sends the road seen under a car to the car's footprint. Measured: 91.42 %, the same on
-  // every run (95.9 % before ground seen under objects stopped voting). The bounds here leave
-  // 0.3 points for float differences between CPUs.
-  EXPECT_NEAR(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.9142, 0.003);
+  // it sends the road seen under a car to the car's footprint. Measured: 92.00 %, the same on
+  // every run (95.9 % before ground seen under objects stopped voting, 91.42 % before the
+  // footprint offset). The bounds here leave 0.3 points for float differences between CPUs.
+  EXPECT_NEAR(s.evaluation["after_crf"]["summary"]["global_accuracy"].get<double>(), 0.9200, 0.003);
   // From above, against the world's own labels (issue 26): the depth vote, with the dataset's
   // exact depth, against the flat-world vote on the same frames.
   ASSERT_TRUE(s.top_down.contains("accuracy"));
@@ -474,10 +517,11 @@ TEST_F(GroundMapSequenceTest, MapsTheStreetFromGroundTruth) {
   options.map.vote = GroundMapOptions::Vote::kHomography;
   const GroundMapSequenceSummary flat = BuildGroundMapSequence(
       dataset, dataset.poses(), options, dir_->path() / "flat", NullProgress());
-  // Measured on these 8 small frames: 98.32 % and 0.64 % of shadow cells (94.2 % and 0.4 %
-  // while the road seen under cars still voted), against 69.75 % and 22.87 % for the flat world.
-  EXPECT_NEAR(s.top_down["accuracy"].get<double>(), 0.9832, 0.003);
-  EXPECT_NEAR(s.top_down["shadow_share"].get<double>(), 0.0064, 0.001);
+  // Measured on these 8 small frames: 99.06 % and 0.30 % of shadow cells (98.32 % and 0.64 %
+  // before the footprint offset and with a 2 m overhang; 94.2 % and 0.4 % while the road seen
+  // under cars still voted), against 69.75 % and 22.87 % for the flat world.
+  EXPECT_NEAR(s.top_down["accuracy"].get<double>(), 0.9906, 0.003);
+  EXPECT_NEAR(s.top_down["shadow_share"].get<double>(), 0.0030, 0.001);
   EXPECT_NEAR(flat.top_down["accuracy"].get<double>(), 0.6975, 0.003);
   EXPECT_NEAR(flat.top_down["shadow_share"].get<double>(), 0.2287, 0.003);
 }

@@ -117,7 +117,9 @@ TEST_F(DefaultPipelineTest, EveryStageWritesItsOutputsAndScoresThem) {
   // Fusion, octree, labelled mesh, export and ground map, scored against the world. Measured
   // (the summaries round to 0.1): fusion 94.1 / 90.0 %, octree 68.9 % of the surface occupied
   // and 97.3 % of the space off it free, the labelled mesh 97.3 % of its faces right, the export
-  // 99.23 % in agreement, the ground map 95.8 % right from above with vehicle IoU 0.829.
+  // 99.23 % in agreement, the ground map 96.1 % right from above with vehicle IoU 0.791 (95.8 %
+  // and 0.829 before the footprint offset and the 12 m overhang, which gain on the tuning and
+  // the reported streets; this short street's few cars lose 0.04 of IoU).
   EXPECT_NEAR(Summary("fusion")["accuracy_pct"].get<double>(), 94.1, 0.15);
   EXPECT_NEAR(Summary("fusion")["completeness_pct"].get<double>(), 90.0, 0.15);
   EXPECT_TRUE(fs::exists(layout.FusionMesh()));
@@ -128,8 +130,8 @@ TEST_F(DefaultPipelineTest, EveryStageWritesItsOutputsAndScoresThem) {
   EXPECT_NEAR(Summary("semantic3d")["faces_vs_world_global_pct"].get<double>(), 97.3, 0.15);
   EXPECT_TRUE(fs::exists(layout.LabelledMesh()));
   EXPECT_NEAR(Summary("export")["agreement_pct"].get<double>(), 99.23, 0.05);
-  EXPECT_NEAR(Summary("groundmap")["top_down_pct"].get<double>(), 95.8, 0.15);
-  EXPECT_NEAR(Summary("groundmap")["vehicle_iou"].get<double>(), 0.829, 0.005);
+  EXPECT_NEAR(Summary("groundmap")["top_down_pct"].get<double>(), 96.1, 0.15);
+  EXPECT_NEAR(Summary("groundmap")["vehicle_iou"].get<double>(), 0.791, 0.005);
   EXPECT_TRUE(fs::exists(layout.GroundMapJson()));
 }
 
