@@ -9,7 +9,8 @@ drive F, a coordinate search (one pass over theta_p, theta_v, the two P^N weight
 truncation and the class weighting, in that order, from `semap crf`'s defaults) maximises, on
 the CRF images of the two other drives, each labelled with the scores of its own fold (a model
 that never saw it), the CRF's mean IoU (miou) or its global accuracy among the settings whose
-class average is at least the unary's (keep-class-average). F's images are then labelled with the parameters
+class average is at least the unary's (keep-class-average; while no setting tried keeps it, the
+highest class average wins). F's images are then labelled with the parameters
 chosen for F, and the three drives are pooled and scored by drive. No image of F takes part in
 choosing F's parameters. Writes DIR/crf_search/<F>_<objective>.json (the search) and
 DIR/crf_search/pooled_<objective>_eval.json (the pooled figures, by drive). Needs a built semap (build/release/app/semap, or $SEMAP).
