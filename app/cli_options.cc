@@ -2,10 +2,12 @@
 
 #include <array>
 #include <charconv>
+#include <cstdio>
 #include <memory>
 #include <string_view>
 
 #include "core/error.h"
+#include "core/logging.h"
 #include "io/project.h"
 
 namespace semap::app {
@@ -281,6 +283,60 @@ void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& pr
   cmd.add_option(p + "coarse-levels", o.coarse_levels,
                  "solve on 2x2 blocks first, this many levels coarser, and expand from there")
       ->capture_default_str();
+}
+
+std::string JoinCommandLine(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = i == 0 ? "semap" : argv[i];
+    if (a.empty() || a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789-_./=:,+@%") != std::string::npos) {
+      std::string quoted = "'";
+      for (const char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      a = quoted + "'";
+    }
+    line += (i ? " " : "") + a;
+  }
+  return line;
+}
+
+void UseModelCrf(const CLI::App& cmd, const std::string& prefix, const SegmentationModel& model,
+                 bool pn, ImageCrfOptions& crf, double& class_weighting) {
+  const std::optional<ModelCrf>& fit = model.crf();
+  if (!fit) return;
+  const char* terms = fit->pn ? "Potts + P^N" : "Potts alone";
+  if (fit->pn != pn) {
+    LogWarning("the model's CRF parameters were fitted for " + std::string(terms) +
+               "; this CRF takes the built-in ones");
+    return;
+  }
+  const std::string p = "--" + prefix;
+  std::string taken;
+  const auto note = [&](const std::string& option, double value) {
+    char text[32];
+    std::snprintf(text, sizeof(text), " %g", value);
+    taken += " " + p + option + text;
+  };
+  for (const FittedCrfParameter& parameter : kFittedCrfParameters) {
+    if (cmd.count(p + parameter.option) > 0) continue;
+    crf.*parameter.options_field = static_cast<float>((*fit).*parameter.model_field);
+    note(parameter.option, (*fit).*parameter.model_field);
+  }
+  if (cmd.count(p + "class-weighting") == 0) {
+    class_weighting = fit->class_weighting;
+    note("class-weighting", fit->class_weighting);
+  }
+  if (!taken.empty()) {
+    LogInfo("CRF parameters fitted for the model (" + std::string(terms) +
+            (fit->fitted_on.empty() ? "" : ", " + fit->fitted_on) + "):" + taken);
+  }
+}
+
+void UseModelCrf(const CLI::App& cmd, const std::string& prefix, const SegmentationModel& model,
+                 LabelSequenceOptions& options) {
+  if (options.crf == LabelSequenceOptions::Crf::kNone) return;
+  UseModelCrf(cmd, prefix, model, options.crf == LabelSequenceOptions::Crf::kPn, options.image_crf,
+              options.class_weighting);
 }
 
 void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::string& prefix) {

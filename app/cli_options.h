@@ -49,6 +49,18 @@ void AddGroundmapOptions(CLI::App& cmd, GroundMapSequenceOptions& options, std::
 /// The image CRF's terms and solver; flags "--<prefix>theta-p" etc. ("" for crf, "label-" for
 /// run).
 void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& options, const std::string& prefix);
+/// argv as a shell command line (single-quoted where needed), argv[0] as "semap": recorded in
+/// model files as the command that made them.
+std::string JoinCommandLine(int argc, char** argv);
+/// Each fitted CRF parameter of `model` (ModelCrf) that `cmd` was not given as
+/// --<prefix>theta-p ... --<prefix>class-weighting goes into `crf` / `class_weighting`, when the
+/// model has a fit for the CRF's terms (`pn`: with Robust P^N); says on stderr what it took.
+void UseModelCrf(const CLI::App& cmd, const std::string& prefix, const SegmentationModel& model,
+                 bool pn, ImageCrfOptions& crf, double& class_weighting);
+/// The same for labelling with `model` (the CRF mode decides the terms); none when the labelling
+/// runs no CRF.
+void UseModelCrf(const CLI::App& cmd, const std::string& prefix, const SegmentationModel& model,
+                 LabelSequenceOptions& options);
 /// Labelling a dataset (classifier stride, CRF mode and terms, scores encoding); flags
 /// "--<prefix>crf" etc. ("" for label, "label-" for run).
 void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& options, const std::string& prefix);

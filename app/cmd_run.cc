@@ -76,7 +76,11 @@ void AddRunCommand(CLI::App& app) {
                   "model of `semap train-recursive`: adds the recursive labeller stage")
       ->check(CLI::ExistingFile);
   AddRecursiveOptions(*cmd, args->config.recursive, "recursive-");
-  cmd->callback([args] {
+  cmd->callback([cmd, args] {
+    if (!args->config.label_model.empty()) {
+      const SegmentationModel model = SegmentationModel::Load(args->config.label_model);
+      UseModelCrf(*cmd, "label-", model, args->config.labelling);
+    }
     Dataset dataset = Dataset::Open(args->dataset);
     if (dataset.is_area()) args->config.given_poses = true;  // its drives' shared world frame
     if (!args->poses.empty()) {

@@ -23,22 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// argv as a shell command line (single-quoted where needed).
-std::string JoinCommandLine(int argc, char** argv) {
-  std::string line;
-  for (int i = 0; i < argc; ++i) {
-    std::string a = i == 0 ? "semap" : argv[i];
-    if (a.empty() || a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                         "0123456789-_./=:,+@%") != std::string::npos) {
-      std::string quoted = "'";
-      for (const char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      a = quoted + "'";
-    }
-    line += (i ? " " : "") + a;
-  }
-  return line;
-}
-
 // An option with its default shown, in the help's `group`.
 template <class T>
 void Add(CLI::App& cmd, const std::string& group, const std::string& flag, T& value,
@@ -216,10 +200,11 @@ void AddLabelCommand(CLI::App& app) {
   cmd->add_option("--depth", args->depth, "3D cues from depth maps DIR/%06d.pfm (metres)")
       ->check(CLI::ExistingDirectory);
   AddLabellingOptions(*cmd, args->options, "");
-  cmd->callback([args] {
+  cmd->callback([cmd, args] {
     const SegmentationModel model = SegmentationModel::Load(args->model);
     const LabelSet labels = LabelSet::Load(model.label_set());
     model.CheckLabelSet(labels, args->model);
+    UseModelCrf(*cmd, "", model, args->options);
     if (!args->depth.empty() && args->gt_depth) throw Error("give --depth or --gt-depth, not both");
     LabelSequenceOptions& options = args->options;
     std::tie(options.first_frame, options.end_frame) = ParseFrameRange(args->frames);

@@ -39,6 +39,8 @@ void AddSimplifyMeshCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app, int argc, char** argv);
 void AddLabelCommand(CLI::App& app);
 void AddCrfCommand(CLI::App& app);
+/// set-crf (app/cmd_crf.cc); argv: recorded in the model with the parameters.
+void AddSetCrfCommand(CLI::App& app, int argc, char** argv);
 /// train-recursive, recursive: the online recursive labeller (app/cmd_recursive.cc).
 void AddTrainRecursiveCommand(CLI::App& app);
 void AddRecursiveCommand(CLI::App& app);

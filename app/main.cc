@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   semap::app::AddTrainCommand(app, argc, argv);
   semap::app::AddLabelCommand(app);
   semap::app::AddCrfCommand(app);
+  semap::app::AddSetCrfCommand(app, argc, argv);
   semap::app::AddTrainRecursiveCommand(app);
   semap::app::AddRecursiveCommand(app);
 #ifdef SEMAP_WITH_UI

@@ -12,8 +12,11 @@ that never saw it), the CRF's mean IoU (miou) or its global accuracy among the s
 class average is at least the unary's (keep-class-average; while no setting tried keeps it, the
 highest class average wins). F's images are then labelled with the parameters
 chosen for F, and the three drives are pooled and scored by drive. No image of F takes part in
-choosing F's parameters. Writes DIR/crf_search/<F>_<objective>.json (the search) and
-DIR/crf_search/pooled_<objective>_eval.json (the pooled figures, by drive). Needs a built semap (build/release/app/semap, or $SEMAP).
+choosing F's parameters, which are F's model's own: they are saved in DIR/F/model.semapseg
+(`semap set-crf`), and F's images are labelled through them (`semap crf --model`, no CRF
+options). Writes DIR/crf_search/<F>_<objective>.json (the search) and
+DIR/crf_search/pooled_<objective>_eval.json (the pooled figures, by drive). Needs a built semap
+(build/release/app/semap, or $SEMAP).
 """
 import argparse
 import json
@@ -49,24 +52,42 @@ class Search:
         self.index = self.work / "runs" / "index.json"
         self.labelled = json.loads(self.index.read_text()) if self.index.exists() else {}
 
+    def crf_command(self, drive, dest):
+        fold = self.out / drive
+        return [self.semap, "crf", fold / "crf_images", "--scores", fold / "unary" / "scores",
+                "--labelset", "camvid11", "--crf", self.crf, "--model", fold / "model.semapseg",
+                "--out", dest]
+
     def label(self, drive, params):
         """The CRF on `drive`'s CRF images with its own fold's scores; cached by parameters.
-        params None: the unary's own labels."""
+        params None: the unary's own labels; "model": the parameters saved in the fold's model
+        (not cached)."""
         if params is None:
             return self.out / drive / "unary" / "index"
+        if params == "model":
+            dest = self.work / "runs" / drive / ("model_" + self.objective)
+            run(self.crf_command(drive, dest))
+            return dest / "index"
         k = drive + ":" + self.crf + ":" + key(params)
         if k not in self.labelled:
             dest = self.work / "runs" / drive / str(len(self.labelled))
-            fold = self.out / drive
-            cmd = [self.semap, "crf", fold / "crf_images", "--scores", fold / "unary" / "scores",
-                   "--labelset", "camvid11", "--crf", self.crf, "--model", fold / "model.semapseg",
-                   "--out", dest]
+            cmd = self.crf_command(drive, dest)
             for name, value in params.items():
                 cmd += ["--" + name, str(value)]
             run(cmd)
             self.labelled[k] = str(dest / "index")
             self.index.write_text(json.dumps(self.labelled, indent=1))
         return Path(self.labelled[k])
+
+    def save(self, held, params):
+        """Saves `held`'s chosen parameters in its fold's model."""
+        inner = [d for d in DRIVES if d != held]
+        cmd = [self.semap, "set-crf", self.out / held / "model.semapseg", "--crf", self.crf,
+               "--fitted-on", "scripts/crf_by_drive.py --objective %s: coordinate search on "
+               "drives %s" % (self.objective, " and ".join(inner))]
+        for name, value in params.items():
+            cmd += ["--" + name, str(value)]
+        run(cmd)
 
     def score(self, params_by_drive, name, by_drive=False):
         """eval-labels' figures over the CRF images of the drives, each with its parameters."""
@@ -76,8 +97,9 @@ class Search:
             for old in folder.iterdir():
                 old.unlink()
         for drive, params in params_by_drive.items():
+            labelled = self.label(drive, params)
             for crf_image in (self.out / drive / "crf_images").glob("*.png"):
-                image = self.label(drive, params) / crf_image.name
+                image = labelled / crf_image.name
                 (pred / image.name).symlink_to(image.resolve())
                 label = self.out / drive / "test" / "labels" / image.name
                 (gt / image.name).symlink_to(label.resolve())
@@ -134,10 +156,12 @@ def main():
     for held in DRIVES:
         params, trace = search.fit(held)
         chosen[held] = params
+        search.save(held, params)
         (search.work / ("%s_%s.json" % (held, args.objective))).write_text(
             json.dumps({"held_out": held, "chosen": params, **trace}, indent=1))
-    # Each drive labelled with the parameters chosen without it, then pooled.
-    summary = search.score(chosen, "pooled_" + args.objective, by_drive=True)["summary"]
+    # Each drive labelled with the parameters chosen without it (saved in its model), pooled.
+    summary = search.score({d: "model" for d in DRIVES}, "pooled_" + args.objective,
+                           by_drive=True)["summary"]
     for held in DRIVES:
         print("crf_by_drive.py: %s held out: %s" % (held, key(chosen[held])))
     print("crf_by_drive.py: pooled held out: global %.1f %%, class average %.1f %%, "

@@ -168,6 +168,60 @@ TEST_F(CliCommandsTest, TrainLabelCrfAndEvalLabelsAgree) {
   EXPECT_EQ(scored["summary"]["frames"], 2);
 }
 
+// set-crf saves CRF parameters in the model; crf --model, label and run's labels stage then take
+// them for every option the command line does not give, and a given option still wins.
+TEST_F(CliCommandsTest, CrfParametersSavedInTheModelBecomeItsDefaults) {
+  const std::string model = Out("model.bin"), fitted = Out("fitted.bin");
+  Ok("train --dataset " + World() + " --frames 0:8 --trees 4 --max-depth 10 --out " + model);
+  Ok("label " + World() + " --model " + model + " --frames 8:10 --float-scores --out " +
+     Out("unary"));
+  fs::create_directories(Out("images"));
+  const std::vector<std::string> stems = {"000008.png", "000009.png"};
+  for (const std::string& stem : stems) {
+    fs::copy_file(Frames("image_2") / stem, fs::path(Out("images")) / stem);
+  }
+  const std::string crf = "crf " + Out("images") + " --scores " + Out("unary/scores") +
+                          " --labelset road13 --crf pn --model ";
+  const std::string chosen = " --theta-p 0 --theta-v 12 --pn-truncation 0.2 --class-weighting 0";
+  Ok(crf + model + " --out " + Out("built_in"));
+  Ok(crf + model + chosen + " --out " + Out("explicit"));
+  const nlohmann::json saved =
+      PrintedJson(Ok("set-crf " + model + chosen + " --fitted-on 'a test' --out " + fitted));
+  EXPECT_EQ(saved["theta_v"], 12.0);
+  EXPECT_EQ(saved["pn_theta_v"], 0.5);  // not given: the built-in value
+  EXPECT_EQ(saved["fitted_on"], "a test");
+  const CommandResult from_model = Ok(crf + fitted + " --out " + Out("from_model"));
+  EXPECT_NE(from_model.output.find("CRF parameters fitted for the model"), std::string::npos);
+  Ok(crf + fitted + " --theta-p 0.5 --theta-v 4 --pn-truncation 0.1 --class-weighting 1.5 --out " +
+     Out("overridden"));
+  Ok("label " + World() + " --model " + fitted + " --frames 8:10 --crf pn --out " + Out("label"));
+  Ok("run " + World() + " --out " + Out("project") + " --only labels --label-model " + fitted);
+  const auto index = [&](const std::string& dir, const std::string& stem) {
+    return testing::ReadFile(fs::path(Out(dir)) / "index" / stem);
+  };
+  int changed = 0;
+  for (const std::string& stem : stems) {
+    changed += index("explicit", stem) != index("built_in", stem);
+    EXPECT_EQ(index("from_model", stem), index("explicit", stem)) << stem;
+    EXPECT_EQ(index("overridden", stem), index("built_in", stem)) << stem;
+    EXPECT_EQ(index("label", stem), index("explicit", stem)) << stem;
+    EXPECT_EQ(index("project/labels", stem), index("explicit", stem)) << stem;
+  }
+  EXPECT_EQ(changed, 2);  // the chosen parameters change both images' labels
+  const nlohmann::json manifest = ReadJson(Out("project/manifest.json"));
+  EXPECT_EQ(manifest["stages"]["labels"]["options"]["labelling"]["image_crf"]["theta_v"], 12.0);
+
+  // A potts CRF does not take parameters fitted with P^N; a bad value is refused.
+  const CommandResult potts =
+      Ok("crf " + Out("images") + " --scores " + Out("unary/scores") +
+         " --labelset road13 --crf potts --model " + fitted + " --out " + Out("potts"));
+  EXPECT_NE(potts.output.find("fitted for Potts + P^N"), std::string::npos) << potts.output;
+  const CommandResult bad = Semap("set-crf " + fitted + " --pn-truncation 0.9");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("P^N truncation must be in (0, 0.5]"), std::string::npos);
+  EXPECT_EQ(PrintedJson(Ok("set-crf " + fitted + " --theta-v 6"))["theta_p"], 0.0);  // kept
+}
+
 // train-recursive learns from the first 8 frames, recursive labels all 10 with both scores.
 TEST_F(CliCommandsTest, RecursiveLabellerTrainsAndLabelsTheSequence) {
   const std::string model = Out("recursive.bin");

@@ -31,8 +31,8 @@ struct LabelSequenceOptions {
   ImageCrfOptions image_crf;
   /// When image_crf.boundary_costs is empty: the class-weighted Potts costs of the model's
   /// training frequencies with this exponent (SegmentationModel::BoundaryCosts; 0 = plain
-  /// Potts). Chosen on the inner pairs of the CamVid by-drive folds (docs/results.md).
-  double class_weighting = 1.5;
+  /// Potts).
+  double class_weighting = kDefaultClassWeighting;
   /// 3D cues for a model trained with them: depth maps <depth_dir>/%06d.pfm (metres, e.g. the
   /// depth stage's), or the dataset's ground-truth depth.
   std::optional<std::filesystem::path> depth_dir;

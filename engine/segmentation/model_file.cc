@@ -1,5 +1,6 @@
 // Segmentation model file (docs/file-formats.md): little-endian
-//   "SEMAPSEG" | uint32 version | uint64 n | n bytes of JSON header | body |
+//   "SEMAPSEG" | uint32 version | uint64 n | n bytes of JSON header (with the fitted CRF's
+//   parameters, ModelCrf, under "crf" when there are any) | body |
 //   uint64 FNV-1a hash of every byte before it.
 // A forest (version 2), body:
 //   textons: float mean[17], inv_std[17], centres[k * 17] |
@@ -14,6 +15,7 @@
 #include "core/error.h"
 #include "core/label_set.h"
 #include "io/atomic_file.h"
+#include "io/json_fields.h"
 #include "segmentation/segmentation_model.h"
 
 namespace semap {
@@ -85,6 +87,7 @@ void SegmentationModel::Save(const std::filesystem::path& path) const {
   header["label_set"] = label_set_;
   header["classes"] = class_names_;
   header["uses_depth"] = uses_depth_;
+  if (crf_) header["crf"] = json::Write(*crf_);
   if (network_) {
     header["kind"] = kUnaryKindNames.Name(UnaryKind::kNetwork);
     header["network_width"] = network_->width();
@@ -185,6 +188,13 @@ SegmentationModel SegmentationModel::Load(const std::filesystem::path& path) {
   m.info_ = nlohmann::json::object();
   for (const char* key : {"options", "training", "command"}) {
     if (header.contains(key)) m.info_[key] = header[key];
+  }
+  if (header.contains("crf")) {
+    try {
+      m.SetCrf(json::Read<ModelCrf>(header["crf"], "crf"));
+    } catch (const Error& e) {
+      throw Error(path, std::string("segmentation model header: ") + e.what());
+    }
   }
   const auto nc = static_cast<int>(m.class_names_.size());
   const auto check_end = [&] {

@@ -129,6 +129,13 @@ SegmentationModel SaveAndLoad(const SegmentationModel& m, const std::filesystem:
   return loaded;
 }
 
+// A model file's bytes, edited, with the trailing checksum made to match again.
+std::string WithRenewedChecksum(std::string b) {
+  const uint64_t h = Fnv1a(std::string_view(b).substr(0, b.size() - 8));
+  std::memcpy(b.data() + b.size() - 8, &h, 8);
+  return b;
+}
+
 TEST(SegmentationModel, SaveLoadRoundTripIsBitIdentical) {
   ScratchDir dir;
   const SegmentationModel m =
@@ -207,6 +214,46 @@ TEST(SegmentationModel, BadModelFilesAreErrors) {
               SegmentationModel::Load(dir / "text.semapseg");
             }).find("not a Semap segmentation model"),
             std::string::npos);
+}
+
+// The fitted CRF parameters are saved in the header, come back exactly, and a bad value in a
+// file is an error naming it.
+TEST(SegmentationModel, FittedCrfParametersAreSavedAndChecked) {
+  ScratchDir dir;
+  SegmentationModel m =
+      SegmentationModel::Train(ToySet(2), CamVid(), SmallOptions(), NullProgress());
+  EXPECT_FALSE(m.crf().has_value());
+  ModelCrf fit{.theta_p = 0, .theta_v = 2.5, .pn_theta_v = 1, .class_weighting = 1};
+  fit.fitted_on = "a test";
+  m.SetCrf(fit);
+  const SegmentationModel loaded = SaveAndLoad(m, dir.path());
+  ASSERT_TRUE(loaded.crf().has_value());
+  EXPECT_EQ(json::Write(*loaded.crf()), json::Write(fit));
+  EXPECT_EQ(loaded.crf()->pn_truncation, ImageCrfOptions{}.pn_truncation);
+
+  ModelCrf bad = fit;
+  bad.pn_truncation = 0.9;
+  EXPECT_NE(ErrorOf([&] { m.SetCrf(bad); }).find("P^N truncation"), std::string::npos);
+  ASSERT_EQ(m.crf()->pn_truncation, fit.pn_truncation);  // unchanged by the refused fit
+
+  const std::string bytes = testing::ReadFile(dir / "m.semapseg");
+  std::string wide = bytes;
+  wide.replace(wide.find("\"pn_truncation\":0.1"), 19, "\"pn_truncation\":0.9");
+  testing::WriteFile(dir / "wide.semapseg", WithRenewedChecksum(wide));
+  std::string e = ErrorOf([&] { SegmentationModel::Load(dir / "wide.semapseg"); });
+  EXPECT_NE(e.find("wide.semapseg: segmentation model header: image CRF options: P^N truncation"),
+            std::string::npos)
+      << e;
+  std::string typed = bytes;
+  typed.replace(typed.find("\"pn\":true"), 9, "\"pn\":1234");
+  testing::WriteFile(dir / "typed.semapseg", WithRenewedChecksum(typed));
+  e = ErrorOf([&] { SegmentationModel::Load(dir / "typed.semapseg"); });
+  EXPECT_NE(e.find("typed.semapseg: segmentation model header: crf.pn: expected true or false"),
+            std::string::npos)
+      << e;
+
+  m.SetCrf(std::nullopt);
+  EXPECT_FALSE(SaveAndLoad(m, dir.path()).crf().has_value());
 }
 
 TEST(SegmentationModel, LabelSetMismatchIsAnError) {
@@ -315,21 +362,16 @@ TEST(NetworkModel, BadNetworkFilesAreErrors) {
     EXPECT_NE(e.find("cut.semapseg: segmentation model is truncated"), std::string::npos) << e;
   }
   // A header whose architecture does not fit the parameters (width 8 -> 9), checksum renewed.
-  const auto rehash = [](std::string b) {
-    const uint64_t h = Fnv1a(std::string_view(b).substr(0, b.size() - 8));
-    std::memcpy(b.data() + b.size() - 8, &h, 8);
-    return b;
-  };
   std::string wider = bytes;
   wider.replace(wider.find("\"network_width\":8"), 17, "\"network_width\":9");
-  testing::WriteFile(dir / "wide.semapseg", rehash(wider));
+  testing::WriteFile(dir / "wide.semapseg", WithRenewedChecksum(wider));
   const std::string e = ErrorOf([&] { SegmentationModel::Load(dir / "wide.semapseg"); });
   EXPECT_NE(e.find("wide.semapseg: network has"), std::string::npos) << e;
   // A parameter that is not a number.
   std::string nan = bytes;
   const float not_a_number = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(nan.data() + nan.size() - 8 - 4 * 10, &not_a_number, 4);
-  testing::WriteFile(dir / "nan.semapseg", rehash(nan));
+  testing::WriteFile(dir / "nan.semapseg", WithRenewedChecksum(nan));
   EXPECT_NE(ErrorOf([&] { SegmentationModel::Load(dir / "nan.semapseg"); }).find("not finite"),
             std::string::npos);
   // Without the renewed checksum the same change is corruption.

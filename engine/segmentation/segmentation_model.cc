@@ -54,6 +54,22 @@ nlohmann::json SegmentationOptions::ToJson() const {
           {"forest", forest.ToJson()}};
 }
 
+void ModelCrf::Check() const {
+  ImageCrfOptions options;
+  for (const FittedCrfParameter& p : kFittedCrfParameters) {
+    options.*p.options_field = static_cast<float>(this->*p.model_field);
+  }
+  options.Check();
+  if (!(class_weighting >= 0 && class_weighting <= 8)) {
+    throw Error("fitted CRF: the class weighting must be in [0, 8]");
+  }
+}
+
+void SegmentationModel::SetCrf(std::optional<ModelCrf> crf) {
+  if (crf) crf->Check();
+  crf_ = std::move(crf);
+}
+
 std::vector<float> SegmentationModel::BoundaryCosts(double exponent) const {
   const auto training = info_.find("training");
   if (exponent == 0.0 || training == info_.end() || !training->contains("class_samples")) {

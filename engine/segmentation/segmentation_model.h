@@ -17,6 +17,7 @@
 #include "io/json_fields.h"
 #include "segmentation/features.h"
 #include "segmentation/forest.h"
+#include "segmentation/image_crf.h"
 #include "segmentation/network.h"
 
 namespace semap {
@@ -47,6 +48,57 @@ struct SegmentationOptions {
   void Check() const;
   nlohmann::json ToJson() const;
 };
+
+/// The exponent of the class-weighted Potts costs (SegmentationModel::BoundaryCosts) when neither
+/// the command line nor the model's fitted CRF gives one. Chosen on the inner pairs of the CamVid
+/// by-drive folds (docs/results.md).
+inline constexpr double kDefaultClassWeighting = 1.5;
+
+/// The image CRF's parameters chosen for one model's scores, saved in its file (`semap set-crf`;
+/// scripts/crf_by_drive.py chooses them on the model's own training drives). `semap crf --model`,
+/// `semap label` and `semap run`'s labels stage take each of them that the command line does not
+/// give from the model, when the CRF has the terms they were fitted with.
+struct ModelCrf {
+  bool pn = true;  ///< fitted for Potts + Robust P^N (false: for the pairwise CRF alone)
+  double theta_p = ImageCrfOptions{}.theta_p;
+  double theta_v = ImageCrfOptions{}.theta_v;
+  double pn_theta_p = ImageCrfOptions{}.pn_theta_p;
+  double pn_theta_v = ImageCrfOptions{}.pn_theta_v;
+  double pn_truncation = ImageCrfOptions{}.pn_truncation;
+  double class_weighting = kDefaultClassWeighting;
+  std::string fitted_on;  ///< how they were chosen, in words
+  std::string command;    ///< the command line that wrote them
+
+  /// Throws semap::Error explaining the first unusable value.
+  void Check() const;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("pn", self.pn);
+    v("theta_p", self.theta_p);
+    v("theta_v", self.theta_v);
+    v("pn_theta_p", self.pn_theta_p);
+    v("pn_theta_v", self.pn_theta_v);
+    v("pn_truncation", self.pn_truncation);
+    v("class_weighting", self.class_weighting);
+    v("fitted_on", self.fitted_on);
+    v("command", self.command);
+  }
+};
+
+/// The image CRF parameters a ModelCrf holds, by their command-line name (`--theta-p`...); the
+/// class weighting, which is not an ImageCrfOptions field, is ModelCrf::class_weighting.
+struct FittedCrfParameter {
+  const char* option;
+  float ImageCrfOptions::*options_field;
+  double ModelCrf::*model_field;
+};
+inline constexpr std::array<FittedCrfParameter, 5> kFittedCrfParameters{{
+    {"theta-p", &ImageCrfOptions::theta_p, &ModelCrf::theta_p},
+    {"theta-v", &ImageCrfOptions::theta_v, &ModelCrf::theta_v},
+    {"pn-theta-p", &ImageCrfOptions::pn_theta_p, &ModelCrf::pn_theta_p},
+    {"pn-theta-v", &ImageCrfOptions::pn_theta_v, &ModelCrf::pn_theta_v},
+    {"pn-truncation", &ImageCrfOptions::pn_truncation, &ModelCrf::pn_truncation},
+}};
 
 /// One labelled training image. `labels` (CV_8UC1, same size) holds class ids of the label set
 /// or its void id (ignored).
@@ -100,6 +152,10 @@ class SegmentationModel {
   const nlohmann::json& info() const { return info_; }
   /// Records the command line that trained the model (saved with it).
   void RecordCommand(const std::string& command) { info_["command"] = command; }
+  /// The CRF parameters fitted for this model's scores, if any have been saved with it.
+  const std::optional<ModelCrf>& crf() const { return crf_; }
+  /// Replaces them (checked; nullopt removes them).
+  void SetCrf(std::optional<ModelCrf> crf);
 
   /// Class-weighted Potts costs for the image CRF (ImageCrfOptions::boundary_costs) from the
   /// class frequencies of the training samples: lambda_c = min(1, (K f_c)^exponent) for K
@@ -121,6 +177,7 @@ class SegmentationModel {
   Forest forest_;
   std::optional<Network> network_;
   nlohmann::json info_;
+  std::optional<ModelCrf> crf_;
 };
 
 /// Per-pixel class probabilities of `image` (same size). The forest is evaluated on every
