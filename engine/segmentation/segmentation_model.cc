@@ -60,7 +60,7 @@ void ModelCrf::Check() const {
     options.*p.options_field = static_cast<float>(this->*p.model_field);
   }
   options.Check();
-  if (!(class_weighting >= 0 && class_weighting <= 8)) {
+  if (!(class_weighting >= 0 && class_weighting <= kMaxClassWeighting)) {
     throw Error("fitted CRF: the class weighting must be in [0, 8]");
   }
 }

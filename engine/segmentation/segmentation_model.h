@@ -53,6 +53,8 @@ struct SegmentationOptions {
 /// the command line nor the model's fitted CRF gives one. Chosen on the inner pairs of the CamVid
 /// by-drive folds (docs/results.md).
 inline constexpr double kDefaultClassWeighting = 1.5;
+/// The largest class weighting an option or a fitted CRF may give.
+inline constexpr double kMaxClassWeighting = 8;
 
 /// The image CRF's parameters chosen for one model's scores, saved in its file (`semap set-crf`;
 /// scripts/crf_by_drive.py chooses them on the model's own training drives). `semap crf --model`,
