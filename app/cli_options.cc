@@ -24,6 +24,9 @@ void AddStereoOptions(CLI::App& cmd, StereoOptions& options) {
                  "left-right check tolerance in pixels (negative: off)")
       ->capture_default_str();
   AddChoice(cmd, "--stereo-mode", options.mode, StereoOptions::kModeNames, "SGBM variant");
+  AddChoice(cmd, "--subpixel", options.subpixel, StereoOptions::kSubpixelNames,
+            "sub-pixel disparity: OpenCV's parabola, or the equiangular fit through the same "
+            "costs (less pull towards integers)");
   cmd.add_option("--max-depth", options.max_depth_m, "largest valid depth, metres")
       ->capture_default_str();
   DisparityRefineOptions& r = options.refine;

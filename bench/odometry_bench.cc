@@ -66,10 +66,14 @@ void Odometry(benchmark::State& state, bool bundle_adjustment) {
 void BM_OdometryWindowedBa(benchmark::State& state) { Odometry(state, true); }
 void BM_OdometryFrameToFrame(benchmark::State& state) { Odometry(state, false); }
 
+// OpenCV's SGBM alone (equiangular 0: its own parabola sub-pixel, the plain-SGBM baseline of
+// the depth stage's timing), or read with the equiangular fit (1, the default).
 void BM_SgbmDisparity(benchmark::State& state) {
   cv::setNumThreads(static_cast<int>(state.range(0)));
   const Frames& frames = SyntheticFrames();
-  const StereoOptions options;
+  StereoOptions options;
+  options.subpixel = state.range(1) == 1 ? StereoOptions::Subpixel::kEquiangular
+                                         : StereoOptions::Subpixel::kParabola;
   int i = 0;
   for (auto _ : state) {
     const auto& [left, right] = frames.color[i++ % kFrames];
@@ -131,7 +135,10 @@ void BM_DepthConsistency(benchmark::State& state) {
 
 BENCHMARK(BM_OdometryWindowedBa)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_OdometryFrameToFrame)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_SgbmDisparity)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->ArgName("threads");
+BENCHMARK(BM_SgbmDisparity)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "equiangular"})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stereo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->ArgName("fill");
 BENCHMARK(BM_DepthConsistency)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->ArgName("k");
 

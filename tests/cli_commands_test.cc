@@ -112,11 +112,12 @@ TEST_F(CliCommandsTest, EvalDepthScoresBandsAndTheMultiViewTestHelps) {
   Ok("eval-depth " + World() + " --frames 0:6 --multiview 2 --json " + Out("multiview.json"));
   const nlohmann::json plain = ReadJson(Out("plain.json")), multi = ReadJson(Out("multiview.json"));
   EXPECT_EQ(plain["frames"], 6);
-  // Medians are binned at 0.05 %. Measured: 2.40 % plain, 1.90 % with K = 2, which drops 1.53 %
-  // of the depths; the 0-10 m band's 90th percentile falls from 7.05 to 5.25 %.
-  EXPECT_NEAR(plain["metrics"]["median_rel_error_pct"], 2.40, 0.051);
-  EXPECT_NEAR(multi["metrics"]["median_rel_error_pct"], 1.90, 0.051);
-  EXPECT_NEAR(multi["consistency_dropped_pct"], 1.53, 0.1);
+  // Medians are binned at 0.05 %. Measured: 2.25 % plain, 1.80 % with K = 2, which drops 1.54 %
+  // of the depths; the 0-10 m band's 90th percentile falls from 7.05 to 5.35 %. (With OpenCV's
+  // parabola sub-pixel reading, --subpixel parabola: 2.40 and 1.90 %.)
+  EXPECT_NEAR(plain["metrics"]["median_rel_error_pct"], 2.25, 0.051);
+  EXPECT_NEAR(multi["metrics"]["median_rel_error_pct"], 1.80, 0.051);
+  EXPECT_NEAR(multi["consistency_dropped_pct"], 1.54, 0.1);
   EXPECT_EQ(plain["consistency_dropped_pct"], 0.0);
   EXPECT_LT(multi["metrics"]["bands"][0]["p90_rel_error_pct"].get<double>(),
             plain["metrics"]["bands"][0]["p90_rel_error_pct"].get<double>() - 1.0);

@@ -19,6 +19,9 @@ nlohmann::json DisparityMetrics::ToJson() const {
           {"bad_4_pct", bad_4_pct},
           {"bad_2_valid_pct", bad_2_valid_pct},
           {"bad_4_valid_pct", bad_4_valid_pct},
+          {"bad_0_5_valid_pct", bad_0_5_valid_pct},
+          {"bad_1_valid_pct", bad_1_valid_pct},
+          {"median_abs_error_px", median_abs_error_px},
           {"mae_px", mae_px}};
 }
 
@@ -38,6 +41,9 @@ void DisparityEvaluator::Add(const cv::Mat& estimate, const cv::Mat& truth) {
       ++estimated_;
       const double error = std::abs(e[c] - t[c]);
       abs_error_sum_ += error;
+      abs_error_.Add(error);
+      if (error > 0.5) ++bad_half_valid_;
+      if (error > 1) ++bad1_valid_;
       if (error > 2) ++bad2_, ++bad2_valid_;
       if (error > 4) ++bad4_, ++bad4_valid_;
     }
@@ -53,6 +59,9 @@ DisparityMetrics DisparityEvaluator::Result() const {
   m.bad_4_pct = Pct(bad4_, known_);
   m.bad_2_valid_pct = Pct(bad2_valid_, estimated_);
   m.bad_4_valid_pct = Pct(bad4_valid_, estimated_);
+  m.bad_0_5_valid_pct = Pct(bad_half_valid_, estimated_);
+  m.bad_1_valid_pct = Pct(bad1_valid_, estimated_);
+  m.median_abs_error_px = abs_error_.Quantile(0.5);
   m.mae_px = estimated_ > 0 ? abs_error_sum_ / estimated_ : 0.0;
   return m;
 }

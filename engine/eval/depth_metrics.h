@@ -19,6 +19,11 @@ struct DisparityMetrics {
   double bad_4_pct = 0;
   double bad_2_valid_pct = 0;  ///< |error| > 2 px among valid estimates only
   double bad_4_valid_pct = 0;
+  /// Sub-pixel precision among valid estimates: |error| > 0.5 px and > 1 px, and the median
+  /// |error| (to within 0.005 px).
+  double bad_0_5_valid_pct = 0;
+  double bad_1_valid_pct = 0;
+  double median_abs_error_px = 0;
   double mae_px = 0;  ///< mean absolute error over valid estimates
   nlohmann::json ToJson() const;
 };
@@ -31,7 +36,9 @@ class DisparityEvaluator {
 
  private:
   int64_t known_ = 0, estimated_ = 0, bad2_ = 0, bad4_ = 0, bad2_valid_ = 0, bad4_valid_ = 0;
+  int64_t bad_half_valid_ = 0, bad1_valid_ = 0;
   double abs_error_sum_ = 0;
+  Histogram abs_error_{10.0, 2000};  // 0.005 px bins up to 10 px
 };
 
 /// Depth errors of one distance band [min_m, max_m) of the ground truth.

@@ -19,6 +19,9 @@ TEST(DisparityEvaluator, CountsBadPixelsAndIgnoresUnknownTruth) {
   EXPECT_DOUBLE_EQ(m.bad_4_pct, 50.0);  // invalid, 5 px
   EXPECT_NEAR(m.bad_2_valid_pct, 200.0 / 3, 1e-9);
   EXPECT_NEAR(m.mae_px, (0.5 + 3 + 5) / 3, 1e-9);
+  EXPECT_NEAR(m.bad_0_5_valid_pct, 200.0 / 3, 1e-9);  // 0.5 px is not above 0.5
+  EXPECT_NEAR(m.bad_1_valid_pct, 200.0 / 3, 1e-9);
+  EXPECT_NEAR(m.median_abs_error_px, 3.0, 0.0051);  // of 0.5, 3, 5: a bin's upper edge
 }
 
 TEST(DepthEvaluator, BandsAndQuantiles) {

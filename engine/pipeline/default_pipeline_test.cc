@@ -115,23 +115,26 @@ TEST_F(DefaultPipelineTest, EveryStageWritesItsOutputsAndScoresThem) {
   EXPECT_GT(Summary("depth")["consistency_dropped_pct"].get<double>(), 0.0);
 
   // Fusion, octree, labelled mesh, export and ground map, scored against the world. Measured
-  // (the summaries round to 0.1): fusion 94.1 / 90.0 %, octree 68.9 % of the surface occupied
-  // and 97.3 % of the space off it free, the labelled mesh 97.3 % of its faces right, the export
-  // 99.23 % in agreement, the ground map 96.1 % right from above with vehicle IoU 0.791 (95.8 %
+  // (the summaries round to 0.1): fusion 93.7 / 89.9 %, octree 68.7 % of the surface occupied
+  // and 97.2 % of the space off it free, the labelled mesh 97.3 % of its faces right, the export
+  // 99.21 % in agreement, the ground map 96.2 % right from above with vehicle IoU 0.794 (95.8 %
   // and 0.829 before the footprint offset and the 12 m overhang, which gain on the tuning and
-  // the reported streets; this short street's few cars lose 0.04 of IoU).
-  EXPECT_NEAR(Summary("fusion")["accuracy_pct"].get<double>(), 94.1, 0.15);
-  EXPECT_NEAR(Summary("fusion")["completeness_pct"].get<double>(), 90.0, 0.15);
+  // the reported streets; this short street's few cars lose 0.04 of IoU). With OpenCV's
+  // parabola sub-pixel reading (the default until 2026-12-25): 94.1 / 90.0 %, 68.9 / 97.3 %,
+  // 99.23 %, 96.1 % and 0.791; on the 100-frame streets the equiangular reading moves the mesh
+  // by at most 0.3 points (docs/results.md, "Sub-pixel disparity").
+  EXPECT_NEAR(Summary("fusion")["accuracy_pct"].get<double>(), 93.7, 0.15);
+  EXPECT_NEAR(Summary("fusion")["completeness_pct"].get<double>(), 89.9, 0.15);
   EXPECT_TRUE(fs::exists(layout.FusionMesh()));
-  EXPECT_NEAR(Summary("octree")["occupied_near_surface_pct"].get<double>(), 68.9, 0.15);
-  EXPECT_NEAR(Summary("octree")["free_off_surface_pct"].get<double>(), 97.3, 0.15);
+  EXPECT_NEAR(Summary("octree")["occupied_near_surface_pct"].get<double>(), 68.7, 0.15);
+  EXPECT_NEAR(Summary("octree")["free_off_surface_pct"].get<double>(), 97.2, 0.15);
   EXPECT_TRUE(fs::exists(layout.OctoMap()));
   EXPECT_EQ(Summary("semantic3d")["labels"], "ground truth");
   EXPECT_NEAR(Summary("semantic3d")["faces_vs_world_global_pct"].get<double>(), 97.3, 0.15);
   EXPECT_TRUE(fs::exists(layout.LabelledMesh()));
-  EXPECT_NEAR(Summary("export")["agreement_pct"].get<double>(), 99.23, 0.05);
-  EXPECT_NEAR(Summary("groundmap")["top_down_pct"].get<double>(), 96.1, 0.15);
-  EXPECT_NEAR(Summary("groundmap")["vehicle_iou"].get<double>(), 0.791, 0.005);
+  EXPECT_NEAR(Summary("export")["agreement_pct"].get<double>(), 99.21, 0.05);
+  EXPECT_NEAR(Summary("groundmap")["top_down_pct"].get<double>(), 96.2, 0.15);
+  EXPECT_NEAR(Summary("groundmap")["vehicle_iou"].get<double>(), 0.794, 0.005);
   EXPECT_TRUE(fs::exists(layout.GroundMapJson()));
 }
 

@@ -1,6 +1,8 @@
 #include "stereo/disparity.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
@@ -25,6 +27,32 @@ void StereoOptions::Check() const {
   }
   refine.Check();
 }
+
+namespace {
+
+// OpenCV writes the disparity as 16 d + q, q = trunc((16 (C- - C+) + D) / (2 D)) with
+// D = C- + C+ - 2 C0: the parabola's offset p = (C- - C+) / (2 D), rounded, except that the
+// truncation towards zero puts 16 p in (q - 1.5, q - 0.5] for q < 0. Per value of q (the low
+// four bits) the table holds e - q / 16, e = 2 p / (1 + 2 |p|) the equiangular offset, with p
+// the middle of its interval (for q = 8 and -7 the end of p's range, +-1/2, 0.008 px from the
+// middle of what is left of it); for q = 0 (16 p in (-1.5, 0.5)) p = 0, so that symmetric
+// costs stay where they are (-1 / 32 and -1 / 64 measured the same on Middlebury and the
+// development street, docs/results.md).
+const std::array<float, 16>& EquiangularCorrection() {
+  static const std::array<float, 16> table = [] {
+    std::array<float, 16> t{};
+    for (int bits = 0; bits < 16; ++bits) {
+      const int q = bits <= 8 ? bits : bits - 16;  // OpenCV's q is in [-7, 8]
+      const double p = (q >= 0 ? q : q - 1) / 16.0;
+      const double e = 2 * p / (1 + 2 * std::abs(p));
+      t[bits] = static_cast<float>(e - q / 16.0);
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
 
 cv::Mat ComputeSgbm(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options) {
   SEMAP_CHECK(left.size() == right.size() && left.type() == right.type())
@@ -54,7 +82,15 @@ cv::Mat ComputeSgbm(const cv::Mat& left, const cv::Mat& right, const StereoOptio
   }
   cv::Mat disparity;
   fixed.convertTo(disparity, CV_32F, 1.0 / 16.0);
-  const float invalid = static_cast<float>(options.min_disparity) - 1.0f;
+  if (options.subpixel == StereoOptions::Subpixel::kEquiangular) {
+    const auto& correction = EquiangularCorrection();
+    for (int r = 0; r < fixed.rows; ++r) {
+      const int16_t* in = fixed.ptr<int16_t>(r);
+      float* out = disparity.ptr<float>(r);
+      for (int c = 0; c < fixed.cols; ++c) out[c] += correction[in[c] & 15];
+    }
+  }
+  const float invalid = static_cast<float>(options.min_disparity) - 0.5f;
   disparity.setTo(-1.0f, disparity <= invalid);
   return disparity;
 }

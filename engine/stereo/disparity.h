@@ -18,6 +18,13 @@ struct StereoOptions {
     kSgbm3Way,  ///< 3 directions, parallel, fastest
     kHh,        ///< full 8 directions, most accurate, much more memory
   };
+  /// How SGBM's 1/16-pixel disparity is read. OpenCV fits a parabola through the costs at the
+  /// best disparity and its two neighbours; with matching costs that grow linearly away from
+  /// the minimum (absolute differences) that pulls estimates towards integers ("pixel
+  /// locking", 0.10 px at a quarter pixel). The equiangular fit (a V through the same three
+  /// costs; Shimizu and Okutomi 2001) is a function of the parabola's offset p alone,
+  /// e = 2p / (1 + 2|p|), so it is recovered from OpenCV's output exactly, up to its rounding.
+  enum class Subpixel { kParabola, kEquiangular };
   int min_disparity = 0;      ///< pixels
   int num_disparities = 128;  ///< search range in pixels, a positive multiple of 16
   int block_size = 5;         ///< matching window side, odd, 1..11 pixels
@@ -32,6 +39,7 @@ struct StereoOptions {
   /// the right disparity it points to; negative disables the check.
   int left_right_max_diff = 1;
   Mode mode = Mode::kSgbm3Way;
+  Subpixel subpixel = Subpixel::kEquiangular;
   /// SGBM leaves the leftmost min_disparity + num_disparities columns unmatched; padding both
   /// images on the left by that much (replicated border) lets those columns match whatever part
   /// of their range lies inside the right image. The consistency checks reject the rest.
@@ -43,6 +51,8 @@ struct StereoOptions {
 
   static constexpr json::Names kModeNames{std::to_array<json::Named<Mode>>(
       {{Mode::kSgbm, "sgbm"}, {Mode::kSgbm3Way, "sgbm3way"}, {Mode::kHh, "hh"}})};
+  static constexpr json::Names kSubpixelNames{std::to_array<json::Named<Subpixel>>(
+      {{Subpixel::kParabola, "parabola"}, {Subpixel::kEquiangular, "equiangular"}})};
 
   /// Throws semap::Error explaining the first invalid option.
   void Check() const;
@@ -60,6 +70,7 @@ struct StereoOptions {
     v("pre_filter_cap", self.pre_filter_cap);
     v("left_right_max_diff", self.left_right_max_diff);
     v("mode", self.mode, kModeNames);
+    v("subpixel", self.subpixel, kSubpixelNames);
     v("pad_left_border", self.pad_left_border);
     v("min_depth_m", self.min_depth_m);
     v("max_depth_m", self.max_depth_m);
@@ -67,9 +78,9 @@ struct StereoOptions {
   }
 };
 
-/// OpenCV's SGBM alone: sub-pixel (1/16 px) disparity of the left image, CV_32FC1 in pixels;
-/// invalid pixels are negative. `left` and `right` are rectified CV_8UC1 or CV_8UC3 images of
-/// the same size. Thread-safe.
+/// OpenCV's SGBM alone (with options.subpixel): sub-pixel disparity of the left image, CV_32FC1 in
+/// pixels; invalid pixels are negative. `left` and `right` are rectified CV_8UC1 or CV_8UC3 images
+/// of the same size. Thread-safe.
 cv::Mat ComputeSgbm(const cv::Mat& left, const cv::Mat& right, const StereoOptions& options);
 
 /// The stereo stage: ComputeSgbm, then confidence, thresholding and filling (options.refine).

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -24,27 +26,50 @@ std::pair<cv::Mat, cv::Mat> ShiftedPair(double shift) {
   return {texture, right};
 }
 
-TEST(Disparity, RecoversAConstantSubPixelShift) {
+// Mean |error| of ComputeSgbm on a shifted pair, away from the borders (the left
+// num_disparities columns cannot be matched); -1 when fewer than 95 % of the pixels are valid.
+double MeanShiftError(double shift, StereoOptions::Subpixel subpixel) {
   StereoOptions options;
   options.num_disparities = 32;
-  for (double shift : {7.0, 12.25, 20.5}) {
-    const auto [left, right] = ShiftedPair(shift);
-    const cv::Mat d = ComputeSgbm(left, right, options);
-    // Evaluate away from the borders (the left num_disparities columns cannot be matched).
-    const cv::Mat inner = d(cv::Rect(40, 10, 250, 180));
-    int valid = 0;
-    double error_sum = 0;
-    for (int i = 0; i < static_cast<int>(inner.total()); ++i) {
-      const float v = inner.at<float>(i / inner.cols, i % inner.cols);
+  options.subpixel = subpixel;
+  const auto [left, right] = ShiftedPair(shift);
+  const cv::Mat inner = ComputeSgbm(left, right, options)(cv::Rect(40, 10, 250, 180));
+  int valid = 0;
+  double error_sum = 0;
+  for (int r = 0; r < inner.rows; ++r) {
+    for (int c = 0; c < inner.cols; ++c) {
+      const float v = inner.at<float>(r, c);
       if (v < 0) continue;
       ++valid;
       error_sum += std::abs(v - shift);
     }
-    // Measured: 100 % valid; mean error 0.002 px at an integer shift, 0.10 px at a quarter and
-    // 0.16 px at a half pixel (SGBM's parabola fit pulls sub-pixel estimates towards integers).
-    EXPECT_GT(valid, 0.95 * inner.total()) << shift;
-    EXPECT_LT(error_sum / valid, 0.25) << shift;
   }
+  return valid > 0.95 * static_cast<double>(inner.total()) ? error_sum / valid : -1;
+}
+
+TEST(Disparity, RecoversAConstantSubPixelShift) {
+  using Subpixel = StereoOptions::Subpixel;
+  double parabola_sum = 0, equiangular_sum = 0;
+  for (double shift : {7.0, 12.125, 12.25, 12.375, 20.5, 20.75}) {
+    const double parabola = MeanShiftError(shift, Subpixel::kParabola);
+    const double equiangular = MeanShiftError(shift, Subpixel::kEquiangular);
+    std::printf("shift %.3f: mean error parabola %.3f px, equiangular %.3f px\n", shift, parabola,
+                equiangular);
+    ASSERT_GE(parabola, 0) << shift;
+    ASSERT_GE(equiangular, 0) << shift;
+    EXPECT_LT(parabola, 0.25) << shift;
+    EXPECT_LT(equiangular, 0.25) << shift;
+    // Measured 0.32-0.51 of the parabola's error at quarter and half pixels; equal (0.002 and
+    // 0.004 px) at an integer shift, 0.037 against 0.044 px at an eighth.
+    if (shift - std::floor(shift) >= 0.25) {
+      EXPECT_LT(equiangular, 0.7 * parabola) << shift;
+    }
+    parabola_sum += parabola;
+    equiangular_sum += equiangular;
+  }
+  // The parabola pulls sub-pixel estimates towards integers (0.10 px at a quarter pixel, 0.16
+  // at a half); the equiangular reading of the same costs halves that (measured 0.48 overall).
+  EXPECT_LT(equiangular_sum, 0.6 * parabola_sum);
 }
 
 TEST(Disparity, DepthUsesBaselineTimesFocal) {
