@@ -1,14 +1,19 @@
 #!/usr/bin/env bash
 # CamVid labelling scored the honest way (docs/results.md, "CamVid by drive"): leave one drive
-# out over train + val (0001TP, 0006R0, 0016E5), then the classic train -> val split.
+# out over train + val (0001TP, 0006R0, 0016E5), then the classic train -> val split, then the
+# model to label new drives with, trained on all three.
 #
-#   scripts/camvid_by_drive.sh [--out DIR] [--crf-every N] [--skip-val] [-- TRAIN_ARGS...]
+#   scripts/camvid_by_drive.sh [--out DIR] [--crf-every N] [--steps folds,val,all]
+#                              [-- TRAIN_ARGS...]
 #
-# For each drive: `semap train` on the other two drives' images, `semap label` on the drive's.
-# The three folds' predictions are pooled and scored by `semap eval-labels --by-drive`, one line
-# per held-out drive. The CRF (Potts, then Potts + P^N) runs on every N-th image of each drive
-# (default 4), beside the unary scored on the same images. TRAIN_ARGS go to every `semap train`
-# (docs/results.md used `-- --normalise`).
+# folds: for each drive, `semap train` on the other two drives' images, `semap label` on the
+# drive's. The three folds' predictions are pooled and scored by `semap eval-labels --by-drive`,
+# one line per held-out drive. The CRF (Potts, then Potts + P^N) runs on every N-th image of
+# each drive (default 4), beside the unary scored on the same images. val: train on CamVid's
+# train split, score its val split. all: DIR/all/model.semapseg, trained on every image of the
+# three drives (scripts/crf_by_drive.py then fits its CRF on the folds' held-out scores).
+# Each step replaces only its own folders. TRAIN_ARGS go to every `semap train` (docs/results.md
+# used `-- --normalise` for the forest, `-- --kind fcn --steps 3000` for the network).
 # Needs ../shared/data/camvid and a built semap (build/release/app/semap, or $SEMAP).
 set -euo pipefail
 shopt -s nullglob
@@ -16,15 +21,15 @@ cd "$(dirname "$0")/.."
 
 out=out/camvid_by_drive
 crf_every=4
-val=1
+steps=folds,val,all
 train_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --crf-every) crf_every="$2"; shift 2 ;;
-    --skip-val) val=0; shift ;;
+    --steps) steps="$2"; shift 2 ;;
     --) shift; train_args=("$@"); break ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -32,6 +37,11 @@ semap=${SEMAP:-build/release/app/semap}
 camvid=../shared/data/camvid
 [ -d "$camvid/train" ] || { echo "camvid_by_drive.sh: $camvid not found" >&2; exit 1; }
 [ -x "$semap" ] || { echo "camvid_by_drive.sh: $semap not built" >&2; exit 1; }
+for step in ${steps//,/ }; do
+  case "$step" in folds|val|all) ;; *) echo "camvid_by_drive.sh: unknown step $step" >&2; exit 2 ;; esac
+done
+step() { [[ ",$steps," == *",$1,"* ]]; }
+drives=(0001TP 0006R0 0016E5)
 
 # Links the images and labels of `drives` (of split train and val) into $1/images, $1/labels.
 link_drives() {
@@ -65,23 +75,6 @@ fold() {
   done
 }
 
-rm -rf "$out"
-drives=(0001TP 0006R0 0016E5)
-for held in "${drives[@]}"; do
-  others=()
-  for d in "${drives[@]}"; do [ "$d" != "$held" ] && others+=("$d"); done
-  link_drives "$out/$held/train" 1 "${others[@]}"
-  link_drives "$out/$held/test" 1 "$held"
-  mkdir -p "$out/$held/test/crf_images"
-  n=0
-  for image in "$out/$held/test/images"/*.png; do
-    [ $((n++ % crf_every)) -eq 0 ] && ln -sf "$(realpath "$image")" "$out/$held/test/crf_images/"
-  done
-  echo "camvid_by_drive.sh: holding out $held ($(ls "$out/$held/test/images" | wc -l) images)"
-  fold "$held" "$out/$held/test" "${others[@]}"
-done
-
-# Pool the folds: every image was predicted once, by the fold that did not train on it.
 # score NAME PRED GT: the pooled PRED/index of every fold against ground truth GT (all | crf).
 score() {
   local name=$1 pred=$2 gt=$3
@@ -98,11 +91,33 @@ score() {
   "$semap" eval-labels --labelset camvid11 --gt "$out/pooled/gt_$gt" --pred "$out/pooled/$name" \
     --by-drive --out "$out/$name.json" | sed -n '/^ *frames/,$p'
 }
-score unary unary all
-score unary_crf_images unary crf
-for crf in potts pn; do score "$crf" "$crf" crf; done
 
-if [ "$val" = 1 ]; then
+run_folds() {
+  for d in "${drives[@]}"; do rm -rf "${out:?}/$d"; done
+  rm -rf "$out/pooled" "$out/crf_search"  # crf_by_drive.py's searches were of the old folds
+  for held in "${drives[@]}"; do
+    others=()
+    for d in "${drives[@]}"; do [ "$d" != "$held" ] && others+=("$d"); done
+    link_drives "$out/$held/train" 1 "${others[@]}"
+    link_drives "$out/$held/test" 1 "$held"
+    mkdir -p "$out/$held/test/crf_images"
+    n=0
+    for image in "$out/$held/test/images"/*.png; do
+      [ $((n++ % crf_every)) -eq 0 ] && ln -sf "$(realpath "$image")" "$out/$held/test/crf_images/"
+    done
+    echo "camvid_by_drive.sh: holding out $held ($(ls "$out/$held/test/images" | wc -l) images)"
+    fold "$held" "$out/$held/test" "${others[@]}"
+  done
+
+  # Pool the folds: every image was predicted once, by the fold that did not train on it.
+  score unary unary all
+  score unary_crf_images unary crf
+  for crf in potts pn; do score "$crf" "$crf" crf; done
+}
+step folds && run_folds
+
+if step val; then
+  rm -rf "$out/val"
   mkdir -p "$out/val"
   "$semap" train --images "$camvid/train" --labels "$camvid/trainannot" --labelset camvid11 \
     --out "$out/val/model.semapseg" "${train_args[@]}" > "$out/val/train.log" 2>&1
@@ -115,4 +130,12 @@ if [ "$val" = 1 ]; then
     "$semap" eval-labels --labelset camvid11 --gt "$camvid/valannot" --pred "$out/val/$pred/index" \
       --out "$out/val/$pred.json" | grep "global accuracy"
   done
+fi
+
+if step all; then
+  rm -rf "$out/all"
+  link_drives "$out/all/train" 1 "${drives[@]}"
+  echo "camvid_by_drive.sh: training on all drives ($(ls "$out/all/train/images" | wc -l) images)"
+  "$semap" train --images "$out/all/train/images" --labels "$out/all/train/labels" \
+    --labelset camvid11 --out "$out/all/model.semapseg" "${train_args[@]}" > "$out/all/train.log" 2>&1
 fi

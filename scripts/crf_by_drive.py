@@ -15,7 +15,10 @@ chosen for F, and the three drives are pooled and scored by drive. No image of F
 choosing F's parameters, which are F's model's own: they are saved in DIR/F/model.semapseg
 (`semap set-crf`), and F's images are labelled through them (`semap crf --model`, no CRF
 options). Writes DIR/crf_search/<F>_<objective>.json (the search) and
-DIR/crf_search/pooled_<objective>_eval.json (the pooled figures, by drive). Needs a built semap
+DIR/crf_search/pooled_<objective>_eval.json (the pooled figures, by drive). When DIR/all holds
+the model trained on all three drives (camvid_by_drive.sh's step all), the same search then
+runs on the CRF images of all three drives, each with its own fold's scores, and its choice is
+saved in DIR/all/model.semapseg (DIR/crf_search/all_<objective>.json). Needs a built semap
 (build/release/app/semap, or $SEMAP).
 """
 import argparse
@@ -80,11 +83,14 @@ class Search:
         return Path(self.labelled[k])
 
     def save(self, held, params):
-        """Saves `held`'s chosen parameters in its fold's model."""
+        """Saves the parameters chosen without `held` in its fold's model (held "all": those
+        chosen on every drive, in the model trained on all of them)."""
         inner = [d for d in DRIVES if d != held]
+        on = ("the held-out scores of drives %s, %s and %s (each fold's own)" % tuple(inner)
+              if held == "all" else "drives %s and %s" % tuple(inner))
         cmd = [self.semap, "set-crf", self.out / held / "model.semapseg", "--crf", self.crf,
-               "--fitted-on", "scripts/crf_by_drive.py --objective %s: coordinate search on "
-               "drives %s" % (self.objective, " and ".join(inner))]
+               "--fitted-on", "scripts/crf_by_drive.py --objective %s: coordinate search on %s"
+               % (self.objective, on)]
         for name, value in params.items():
             cmd += ["--" + name, str(value)]
         run(cmd)
@@ -110,7 +116,7 @@ class Search:
         return json.loads(result.read_text())
 
     def fit(self, held):
-        """One coordinate-search pass on the drives other than `held`."""
+        """One coordinate-search pass on the drives other than `held` ("all": on every one)."""
         inner = [d for d in DRIVES if d != held]
         params = dict(DEFAULTS) if self.crf == "pn" else {k: DEFAULTS[k] for k in POTTS_ONLY}
         trace = []
@@ -134,8 +140,9 @@ class Search:
                 value_of_trial = objective(trial)
                 if value_of_trial > best:
                     best, params = value_of_trial, trial
-            print("crf_by_drive.py: %s held out: %s = %g (inner %s %.4f)" %
-                  (held, name, params[name], self.objective, best), flush=True)
+            print("crf_by_drive.py: %s: %s = %g (inner %s %.4f)" %
+                  ("all drives" if held == "all" else held + " held out", name, params[name],
+                   self.objective, best), flush=True)
         return params, {"unary": unary, "trace": trace}
 
 
@@ -168,6 +175,13 @@ def main():
           "mean IoU %.1f %%" % (100 * summary["global_accuracy"],
                                 100 * summary["class_average_recall"],
                                 100 * summary["mean_iou"]))
+    # The model of all drives: the same search on every drive's held-out scores.
+    if (args.out / "all" / "model.semapseg").exists():
+        params, trace = search.fit("all")
+        search.save("all", params)
+        (search.work / ("all_%s.json" % args.objective)).write_text(
+            json.dumps({"held_out": None, "chosen": params, **trace}, indent=1))
+        print("crf_by_drive.py: the model of all drives: %s" % key(params))
 
 
 if __name__ == "__main__":
