@@ -58,9 +58,7 @@ void LabelSequenceOptions::Check() const {
   if (stride < 1 || stride > 16) throw Error("labelling: the stride must be in [1, 16]");
   if (depth_dir && gt_depth) throw Error("labelling: give a depth folder or ground-truth depth");
   if (!(camera_height_m > 0)) throw Error("labelling: the camera height must be > 0");
-  if (!(class_weighting >= 0 && class_weighting <= kMaxClassWeighting)) {
-    throw Error("labelling: the class weighting must be in [0, 8]");
-  }
+  CheckClassWeighting(class_weighting, "labelling");
   if (first_frame < 0 || (end_frame >= 0 && end_frame <= first_frame)) {
     throw Error("labelling: empty frame range");
   }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <random>
+#include <string>
 
 #include "core/error.h"
 
@@ -54,15 +55,20 @@ nlohmann::json SegmentationOptions::ToJson() const {
           {"forest", forest.ToJson()}};
 }
 
+void CheckClassWeighting(double class_weighting, const std::string& context) {
+  if (!(class_weighting >= 0 && class_weighting <= kMaxClassWeighting)) {
+    throw Error(context + ": the class weighting must be in [0, " +
+                std::to_string(static_cast<int>(kMaxClassWeighting)) + "]");
+  }
+}
+
 void ModelCrf::Check() const {
   ImageCrfOptions options;
   for (const FittedCrfParameter& p : kFittedCrfParameters) {
     options.*p.options_field = static_cast<float>(this->*p.model_field);
   }
   options.Check();
-  if (!(class_weighting >= 0 && class_weighting <= kMaxClassWeighting)) {
-    throw Error("fitted CRF: the class weighting must be in [0, 8]");
-  }
+  CheckClassWeighting(class_weighting, "fitted CRF");
 }
 
 void SegmentationModel::SetCrf(std::optional<ModelCrf> crf) {

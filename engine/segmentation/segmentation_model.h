@@ -55,6 +55,8 @@ struct SegmentationOptions {
 inline constexpr double kDefaultClassWeighting = 1.5;
 /// The largest class weighting an option or a fitted CRF may give.
 inline constexpr double kMaxClassWeighting = 8;
+/// Throws semap::Error "<context>: the class weighting must be in [0, 8]" unless it is.
+void CheckClassWeighting(double class_weighting, const std::string& context);
 
 /// The image CRF's parameters chosen for one model's scores, saved in its file (`semap set-crf`;
 /// scripts/crf_by_drive.py chooses them on the model's own training drives). `semap crf --model`,
