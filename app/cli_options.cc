@@ -350,6 +350,11 @@ void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::stri
   cmd.add_option(p + "stride", o.stride,
                  "classify every N-th pixel and interpolate the probabilities (1 = every pixel)")
       ->capture_default_str();
+  cmd.add_option(p + "test-scales", o.network.scales,
+                 "network unary: average its probabilities over the image resized by each of "
+                 "these, relative to the network's scale (1 = one pass)")
+      ->delimiter(',')
+      ->capture_default_str();
   cmd.add_option(p + "camera-height", o.camera_height_m,
                  "camera above the road plane for the height cue, metres")
       ->capture_default_str();

@@ -87,7 +87,7 @@ BENCHMARK(BM_Classify)
 
 // A model file given in SEMAP_BENCH_SEGMENTATION_MODEL (e.g. one trained by `semap train` on
 // CamVid: deeper trees than the synthetic one, or a network, which ignores the stride) on the
-// same 1241x376 frame.
+// same 1241x376 frame. A network runs one pass (scales 1) or the default test scales (3).
 void BM_ClassifyModelFile(benchmark::State& state) {
   const char* path = std::getenv("SEMAP_BENCH_SEGMENTATION_MODEL");
   if (path == nullptr) {
@@ -96,9 +96,12 @@ void BM_ClassifyModelFile(benchmark::State& state) {
   }
   const SegmentationModel m = SegmentationModel::Load(path);
   const TrainingImage& t = Data().frames.back();
+  const NetworkInference inference =
+      state.range(1) == 1 ? NetworkInference{.scales = {1.0}} : NetworkInference{};
   omp_set_num_threads(1);
   for (auto _ : state) {
-    ClassScores s = Classify(m, t.image, m.uses_depth() ? &*t.depth : nullptr, state.range(0));
+    ClassScores s =
+        Classify(m, t.image, m.uses_depth() ? &*t.depth : nullptr, state.range(0), inference);
     benchmark::DoNotOptimize(s.p.data());
   }
   if (const Network* n = m.network()) {
@@ -108,7 +111,12 @@ void BM_ClassifyModelFile(benchmark::State& state) {
     state.counters["nodes"] = static_cast<double>(m.forest().nodes().size());
   }
 }
-BENCHMARK(BM_ClassifyModelFile)->ArgName("stride")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClassifyModelFile)
+    ->ArgNames({"stride", "scales"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({2, 3})
+    ->Unit(benchmark::kMillisecond);
 
 // Baseline: OpenCV RTrees, 8 trees of depth 16 like the default forest, on the point channels
 // of the same training pixels; predicted one sample at a time on the stride-2 grid (features

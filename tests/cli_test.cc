@@ -437,8 +437,18 @@ TEST(Cli, TrainsTheNetworkUnaryAndLabelsWithIt) {
   const Result labelled =
       Semap("label " + world + " --model " + model + " --out " + (dir / "labels").string());
   ASSERT_EQ(labelled.exit_code, 0) << labelled.output;
-  // Measured 88.8 % on the frames it was trained on (a network this small, 150 steps).
+  // Measured 89.2 % on the frames it was trained on (a network this small, 150 steps), 89.0 %
+  // with one pass (--test-scales 1).
   EXPECT_GT(PrintedJson(labelled)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
+  const Result one = Semap("label " + world + " --model " + model + " --test-scales 1 --out " +
+                           (dir / "one").string());
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_GT(PrintedJson(one)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
+  const Result bad = Semap("label " + world + " --model " + model + " --test-scales 0.75,9 --out " +
+                           (dir / "bad").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("test scales must be in [0.25, 2]"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 
   const Result depth = Semap("train --dataset " + world + " --kind fcn --gt-depth --out " + model);
   EXPECT_EQ(depth.exit_code, 1);

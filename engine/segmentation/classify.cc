@@ -7,12 +7,12 @@
 namespace semap {
 
 ClassScores Classify(const SegmentationModel& model, const cv::Mat& image, const DepthCues* depth,
-                     int stride) {
+                     int stride, const NetworkInference& inference) {
   if (stride < 1 || stride > 16) throw Error("classify: stride must be in 1..16");
   if (image.empty() || (image.type() != CV_8UC3 && image.type() != CV_8UC1)) {
     throw Error("classify: image must be a non-empty 8-bit BGR or grey image");
   }
-  if (const Network* network = model.network()) return network->Predict(image);
+  if (const Network* network = model.network()) return network->Predict(image, inference);
   if (model.uses_depth() && depth == nullptr) {
     throw Error(
         "classify: the model was trained with depth cues; give depth (stereo or ground "

@@ -56,6 +56,7 @@ const char* CrfModeName(LabelSequenceOptions::Crf mode) {
 
 void LabelSequenceOptions::Check() const {
   if (stride < 1 || stride > 16) throw Error("labelling: the stride must be in [1, 16]");
+  network.Check();
   if (depth_dir && gt_depth) throw Error("labelling: give a depth folder or ground-truth depth");
   if (!(camera_height_m > 0)) throw Error("labelling: the camera height must be > 0");
   CheckClassWeighting(class_weighting, "labelling");
@@ -86,7 +87,7 @@ ImageLabelling LabelImage(const SegmentationModel& model, const cv::Mat& bgr,
                           const DepthCues* depth, const LabelSequenceOptions& options) {
   ImageLabelling out;
   const double t0 = ThreadSeconds();
-  out.scores = Classify(model, bgr, depth, options.stride);
+  out.scores = Classify(model, bgr, depth, options.stride, options.network);
   out.unary = ArgmaxLabels(out.scores);
   const double t1 = ThreadSeconds();
   out.classify_s = t1 - t0;

@@ -24,6 +24,8 @@ class ConfusionMatrix;
 struct LabelSequenceOptions {
   /// Classify every stride-th pixel and interpolate the probabilities (Classify).
   int stride = 2;
+  /// A network unary's test-time augmentation (the forest ignores it).
+  NetworkInference network;
   /// kNone: the unary argmax; kPotts: the pairwise CRF; kPn: pairwise + Robust P^N.
   enum class Crf { kNone, kPotts, kPn };
   Crf crf = Crf::kPn;
@@ -55,6 +57,7 @@ struct LabelSequenceOptions {
   template <class Self, class Visitor>
   static void Fields(Self& self, Visitor& v) {
     v("stride", self.stride);
+    v("network", self.network);
     v("crf", self.crf, kCrfNames);
     v("image_crf", self.image_crf);
     v("class_weighting", self.class_weighting);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -330,9 +332,31 @@ TEST(NetworkModel, LearnsToyScenes) {
   const double accuracy = ToyAccuracy(m, 3);
   std::printf("loss %.3f -> %.3f, accuracy %.4f\n", training["first_loss"].get<double>(),
               training["last_loss"].get<double>(), accuracy);
-  // Measured 98.9 % (the forest 99.5 %), the same with 1 and 2 threads; the misses are the
-  // car's boundary pixels.
+  // Measured 98.8 % with the default test scales, 98.9 % with one pass (the forest 99.5 %), the
+  // same with 1 and 2 threads; the misses are the car's boundary pixels.
   EXPECT_GT(accuracy, 0.97);
+
+  // The test-time scales: their probabilities are the mean of one pass at each scale, and a
+  // pass at another scale does see another image.
+  const cv::Mat image = ToyScene(900).image;
+  const ClassScores mean = Classify(m, image, nullptr, 2, {.scales = {0.75, 1.25}});
+  const ClassScores a = Classify(m, image, nullptr, 2, {.scales = {0.75}});
+  const ClassScores b = Classify(m, image, nullptr, 2, {.scales = {1.25}});
+  float off = 0, apart = 0;
+  for (std::size_t i = 0; i < mean.p.size(); ++i) {
+    off = std::max(off, std::abs(mean.p[i] - 0.5F * (a.p[i] + b.p[i])));
+    apart = std::max(apart, std::abs(a.p[i] - b.p[i]));
+  }
+  EXPECT_LT(off, 1e-6F);
+  EXPECT_GT(apart, 0.01F);
+  EXPECT_NE(ErrorOf([&] {
+              Classify(m, image, nullptr, 2, {.scales = {3.0}});
+            }).find("test scales must be in [0.25, 2]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              Classify(m, image, nullptr, 2, {.scales = {}});
+            }).find("at least one test scale"),
+            std::string::npos);
 }
 
 TEST(NetworkModel, SaveLoadRoundTripIsBitIdentical) {

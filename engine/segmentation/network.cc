@@ -51,6 +51,13 @@ void NetworkOptions::Check() const {
   if (!(weight_decay >= 0 && weight_decay < 1)) fail("weight_decay must be in [0, 1)");
 }
 
+void NetworkInference::Check() const {
+  if (scales.empty()) throw Error("network inference: give at least one test scale");
+  for (const double s : scales) {
+    if (!(s >= 0.25 && s <= 2)) throw Error("network inference: test scales must be in [0.25, 2]");
+  }
+}
+
 nlohmann::json NetworkOptions::ToJson() const {
   return {{"width", width},
           {"scale", scale},
@@ -91,14 +98,26 @@ int64_t Network::NumParameters(int width, int num_classes) {
 
 std::vector<float> Network::Parameters() const { return net_->Parameters(); }
 
-ClassScores Network::Predict(const cv::Mat& image) const {
+ClassScores Network::Predict(const cv::Mat& image, const NetworkInference& inference) const {
   if (image.empty() || (image.type() != CV_8UC3 && image.type() != CV_8UC1)) {
     throw Error("network: image must be a non-empty 8-bit BGR or grey image");
   }
-  cv::Mat small;
-  cv::resize(ToBgr(image), small, Scaled(image.size(), scale_), 0, 0, cv::INTER_AREA);
+  inference.Check();
+  const cv::Mat bgr = ToBgr(image);
   ClassScores scores(image.cols, image.rows, num_classes_);
-  net_->Predict(small.data, small.rows, small.cols, image.rows, image.cols, scores.p.data());
+  const int type = CV_32FC(num_classes_);
+  cv::Mat sum(image.rows, image.cols, type, scores.p.data());  // a view of `scores`
+  std::vector<float> pass(inference.scales.size() > 1 ? scores.p.size() : 0);
+  for (std::size_t i = 0; i < inference.scales.size(); ++i) {
+    const double to_network = scale_ * inference.scales[i];
+    cv::Mat small;
+    cv::resize(bgr, small, Scaled(image.size(), to_network), 0, 0,
+               to_network < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    float* out = i == 0 ? scores.p.data() : pass.data();
+    net_->Predict(small.data, small.rows, small.cols, image.rows, image.cols, out);
+    if (i > 0) sum += cv::Mat(image.rows, image.cols, type, out);
+  }
+  if (inference.scales.size() > 1) sum *= 1.0 / static_cast<double>(inference.scales.size());
   return scores;
 }
 

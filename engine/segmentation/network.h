@@ -42,6 +42,20 @@ struct NetworkOptions {
   nlohmann::json ToJson() const;
 };
 
+/// Test-time augmentation, in labelling only: the network's probabilities averaged over the
+/// image resized by each of `scales` (relative to the network's own scale). The default was
+/// chosen by drive on CamVid (docs/results.md, "Test-time scales"); {1} is one pass.
+struct NetworkInference {
+  std::vector<double> scales{0.75, 1.0, 1.25};  ///< each in [0.25, 2]; at least one
+
+  /// Throws semap::Error explaining the first unusable option.
+  void Check() const;
+  template <class Self, class Visitor>
+  static void Fields(Self& self, Visitor& v) {
+    v("scales", self.scales);
+  }
+};
+
 /// What the network's training shares with the forest's (SegmentationOptions).
 struct NetworkTraining {
   NetworkOptions network;
@@ -78,9 +92,9 @@ class Network {
   static int64_t NumParameters(int width, int num_classes);
 
   /// Per-pixel class probabilities of `image` (8-bit BGR or grey), at its own size: the
-  /// network's scores are upsampled bilinearly, then a softmax per pixel. Safe to call from
-  /// several threads.
-  ClassScores Predict(const cv::Mat& image) const;
+  /// network's scores are upsampled bilinearly, then a softmax per pixel; the mean over
+  /// `inference`'s scales. Safe to call from several threads.
+  ClassScores Predict(const cv::Mat& image, const NetworkInference& inference = {}) const;
 
  private:
   Network(int width, int num_classes, double scale);

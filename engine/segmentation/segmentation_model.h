@@ -187,9 +187,10 @@ class SegmentationModel {
 /// Per-pixel class probabilities of `image` (same size). The forest is evaluated on every
 /// `stride`-th pixel of every `stride`-th row and the probabilities interpolated bilinearly in
 /// between (stride 1: every pixel); rows run in parallel with OpenMP. A network runs at its own
-/// scale and ignores `stride`. `depth` is required when the model uses depth cues and ignored
-/// otherwise.
+/// scale and ignores `stride`, with `inference`'s test-time augmentation (the forest ignores it).
+/// `depth` is required when the model uses depth cues and ignored otherwise.
 ClassScores Classify(const SegmentationModel& model, const cv::Mat& image,
-                     const DepthCues* depth = nullptr, int stride = 2);
+                     const DepthCues* depth = nullptr, int stride = 2,
+                     const NetworkInference& inference = {});
 
 }  // namespace semap
