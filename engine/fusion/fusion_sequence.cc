@@ -47,11 +47,6 @@ FusionSequenceSummary FuseSequence(const Dataset& dataset, const std::vector<Pos
   const PinholeCamera& camera = dataset.rig().left;
   const double max_depth = options.fusion.tsdf.max_depth_m;
   const bool by_sigma = options.fusion.tsdf.weighting == TsdfOptions::Weighting::kSigma;
-  if (by_sigma && !options.depth_dir) {
-    throw Error(dataset.root(),
-                "sigma weighting needs depth maps with sigma (the depth stage's), not "
-                "ground-truth depth");
-  }
 
   RollingTsdf fusion(options.fusion, out_dir);
   const bool merge = !options.merge_tiles.empty();

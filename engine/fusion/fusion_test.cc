@@ -208,15 +208,17 @@ TEST(Fusion, SigmaWeightingTrustsTheSurerDepth) {
   const cv::Mat near = PlaneDepth(camera, n, 4.0), far = PlaneDepth(camera, n, 4.3);
   const cv::Mat sure(near.size(), CV_32FC1, cv::Scalar(0.01F));
   const cv::Mat unsure(near.size(), CV_32FC1, cv::Scalar(0.1F));
-  auto fused_depth = [&](TsdfOptions::Weighting weighting) {
+  auto fused_depth = [&](TsdfOptions::Weighting weighting, bool with_sigma = true) {
     testing::ScratchDir dir;
     FusionOptions options = SmallOptions();
     options.tsdf.max_depth_m = 10;
     options.tile_m = 12.8;
     options.tsdf.weighting = weighting;
     RollingTsdf fusion(options, dir.path());
-    EXPECT_TRUE(fusion.Integrate(near, {}, camera, Pose::Identity(), sure).fused);
-    EXPECT_TRUE(fusion.Integrate(far, {}, camera, Pose::Identity(), unsure).fused);
+    EXPECT_TRUE(
+        fusion.Integrate(near, {}, camera, Pose::Identity(), with_sigma ? sure : cv::Mat()).fused);
+    EXPECT_TRUE(
+        fusion.Integrate(far, {}, camera, Pose::Identity(), with_sigma ? unsure : cv::Mat()).fused);
     fusion.Finish(NullProgress());
     const TriangleMesh mesh = ReadPlyMesh(dir / "mesh.ply");
     EXPECT_GT(mesh.num_vertices(), 500u);
@@ -227,13 +229,16 @@ TEST(Fusion, SigmaWeightingTrustsTheSurerDepth) {
   // Every vertex lies on the crossing (fronto-parallel plane); float accumulation: 1e-4 m.
   EXPECT_NEAR(fused_depth(TsdfOptions::Weighting::kConstant), 4.1714, 1e-4);
   EXPECT_NEAR(fused_depth(TsdfOptions::Weighting::kSigma), 4.06, 1e-4);
+  // Without sigma maps the depth counts as exact, as ground truth does: constant weights.
+  EXPECT_NEAR(fused_depth(TsdfOptions::Weighting::kSigma, false), 4.1714, 1e-4);
 
-  // Sigma weighting without a sigma map is an error.
+  // A sigma map of another size is an error.
   testing::ScratchDir dir;
   FusionOptions options = SmallOptions();
   options.tsdf.weighting = TsdfOptions::Weighting::kSigma;
   RollingTsdf fusion(options, dir.path());
-  EXPECT_THROW(fusion.Integrate(near, {}, camera, Pose::Identity()), Error);
+  EXPECT_THROW(fusion.Integrate(near, {}, camera, Pose::Identity(), cv::Mat(4, 4, CV_32FC1)),
+               Error);
 }
 
 TEST(Fusion, TileRollOutAndInIsLossless) {

@@ -187,7 +187,8 @@ IntegrationStats TsdfVolume::Integrate(const cv::Mat& depth_m, const cv::Mat& co
       (color.size() != depth_m.size() || (color.type() != CV_8UC3 && color.type() != CV_8UC1))) {
     throw Error("colour image: expected CV_8UC1 or CV_8UC3 of the depth map's size");
   }
-  const bool by_sigma = options_.weighting == TsdfOptions::Weighting::kSigma;
+  // Without a sigma map the depth is exact (ground truth): weight 1 and the fixed truncation.
+  const bool by_sigma = options_.weighting == TsdfOptions::Weighting::kSigma && !sigma_m.empty();
   if (by_sigma && (sigma_m.type() != CV_32FC1 || sigma_m.size() != depth_m.size())) {
     throw Error("depth sigma map: sigma weighting needs CV_32FC1 of the depth map's size");
   }

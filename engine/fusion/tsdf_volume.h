@@ -114,7 +114,8 @@ class TsdfVolume {
   /// max_depth are ignored) seen by `camera` at `world_from_cam`. `color` is empty, CV_8UC1 or
   /// CV_8UC3 (BGR) of the same size. Blocks are allocated around the observed surfaces only
   /// where `allow` (when given) returns true. `sigma_m` (CV_32FC1 metres, the depth's standard
-  /// deviation per pixel) is required by Weighting::kSigma and ignored otherwise. Parallel over
+  /// deviation per pixel) is used by Weighting::kSigma and ignored otherwise; without it the
+  /// depth counts as exact (weight 1, the fixed truncation), as ground truth is. Parallel over
   /// blocks. Throws semap::Error when the images do not match the camera.
   IntegrationStats Integrate(const cv::Mat& depth_m, const cv::Mat& color,
                              const PinholeCamera& camera, const Pose& world_from_cam,
