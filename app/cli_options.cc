@@ -270,7 +270,8 @@ void AddImageCrfOptions(CLI::App& cmd, ImageCrfOptions& o, const std::string& pr
   cmd.add_option(p + "boundary-costs", o.boundary_costs,
                  "class-weighted Potts: one cost per class, comma-separated (a boundary between "
                  "classes a and b costs (a + b) / 2 times the Potts weight; default 1 each)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   cmd.add_option(p + "pn-theta-p", o.pn_theta_p, "Robust P^N: constant part of gamma_max / |c|^a")
       ->capture_default_str();
   cmd.add_option(p + "pn-theta-v", o.pn_theta_v, "Robust P^N: colour-consistency part")
@@ -352,8 +353,9 @@ void AddLabellingOptions(CLI::App& cmd, LabelSequenceOptions& o, const std::stri
       ->capture_default_str();
   cmd.add_option(p + "test-scales", o.network.scales,
                  "network unary: average its probabilities over the image resized by each of "
-                 "these, relative to the network's scale (1 = one pass)")
+                 "these, relative to the network's scale, each in [0.25, 2] (1 = one pass)")
       ->delimiter(',')
+      ->allow_extra_args(false)
       ->capture_default_str();
   cmd.add_option(p + "camera-height", o.camera_height_m,
                  "camera above the road plane for the height cue, metres")

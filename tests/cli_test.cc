@@ -274,6 +274,12 @@ TEST(Cli, FuseNeedsDepthAndAWritableFolder) {
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir / "p/fusion/mesh.ply"));
   EXPECT_NE(ok.output.find("completeness_pct"), std::string::npos);
+  // Ground-truth depth has no sigma maps: sigma weighting counts it as exact, the same mesh.
+  const Result sigma = Semap("fuse " + world + " --gt-depth --voxel 0.2 --weighting sigma --out " +
+                             (dir / "sigma").string());
+  ASSERT_EQ(sigma.exit_code, 0) << sigma.output;
+  EXPECT_EQ(testing::ReadFile(dir / "sigma/fusion/mesh.ply"),
+            testing::ReadFile(dir / "p/fusion/mesh.ply"));
 }
 
 // The review's hostile inputs (issue 21), one of each kind, through the command a user would
@@ -440,14 +446,17 @@ TEST(Cli, TrainsTheNetworkUnaryAndLabelsWithIt) {
   // Measured 89.2 % on the frames it was trained on (a network this small, 150 steps), 89.0 %
   // with one pass (--test-scales 1).
   EXPECT_GT(PrintedJson(labelled)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
-  const Result one = Semap("label " + world + " --model " + model + " --test-scales 1 --out " +
+  // The option before the dataset: a list option takes no further words.
+  const Result one = Semap("label --test-scales 1 " + world + " --model " + model + " --out " +
                            (dir / "one").string());
   ASSERT_EQ(one.exit_code, 0) << one.output;
   EXPECT_GT(PrintedJson(one)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
+  EXPECT_NE(testing::ReadFile(dir / "one" / "scores" / "000000.npz"),
+            testing::ReadFile(dir / "labels" / "scores" / "000000.npz"));
   const Result bad = Semap("label " + world + " --model " + model + " --test-scales 0.75,9 --out " +
                            (dir / "bad").string());
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.output.find("test scales must be in [0.25, 2]"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("test scale 9 is outside [0.25, 2]"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
 
   const Result depth = Semap("train --dataset " + world + " --kind fcn --gt-depth --out " + model);

@@ -31,7 +31,8 @@ struct TsdfOptions {
     kInverseSquare,  ///< min(1, (1 m / z)^2): stereo depth error grows with z^2
     /// min(1, (sigma_ref / sigma)^2) from each pixel's depth sigma (the depth stage's
     /// %06d.sigma.pfm), the inverse variance; the truncation behind the surface grows to
-    /// sigma_truncation * sigma where that exceeds the fixed one.
+    /// sigma_truncation * sigma where that exceeds the fixed one. Depth without a sigma map
+    /// (ground truth) counts as exact: weight 1, the fixed truncation.
     kSigma,
   };
   double voxel_m = 0.1;          ///< voxel side, metres, in [0.005, 1]

@@ -89,8 +89,10 @@ struct PipelineConfig {
   nlohmann::json Slice(std::initializer_list<const char*> keys) const;
 
   /// The config a project's stages ran with: the union of the parts their records hold, over
-  /// the defaults. Throws semap::Error naming the manifest when two stages recorded different
-  /// values for one key (e.g. given_poses), or a part cannot be read.
+  /// the defaults; an option added since a record was made reads as the value its Semap ran
+  /// with (e.g. one test-time scale), not as today's default. Throws semap::Error naming the
+  /// manifest when two stages recorded different values for one key (e.g. given_poses), or a part
+  /// cannot be read.
   static PipelineConfig FromProject(const Project& project);
 };
 

@@ -24,6 +24,7 @@ PipelineConfig NonDefaultConfig() {
   c.given_poses = true;
   c.label_model = "/models/street.semapseg";
   c.labelling.crf = LabelSequenceOptions::Crf::kPotts;
+  c.labelling.network.scales = {1.0, 1.5};
   c.labelling.image_crf.expansion.candidate_margin = std::numeric_limits<float>::infinity();
   c.semantic3d.labelling.method = MeshLabelMethod::kVote;
   c.mesh_labels = "gt";
@@ -85,6 +86,27 @@ TEST(PipelineConfigTest, StagesThatRanWithDifferentOptionsAreNamed) {
   old.RecordStage("depth", depth);
   EXPECT_NE(testing::ErrorOf([&] { PipelineConfig::FromProject(old); }).find("num_disparities"),
             std::string::npos);
+}
+
+TEST(PipelineConfigTest, OptionsAddedSinceARecordReadAsTheyRanThen) {
+  // Records of before 2026-12-25: no sub-pixel reading (OpenCV's parabola) and no test-time
+  // scales (one pass); today's defaults are the equiangular reading and three scales.
+  testing::ScratchDir dir;
+  Project project = Project::OpenOrCreate(dir / "project");
+  const PipelineConfig today;
+  nlohmann::json stereo = today.ToJson()["stereo"], labelling = today.ToJson()["labelling"];
+  stereo.erase("subpixel");
+  labelling.erase("network");
+  StageRecord depth, labels;
+  depth.options = {{"stereo", stereo}};
+  labels.options = {{"labelling", labelling}};
+  project.RecordStage("depth", depth);
+  project.RecordStage("labels", labels);
+  const PipelineConfig then = PipelineConfig::FromProject(project);
+  EXPECT_EQ(then.stereo.subpixel, StereoOptions::Subpixel::kParabola);
+  EXPECT_EQ(then.labelling.network.scales, std::vector<double>{1.0});
+  EXPECT_EQ(today.stereo.subpixel, StereoOptions::Subpixel::kEquiangular);
+  EXPECT_EQ(today.labelling.network.scales.size(), 3u);
 }
 
 TEST(PipelineConfigTest, TheDepthStageReadsTheOdometryPosesForItsMultiViewTest) {

@@ -351,7 +351,7 @@ TEST(NetworkModel, LearnsToyScenes) {
   EXPECT_GT(apart, 0.01F);
   EXPECT_NE(ErrorOf([&] {
               Classify(m, image, nullptr, 2, {.scales = {3.0}});
-            }).find("test scales must be in [0.25, 2]"),
+            }).find("test scale 3 is outside [0.25, 2]"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] {
               Classify(m, image, nullptr, 2, {.scales = {}});

@@ -54,7 +54,9 @@ void NetworkOptions::Check() const {
 void NetworkInference::Check() const {
   if (scales.empty()) throw Error("network inference: give at least one test scale");
   for (const double s : scales) {
-    if (!(s >= 0.25 && s <= 2)) throw Error("network inference: test scales must be in [0.25, 2]");
+    if (!(s >= 0.25 && s <= 2)) {
+      throw Error(cv::format("network inference: test scale %g is outside [0.25, 2]", s));
+    }
   }
 }
 

@@ -3,8 +3,8 @@
 // trained from scratch on the CPU with libtorch. A 3-stage encoder down to 1/8 resolution, four
 // dilated context layers (dilation 2 to 16), and a 2-step bilinear decoder with skip
 // connections; every 3x3 convolution is followed by batch normalisation and a ReLU. Each image
-// is resized by `scale` and normalised per channel (mean 0, standard deviation 1) before the
-// network, in training and in labelling alike. libtorch stays behind fcn_torch.h: this header
+// is resized by `scale` (in labelling, times each test-time scale) and normalised per channel
+// (mean 0, standard deviation 1) before the network. libtorch stays behind fcn_torch.h: this header
 // pulls in no torch header.
 
 #include <memory>
