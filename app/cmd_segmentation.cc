@@ -71,6 +71,8 @@ void AddSegmentationOptions(CLI::App& cmd, SegmentationOptions& o) {
   Add(cmd, network, "--crop-height", n.crop_height, "training crop height, network pixels");
   Add(cmd, network, "--learning-rate", n.learning_rate, "AdamW's initial learning rate");
   Add(cmd, network, "--weight-decay", n.weight_decay, "AdamW's weight decay");
+  Add(cmd, network, "--photometric", n.photometric,
+      "photometric jitter of the training crops (gamma, saturation, noise), 0 = none, up to 0.9");
 }
 
 }  // namespace

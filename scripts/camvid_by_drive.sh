@@ -4,7 +4,7 @@
 # model to label new drives with, trained on all three.
 #
 #   scripts/camvid_by_drive.sh [--out DIR] [--crf-every N] [--steps folds,val,all]
-#                              [-- TRAIN_ARGS...]
+#                              [--folds DRIVES] [--fold-args DRIVE ARGS]... [-- TRAIN_ARGS...]
 #
 # folds: for each drive, `semap train` on the other two drives' images, `semap label` on the
 # drive's. The three folds' predictions are pooled and scored by `semap eval-labels --by-drive`,
@@ -12,8 +12,11 @@
 # each drive (default 4), beside the unary scored on the same images. val: train on CamVid's
 # train split, score its val split. all: DIR/all/model.semapseg, trained on every image of the
 # three drives (scripts/crf_by_drive.py then fits its CRF on the folds' held-out scores).
-# Each step replaces only its own folders. TRAIN_ARGS go to every `semap train` (docs/results.md
-# used `-- --normalise` for the forest, `-- --kind fcn --steps 3000` for the network).
+# Each step replaces only its own folders; --folds (comma-separated drives) retrains only those
+# folds and pools them with the others' folders as they are. TRAIN_ARGS go to every `semap
+# train` (docs/results.md used `-- --normalise` for the forest, `-- --kind fcn --steps 3000` for
+# the network); --fold-args adds ARGS (one word list, quoted) to one fold's, for a choice made on
+# that fold's own training drives.
 # Needs ../shared/data/camvid and a built semap (build/release/app/semap, or $SEMAP).
 set -euo pipefail
 shopt -s nullglob
@@ -22,14 +25,20 @@ cd "$(dirname "$0")/.."
 out=out/camvid_by_drive
 crf_every=4
 steps=folds,val,all
+folds=0001TP,0006R0,0016E5
+declare -A fold_args=()
 train_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --crf-every) crf_every="$2"; shift 2 ;;
     --steps) steps="$2"; shift 2 ;;
+    --folds) folds="$2"; shift 2 ;;
+    --fold-args)
+      case "$2" in 0001TP|0006R0|0016E5) ;; *) echo "camvid_by_drive.sh: unknown fold $2" >&2; exit 2 ;; esac
+      fold_args[$2]="$3"; shift 3 ;;
     --) shift; train_args=("$@"); break ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -64,8 +73,10 @@ link_drives() {
 fold() {
   local name=$1 test=$2; shift 2
   local f=$out/$name
+  local extra=()
+  read -r -a extra <<< "${fold_args[$name]:-}"
   "$semap" train --images "$f/train/images" --labels "$f/train/labels" --labelset camvid11 \
-    --out "$f/model.semapseg" "${train_args[@]}" > "$f/train.log" 2>&1
+    --out "$f/model.semapseg" "${train_args[@]}" "${extra[@]}" > "$f/train.log" 2>&1
   "$semap" label "$test/images" --model "$f/model.semapseg" --out "$f/unary" > "$f/label.log" 2>&1
   for crf in potts pn; do
     mkdir -p "$f/crf_images"
@@ -93,9 +104,14 @@ score() {
 }
 
 run_folds() {
-  for d in "${drives[@]}"; do rm -rf "${out:?}/$d"; done
+  local retrain=()
+  for d in ${folds//,/ }; do
+    [[ " ${drives[*]} " == *" $d "* ]] || { echo "camvid_by_drive.sh: unknown fold $d" >&2; exit 2; }
+    retrain+=("$d")
+  done
+  for d in "${retrain[@]}"; do rm -rf "${out:?}/$d"; done
   rm -rf "$out/pooled" "$out/crf_search"  # crf_by_drive.py's searches were of the old folds
-  for held in "${drives[@]}"; do
+  for held in "${retrain[@]}"; do
     others=()
     for d in "${drives[@]}"; do [ "$d" != "$held" ] && others+=("$d"); done
     link_drives "$out/$held/train" 1 "${others[@]}"

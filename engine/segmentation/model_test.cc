@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -298,12 +299,14 @@ SegmentationOptions SmallNetwork() {
   return o;
 }
 
-// The share of non-void pixels of toy scenes 900.. that `m` labels right.
-double ToyAccuracy(const SegmentationModel& m, int images) {
+// The share of non-void pixels of toy scenes 900.. that `m` labels right, each image first passed
+// through `light`.
+double ToyAccuracy(const SegmentationModel& m, int images,
+                   const std::function<cv::Mat(const cv::Mat&)>& light = {}) {
   int correct = 0, total = 0;
   for (int i = 0; i < images; ++i) {
     const TrainingImage t = ToyScene(900 + i);
-    const cv::Mat pred = ArgmaxLabels(Classify(m, t.image));
+    const cv::Mat pred = ArgmaxLabels(Classify(m, light ? light(t.image) : t.image));
     for (int y = 0; y < t.labels.rows; ++y) {
       for (int x = 0; x < t.labels.cols; ++x) {
         if (t.labels.at<uint8_t>(y, x) == 11) continue;
@@ -357,6 +360,40 @@ TEST(NetworkModel, LearnsToyScenes) {
               Classify(m, image, nullptr, 2, {.scales = {}});
             }).find("at least one test scale"),
             std::string::npos);
+}
+
+// Dusk: dark midtones (gamma 2.2) and washed-out colour (saturation 0.3).
+cv::Mat Dusk(const cv::Mat& bgr) {
+  cv::Mat lut(1, 256, CV_8UC1), dark, grey, grey3, dusk;
+  for (int v = 0; v < 256; ++v) {
+    lut.at<uint8_t>(v) = cv::saturate_cast<uint8_t>(255 * std::pow(v / 255.0, 2.2));
+  }
+  cv::LUT(bgr, lut, dark);
+  cv::cvtColor(dark, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey3, cv::COLOR_GRAY2BGR);
+  cv::addWeighted(dark, 0.3, grey3, 0.7, 0, dusk);
+  return dusk;
+}
+
+TEST(NetworkModel, PhotometricJitterHoldsUpUnderOtherLight) {
+  SegmentationOptions o = SmallNetwork();
+  const SegmentationModel plain = SegmentationModel::Train(ToySet(12), CamVid(), o, NullProgress());
+  o.network.photometric = 0.8;
+  const SegmentationModel jittered =
+      SegmentationModel::Train(ToySet(12), CamVid(), o, NullProgress());
+  EXPECT_EQ(jittered.info()["options"]["network"]["photometric"], 0.8);
+  const double plain_dusk = ToyAccuracy(plain, 3, Dusk);
+  const double jittered_day = ToyAccuracy(jittered, 3);
+  const double jittered_dusk = ToyAccuracy(jittered, 3, Dusk);
+  std::printf("dusk: plain %.4f, jittered %.4f; daylight, jittered %.4f\n", plain_dusk,
+              jittered_dusk, jittered_day);
+  // Measured at dusk 95.9 % without the jitter and 98.9 % with it (98.7 % in daylight), with 1
+  // and 2 threads.
+  EXPECT_GT(jittered_day, 0.97);
+  EXPECT_GT(jittered_dusk, plain_dusk + 0.015);
+
+  o.network.photometric = 1;
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("photometric must be in [0, 0.9]"), std::string::npos);
 }
 
 TEST(NetworkModel, SaveLoadRoundTripIsBitIdentical) {

@@ -37,6 +37,30 @@ cv::Size Scaled(cv::Size s, double scale) {
           std::max(1, static_cast<int>(std::lround(s.height * scale)))};
 }
 
+// NetworkOptions::photometric's jitter of one 8-bit BGR crop, in place.
+void Jitter(cv::Mat& bgr, double strength, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-strength, strength);
+  const double gamma = u(rng) * std::numbers::ln2;
+  cv::Mat lut(1, 256, CV_8UC3);
+  for (int c = 0; c < 3; ++c) {
+    const double g = std::exp(gamma + 0.25 * u(rng) * std::numbers::ln2);
+    for (int v = 0; v < 256; ++v) {
+      lut.at<cv::Vec3b>(v)[c] = cv::saturate_cast<uint8_t>(255 * std::pow(v / 255.0, g));
+    }
+  }
+  cv::LUT(bgr, lut, bgr);
+  cv::Mat grey, grey3;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey3, cv::COLOR_GRAY2BGR);
+  const double saturation = 1 + u(rng);
+  cv::Mat jittered;
+  cv::addWeighted(bgr, saturation, grey3, 1 - saturation, 0, jittered, CV_16S);
+  cv::Mat noise(bgr.size(), CV_16SC3);
+  cv::RNG(rng()).fill(noise, cv::RNG::NORMAL, 0, std::abs(u(rng)) * 10);
+  jittered += noise;
+  jittered.convertTo(bgr, CV_8U);
+}
+
 }  // namespace
 
 void NetworkOptions::Check() const {
@@ -49,6 +73,7 @@ void NetworkOptions::Check() const {
   if (crop_width < 16 || crop_height < 16) fail("the crop must be at least 16x16");
   if (!(learning_rate > 0 && learning_rate < 1)) fail("learning_rate must be in (0, 1)");
   if (!(weight_decay >= 0 && weight_decay < 1)) fail("weight_decay must be in [0, 1)");
+  if (!(photometric >= 0 && photometric <= 0.9)) fail("photometric must be in [0, 0.9]");
 }
 
 void NetworkInference::Check() const {
@@ -68,7 +93,8 @@ nlohmann::json NetworkOptions::ToJson() const {
           {"batch", batch},
           {"crop", {crop_width, crop_height}},
           {"learning_rate", learning_rate},
-          {"weight_decay", weight_decay}};
+          {"weight_decay", weight_decay},
+          {"photometric", photometric}};
 }
 
 Network::Network(int width, int num_classes, double scale)
@@ -195,7 +221,7 @@ Network Network::Train(const TrainingSet& set, const LabelSet& labels,
       break;
     }
     // A batch: the next images of a shuffled order, all at one random scale of 0.8-1.25,
-    // cropped at random to one size, each flipped with probability 1/2.
+    // cropped at random to one size, each flipped with probability 1/2 and jittered.
     std::vector<int> batch;
     for (int b = 0; b < std::min(o.batch, set.size); ++b) {
       if (next == order.size()) {
@@ -231,6 +257,7 @@ Network Network::Train(const TrainingSet& set, const LabelSet& labels,
         images[b](from).copyTo(image);
         ids[b](from).copyTo(label);
       }
+      if (o.photometric > 0) Jitter(image, o.photometric, rng);
     }
     const double rate = o.learning_rate * 0.5 * (1 + std::cos(std::numbers::pi * step / o.steps));
     losses.push_back(
