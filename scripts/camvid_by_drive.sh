@@ -34,9 +34,7 @@ while [ $# -gt 0 ]; do
     --crf-every) crf_every="$2"; shift 2 ;;
     --steps) steps="$2"; shift 2 ;;
     --folds) folds="$2"; shift 2 ;;
-    --fold-args)
-      case "$2" in 0001TP|0006R0|0016E5) ;; *) echo "camvid_by_drive.sh: unknown fold $2" >&2; exit 2 ;; esac
-      fold_args[$2]="$3"; shift 3 ;;
+    --fold-args) fold_args[$2]="$3"; shift 3 ;;
     --) shift; train_args=("$@"); break ;;
     -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
@@ -51,6 +49,16 @@ for step in ${steps//,/ }; do
 done
 step() { [[ ",$steps," == *",$1,"* ]]; }
 drives=(0001TP 0006R0 0016E5)
+retrain=()
+for d in ${folds//,/ }; do
+  [[ " ${drives[*]} " == *" $d "* ]] || { echo "camvid_by_drive.sh: unknown fold $d" >&2; exit 2; }
+  [[ " ${retrain[*]} " == *" $d "* ]] && { echo "camvid_by_drive.sh: fold $d given twice" >&2; exit 2; }
+  retrain+=("$d")
+done
+for d in "${!fold_args[@]}"; do
+  [[ " ${retrain[*]} " == *" $d "* ]] || {
+    echo "camvid_by_drive.sh: --fold-args $d: $d is not a fold to train (--folds)" >&2; exit 2; }
+done
 
 # Links the images and labels of `drives` (of split train and val) into $1/images, $1/labels.
 link_drives() {
@@ -104,10 +112,12 @@ score() {
 }
 
 run_folds() {
-  local retrain=()
-  for d in ${folds//,/ }; do
-    [[ " ${drives[*]} " == *" $d "* ]] || { echo "camvid_by_drive.sh: unknown fold $d" >&2; exit 2; }
-    retrain+=("$d")
+  # The folds kept must be complete, or the pooled scores would silently leave their drive out.
+  for d in "${drives[@]}"; do
+    if [[ " ${retrain[*]} " != *" $d "* && ! -d "$out/$d/unary/index" ]]; then
+      echo "camvid_by_drive.sh: $out/$d/unary/index is missing: add $d to --folds" >&2
+      exit 1
+    fi
   done
   for d in "${retrain[@]}"; do rm -rf "${out:?}/$d"; done
   rm -rf "$out/pooled" "$out/crf_search"  # crf_by_drive.py's searches were of the old folds

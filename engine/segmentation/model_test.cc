@@ -388,7 +388,8 @@ TEST(NetworkModel, PhotometricJitterHoldsUpUnderOtherLight) {
   std::printf("dusk: plain %.4f, jittered %.4f; daylight, jittered %.4f\n", plain_dusk,
               jittered_dusk, jittered_day);
   // Measured at dusk 95.9 % without the jitter and 98.9 % with it (98.7 % in daylight), with 1
-  // and 2 threads.
+  // and 2 threads. The margin is half the measured gain. Dusk's gamma 2.2 lies beyond the
+  // trained ones (at most 2 at 0.8), so the jittered network must also extrapolate a little.
   EXPECT_GT(jittered_day, 0.97);
   EXPECT_GT(jittered_dusk, plain_dusk + 0.015);
 

@@ -38,10 +38,11 @@ struct NetworkOptions {
   double weight_decay = 1e-4;
   /// Photometric jitter of each training crop, for drives under other light: a random gamma
   /// exp(U(-p, p) ln 2) and per-channel gammas within a quarter of that, a saturation factor
-  /// 1 + U(-p, p), and Gaussian noise of up to 10 p grey levels. 0 = none; in [0, 0.9]. Gains
-  /// and offsets need no jitter: the network normalises each image per channel. Chosen by drive
-  /// on CamVid for two folds of three, it raised the pooled held-out scores (docs/results.md,
-  /// "Photometric jitter in training"); off by default until the shipped model is retrained.
+  /// 1 + U(-p, p), and Gaussian noise of standard deviation U(0, 10 p) grey levels. 0 = none; in
+  /// [0, 0.9]. Gains and offsets need no jitter: the network normalises each image per channel.
+  /// Chosen by drive on CamVid for two folds of three, it raised the pooled held-out scores
+  /// (docs/results.md, "Photometric jitter in training"); off by default until the folds' CRF
+  /// is refitted and the shipped model retrained with it.
   double photometric = 0;
 
   /// Throws semap::Error explaining the first unusable option.
