@@ -48,15 +48,17 @@ for step in ${steps//,/ }; do
   case "$step" in folds|val|all) ;; *) echo "camvid_by_drive.sh: unknown step $step" >&2; exit 2 ;; esac
 done
 step() { [[ ",$steps," == *",$1,"* ]]; }
+# member WORD LIST...: whether WORD is one of LIST.
+member() { local w=$1; shift; [[ " $* " == *" $w "* ]]; }
 drives=(0001TP 0006R0 0016E5)
 retrain=()
 for d in ${folds//,/ }; do
-  [[ " ${drives[*]} " == *" $d "* ]] || { echo "camvid_by_drive.sh: unknown fold $d" >&2; exit 2; }
-  [[ " ${retrain[*]} " == *" $d "* ]] && { echo "camvid_by_drive.sh: fold $d given twice" >&2; exit 2; }
+  member "$d" "${drives[@]}" || { echo "camvid_by_drive.sh: unknown fold $d" >&2; exit 2; }
+  member "$d" "${retrain[@]}" && { echo "camvid_by_drive.sh: fold $d given twice" >&2; exit 2; }
   retrain+=("$d")
 done
 for d in "${!fold_args[@]}"; do
-  [[ " ${retrain[*]} " == *" $d "* ]] || {
+  member "$d" "${retrain[@]}" || {
     echo "camvid_by_drive.sh: --fold-args $d: $d is not a fold to train (--folds)" >&2; exit 2; }
 done
 
@@ -114,7 +116,7 @@ score() {
 run_folds() {
   # The folds kept must be complete, or the pooled scores would silently leave their drive out.
   for d in "${drives[@]}"; do
-    if [[ " ${retrain[*]} " != *" $d "* && ! -d "$out/$d/unary/index" ]]; then
+    if ! member "$d" "${retrain[@]}" && [ ! -d "$out/$d/unary/index" ]; then
       echo "camvid_by_drive.sh: $out/$d/unary/index is missing: add $d to --folds" >&2
       exit 1
     fi

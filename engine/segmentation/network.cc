@@ -55,8 +55,10 @@ void Jitter(cv::Mat& bgr, double strength, std::mt19937& rng) {
   const double saturation = 1 + u(rng);
   cv::Mat jittered;
   cv::addWeighted(bgr, saturation, grey3, 1 - saturation, 0, jittered, CV_16S);
+  const uint64_t noise_seed = rng();
+  const double noise_sd = std::abs(u(rng)) * 10;
   cv::Mat noise(bgr.size(), CV_16SC3);
-  cv::RNG(rng()).fill(noise, cv::RNG::NORMAL, 0, std::abs(u(rng)) * 10);
+  cv::RNG(noise_seed).fill(noise, cv::RNG::NORMAL, 0, noise_sd);
   jittered += noise;
   jittered.convertTo(bgr, CV_8U);
 }
