@@ -39,7 +39,10 @@ nlohmann::json Recipe(const SegmentationOptions& unary, const StereoOptions& ste
                       const DepthConsistencyOptions& consistency) {
   std::string train = "semap train --dataset dataset --frame-step 2 --out street.semapseg";
   if (unary.kind == UnaryKind::kNetwork) {
-    train += " --kind fcn --steps " + std::to_string(unary.network.steps);
+    char fcn[96];
+    std::snprintf(fcn, sizeof(fcn), " --kind fcn --steps %d --photometric %g", unary.network.steps,
+                  unary.network.photometric);
+    train += fcn;
   }
   char depth[160];
   std::snprintf(

@@ -14,8 +14,9 @@
 # three drives (scripts/crf_by_drive.py then fits its CRF on the folds' held-out scores).
 # Each step replaces only its own folders; --folds (comma-separated drives) retrains only those
 # folds and pools them with the others' folders as they are. TRAIN_ARGS go to every `semap
-# train` (docs/results.md used `-- --normalise` for the forest, `-- --kind fcn --steps 3000` for
-# the network); --fold-args adds ARGS (one word list, quoted) to one fold's, for a choice made on
+# train` (docs/results.md used `-- --normalise` for the forest, `-- --kind fcn --steps 3000
+# --photometric 0` for the network's tables before 2026-12-25 and `-- --kind fcn --steps 3000`,
+# with the jitter, since); --fold-args adds ARGS (one word list, quoted) to one fold's, for a choice made on
 # that fold's own training drives.
 # Needs ../shared/data/camvid and a built semap (build/release/app/semap, or $SEMAP).
 set -euo pipefail

@@ -31,9 +31,12 @@ from pathlib import Path
 DRIVES = ["0001TP", "0006R0", "0016E5"]
 DEFAULTS = {"theta-p": 0.5, "theta-v": 4.0, "pn-theta-p": 0.2, "pn-theta-v": 0.5,
             "pn-truncation": 0.1, "class-weighting": 1.5}
-GRID = {"theta-p": [0, 0.25, 0.5, 1], "theta-v": [1, 2, 4, 8, 16],
-        "pn-theta-p": [0.1, 0.2, 0.4], "pn-theta-v": [0.25, 0.5, 1],
-        "pn-truncation": [0.05, 0.1, 0.2], "class-weighting": [0, 1, 1.5, 2, 3]}
+# Each list reaches beyond the values the fits on unjittered scores chose. On scores where no
+# setting keeps the unary's class average, keep-class-average's fallback still ends at the weakest
+# corner (theta_v 0.5, P^N 0.05 and 0.125, truncation 0.4). theta_p stops at 0, no spatial term.
+GRID = {"theta-p": [0, 0.25, 0.5, 1], "theta-v": [0.5, 1, 2, 4, 8, 16],
+        "pn-theta-p": [0.05, 0.1, 0.2, 0.4], "pn-theta-v": [0.125, 0.25, 0.5, 1],
+        "pn-truncation": [0.05, 0.1, 0.2, 0.4], "class-weighting": [0, 1, 1.5, 2, 3, 4, 6]}
 POTTS_ONLY = ["theta-p", "theta-v", "class-weighting"]
 
 

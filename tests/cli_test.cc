@@ -443,8 +443,9 @@ TEST(Cli, TrainsTheNetworkUnaryAndLabelsWithIt) {
   const Result labelled =
       Semap("label " + world + " --model " + model + " --out " + (dir / "labels").string());
   ASSERT_EQ(labelled.exit_code, 0) << labelled.output;
-  // Measured 89.2 % on the frames it was trained on (a network this small, 150 steps), 89.0 %
-  // with one pass (--test-scales 1).
+  // Measured 88.1 % on the frames it was trained on (a network this small, 150 steps, with the
+  // default photometric jitter), 87.4 % with one pass (--test-scales 1); without the jitter 89.2
+  // and 89.0 %.
   EXPECT_GT(PrintedJson(labelled)["scores"]["unary"]["global_pct"].get<double>(), 80.0);
   // The option before the dataset: a list option takes no further words.
   const Result one = Semap("label --test-scales 1 " + world + " --model " + model + " --out " +

@@ -296,6 +296,7 @@ SegmentationOptions SmallNetwork() {
   o.network.crop_width = 64;
   o.network.crop_height = 48;
   o.network.learning_rate = 1e-2;
+  o.network.photometric = 0;  // the toy scenes share one light; the jitter's test sets its own
   return o;
 }
 

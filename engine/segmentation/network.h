@@ -40,10 +40,10 @@ struct NetworkOptions {
   /// exp(U(-p, p) ln 2) and per-channel gammas within a quarter of that, a saturation factor
   /// 1 + U(-p, p), and Gaussian noise of standard deviation U(0, 10 p) grey levels. 0 = none; in
   /// [0, 0.9]. Gains and offsets need no jitter: the network normalises each image per channel.
-  /// Chosen by drive on CamVid for two folds of three, it raised the pooled held-out scores
-  /// (docs/results.md, "Photometric jitter in training"); off by default until the folds' CRF
-  /// is refitted and the shipped model retrained with it.
-  double photometric = 0;
+  /// 0.5 (the only value tried against none): used in all three CamVid folds, it raised the
+  /// pooled leave-one-drive-out scores, though not in every fold (docs/results.md, "Why P = 0.5
+  /// is the default").
+  double photometric = 0.5;
 
   /// Throws semap::Error explaining the first unusable option.
   void Check() const;
