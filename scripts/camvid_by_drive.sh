@@ -15,9 +15,9 @@
 # Each step replaces only its own folders; --folds (comma-separated drives) retrains only those
 # folds and pools them with the others' folders as they are. TRAIN_ARGS go to every `semap
 # train` (docs/results.md used `-- --normalise` for the forest, `-- --kind fcn --steps 3000
-# --photometric 0` for the network's tables before 2026-12-25 and `-- --kind fcn --steps 3000`,
-# with the jitter, since); --fold-args adds ARGS (one word list, quoted) to one fold's, for a choice made on
-# that fold's own training drives.
+# --photometric 0` for the network's tables before 2026-12-25, `-- --kind fcn --steps 3000` since);
+# --fold-args adds ARGS (one word list, quoted) to one fold's, for a choice made on that fold's
+# own training drives.
 # Needs ../shared/data/camvid and a built semap (build/release/app/semap, or $SEMAP).
 set -euo pipefail
 shopt -s nullglob
@@ -37,7 +37,7 @@ while [ $# -gt 0 ]; do
     --folds) folds="$2"; shift 2 ;;
     --fold-args) fold_args[$2]="$3"; shift 3 ;;
     --) shift; train_args=("$@"); break ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
