@@ -3,7 +3,7 @@
 # out over train + val (0001TP, 0006R0, 0016E5), then the classic train -> val split, then the
 # model to label new drives with, trained on all three.
 #
-#   scripts/camvid_by_drive.sh [--out DIR] [--crf-every N] [--steps folds,val,all]
+#   scripts/camvid_by_drive.sh [--out DIR] [--crf-every N] [--steps folds,val,all,inner]
 #                              [--folds DRIVES] [--fold-args DRIVE ARGS]... [-- TRAIN_ARGS...]
 #
 # folds: for each drive, `semap train` on the other two drives' images, `semap label` on the
@@ -12,6 +12,10 @@
 # each drive (default 4), beside the unary scored on the same images. val: train on CamVid's
 # train split, score its val split. all: DIR/all/model.semapseg, trained on every image of the
 # three drives (scripts/crf_by_drive.py then fits its CRF on the folds' held-out scores).
+# inner (not run by default): each fold's inner pair (of --folds, with its --fold-args), where a
+# choice for that fold is made inside its training drives: train on the larger of them, score
+# the unary on the other (0001TP's fold: 0016E5 -> 0006R0; 0006R0's: 0016E5 -> 0001TP; 0016E5's:
+# 0006R0 -> 0001TP).
 # Each step replaces only its own folders; --folds (comma-separated drives) retrains only those
 # folds and pools them with the others' folders as they are. TRAIN_ARGS go to every `semap
 # train` (docs/results.md used `-- --normalise` for the forest, `-- --kind fcn --steps 3000
@@ -37,7 +41,7 @@ while [ $# -gt 0 ]; do
     --folds) folds="$2"; shift 2 ;;
     --fold-args) fold_args[$2]="$3"; shift 3 ;;
     --) shift; train_args=("$@"); break ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "camvid_by_drive.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -46,7 +50,7 @@ camvid=../shared/data/camvid
 [ -d "$camvid/train" ] || { echo "camvid_by_drive.sh: $camvid not found" >&2; exit 1; }
 [ -x "$semap" ] || { echo "camvid_by_drive.sh: $semap not built" >&2; exit 1; }
 for step in ${steps//,/ }; do
-  case "$step" in folds|val|all) ;; *) echo "camvid_by_drive.sh: unknown step $step" >&2; exit 2 ;; esac
+  case "$step" in folds|val|all|inner) ;; *) echo "camvid_by_drive.sh: unknown step $step" >&2; exit 2 ;; esac
 done
 step() { [[ ",$steps," == *",$1,"* ]]; }
 # member WORD LIST...: whether WORD is one of LIST.
@@ -144,6 +148,25 @@ run_folds() {
   for crf in potts pn; do score "$crf" "$crf" crf; done
 }
 step folds && run_folds
+
+if step inner; then
+  declare -A inner_pair=([0001TP]="0016E5 0006R0" [0006R0]="0016E5 0001TP" [0016E5]="0006R0 0001TP")
+  for held in "${retrain[@]}"; do
+    read -r from to <<< "${inner_pair[$held]}"
+    f=${out:?}/inner/$held
+    rm -rf "$f"
+    link_drives "$f/train" 1 "$from"
+    link_drives "$f/test" 1 "$to"
+    extra=()
+    read -r -a extra <<< "${fold_args[$held]:-}"
+    "$semap" train --images "$f/train/images" --labels "$f/train/labels" --labelset camvid11 \
+      --out "$f/model.semapseg" "${train_args[@]}" "${extra[@]}" > "$f/train.log" 2>&1
+    "$semap" label "$f/test/images" --model "$f/model.semapseg" --out "$f/unary" > "$f/label.log" 2>&1
+    echo "== inner pair of the $held fold: $from -> $to, unary"
+    "$semap" eval-labels --labelset camvid11 --gt "$f/test/labels" --pred "$f/unary/index" \
+      --out "$f/unary.json" | grep "global accuracy"
+  done
+fi
 
 if step val; then
   rm -rf "$out/val"

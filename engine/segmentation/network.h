@@ -68,6 +68,8 @@ struct NetworkInference {
 struct NetworkTraining {
   NetworkOptions network;
   /// Class weights (median frequency / frequency)^class_balance, at most 10 before the power.
+  /// 1 against 0.5 on CamVid by drive: 2.5 points less global accuracy, 3.5 more class average
+  /// (docs/results.md, "Class weights in training").
   double class_balance = 0.5;
   bool mirror = true;  ///< random horizontal flips
   uint32_t seed = 1;
