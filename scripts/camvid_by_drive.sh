@@ -84,15 +84,21 @@ link_drives() {
   done
 }
 
+# train_label DIR TEST_DIR FOLD: `semap train` on DIR/train (TRAIN_ARGS and FOLD's --fold-args)
+# into DIR/model.semapseg, then `semap label` on every image of TEST_DIR into DIR/unary.
+train_label() {
+  local f=$1 test=$2 extra=()
+  read -r -a extra <<< "${fold_args[$3]:-}"
+  "$semap" train --images "$f/train/images" --labels "$f/train/labels" --labelset camvid11 \
+    --out "$f/model.semapseg" "${train_args[@]}" "${extra[@]}" > "$f/train.log" 2>&1
+  "$semap" label "$test/images" --model "$f/model.semapseg" --out "$f/unary" > "$f/label.log" 2>&1
+}
+
 # fold NAME TEST_DIR TRAIN_DRIVES...: train, label every test image, CRF on every crf_every-th.
 fold() {
   local name=$1 test=$2; shift 2
   local f=$out/$name
-  local extra=()
-  read -r -a extra <<< "${fold_args[$name]:-}"
-  "$semap" train --images "$f/train/images" --labels "$f/train/labels" --labelset camvid11 \
-    --out "$f/model.semapseg" "${train_args[@]}" "${extra[@]}" > "$f/train.log" 2>&1
-  "$semap" label "$test/images" --model "$f/model.semapseg" --out "$f/unary" > "$f/label.log" 2>&1
+  train_label "$f" "$test" "$name"
   for crf in potts pn; do
     mkdir -p "$f/crf_images"
     for image in "$test/crf_images"/*.png; do ln -sf "$(realpath "$image")" "$f/crf_images/"; done
@@ -157,11 +163,7 @@ if step inner; then
     rm -rf "$f"
     link_drives "$f/train" 1 "$from"
     link_drives "$f/test" 1 "$to"
-    extra=()
-    read -r -a extra <<< "${fold_args[$held]:-}"
-    "$semap" train --images "$f/train/images" --labels "$f/train/labels" --labelset camvid11 \
-      --out "$f/model.semapseg" "${train_args[@]}" "${extra[@]}" > "$f/train.log" 2>&1
-    "$semap" label "$f/test/images" --model "$f/model.semapseg" --out "$f/unary" > "$f/label.log" 2>&1
+    train_label "$f" "$f/test" "$held"
     echo "== inner pair of the $held fold: $from -> $to, unary"
     "$semap" eval-labels --labelset camvid11 --gt "$f/test/labels" --pred "$f/unary/index" \
       --out "$f/unary.json" | grep "global accuracy"
